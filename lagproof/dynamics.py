@@ -43,7 +43,9 @@ def _as_float_tuple(name: str, values: object, n: int | None) -> tuple[float, ..
     try:
         out = tuple(float(v) for v in np.atleast_1d(np.asarray(values, dtype=float)))
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"parameter {name!r} must be a sequence of numbers, got {values!r}") from exc
+        raise ValueError(
+            f"parameter {name!r} must be a sequence of numbers, got {values!r}"
+        ) from exc
     if n is not None and len(out) != n:
         raise ValueError(f"parameter {name!r} has {len(out)} entries, expected {n} (one per link)")
     if not all(math.isfinite(v) for v in out):
@@ -507,7 +509,10 @@ class NumericArm:
             [[v for k, v in p.as_dict().items() if k != "g"] for p in plist], dtype=float
         )
         theta = np.stack(
-            [np.broadcast_to(np.asarray(t, float), (len(plist),)) for t in self._fn["theta"](*phys.T)],
+            [
+                np.broadcast_to(np.asarray(t, float), (len(plist),))
+                for t in self._fn["theta"](*phys.T)
+            ],
             axis=-1,
         )
         g = np.array([p.g for p in plist])
@@ -523,7 +528,9 @@ class NumericArm:
     def _check(self, name: str, x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         if x.ndim == 0 or x.shape[-1] != self.n:
-            raise ValueError(f"{name} must have last axis of length n = {self.n}, got shape {x.shape}")
+            raise ValueError(
+                f"{name} must have last axis of length n = {self.n}, got shape {x.shape}"
+            )
         return x
 
     def _batch(self, *xs: np.ndarray) -> tuple[int, ...]:
@@ -539,15 +546,19 @@ class NumericArm:
         """Inertia matrices, shape ``(..., n, n)``."""
         q = self._check("q", q)
         b = self._batch(q)
-        return _stack(self._fn["M"](*np.moveaxis(q, -1, 0), *np.moveaxis(self.theta, -1, 0)),
-                      (self.n, self.n), b)
+        return _stack(
+            self._fn["M"](*np.moveaxis(q, -1, 0), *np.moveaxis(self.theta, -1, 0)),
+            (self.n, self.n),
+            b,
+        )
 
     def C(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Coriolis matrices, shape ``(..., n, n)``."""
         q, dq = self._check("q", q), self._check("dq", dq)
         b = self._batch(q, dq)
-        vals = self._fn["C"](*np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0),
-                             *np.moveaxis(self.theta, -1, 0))
+        vals = self._fn["C"](
+            *np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0), *np.moveaxis(self.theta, -1, 0)
+        )
         return _stack(vals, (self.n, self.n), b)
 
     def G(self, q: np.ndarray) -> np.ndarray:
@@ -562,8 +573,13 @@ class NumericArm:
         q, dq = self._check("q", q), self._check("dq", dq)
         xi, dxi = self._check("xi", xi), self._check("dxi", dxi)
         b = self._batch(q, dq, xi, dxi)
-        vals = self._fn["Y"](*np.moveaxis(q, -1, 0), *np.moveaxis(dq, -1, 0),
-                             *np.moveaxis(xi, -1, 0), *np.moveaxis(dxi, -1, 0), self.g)
+        vals = self._fn["Y"](
+            *np.moveaxis(q, -1, 0),
+            *np.moveaxis(dq, -1, 0),
+            *np.moveaxis(xi, -1, 0),
+            *np.moveaxis(dxi, -1, 0),
+            self.g,
+        )
         return _stack(vals, (self.n, self.d), b)
 
     def forward(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:

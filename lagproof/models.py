@@ -6,16 +6,16 @@ manipulators, so every user of the suite derives them the same way.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 from lagproof.dynamics import ArmParameters, PlanarArm
 
 __all__ = ["ArmParameters", "planar_arm"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def planar_arm(n: int) -> PlanarArm:
-    """The ``n``-link planar revolute arm with gravity in the plane (cached: derivation is symbolic).
+    """The ``n``-link planar revolute arm with gravity in the plane (cached: symbolic derivation).
 
     Examples
     --------

@@ -97,9 +97,7 @@ def check_property2(arm: PlanarArm, C: sp.Matrix | None = None) -> PropertyResul
     N = _Mdot(arm.M, arm.q, arm.dq) - 2 * C
     S = (N + N.T) / 2
     zero = all(trig_is_zero(S[i, j], arm.q) for i in range(arm.n) for j in range(i, arm.n))
-    same_torque = all(
-        trig_is_zero(e, arm.q) for e in (C - arm.C) * sp.Matrix(arm.dq)
-    )
+    same_torque = all(trig_is_zero(e, arm.q) for e in (C - arm.C) * sp.Matrix(arm.dq))
     sym = S.applyfunc(sp.factor)
     return PropertyResult(
         name="property2",

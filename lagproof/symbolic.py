@@ -18,10 +18,11 @@ This is a proof, not a numerical test.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import sympy as sp
 
-__all__ = ["trig_canonical", "trig_is_zero"]
+__all__ = ["EntryComparison", "compare_matrices", "trig_canonical", "trig_is_zero"]
 
 
 def trig_canonical(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> sp.Expr:
@@ -63,3 +64,41 @@ def trig_canonical(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> sp.Expr:
 def trig_is_zero(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> bool:
     """Decide exactly whether ``expr`` is identically zero (see module docstring)."""
     return trig_canonical(expr, angles) == 0
+
+
+@dataclass(frozen=True)
+class EntryComparison:
+    """One entry of a printed matrix compared with the derived one.
+
+    ``residual`` is ``derived − printed`` in canonical form; ``equal`` is exact.
+    """
+
+    row: int
+    col: int
+    printed: sp.Expr
+    derived: sp.Expr
+    residual: sp.Expr
+    equal: bool
+
+
+def compare_matrices(
+    derived: sp.Matrix, printed: sp.Matrix, angles: Sequence[sp.Symbol]
+) -> list[EntryComparison]:
+    """Compare two matrices entry by entry with the exact trigonometric zero test.
+
+    Raises
+    ------
+    ValueError
+        If the shapes differ.
+    """
+    derived, printed = sp.Matrix(derived), sp.Matrix(printed)
+    if derived.shape != printed.shape:
+        raise ValueError(f"shapes differ: derived {derived.shape}, printed {printed.shape}")
+    out = []
+    for i in range(derived.rows):
+        for j in range(derived.cols):
+            res = trig_canonical(derived[i, j] - printed[i, j], angles)
+            out.append(
+                EntryComparison(i, j, printed[i, j], derived[i, j], sp.factor(res), res == 0)
+            )
+    return out

@@ -14,9 +14,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from paper_repro import FIGURES  # noqa: E402
-from paper_repro.figures import figure_modules  # noqa: E402
-from paper_repro.ledger import collect_claims, ledger_dict, write_ledger  # noqa: E402
+from paper_repro import FIGURES
+from paper_repro.figures import figure_modules
+from paper_repro.ledger import collect_claims, ledger_dict, write_ledger
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,122 @@
+"""Tests of the claims ledger (paper_repro.ledger) and its command line."""
+
+import json
+import re
+import subprocess
+import sys
+
+import pytest
+
+from paper_repro import ROOT
+from paper_repro.ledger import (
+    STATUSES,
+    Claim,
+    Reading,
+    ledger_dict,
+    ledger_markdown,
+    verdict,
+    write_ledger,
+)
+
+
+@pytest.fixture(scope="module")
+def dynamics_ledger():
+    out = subprocess.run(
+        [sys.executable, "-m", "paper_repro", "claims", "--json", "--only", "dynamics"],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd="/",  # the pipeline must not depend on the working directory
+    )
+    return json.loads(out.stdout)
+
+
+def test_cli_json_shape(dynamics_ledger):
+    assert set(dynamics_ledger) == {"claims", "environment"}
+    assert dynamics_ledger["environment"]["sympy"]
+    keys = {
+        "id",
+        "paper_ref",
+        "statement",
+        "status",
+        "paper_value",
+        "reproduced_value",
+        "readings",
+        "evidence",
+        "notes",
+    }
+    for c in dynamics_ledger["claims"]:
+        assert set(c) == keys
+        assert c["status"] in STATUSES
+        assert c["evidence"], f"{c['id']} has no evidence"
+
+
+def test_evidence_points_at_existing_tests_and_notebooks(dynamics_ledger):
+    for c in dynamics_ledger["claims"]:
+        for ev in c["evidence"]:
+            path, _, node = ev.partition("::")
+            assert (ROOT / path).exists(), f"{c['id']}: {path} missing"
+            if node:
+                func = re.sub(r"\[.*\]$", "", node)
+                assert f"def {func}(" in (ROOT / path).read_text(), f"{c['id']}: {ev} missing"
+
+
+def test_claim_validation():
+    with pytest.raises(ValueError, match="slug"):
+        Claim(id="Bad Id", paper_ref="x", statement="y", status="reproduced")
+    with pytest.raises(ValueError, match="status"):
+        Claim(id="ok", paper_ref="x", statement="y", status="fine")
+    with pytest.raises(ValueError, match="status"):
+        Reading(name="r", value=1, status="maybe")
+
+
+def test_verdict_mapping():
+    assert verdict(True) == "reproduced"
+    assert verdict(True, corrected=True) == "reproduced_with_correction"
+    assert verdict(False) == "refuted"
+    assert verdict(True, partial=True) == "partially_reproduced"
+    assert verdict(False, partial=True) == "not_reproduced"
+
+
+def test_write_ledger_atomic_and_readable(tmp_path):
+    import numpy as np
+
+    claims = [
+        Claim(
+            id="a-1",
+            paper_ref="eq. (1)",
+            statement="s",
+            status="refuted",
+            paper_value=0.5,
+            reproduced_value=np.float64(0.25),
+            notes="residual x",
+            readings=[Reading("r1", np.array([1.0]), "refuted")],
+        ),
+        Claim(id="a-2", paper_ref="eq. (2)", statement="t", status="reproduced"),
+    ]
+    j, m = write_ledger(claims, tmp_path)
+    data = json.loads(j.read_text())
+    assert data["claims"][0]["reproduced_value"] == 0.25
+    assert data["claims"][0]["readings"] == [{"name": "r1", "value": [1.0], "status": "refuted"}]
+    text = m.read_text()
+    assert "| `a-1` |" in text and "Errata" in text and "residual x" in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["CLAIMS.md", "claims.json"]
+    assert ledger_markdown(claims) == text
+    assert ledger_dict(claims)["claims"][1]["status"] == "reproduced"
+
+
+def test_failed_write_leaves_no_partial_file(tmp_path):
+    from lagproof._atomic import atomic_path
+
+    target = tmp_path / "fig.png"
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_bytes(b"half")
+        raise RuntimeError("boom")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unknown_module_is_an_error():
+    from paper_repro.ledger import collect_claims
+
+    with pytest.raises(ValueError, match="unknown check module"):
+        collect_claims(["nope"])
