@@ -253,9 +253,21 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
         )
     errata = [c for c in claims if c.status not in ("reproduced", "not_checkable")]
     if errata:
-        lines += ["", "## Errata and deviations", ""]
+        lines += [
+            "",
+            "## Errata summary",
+            "",
+            "Every claim whose computed status is not `reproduced`: what is wrong and the",
+            "correction that was proven (from the claim's notes).",
+            "",
+            "| id | paper ref | status | residual / correction |",
+            "|---|---|---|---|",
+        ]
         for c in errata:
-            lines.append(f"- **`{c.id}`** ({c.paper_ref}, {c.status}): {c.notes or c.statement}")
+            lines.append(
+                f"| `{c.id}` | {_cell(c.paper_ref, 60)} | {c.status} "
+                f"| {_cell(c.notes or c.statement, 400)} |"
+            )
     return "\n".join(lines) + "\n"
 
 

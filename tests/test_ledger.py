@@ -99,7 +99,7 @@ def test_write_ledger_atomic_and_readable(tmp_path):
     assert data["claims"][0]["reproduced_value"] == 0.25
     assert data["claims"][0]["readings"] == [{"name": "r1", "value": [1.0], "status": "refuted"}]
     text = m.read_text()
-    assert "| `a-1` |" in text and "Errata" in text and "residual x" in text
+    assert "| `a-1` |" in text and "Errata summary" in text and "residual x" in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["CLAIMS.md", "claims.json"]
     assert ledger_markdown(claims) == text
     assert ledger_dict(claims)["claims"][1]["status"] == "reproduced"
