@@ -1,0 +1,760 @@
+"""Exact certificates and refutations for Theorem 1's LMI (Sect. 3.1) and the Lyapunov conditions.
+
+A floating-point solver status never proves anything.  Here a candidate ``P`` is
+rounded to rationals, ``Φ(P)`` is rebuilt in exact rational arithmetic
+(python-flint ``fmpq_mat``) from rational gains and ``H``, and positive definiteness is
+*proven* in one of two ways:
+
+``"ldl"``
+    Fraction-free LU (Bareiss, ``fmpz_mat.fflu``) of the integer-scaled matrix gives
+    the leading principal minors exactly; the LDLᵀ pivots are their ratios, and
+    all pivots positive ⇔ positive definite (Sylvester).  Exact but O(n³) big-integer
+    operations, so used for blocks up to :data:`LDL_MAX_SIZE`.
+``"residual"``
+    For ``M - sI`` with a rational shift ``s``, a floating-point Cholesky factor ``L``
+    is rounded to dyadic rationals and the residual ``E = M - sI - LLᵀ`` is computed
+    exactly (integer matrix product).  Since ``LLᵀ ⪰ 0``,
+    ``λ_min(M) ≥ s - ||E||_2 ≥ s - ||E||_F``, and ``||E||_F`` is bounded above by an
+    exact integer square root.  This proves a margin lower bound in O(n³) *machine*
+    operations.
+
+Proving ``Φ - tI ≻ 0`` for a rational ``t ≥ 0`` proves ``Φ ≻ 0`` with margin
+``λ_min(Φ) > t``.  When a given ``P`` fails, :func:`refute` returns a rational vector
+``ζ`` with ``ζᵀ Φ ζ < 0`` (or ``= 0``, which still disproves ``Φ ≻ 0``), checked exactly.
+
+With diagonal gains Φ is permutation-similar to ``n`` blocks of size ``2N``
+(:func:`lagproof.lmi.phi_blocks`), so certificates are computed blockwise;
+:func:`check_certificate` re-verifies independently from the full Kronecker-built Φ.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from flint import fmpq, fmpq_mat, fmpz_mat
+
+from lagproof._atomic import atomic_write_text
+from lagproof.lmi import FORMS, LYAPUNOV_FORMS, Gains, _Ops, phi_from_matrices
+
+__all__ = [
+    "LDL_MAX_SIZE",
+    "Certificate",
+    "CertificateCheck",
+    "CertificationResult",
+    "ExactProblem",
+    "PDProof",
+    "Refutation",
+    "certify",
+    "check_certificate",
+    "exact_lyapunov",
+    "exact_phi_blocks",
+    "exact_phi_full",
+    "load_certificate",
+    "prove_pd",
+    "rationalise",
+    "refute",
+    "save_certificate",
+    "to_fraction",
+]
+
+#: Largest matrix size for which the exact LDLᵀ (Bareiss) route is used by default;
+#: measured ~1 s at 128 and ~28 s at 256 on the 2-core machine, so larger blocks use
+#: the residual route.
+LDL_MAX_SIZE = 160
+#: Default number of decimals P is rounded to before certification.
+P_DECIMALS = 8
+#: Denominator bound when converting a float to the short decimal it was typed as.
+MAX_DENOMINATOR = 10**12
+
+Rational = Fraction
+RMatrix = tuple[tuple[Fraction, ...], ...]
+
+
+def to_fraction(x: Any) -> Fraction:
+    """Exact rational from an int, Fraction, fmpq, string (``"0.112"``, ``"14/125"``) or float.
+
+    A float is read as the shortest decimal that round-trips (what the user typed),
+    then reduced with ``limit_denominator(10**12)`` so that products of typed decimals
+    such as ``0.08 * 1.4 = 0.11200000000000002`` come back as ``14/125``.
+    """
+    if isinstance(x, Fraction):
+        return x
+    if isinstance(x, bool):
+        raise ValueError(f"not a number: {x!r}")
+    if isinstance(x, int | np.integer):
+        return Fraction(int(x))
+    if isinstance(x, fmpq):
+        return Fraction(int(x.p), int(x.q))
+    if isinstance(x, str):
+        return Fraction(x.strip())
+    xf = float(x)
+    if not math.isfinite(xf):
+        raise ValueError(f"non-finite value {x!r}")
+    return Fraction(repr(xf)).limit_denominator(MAX_DENOMINATOR)
+
+
+def _rmatrix(name: str, M: Any, shape: tuple[int, int] | None = None) -> RMatrix:
+    rows = [list(r) for r in (M.tolist() if hasattr(M, "tolist") else M)]
+    if not rows or any(len(r) != len(rows[0]) for r in rows):
+        raise ValueError(f"{name} must be a non-empty rectangular matrix")
+    if shape is not None and (len(rows), len(rows[0])) != shape:
+        raise ValueError(f"{name} has shape {(len(rows), len(rows[0]))}, expected {shape}")
+    return tuple(tuple(to_fraction(x) for x in r) for r in rows)
+
+
+def rationalise(P: Any, decimals: int = P_DECIMALS) -> RMatrix:
+    """Round a float matrix to ``decimals`` decimal places and symmetrise exactly."""
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 2 or P.shape[0] != P.shape[1]:
+        raise ValueError(f"P must be square, got shape {P.shape}")
+    scale = 10**decimals
+    R = [[Fraction(round(float(x) * scale), scale) for x in row] for row in P]
+    n = len(R)
+    return tuple(tuple((R[i][j] + R[j][i]) / 2 for j in range(n)) for i in range(n))
+
+
+def _fmpq_mat(R: Sequence[Sequence[Fraction]]) -> fmpq_mat:
+    return fmpq_mat([[fmpq(x.numerator, x.denominator) for x in row] for row in R])
+
+
+def _diag(v: Sequence[Fraction]) -> fmpq_mat:
+    n = len(v)
+    return _fmpq_mat([[v[i] if i == j else Fraction(0) for j in range(n)] for i in range(n)])
+
+
+def _kron_eye(R: RMatrix, n: int) -> fmpq_mat:
+    N = len(R)
+    z = Fraction(0)
+    rows = [
+        [R[a][b] if j == k else z for b in range(N) for k in range(n)]
+        for a in range(N)
+        for j in range(n)
+    ]
+    return _fmpq_mat(rows)
+
+
+def _block(a: fmpq_mat, b: fmpq_mat, c: fmpq_mat, d: fmpq_mat) -> fmpq_mat:
+    top = [ra + rb for ra, rb in zip(a.tolist(), b.tolist(), strict=True)]
+    bot = [rc + rd for rc, rd in zip(c.tolist(), d.tolist(), strict=True)]
+    return fmpq_mat(top + bot)
+
+
+FLINT_OPS = _Ops(
+    mm=lambda a, b: a * b,
+    T=lambda a: a.transpose(),
+    scale=lambda c, X: X * (c if isinstance(c, fmpq) else fmpq(c)),
+    block=_block,
+    half=fmpq(1, 2),
+)
+
+
+@dataclass(frozen=True)
+class ExactProblem:
+    """Theorem 1 data in exact rationals: ``H``, diagonal gains ``(N, n)``, Φ form, Lyapunov form.
+
+    Parameters
+    ----------
+    H : N × N rationals
+    K1, K2, beta : N × n rationals (positive)
+    form : {"derived", "printed"}
+    lyapunov : {"PH", "HP"} or None
+        Which Lyapunov matrix must also be positive definite.
+    """
+
+    H: RMatrix
+    K1: RMatrix
+    K2: RMatrix
+    beta: RMatrix
+    form: str = "derived"
+    lyapunov: str | None = "PH"
+
+    def __post_init__(self) -> None:
+        H = _rmatrix("H", self.H)
+        N = len(H)
+        if len(H[0]) != N:
+            raise ValueError(f"H must be square, got {N} x {len(H[0])}")
+        object.__setattr__(self, "H", H)
+        K1 = _rmatrix("K1", self.K1)
+        if len(K1) != N:
+            raise ValueError(f"K1 must have N = {N} rows (one per agent), got {len(K1)}")
+        shape = (N, len(K1[0]))
+        for name in ("K1", "K2", "beta"):
+            M = _rmatrix(name, getattr(self, name), shape)
+            if any(x <= 0 for r in M for x in r):
+                raise ValueError(f"{name} must be positive definite (all diagonal entries > 0)")
+            object.__setattr__(self, name, M)
+        if self.form not in FORMS:
+            raise ValueError(f"form must be one of {FORMS}, got {self.form!r}")
+        if self.lyapunov is not None and self.lyapunov not in LYAPUNOV_FORMS:
+            raise ValueError(f"lyapunov must be None or one of {LYAPUNOV_FORMS}")
+
+    @property
+    def N(self) -> int:
+        return len(self.H)
+
+    @property
+    def n(self) -> int:
+        return len(self.K1[0])
+
+    @classmethod
+    def from_floats(
+        cls, H: Any, gains: Gains, form: str = "derived", lyapunov: str | None = "PH"
+    ) -> ExactProblem:
+        """Rationalise float data with :func:`to_fraction` (typed decimals come back exactly)."""
+        return cls(
+            _rmatrix("H", H),
+            _rmatrix("K1", gains.K1),
+            _rmatrix("K2", gains.K2),
+            _rmatrix("beta", gains.beta),
+            form,
+            lyapunov,
+        )
+
+    def gains(self) -> Gains:
+        """The gains as floats."""
+        f = np.vectorize(float)
+        return Gains(
+            f(np.array(self.K1, dtype=object)),
+            f(np.array(self.K2, dtype=object)),
+            f(np.array(self.beta, dtype=object)),
+        )
+
+    def H_float(self) -> np.ndarray:
+        return np.array([[float(x) for x in r] for r in self.H])
+
+    def to_json(self) -> dict:
+        s = lambda M: [[str(x) for x in r] for r in M]  # noqa: E731
+        return {
+            "H": s(self.H),
+            "K1": s(self.K1),
+            "K2": s(self.K2),
+            "beta": s(self.beta),
+            "form": self.form,
+            "lyapunov": self.lyapunov,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> ExactProblem:
+        for key in ("H", "K1", "K2", "beta", "form"):
+            if key not in d:
+                raise ValueError(f"problem: missing key {key!r}")
+        return cls(d["H"], d["K1"], d["K2"], d["beta"], d["form"], d.get("lyapunov"))
+
+
+def _check_P(problem: ExactProblem, P: Any) -> RMatrix:
+    R = _rmatrix("P", P, (problem.N, problem.N))
+    if any(R[i][j] != R[j][i] for i in range(problem.N) for j in range(i)):
+        raise ValueError("P must be exactly symmetric")
+    return R
+
+
+def exact_phi_blocks(problem: ExactProblem, P: Any) -> list[fmpq_mat]:
+    """The ``n`` exact ``2N × 2N`` blocks of Φ(P) (joint-major; :func:`lagproof.lmi.phi_blocks`)."""
+    R = _check_P(problem, P)
+    Pm, Hm = _fmpq_mat(R), _fmpq_mat(problem.H)
+    out = []
+    for j in range(problem.n):
+        k1, k2, b = ([r[j] for r in M] for M in (problem.K1, problem.K2, problem.beta))
+        out.append(
+            phi_from_matrices(
+                Pm,
+                Hm,
+                _diag(k1),
+                _diag(k2),
+                _diag(b),
+                form=problem.form,
+                PHn=Pm * Hm,
+                ops=FLINT_OPS,
+            )
+        )
+    return out
+
+
+def exact_phi_full(problem: ExactProblem, P: Any) -> fmpq_mat:
+    """The exact full ``2nN × 2nN`` Φ(P) built with Kronecker products (agent-major)."""
+    R = _check_P(problem, P)
+    n = problem.n
+    Pn, Hn = _kron_eye(R, n), _kron_eye(problem.H, n)
+    PH = _fmpq_mat(R) * _fmpq_mat(problem.H)
+    PH_R = tuple(tuple(to_fraction(x) for x in r) for r in PH.tolist())
+    flat = lambda M: [x for r in M for x in r]  # noqa: E731  (agent-major diagonal)
+    return phi_from_matrices(
+        Pn,
+        Hn,
+        _diag(flat(problem.K1)),
+        _diag(flat(problem.K2)),
+        _diag(flat(problem.beta)),
+        form=problem.form,
+        PHn=_kron_eye(PH_R, n),
+        ops=FLINT_OPS,
+    )
+
+
+def exact_lyapunov(problem: ExactProblem, P: Any) -> fmpq_mat:
+    """Exact ``PH + HᵀP`` or ``HP + PHᵀ`` (``problem.lyapunov``)."""
+    R = _check_P(problem, P)
+    Pm, Hm = _fmpq_mat(R), _fmpq_mat(problem.H)
+    if problem.lyapunov == "HP":
+        return Hm * Pm + Pm * Hm.transpose()
+    return Pm * Hm + Hm.transpose() * Pm
+
+
+# ------------------------------------------------------------- PD decisions
+@dataclass(frozen=True)
+class PDProof:
+    """Outcome of an exact positive-definiteness decision for ``M - shift·I``.
+
+    Attributes
+    ----------
+    proven : bool
+        ``M - shift·I ≻ 0`` was proven (so ``λ_min(M) > shift``).
+    method : str
+        ``"ldl"`` or ``"residual"``.
+    shift : Fraction
+        The shift.
+    smallest_pivot : Fraction or None
+        Smallest LDLᵀ pivot of ``M - shift·I`` (``"ldl"`` only).
+    lower_bound : Fraction or None
+        A proven lower bound on ``λ_min(M)`` (``shift`` for ``"ldl"``; ``shift - ||E||_F``
+        bound for ``"residual"``).
+    first_bad : int or None
+        Index of the first non-positive pivot (``"ldl"``, not proven).
+    seconds : float
+    """
+
+    proven: bool
+    method: str
+    shift: Fraction
+    smallest_pivot: Fraction | None
+    lower_bound: Fraction | None
+    first_bad: int | None
+    seconds: float
+
+
+def _shifted_integer(M: fmpq_mat, shift: Fraction) -> tuple[fmpz_mat, int]:
+    """Integer matrix Z and positive denominator d with ``Z / d = M - shift I``."""
+    n = M.nrows()
+    S = (
+        M
+        - fmpq_mat(
+            [
+                [fmpq(shift.numerator, shift.denominator) if i == j else 0 for j in range(n)]
+                for i in range(n)
+            ]
+        )
+        if shift
+        else M
+    )
+    Z, d = S.numer_denom()
+    return Z, int(d)
+
+
+def _prove_ldl(M: fmpq_mat, shift: Fraction) -> PDProof:
+    t0 = time.perf_counter()
+    Z, d = _shifted_integer(M, shift)
+    n = Z.nrows()
+    perm, _, _, U = Z.fflu()
+    minors = [int(U[k, k]) for k in range(n)]
+    # fflu exchanges rows only when a leading minor vanishes; minors before the first
+    # exchange are the true leading principal minors
+    swap = next((k for k in range(n) if int(perm[k, k]) != 1), n)
+    identity = swap == n
+    first_bad = next((k for k in range(swap) if minors[k] <= 0), None)
+    if first_bad is None and not identity:
+        first_bad = swap
+    proven = identity and first_bad is None
+    smallest = None
+    if identity:
+        prev = 1
+        piv = []
+        for m in minors:
+            piv.append(Fraction(m, prev * d) if prev != 0 else Fraction(0))
+            prev = m if m != 0 else 1
+        smallest = min(piv)
+    return PDProof(
+        proven,
+        "ldl",
+        shift,
+        smallest,
+        shift if proven else None,
+        first_bad,
+        time.perf_counter() - t0,
+    )
+
+
+def _to_float_array(M: fmpq_mat) -> np.ndarray:
+    Z, d = M.numer_denom()
+    d = int(d)
+    return np.array([[int(x) / d for x in row] for row in Z.tolist()], dtype=float)
+
+
+def _prove_residual(M: fmpq_mat, shift: Fraction) -> PDProof:
+    t0 = time.perf_counter()
+    n = M.nrows()
+    Mf = _to_float_array(M)
+    try:
+        L = np.linalg.cholesky(Mf - float(shift) * np.eye(n))
+    except np.linalg.LinAlgError:
+        return PDProof(False, "residual", shift, None, None, None, time.perf_counter() - t0)
+    e = 50 - math.ceil(math.log2(max(np.abs(L).max(), 1e-300)))
+    Lz = fmpz_mat([[int(v) for v in row] for row in np.rint(np.ldexp(L, e)).astype(object)])
+    Z, d = M.numer_denom()
+    d = int(d)
+    sn, sd = shift.numerator, shift.denominator
+    two = 1 << (2 * e) if e >= 0 else None
+    if two is None:  # huge entries: scale L down instead (never hit for sane data)
+        return PDProof(False, "residual", shift, None, None, None, time.perf_counter() - t0)
+    # C E = sd 2^{2e} Z - d sn 2^{2e} I - d sd Lz Lzᵀ   with   C = d sd 2^{2e}
+    CE = Z * (sd * two) - (Lz * Lz.transpose()) * (d * sd)
+    ssq = 0
+    for i, x in enumerate(CE.entries()):
+        xi = int(x)
+        if i % (n + 1) == 0:
+            xi -= d * sn * two
+        ssq += xi * xi
+    C = d * sd * two
+    ub = Fraction(math.isqrt(ssq) + 1, C)  # ≥ ||E||_F
+    lower = shift - ub
+    return PDProof(lower > 0, "residual", shift, None, lower, None, time.perf_counter() - t0)
+
+
+def prove_pd(M: fmpq_mat, shift: Fraction = Fraction(0), method: str = "auto") -> PDProof:
+    """Prove ``M - shift·I ≻ 0`` exactly (``M`` symmetric rational).
+
+    ``method``: ``"ldl"`` (exact pivots), ``"residual"`` (float Cholesky + exact residual
+    bound), or ``"auto"`` (ldl up to :data:`LDL_MAX_SIZE`, else residual).
+    For ``"residual"`` the shift must be positive (the bound is ``shift - ||E||_F``).
+    """
+    if method not in ("auto", "ldl", "residual"):
+        raise ValueError(f"method must be 'auto', 'ldl' or 'residual', got {method!r}")
+    if M.nrows() != M.ncols() or M.transpose() != M:
+        raise ValueError("M must be a square symmetric matrix")
+    shift = to_fraction(shift)
+    if method == "auto":
+        method = "ldl" if M.nrows() <= LDL_MAX_SIZE else "residual"
+    if method == "ldl":
+        return _prove_ldl(M, shift)
+    if shift <= 0:
+        raise ValueError("shift must be positive for the residual method")
+    return _prove_residual(M, shift)
+
+
+@dataclass(frozen=True)
+class Refutation:
+    """An exact witness that a symmetric matrix is not positive definite.
+
+    Attributes
+    ----------
+    zeta : tuple of Fraction
+        The vector ``ζ`` (for Φ: agent-major ``[ξ; r]``).
+    value : Fraction
+        ``ζᵀ M ζ`` computed exactly (``≤ 0``).
+    which : str
+        Which matrix was refuted (``"Phi"``, ``"P"``, ``"Q"``).
+    """
+
+    zeta: tuple[Fraction, ...]
+    value: Fraction
+    which: str
+
+
+def _quad(M: fmpq_mat, z: Sequence[Fraction]) -> Fraction:
+    v = fmpq_mat([[fmpq(x.numerator, x.denominator)] for x in z])
+    return to_fraction((v.transpose() * M * v)[0, 0])
+
+
+def refute(M: fmpq_mat, which: str = "Phi") -> Refutation | None:
+    """A rational ``ζ`` with ``ζᵀ M ζ ≤ 0`` (preferably ``< 0``), or None if M ≻ 0.
+
+    First tries the float eigenvector of the smallest eigenvalue rounded to 6 decimals
+    (short, readable); otherwise uses the LDLᵀ pivots: with leading block
+    ``M_{k-1} ≻ 0`` and pivot ``p_k ≤ 0``, ``ζ = [-M_{k-1}⁻¹ c; 1; 0]`` gives
+    ``ζᵀMζ = p_k`` exactly.
+    """
+    Mf = _to_float_array(M)
+    w, V = np.linalg.eigh(Mf)
+    if w[0] < 0:
+        z = [Fraction(round(float(x) * 10**6), 10**6) for x in V[:, 0]]
+        val = _quad(M, z)
+        if val < 0:
+            return Refutation(tuple(z), val, which)
+    proof = _prove_ldl(M, Fraction(0))
+    if proof.proven:
+        return None
+    n = M.nrows()
+    k = proof.first_bad if proof.first_bad is not None else 0
+    rows = M.tolist()
+    if k == 0:
+        z = [Fraction(1)] + [Fraction(0)] * (n - 1)
+    else:
+        Mk = fmpq_mat([r[:k] for r in rows[:k]])
+        c = fmpq_mat([[rows[i][k]] for i in range(k)])
+        y = Mk.solve(c)
+        z = [-to_fraction(y[i, 0]) for i in range(k)] + [Fraction(1)] + [Fraction(0)] * (n - k - 1)
+    return Refutation(tuple(z), _quad(M, z), which)
+
+
+# -------------------------------------------------------------- certificates
+@dataclass(frozen=True)
+class Certificate:
+    """An exact proof that ``Φ(P) ≻ 0``, ``P ≻ 0`` (and the Lyapunov matrix ``≻ 0``).
+
+    Attributes
+    ----------
+    problem : ExactProblem
+        The exact data (H, gains, form, Lyapunov form).
+    P : N × N rationals
+    margin_lower_bound : Fraction
+        Proven ``λ_min(Φ(P)) > margin_lower_bound ≥ 0`` (minimum over the n blocks).
+    smallest_pivot : Fraction or None
+        Smallest LDLᵀ pivot of ``Φ(P) - margin·I`` over the blocks (``"ldl"`` route).
+    P_lower_bound, Q_lower_bound : Fraction
+        Proven lower bounds on ``λ_min(P)`` and ``λ_min(Q)`` (``Q_lower_bound`` is 0
+        and unused when ``problem.lyapunov`` is None).
+    method : str
+        How Φ was proven (``"ldl"`` or ``"residual"``).
+    seconds : float
+        Time spent on the exact proof (volatile; not serialised for comparison).
+    """
+
+    problem: ExactProblem
+    P: RMatrix
+    margin_lower_bound: Fraction
+    smallest_pivot: Fraction | None
+    P_lower_bound: Fraction
+    Q_lower_bound: Fraction
+    method: str
+    seconds: float = field(default=0.0, compare=False)
+
+    def to_json(self) -> dict:
+        return {
+            "format": "lagproof-certificate-1",
+            "claim": "Phi(P) - margin*I > 0, P - P_margin*I > 0, Q - Q_margin*I > 0 (exact)",
+            "problem": self.problem.to_json(),
+            "P": [[str(x) for x in r] for r in self.P],
+            "margin_lower_bound": str(self.margin_lower_bound),
+            "smallest_pivot": None if self.smallest_pivot is None else str(self.smallest_pivot),
+            "P_lower_bound": str(self.P_lower_bound),
+            "Q_lower_bound": str(self.Q_lower_bound),
+            "method": self.method,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> Certificate:
+        for key in (
+            "problem",
+            "P",
+            "margin_lower_bound",
+            "P_lower_bound",
+            "Q_lower_bound",
+            "method",
+        ):
+            if key not in d:
+                raise ValueError(f"certificate: missing key {key!r}")
+        sp = d.get("smallest_pivot")
+        return cls(
+            problem=ExactProblem.from_json(d["problem"]),
+            P=_rmatrix("P", d["P"]),
+            margin_lower_bound=to_fraction(d["margin_lower_bound"]),
+            smallest_pivot=None if sp is None else to_fraction(sp),
+            P_lower_bound=to_fraction(d["P_lower_bound"]),
+            Q_lower_bound=to_fraction(d["Q_lower_bound"]),
+            method=str(d["method"]),
+        )
+
+
+@dataclass(frozen=True)
+class CertificationResult:
+    """Result of :func:`certify`: a certificate, or refutations, and a message."""
+
+    proven: bool
+    certificate: Certificate | None
+    refutations: tuple[Refutation, ...]
+    lambda_min_phi_float: float
+    message: str
+
+
+def _round_down(x: float, digits: int = 6) -> Fraction:
+    """A short rational ``≤ x`` (``digits`` significant decimals)."""
+    if x <= 0:
+        return Fraction(0)
+    e = math.floor(math.log10(x)) - digits + 1
+    return Fraction(math.floor(x / 10.0**e)) * Fraction(10) ** e
+
+
+def _prove_with_margin(
+    blocks: Sequence[fmpq_mat], lam: float, method: str
+) -> tuple[PDProof | None, list[PDProof]]:
+    """Try margins ``≈ 0.999 λ``, ``λ/2``, ``λ/100`` (and 0 for ldl); first that proves all."""
+    candidates = [_round_down(lam * f) for f in (0.999, 0.5, 0.01)] if lam > 0 else []
+    size = blocks[0].nrows()
+    use = method if method != "auto" else ("ldl" if size <= LDL_MAX_SIZE else "residual")
+    if use == "ldl":
+        candidates.append(Fraction(0))
+    proofs: list[PDProof] = []
+    for t in candidates:
+        if use == "residual" and t <= 0:
+            continue
+        proofs = [prove_pd(B, t, use) for B in blocks]
+        if all(p.proven for p in proofs):
+            return min(proofs, key=lambda p: p.lower_bound), proofs
+    return None, proofs
+
+
+def certify(
+    problem: ExactProblem, P: Any, method: str = "auto", decimals: int | None = None
+) -> CertificationResult:
+    """Prove Theorem 1's conditions for a given P in exact arithmetic, or refute them.
+
+    Parameters
+    ----------
+    problem : ExactProblem
+    P : N × N matrix (floats are rounded to ``decimals`` places if given, else read
+        as typed decimals; rationals are used as they are)
+    method : {"auto", "ldl", "residual"}
+
+    Returns
+    -------
+    CertificationResult
+        ``proven`` with a :class:`Certificate`, or refutations of every failing matrix.
+    """
+    t0 = time.perf_counter()
+    R = rationalise(P, decimals) if decimals is not None else _check_P(problem, P)
+    blocks = exact_phi_blocks(problem, R)
+    lam = min(float(np.linalg.eigvalsh(_to_float_array(B)).min()) for B in blocks)
+    refs: list[Refutation] = []
+    # P and Q
+    Pm = _fmpq_mat(R)
+    lamP = float(np.linalg.eigvalsh(_to_float_array(Pm)).min())
+    pp, _ = _prove_with_margin([Pm], lamP, "ldl" if problem.N <= LDL_MAX_SIZE else method)
+    if pp is None:
+        r = refute(Pm, "P")
+        if r is not None:
+            refs.append(r)
+    qp = None
+    if problem.lyapunov is not None:
+        Qm = exact_lyapunov(problem, R)
+        lamQ = float(np.linalg.eigvalsh(_to_float_array(Qm)).min())
+        qp, _ = _prove_with_margin([Qm], lamQ, "ldl" if problem.N <= LDL_MAX_SIZE else method)
+        if qp is None:
+            r = refute(Qm, "Q")
+            if r is not None:
+                refs.append(r)
+    best, proofs = _prove_with_margin(blocks, lam, method)
+    if best is None:
+        for j, B in enumerate(blocks):
+            r = refute(B, "Phi")
+            if r is not None:
+                refs.append(_lift(r, j, problem.N, problem.n))
+                break
+    ok = best is not None and pp is not None and (problem.lyapunov is None or qp is not None)
+    if not ok:
+        failed = [r.which for r in refs] or ["(undecided)"]
+        return CertificationResult(
+            False, None, tuple(refs), lam, f"not proven: {', '.join(failed)} not positive definite"
+        )
+    pivots = [p.smallest_pivot for p in proofs if p.smallest_pivot is not None]
+    cert = Certificate(
+        problem=problem,
+        P=R,
+        margin_lower_bound=best.lower_bound,
+        smallest_pivot=min(pivots) if pivots else None,
+        P_lower_bound=pp.lower_bound,
+        Q_lower_bound=qp.lower_bound if qp is not None else Fraction(0),
+        method=best.method,
+        seconds=time.perf_counter() - t0,
+    )
+    return CertificationResult(
+        True, cert, (), lam, f"proven: lambda_min(Phi) > {float(best.lower_bound):.6g}"
+    )
+
+
+def _lift(r: Refutation, j: int, N: int, n: int) -> Refutation:
+    """Lift a block-j refutation vector to the full agent-major ζ = [ξ; r]."""
+    full = [Fraction(0)] * (2 * N * n)
+    for k, x in enumerate(r.zeta):
+        half, a = divmod(k, N)
+        full[half * N * n + a * n + j] = x
+    return Refutation(tuple(full), r.value, f"Phi (joint {j + 1} block)")
+
+
+@dataclass(frozen=True)
+class CertificateCheck:
+    """Result of :func:`check_certificate`: each exact inequality and an overall verdict."""
+
+    valid: bool
+    phi_ok: bool
+    P_ok: bool
+    Q_ok: bool
+    method: str
+    message: str
+
+
+def check_certificate(cert: Certificate, method: str = "auto") -> CertificateCheck:
+    """Re-verify a certificate from its exact data, independently of :func:`certify`.
+
+    Φ is rebuilt *in full* with Kronecker products (not from the joint blocks), and
+    ``Φ - margin·I``, ``P - P_margin·I`` and ``Q - Q_margin·I`` are proven positive
+    definite exactly (no solver involved).
+    """
+    if cert.margin_lower_bound < 0 or cert.P_lower_bound <= 0:
+        return CertificateCheck(
+            False, False, False, False, method, "certificate claims a non-positive margin"
+        )
+    prob = cert.problem
+    F = exact_phi_full(prob, cert.P)
+    use = method
+    if method == "auto":
+        use = "ldl" if F.nrows() <= LDL_MAX_SIZE else "residual"
+    if use == "residual" and cert.margin_lower_bound == 0:
+        use = "ldl"
+    phi_ok = _holds(F, cert.margin_lower_bound, use)
+    P_ok = _holds(_fmpq_mat(cert.P), cert.P_lower_bound, "ldl")
+    Q_ok = True
+    if prob.lyapunov is not None:
+        Q_ok = cert.Q_lower_bound > 0 and _holds(
+            exact_lyapunov(prob, cert.P), cert.Q_lower_bound, "ldl"
+        )
+    valid = phi_ok and P_ok and Q_ok
+    msg = (
+        "valid"
+        if valid
+        else "INVALID: "
+        + ", ".join(n for n, ok in (("Phi", phi_ok), ("P", P_ok), ("Q", Q_ok)) if not ok)
+    )
+    return CertificateCheck(valid, phi_ok, P_ok, Q_ok, use, msg)
+
+
+def _holds(M: fmpq_mat, t: Fraction, method: str) -> bool:
+    """``M - tI ≻ 0`` proven (residual: prove at a slightly smaller shift is not allowed)."""
+    if method == "ldl":
+        return _prove_ldl(M, t).proven
+    # residual: λ_min(M) ≥ s - ||E||_F must exceed t; use s slightly below λ_min
+    lam = float(np.linalg.eigvalsh(_to_float_array(M)).min())
+    s = max(_round_down(lam * 0.9999), t)
+    p = _prove_residual(M, s) if s > 0 else None
+    return bool(p is not None and p.lower_bound is not None and p.lower_bound >= t)
+
+
+def save_certificate(cert: Certificate, path: Path | str) -> Path:
+    """Write a certificate as JSON (rationals as exact strings ``"p/q"``) atomically."""
+    return atomic_write_text(path, json.dumps(cert.to_json(), indent=1) + "\n")
+
+
+def load_certificate(path: Path | str) -> Certificate:
+    """Read a certificate written by :func:`save_certificate`."""
+    try:
+        d = json.loads(Path(path).read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from exc
+    if not isinstance(d, dict) or d.get("format") != "lagproof-certificate-1":
+        raise ValueError(f"{path}: not a lagproof certificate (format key)")
+    return Certificate.from_json(d)

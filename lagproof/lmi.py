@@ -1,0 +1,673 @@
+"""The Theorem 1 matrix Φ(P), the Theorem 2 threshold, and their LMIs (Sect. 3).
+
+Stacking
+--------
+The paper stacks ``ξ = q - 1_N ⊗ q_0 = [ξ_1; ...; ξ_N]`` *agent-major*: entry
+``a*n + j`` is joint ``j`` of agent ``a`` (0-based).  Then ``H`` acts as ``H ⊗ I_n``,
+``P`` as ``P ⊗ I_n`` and the per-agent gains ``K1 = diag(K_11, ..., K_1N)`` are block
+diagonal.  The *joint-major* stacking (entry ``j*N + a``) is ``Π ξ`` with the
+permutation :func:`stacking_permutation`; there ``H ⊗ I_n`` becomes ``I_n ⊗ H``.
+
+Two constructions of Φ
+----------------------
+(a) :func:`phi_derived` -- the quadratic form that ``V̇2`` of eqs. (7)-(10) really
+    produces under law (3) (closed loop ``ξ̈ = -βη - K3 η∘η∘sgn η + disturbance terms``),
+    with ``ζ = [ξ; r]``, ``r = ξ̇ + K1(H⊗I)ξ``, ``η = K2(H⊗I)ξ + r``::
+
+        V̇2 = -ζᵀ M ζ + (K3 and disturbance terms),
+        M11 = (P⊗I) K1 (H⊗I) + (H⊗I)ᵀ K2 (K1+K2)(H⊗I) K1 (H⊗I) + (H⊗I)ᵀ K2 β K2 (H⊗I)
+        M12 = -(P⊗I) - (H⊗I)ᵀ K2 (K1+K2)(H⊗I) + (H⊗I)ᵀ K2 β
+        M21 = (K1+K2)(H⊗I) K1 (H⊗I) + β K2 (H⊗I)
+        M22 = β - (K1+K2)(H⊗I)
+
+    and Φ = sym(M) (only the symmetric part of a quadratic form matters).
+(b) :func:`phi_printed` -- A, B, D exactly as printed in Sect. 3.1 and
+    Φ = [[(A+Aᵀ)/2, B/2], [Bᵀ/2, (D+Dᵀ)/2]].
+
+They differ only in the first term of A: printed ``K1[(PH)⊗I]`` versus derived
+``(P⊗I) K1 (H⊗I)`` (eq. (6) silently commutes ``K1`` and ``P⊗I``).  ``B`` and
+``D`` agree identically (the gains are diagonal, so ``K2 β = β K2``).  Hence (a) = (b)
+whenever ``K1 (P⊗I) = (P⊗I) K1``, in particular whenever all agents share the same
+per-joint gain ``K1 = I_N ⊗ diag(k1)`` (for every P), and also for diagonal P.
+
+Block structure
+---------------
+For *any* diagonal gains every factor above is block diagonal in joint-major order,
+so ``Π₂ Φ Π₂ᵀ = blockdiag(Φ^(1), ..., Φ^(n))`` with ``Φ^(j)`` the same formula for
+``n = 1`` with the ``N × N`` diagonal gains of joint ``j`` (:func:`phi_blocks`); the
+permutation ``Π₂ = blockdiag(Π, Π)`` followed by the regrouping of the ``(ξ, r)``
+halves is :func:`phi_block_permutation`.  Φ ≻ 0 iff every 2N × 2N block is.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "FORMS",
+    "LYAPUNOV_FORMS",
+    "NORMALISATIONS",
+    "Gains",
+    "LMIResult",
+    "ThresholdResult",
+    "lyapunov_matrix",
+    "maximise_margin",
+    "minimise_threshold",
+    "phi",
+    "phi_block_permutation",
+    "phi_blocks",
+    "phi_from_matrices",
+    "phi_remark1",
+    "stacking_permutation",
+    "theorem2_threshold",
+]
+
+#: The two constructions of Φ (see the module docstring).
+FORMS = ("derived", "printed")
+#: The two Lyapunov matrices: ``"PH"`` -> ``PH + HᵀP`` (what eq. (19) uses),
+#: ``"HP"`` -> ``HP + PHᵀ`` (what Sect. 2 states).
+LYAPUNOV_FORMS = ("PH", "HP")
+#: Normalisations of P for the margin problem (see :func:`maximise_margin`).
+NORMALISATIONS = ("joint", "trace", "unit")
+
+
+def _positive_array(name: str, value: Any, shape: tuple[int, int] | None) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.ndim != 2:
+        raise ValueError(f"{name} must be an (N, n) array of diagonal gains, got shape {arr.shape}")
+    if shape is not None and arr.shape != shape:
+        raise ValueError(f"{name} has shape {arr.shape}, expected {shape} like K1")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} has non-finite entries")
+    if np.any(arr <= 0):
+        raise ValueError(f"{name} must be positive definite (all diagonal entries > 0)")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Gains:
+    """Per-agent, per-joint diagonal gains of law (3).
+
+    Parameters
+    ----------
+    K1, K2, beta : (N, n) array_like
+        ``K1[a, j]`` is the ``j``-th diagonal entry of agent ``a``'s gain ``K_1(a+1)``
+        (positive: the paper requires positive-definite diagonal gains).
+    K3 : (N, n) array_like, optional
+        Gain of the smooth robust term; it does not enter Φ (the ``K3`` term of eq. (10)
+        is ``≤ 0`` on its own), so it only matters for simulation.
+
+    Raises
+    ------
+    ValueError
+        Wrong shape, non-finite or non-positive entries (the name is given).
+    """
+
+    K1: np.ndarray
+    K2: np.ndarray
+    beta: np.ndarray
+    K3: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        K1 = _positive_array("K1", self.K1, None)
+        object.__setattr__(self, "K1", K1)
+        object.__setattr__(self, "K2", _positive_array("K2", self.K2, K1.shape))
+        object.__setattr__(self, "beta", _positive_array("beta", self.beta, K1.shape))
+        if self.K3 is not None:
+            object.__setattr__(self, "K3", _positive_array("K3", self.K3, K1.shape))
+
+    @property
+    def N(self) -> int:
+        """Number of agents."""
+        return int(self.K1.shape[0])
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.K1.shape[1])
+
+    @property
+    def shared_per_joint(self) -> bool:
+        """All agents have the same per-joint gains (``K = I_N ⊗ diag(k)``)."""
+        return all(bool(np.all(g == g[0])) for g in (self.K1, self.K2, self.beta))
+
+    @classmethod
+    def shared(cls, N: int, K1: Any, K2: Any, beta: Any, K3: Any | None = None) -> Gains:
+        """Every agent gets the same per-joint gains ``K = I_N ⊗ diag(k)`` (length-n vectors)."""
+        if not isinstance(N, int | np.integer) or N < 1:
+            raise ValueError(f"N must be a positive integer, got {N!r}")
+
+        def tile(name: str, v: Any) -> np.ndarray:
+            v = np.atleast_1d(np.array(v, dtype=float))
+            if v.ndim != 1:
+                raise ValueError(f"{name} must be a vector of per-joint gains")
+            return np.tile(v, (N, 1))
+
+        return cls(
+            tile("K1", K1),
+            tile("K2", K2),
+            tile("beta", beta),
+            None if K3 is None else tile("K3", K3),
+        )
+
+    @classmethod
+    def from_stacked_diagonals(
+        cls, N: int, n: int, K1: Any, K2: Any, beta: Any, stacking: str = "agent-major"
+    ) -> Gains:
+        """From the diagonals (length ``nN``) of the stacked gain matrices in a given stacking.
+
+        Used for the readings of Example 1's ``0.08 (diag(1.4, 0.76) ⊗ I4)``: its diagonal
+        ``kron([1.4, 0.76], ones(4))`` means "agents 1-2 / 3-4" in agent-major stacking and
+        "joint 1 / joint 2, all agents" in joint-major stacking.
+        """
+        if stacking not in ("agent-major", "joint-major"):
+            raise ValueError(f"stacking must be 'agent-major' or 'joint-major', got {stacking!r}")
+
+        def unstack(name: str, d: Any) -> np.ndarray:
+            d = np.array(d, dtype=float)
+            if d.shape != (N * n,):
+                raise ValueError(f"{name} diagonal must have length N*n = {N * n}")
+            return d.reshape(N, n) if stacking == "agent-major" else d.reshape(n, N).T
+
+        return cls(unstack("K1", K1), unstack("K2", K2), unstack("beta", beta))
+
+    def matrix(self, name: str) -> np.ndarray:
+        """The stacked ``nN × nN`` diagonal matrix ``diag(K_1, ..., K_N)`` (agent-major)."""
+        if name not in ("K1", "K2", "beta", "K3"):
+            raise ValueError(f"name must be one of K1, K2, beta, K3, got {name!r}")
+        g = getattr(self, name)
+        if g is None:
+            raise ValueError(f"{name} was not given")
+        return np.diag(g.reshape(-1))
+
+
+def stacking_permutation(N: int, n: int) -> np.ndarray:
+    """Permutation matrix Π with ``(Π x)[j*N + a] = x[a*n + j]`` (agent-major -> joint-major).
+
+    ``Π (H ⊗ I_n) Πᵀ = I_n ⊗ H`` and ``Π (I_N ⊗ D) Πᵀ = D ⊗ I_N`` for ``n × n`` ``D``.
+    """
+    perm = np.arange(N * n).reshape(N, n).T.reshape(-1)  # joint-major position -> source
+    Pi = np.zeros((N * n, N * n))
+    Pi[np.arange(N * n), perm] = 1.0
+    return Pi
+
+
+def phi_block_permutation(N: int, n: int) -> np.ndarray:
+    """Permutation Σ with ``Σ Φ Σᵀ = blockdiag(Φ^(1), ..., Φ^(n))`` (ζ = [ξ; r] agent-major).
+
+    Row ``j*2N + k`` of ``Σ ζ`` is ``ξ`` (k < N) or ``r`` (k >= N) of agent ``k mod N``,
+    joint ``j``.
+    """
+    src = np.empty(2 * N * n, dtype=int)
+    for j in range(n):
+        for k in range(2 * N):
+            half, a = divmod(k, N)
+            src[j * 2 * N + k] = half * N * n + a * n + j
+    S = np.zeros((2 * N * n, 2 * N * n))
+    S[np.arange(2 * N * n), src] = 1.0
+    return S
+
+
+@dataclass(frozen=True)
+class _Ops:
+    """Matrix algebra used by :func:`phi_from_matrices` (numpy or python-flint)."""
+
+    mm: Callable[[Any, Any], Any]
+    T: Callable[[Any], Any]
+    scale: Callable[[Any, Any], Any]  # (scalar, matrix)
+    block: Callable[[Any, Any, Any, Any], Any]
+    half: Any
+
+
+NUMPY_OPS = _Ops(
+    mm=np.matmul,
+    T=np.transpose,
+    scale=lambda c, X: c * X,
+    block=lambda a, b, c, d: np.block([[a, b], [c, d]]),
+    half=0.5,
+)
+
+
+def phi_from_matrices(
+    Pn: Any,
+    Hn: Any,
+    K1: Any,
+    K2: Any,
+    beta: Any,
+    form: str = "derived",
+    PHn: Any | None = None,
+    ops: _Ops = NUMPY_OPS,
+) -> Any:
+    """Φ of Theorem 1 from already-stacked matrices (Sect. 3.1, eq. (10)).
+
+    Parameters
+    ----------
+    Pn, Hn : matrices
+        The stacked ``P`` and ``H`` (``P ⊗ I_n``, ``H ⊗ I_n`` in agent-major stacking).
+    K1, K2, beta : matrices
+        Stacked diagonal gains.
+    form : {"derived", "printed"}
+        "derived": first term of A is ``Pn K1 Hn`` (what V̇1 in eq. (6) really is);
+        "printed": ``K1 PHn`` with ``PHn = (PH) ⊗ I_n`` as printed in Sect. 3.1.
+    PHn : matrix, optional
+        The stacked ``PH`` (default ``Pn Hn``, which equals ``(PH) ⊗ I_n``).
+    ops : _Ops
+        Matrix algebra (numpy by default; python-flint for exact arithmetic).
+
+    Returns
+    -------
+    Φ : matrix
+        Symmetric ``2nN × 2nN`` matrix with ``V̇2 = -ζᵀ Φ ζ + ...``, ``ζ = [ξ; r]``.
+    """
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    mm, T, sc, h = ops.mm, ops.T, ops.scale, ops.half
+    S = K1 + K2
+    HnT = T(Hn)
+    HtK2 = mm(HnT, K2)
+    SHn = mm(S, Hn)
+    K1Hn = mm(K1, Hn)
+    if PHn is None:
+        PHn = mm(Pn, Hn)
+    first = mm(Pn, K1Hn) if form == "derived" else mm(K1, PHn)
+    A = first + mm(mm(HtK2, SHn), K1Hn) + mm(mm(HtK2, beta), mm(K2, Hn))
+    B = (-Pn) - mm(HtK2, SHn) + mm(mm(HnT, K1), mm(HnT, S)) + sc(2, mm(HtK2, beta))
+    D = beta - SHn
+    A11 = sc(h, A + T(A))
+    B12 = sc(h, B)
+    D22 = sc(h, D + T(D))
+    return ops.block(A11, B12, T(B12), D22)
+
+
+def _check_PH(P: Any, H: Any, N: int) -> tuple[np.ndarray, np.ndarray]:
+    P = np.asarray(P, dtype=float)
+    H = np.asarray(H, dtype=float)
+    if H.shape != (N, N):
+        raise ValueError(f"H must have shape ({N}, {N}) to match the gains, got {H.shape}")
+    if P.shape != (N, N):
+        raise ValueError(f"P must have shape ({N}, {N}), got {P.shape}")
+    if not np.allclose(P, P.T, rtol=0, atol=0):
+        raise ValueError("P must be symmetric")
+    return P, H
+
+
+def phi(P: Any, H: Any, gains: Gains, form: str = "derived") -> np.ndarray:
+    """Φ(P) of Theorem 1 for general N, n, H and per-agent per-joint gains, agent-major.
+
+    See :func:`phi_from_matrices` for ``form``; ``ζ = [ξ; r]`` with both halves
+    agent-major (``ξ = [ξ_1; ...; ξ_N]``).
+    """
+    P, H = _check_PH(P, H, gains.N)
+    In = np.eye(gains.n)
+    return phi_from_matrices(
+        np.kron(P, In),
+        np.kron(H, In),
+        gains.matrix("K1"),
+        gains.matrix("K2"),
+        gains.matrix("beta"),
+        form=form,
+        PHn=np.kron(P @ H, In),
+    )
+
+
+def phi_blocks(P: Any, H: Any, gains: Gains, form: str = "derived") -> list[np.ndarray]:
+    """The ``n`` diagonal blocks (``2N × 2N``) of ``Σ Φ Σᵀ`` (see :func:`phi_block_permutation`).
+
+    Block ``j`` is Φ for one joint (``n = 1``) with the diagonal gains ``diag_a K[a, j]``.
+    Valid for any diagonal gains; the blocks share ``P``.
+    """
+    P, H = _check_PH(P, H, gains.N)
+    return [
+        phi_from_matrices(
+            P,
+            H,
+            np.diag(gains.K1[:, j]),
+            np.diag(gains.K2[:, j]),
+            np.diag(gains.beta[:, j]),
+            form=form,
+            PHn=P @ H,
+        )
+        for j in range(gains.n)
+    ]
+
+
+def phi_remark1(P: Any, H: Any, k: float, beta: float, n: int) -> np.ndarray:
+    """Φ of Remark 1 (scalar gains ``K1 = K2 = K3 = k``, scalar ``β``), as printed.
+
+    ``A = k(PH)⊗I + 2k³(HᵀH²)⊗I + k²β(HᵀH)⊗I``,
+    ``B = -P⊗I - 2k²(HᵀH)⊗I + 2k²(Hᵀ)²⊗I + 2kβ Hᵀ⊗I``, ``D = βI - 2k H⊗I``.
+    """
+    if not (np.isfinite(k) and k > 0):
+        raise ValueError(f"k must be a positive scalar, got {k!r}")
+    if not (np.isfinite(beta) and beta > 0):
+        raise ValueError(f"beta must be a positive scalar, got {beta!r}")
+    if not isinstance(n, int | np.integer) or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    P = np.asarray(P, dtype=float)
+    H = np.asarray(H, dtype=float)
+    if H.ndim != 2 or H.shape[0] != H.shape[1] or P.shape != H.shape:
+        raise ValueError(f"P and H must be square of the same shape, got {P.shape}, {H.shape}")
+    In = np.eye(n)
+    A = np.kron(k * P @ H + 2 * k**3 * H.T @ H @ H + k**2 * beta * H.T @ H, In)
+    B = np.kron(-P - 2 * k**2 * H.T @ H + 2 * k**2 * H.T @ H.T + 2 * k * beta * H.T, In)
+    D = beta * np.eye(H.shape[0] * n) - 2 * k * np.kron(H, In)
+    return np.block([[(A + A.T) / 2, B / 2], [B.T / 2, (D + D.T) / 2]])
+
+
+def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
+    """``Q = PH + HᵀP`` (``which="PH"``, what eq. (19) uses) or ``HP + PHᵀ`` (Sect. 2)."""
+    if which not in LYAPUNOV_FORMS:
+        raise ValueError(f"which must be one of {LYAPUNOV_FORMS}, got {which!r}")
+    P = np.asarray(P, dtype=float)
+    H = np.asarray(H, dtype=float)
+    if P.shape != H.shape or H.ndim != 2 or H.shape[0] != H.shape[1]:
+        raise ValueError(f"P and H must be square of the same shape, got {P.shape}, {H.shape}")
+    return P @ H + H.T @ P if which == "PH" else H @ P + P @ H.T
+
+
+# ------------------------------------------------------------------ Theorem 2
+@dataclass(frozen=True)
+class ThresholdResult:
+    """The Theorem 2 gain bound ``c1 > λ_N(P²) / (ε λ_1(Q))`` (eq. (21)).
+
+    Attributes
+    ----------
+    lambda_max_P2, lambda_min_Q : float
+        ``λ_N(P²)`` and ``λ_1(Q)`` (``Q`` per ``which``, times ``q_factor``).
+    threshold : float
+        ``λ_N(P²) / (ε λ_1(Q))`` (``inf`` when ``λ_1(Q) <= 0``).
+    c1_ok, c2_ok : bool or None
+        ``c1 > threshold`` and ``c2 > ε/2`` when c1, c2 were given.
+    which, q_factor : str, float
+        Lyapunov form and the factor applied to Q (``0.5`` for the "(1/2)Q" reading).
+    """
+
+    lambda_max_P2: float
+    lambda_min_Q: float
+    threshold: float
+    c1_ok: bool | None
+    c2_ok: bool | None
+    which: str
+    q_factor: float
+
+
+def theorem2_threshold(
+    P: Any,
+    H: Any,
+    epsilon: float,
+    which: str = "PH",
+    c1: float | None = None,
+    c2: float | None = None,
+    q_factor: float = 1.0,
+) -> ThresholdResult:
+    """Evaluate the Theorem 2 conditions ``c1 > λ_N(P²)/(ε λ_1(Q))`` and ``c2 > ε/2`` (eq. (21)).
+
+    Note the bound is homogeneous of degree one in P: ``threshold(sP) = s threshold(P)``,
+    so it can be made as small as one likes by scaling P -- see :func:`minimise_threshold`.
+    """
+    if not (np.isfinite(epsilon) and epsilon > 0):
+        raise ValueError(f"epsilon must be positive, got {epsilon!r}")
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 2 or not np.allclose(P, P.T) or np.linalg.eigvalsh(P).min() <= 0:
+        raise ValueError("P must be a symmetric positive-definite matrix")
+    Q = q_factor * lyapunov_matrix(P, H, which)
+    lmax = float(np.linalg.eigvalsh(P @ P).max())
+    lmin = float(np.linalg.eigvalsh((Q + Q.T) / 2).min())
+    thr = lmax / (epsilon * lmin) if lmin > 0 else float("inf")
+    return ThresholdResult(
+        lambda_max_P2=lmax,
+        lambda_min_Q=lmin,
+        threshold=thr,
+        c1_ok=None if c1 is None else bool(c1 > thr),
+        c2_ok=None if c2 is None else bool(c2 > epsilon / 2),
+        which=which,
+        q_factor=q_factor,
+    )
+
+
+# --------------------------------------------------------------- SDP solving
+@dataclass(frozen=True, eq=False)
+class LMIResult:
+    """Outcome of an LMI solve.  A float status never proves anything: see ``lagproof.certify``.
+
+    Attributes
+    ----------
+    status : str
+        Solver status (cvxpy's), e.g. ``"optimal"``, ``"infeasible"``, ``"solver_error"``.
+    feasible : bool
+        The solver reports an optimum with ``t > 0`` (float evidence only).
+    t : float or None
+        Optimal margin (``nan`` when not solved).
+    P : (N, N) ndarray or None
+        The returned P (symmetrised).
+    lambda_min_phi, lambda_min_P, lambda_min_Q : float or None
+        Float smallest eigenvalues at the returned P.
+    solver : str
+        The solver that produced the answer.
+    fallback : str
+        Empty, or why the default solver was not used.
+    seconds : float
+        Wall time of the solve (volatile; never displayed in notebooks).
+    structured : bool
+        Whether the n-block form was used.
+    """
+
+    status: str
+    feasible: bool
+    t: float | None
+    P: np.ndarray | None
+    lambda_min_phi: float | None
+    lambda_min_P: float | None
+    lambda_min_Q: float | None
+    solver: str
+    fallback: str
+    seconds: float
+    structured: bool
+    normalisation: str
+    form: str
+    lyapunov: str | None
+    extra: dict = field(default_factory=dict)
+
+
+def _solve(prob: Any, solvers: Sequence[str], solver_opts: dict) -> tuple[str, str, str]:
+    """Solve with the first solver that works; return (status, solver, fallback note)."""
+    import cvxpy as cp
+
+    notes = []
+    installed = set(cp.installed_solvers())
+    for name in solvers:
+        if name not in installed:
+            notes.append(f"{name} not installed")
+            continue
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # solver chatter (e.g. SCS accuracy) -> status
+                prob.solve(solver=name, **solver_opts.get(name, {}))
+        except cp.error.SolverError as exc:
+            notes.append(f"{name} failed: {str(exc).splitlines()[0]}")
+            continue
+        if prob.status in ("optimal", "optimal_inaccurate", "infeasible", "unbounded"):
+            return prob.status, name, "; ".join(notes)
+        notes.append(f"{name} returned status {prob.status}")
+    return "solver_error", "none", "; ".join(notes)
+
+
+def _sym(X: Any) -> Any:
+    return (X + X.T) / 2
+
+
+def maximise_margin(
+    H: Any,
+    gains: Gains,
+    form: str = "derived",
+    structured: bool | None = None,
+    normalisation: str = "joint",
+    lyapunov: str | None = None,
+    solvers: Sequence[str] = ("CLARABEL", "SCS"),
+    solver_opts: dict | None = None,
+) -> LMIResult:
+    """Maximise the margin ``t`` of Theorem 1's LMI ``Φ(P) ⪰ t I`` over symmetric P.
+
+    Parameters
+    ----------
+    H : (N, N) array
+        ``H = L + B``.
+    gains : Gains
+        Diagonal gains of law (3).
+    form : {"derived", "printed"}
+        Which Φ (module docstring).
+    structured : bool, optional
+        Use the n blocks of size 2N (:func:`phi_blocks`) instead of the full 2nN LMI.
+        Default: True (the split holds for all diagonal gains).
+    normalisation : {"joint", "trace", "unit"}
+        Φ is affine, not homogeneous, in P (the ``½ηᵀη`` part of V2 has a fixed weight),
+        so the scale of P is part of the problem.  "joint" (default): maximise ``t``
+        with ``Φ(P) ⪰ tI`` *and* ``P ⪰ tI`` (and ``Q ⪰ tI`` if ``lyapunov``) -- no
+        arbitrary scale, and ``t > 0`` certifies every inequality with the same margin.
+        "trace": ``trace P = N``, ``P ⪰ 0``; "unit": ``P ⪰ I``.
+    lyapunov : {"PH", "HP"} or None
+        Also require the Lyapunov matrix (:func:`lyapunov_matrix`) to be positive.
+    solvers : sequence of str
+        Tried in order; the default is Clarabel then SCS (the fallback is reported).
+
+    Returns
+    -------
+    LMIResult
+    """
+    import cvxpy as cp
+
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if normalisation not in NORMALISATIONS:
+        raise ValueError(f"normalisation must be one of {NORMALISATIONS}, got {normalisation!r}")
+    if lyapunov is not None and lyapunov not in LYAPUNOV_FORMS:
+        raise ValueError(f"lyapunov must be None or one of {LYAPUNOV_FORMS}, got {lyapunov!r}")
+    H = np.asarray(H, dtype=float)
+    N, n = gains.N, gains.n
+    if H.shape != (N, N):
+        raise ValueError(f"H must have shape ({N}, {N}) to match the gains, got {H.shape}")
+    structured = True if structured is None else bool(structured)
+
+    P = cp.Variable((N, N), symmetric=True)
+    t = cp.Variable()
+    cons = []
+    # Φ(P) = Φ(0) + linear part: build the constant part numerically and the linear
+    # part (P appears in A's first term and in B = -P⊗I + ...) symbolically.
+    zero = np.zeros((N, N))
+    if structured:
+        blocks0 = phi_blocks(zero, H, gains, form)
+        for j, F0 in enumerate(blocks0):
+            k1 = np.diag(gains.K1[:, j])
+            first = P @ (k1 @ H) if form == "derived" else k1 @ P @ H
+            lin = cp.bmat([[_sym(first), -P / 2], [-P / 2, np.zeros((N, N))]])
+            cons.append(_sym(F0 + lin) >> t * np.eye(2 * N))
+    else:
+        F0 = phi(zero, H, gains, form)
+        In = np.eye(n)
+        Pn = cp.kron(P, In)
+        K1 = gains.matrix("K1")
+        Hn = np.kron(H, In)
+        first = Pn @ (K1 @ Hn) if form == "derived" else K1 @ Pn @ Hn
+        Z = np.zeros((n * N, n * N))
+        lin = cp.bmat([[_sym(first), -Pn / 2], [-Pn / 2, Z]])
+        cons.append(_sym(F0 + lin) >> t * np.eye(2 * n * N))
+    if normalisation == "joint":
+        cons.append(P >> t * np.eye(N))
+    elif normalisation == "trace":
+        cons += [cp.trace(P) == N, P >> 0]
+    else:
+        cons.append(P >> np.eye(N))
+    if lyapunov is not None:
+        Q = P @ H + H.T @ P if lyapunov == "PH" else H @ P + P @ H.T
+        cons.append(_sym(Q) >> (t if normalisation == "joint" else 0) * np.eye(N))
+    prob = cp.Problem(cp.Maximize(t), cons)
+    opts = {"CLARABEL": {}, "SCS": {"eps": 1e-9, "max_iters": 200000}}
+    opts.update(solver_opts or {})
+    t0 = time.perf_counter()
+    status, solver, note = _solve(prob, solvers, opts)
+    seconds = time.perf_counter() - t0
+    Pv = None if P.value is None else _sym(np.asarray(P.value))
+    lam = (None, None, None)
+    if Pv is not None:
+        lam = (
+            float(np.linalg.eigvalsh(phi(Pv, H, gains, form)).min()),
+            float(np.linalg.eigvalsh(Pv).min()),
+            None
+            if lyapunov is None
+            else float(np.linalg.eigvalsh(_sym(lyapunov_matrix(Pv, H, lyapunov))).min()),
+        )
+    tv = None if t.value is None else float(t.value)
+    return LMIResult(
+        status=status,
+        feasible=bool(status in ("optimal", "optimal_inaccurate") and tv is not None and tv > 0),
+        t=tv,
+        P=Pv,
+        lambda_min_phi=lam[0],
+        lambda_min_P=lam[1],
+        lambda_min_Q=lam[2],
+        solver=solver,
+        fallback=note,
+        seconds=seconds,
+        structured=structured,
+        normalisation=normalisation,
+        form=form,
+        lyapunov=lyapunov,
+    )
+
+
+def minimise_threshold(
+    H: Any,
+    epsilon: float,
+    scale: float = 1.0,
+    which: str = "PH",
+    solvers: Sequence[str] = ("CLARABEL", "SCS"),
+) -> tuple[ThresholdResult, LMIResult]:
+    """The P minimising Theorem 2's bound ``λ_N(P²)/(ε λ_1(Q))`` at fixed scale ``λ_N(P) = scale``.
+
+    The bound is homogeneous of degree one in P, so without a scale its infimum is 0
+    (any ``c1 > 0`` satisfies eq. (21) for ``P`` small enough).  At ``λ_N(P) = s`` it
+    equals ``s² / (ε max{λ_1(Q) : 0 ⪯ P ⪯ sI})``, an SDP in P.
+    """
+    import cvxpy as cp
+
+    if which not in LYAPUNOV_FORMS:
+        raise ValueError(f"which must be one of {LYAPUNOV_FORMS}, got {which!r}")
+    if not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale must be positive, got {scale!r}")
+    H = np.asarray(H, dtype=float)
+    N = H.shape[0]
+    P = cp.Variable((N, N), symmetric=True)
+    t = cp.Variable()
+    Q = P @ H + H.T @ P if which == "PH" else H @ P + P @ H.T
+    prob = cp.Problem(cp.Maximize(t), [_sym(Q) >> t * np.eye(N), P >> 0, P << scale * np.eye(N)])
+    t0 = time.perf_counter()
+    status, solver, note = _solve(prob, solvers, {"SCS": {"eps": 1e-9}})
+    seconds = time.perf_counter() - t0
+    if P.value is None:
+        raise ValueError(f"minimise_threshold: solver status {status} ({note})")
+    Pv = _sym(np.asarray(P.value))
+    res = theorem2_threshold(Pv, H, epsilon, which)
+    lmi = LMIResult(
+        status=status,
+        feasible=bool(t.value is not None and t.value > 0),
+        t=float(t.value),
+        P=Pv,
+        lambda_min_phi=None,
+        lambda_min_P=float(np.linalg.eigvalsh(Pv).min()),
+        lambda_min_Q=res.lambda_min_Q,
+        solver=solver,
+        fallback=note,
+        seconds=seconds,
+        structured=False,
+        normalisation=f"lambda_max(P) = {scale}",
+        form="theorem2",
+        lyapunov=which,
+    )
+    return res, lmi

@@ -1,0 +1,232 @@
+"""Tests for lagproof.certify: exact proofs, refutations and certificates."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import sympy as sp
+from flint import fmpq, fmpq_mat
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lagproof.certify import (
+    Certificate,
+    ExactProblem,
+    certify,
+    check_certificate,
+    exact_lyapunov,
+    exact_phi_blocks,
+    exact_phi_full,
+    load_certificate,
+    prove_pd,
+    rationalise,
+    refute,
+    save_certificate,
+    to_fraction,
+)
+from lagproof.graphs import random_leader_graph
+from lagproof.lmi import Gains, lyapunov_matrix, maximise_margin, phi, phi_block_permutation
+from paper_repro.checks.graphs_lmi import (
+    example1_gains,
+    example1_margins,
+    example1_readings,
+    lyapunov_counterexample,
+)
+from paper_repro.data import EXAMPLE1, H_PRINTED
+
+
+def _fm(rows) -> fmpq_mat:
+    return fmpq_mat(
+        [[fmpq(Fraction(x).numerator, Fraction(x).denominator) for x in r] for r in rows]
+    )
+
+
+def _problem(layout="per-joint", form="derived", lyapunov="PH") -> ExactProblem:
+    return ExactProblem.from_floats(H_PRINTED, example1_gains(layout), form, lyapunov)
+
+
+small_int_matrix = st.integers(1, 5).flatmap(
+    lambda n: st.lists(st.integers(-4, 4), min_size=n * n, max_size=n * n).map(
+        lambda v: np.array(v).reshape(n, n)
+    )
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(small_int_matrix, st.sampled_from([0, 1, 3]))
+def test_ldl_decision_matches_sympy(X, shift_diag):
+    M = X @ X.T - 2 * np.eye(len(X)) + shift_diag * np.eye(len(X))  # sometimes PD
+    proof = prove_pd(_fm(M.astype(int).tolist()))
+    assert proof.proven == bool(sp.Matrix(M.astype(int)).is_positive_definite)
+    if proof.proven:
+        # smallest pivot is a lower bound of nothing in general, but it must be positive
+        assert proof.smallest_pivot > 0
+    else:
+        ref = refute(_fm(M.astype(int).tolist()))
+        z = sp.Matrix([sp.Rational(x.numerator, x.denominator) for x in ref.zeta])
+        value = (z.T * sp.Matrix(M.astype(int)) * z)[0, 0]
+        assert value == sp.Rational(ref.value.numerator, ref.value.denominator)
+        assert value <= 0 and any(x != 0 for x in ref.zeta)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 12))
+def test_residual_bound_is_a_true_lower_bound(seed, n):
+    rng = np.random.default_rng(seed)
+    X = rng.standard_normal((n, n))
+    M = np.round(X @ X.T + 0.05 * np.eye(n), 6)
+    R = rationalise(M, 6)
+    lam = np.linalg.eigvalsh(M).min()
+    shift = Fraction(lam * 0.9).limit_denominator(10**6)
+    proof = prove_pd(_fm(R), shift, "residual")
+    assert proof.proven
+    assert float(proof.lower_bound) <= lam + 1e-12
+    assert prove_pd(_fm(R), shift, "ldl").proven  # consistent with the exact pivots
+
+
+def test_exact_phi_matches_float_and_blocks():
+    prob = _problem("per-agent-pairs", "printed")
+    P = [[to_fraction(x) for x in r] for r in EXAMPLE1["P"]]
+    F = exact_phi_full(prob, P)
+    Ff = np.array([[float(x) for x in r] for r in F.tolist()])
+    assert np.allclose(
+        Ff, phi(EXAMPLE1["P"], H_PRINTED, example1_gains("per-agent-pairs"), "printed"), atol=1e-13
+    )
+    # exact permutation similarity with the joint blocks
+    S = phi_block_permutation(4, 2)
+    idx = S.argmax(axis=1)
+    rows = F.tolist()
+    blocks = exact_phi_blocks(prob, P)
+    for j, B in enumerate(blocks):
+        sel = idx[j * 8 : (j + 1) * 8]
+        assert [[rows[a][b] for b in sel] for a in sel] == B.tolist()
+        other = idx[(1 - j) * 8 : (2 - j) * 8]
+        assert all(rows[a][b] == 0 for a in sel for b in other)
+
+
+def test_example1_printed_P_refuted_per_joint():
+    prob = _problem("per-joint", "derived", "PH")
+    res = certify(prob, EXAMPLE1["P"])
+    assert not res.proven and res.certificate is None
+    ref = res.refutations[0]
+    assert ref.which.startswith("Phi")
+    # independent re-evaluation of ζᵀΦζ on the full agent-major Φ
+    F = exact_phi_full(prob, [[to_fraction(x) for x in r] for r in EXAMPLE1["P"]])
+    z = fmpq_mat([[fmpq(x.numerator, x.denominator)] for x in ref.zeta])
+    value = (z.transpose() * F * z)[0, 0]
+    assert value < 0 and to_fraction(value) == ref.value
+    # P itself and both Lyapunov matrices are fine
+    P = [[to_fraction(x) for x in r] for r in EXAMPLE1["P"]]
+    assert prove_pd(_fm(P)).proven
+    assert prove_pd(exact_lyapunov(prob, P)).proven
+
+
+def test_example1_readings_statuses():
+    rows = {r.name: r for r in example1_readings()}
+    assert rows["per-joint | H | Phi derived | as-printed"].status == "refuted"
+    assert rows["per-agent-pairs | H | Phi printed | as-printed"].status == "partially_reproduced"
+    repro = [name for name, r in rows.items() if r.status == "reproduced"]
+    assert repro == ["per-agent-alternating | H | Phi printed | as-printed"]
+    target = EXAMPLE1["lambda_min_Phi"]
+    assert abs(rows[repro[0]].value["lambda_min"] - target) < 1e-4
+    # printed and derived coincide for per-joint gains, differ for per-agent gains
+    pj = [rows[f"per-joint | H | Phi {f} | as-printed"].value for f in ("printed", "derived")]
+    assert pj[0] == pj[1]
+    pa = [rows[f"per-agent-pairs | H | Phi {f} | as-printed"].value for f in ("printed", "derived")]
+    assert pa[0] != pa[1]
+
+
+def test_example1_best_margin_certified():
+    margins = example1_margins()
+    assert all(v["proven"] for v in margins.values())
+    for v in margins.values():
+        assert 0 < v["margin_lower_bound"] <= v["t_solver"] * (1 + 1e-6)
+
+
+def test_certificate_round_trip_and_tamper(tmp_path):
+    prob = _problem()
+    res = maximise_margin(H_PRINTED, example1_gains(), lyapunov="PH")
+    out = certify(prob, res.P, decimals=8)
+    assert out.proven
+    cert = out.certificate
+    assert cert.smallest_pivot > 0 and cert.margin_lower_bound > 0
+    assert check_certificate(cert).valid
+    path = save_certificate(cert, tmp_path / "c.json")
+    again = load_certificate(path)
+    assert again == cert and check_certificate(again).valid
+    # a margin larger than the truth must be rejected
+    lam = np.linalg.eigvalsh(phi(np.array(cert.P, dtype=float), H_PRINTED, example1_gains())).min()
+    bad = Certificate(
+        cert.problem,
+        cert.P,
+        to_fraction(lam * 1.01),
+        None,
+        cert.P_lower_bound,
+        cert.Q_lower_bound,
+        cert.method,
+    )
+    assert not check_certificate(bad).valid
+    # a P that fails
+    P_bad = [[to_fraction(x) for x in r] for r in EXAMPLE1["P"]]
+    bad2 = Certificate(
+        cert.problem,
+        tuple(map(tuple, P_bad)),
+        Fraction(0),
+        None,
+        Fraction(1, 2),
+        Fraction(1, 2),
+        "ldl",
+    )
+    chk = check_certificate(bad2)
+    assert not chk.valid and not chk.phi_ok
+
+
+def test_residual_route_certificate():
+    H = random_leader_graph(12, 5, p=0.2).H
+    gains = Gains.shared(12, [0.1, 0.06], [0.12, 0.1], [2.4, 3.0])
+    res = maximise_margin(H, gains, lyapunov="PH")
+    prob = ExactProblem.from_floats(H, gains, "derived", "PH")
+    out = certify(prob, res.P, decimals=8, method="residual")
+    assert out.proven and out.certificate.method == "residual"
+    assert check_certificate(out.certificate, method="residual").valid
+    assert check_certificate(out.certificate, method="ldl").valid
+
+
+def test_lyapunov_forms_counterexample():
+    cex = lyapunov_counterexample()
+    assert cex["refuted"]
+    P = np.array([[float(Fraction(x)) for x in r] for r in cex["P"]])
+    assert np.linalg.eigvalsh(P).min() > 0
+    assert np.linalg.eigvalsh(lyapunov_matrix(P, H_PRINTED, "HP")).min() > 0
+    assert np.linalg.eigvalsh(lyapunov_matrix(P, H_PRINTED, "PH")).min() < 0
+    assert Fraction(cex["value"]) < 0
+
+
+def test_to_fraction_and_rationalise():
+    assert to_fraction(0.08 * 1.4) == Fraction(14, 125)
+    assert to_fraction("14/125") == Fraction(14, 125)
+    assert to_fraction(fmpq(1, 3)) == Fraction(1, 3)
+    R = rationalise(np.array([[1.0, 0.123456789], [0.1234567891, 2.0]]), 4)
+    assert R[0][1] == R[1][0] == Fraction(1235, 10000)
+    with pytest.raises(ValueError):
+        to_fraction(float("nan"))
+    with pytest.raises(ValueError, match="P must be square"):
+        rationalise(np.ones((2, 3)))
+
+
+def test_bad_problem_input():
+    g = example1_gains()
+    with pytest.raises(ValueError, match="K1 must be positive"):
+        ExactProblem(H_PRINTED.tolist(), (-g.K1).tolist(), g.K2.tolist(), g.beta.tolist())
+    with pytest.raises(ValueError, match="K2 has shape"):
+        ExactProblem(H_PRINTED.tolist(), g.K1.tolist(), g.K2[:, :1].tolist(), g.beta.tolist())
+    with pytest.raises(ValueError, match="form must be"):
+        ExactProblem(H_PRINTED.tolist(), g.K1.tolist(), g.K2.tolist(), g.beta.tolist(), "x")
+    with pytest.raises(ValueError, match="P must be exactly symmetric"):
+        exact_phi_full(_problem(), [[1, 2, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    with pytest.raises(ValueError, match="shift must be positive"):
+        prove_pd(_fm([[1]]), 0, "residual")
+    with pytest.raises(ValueError, match="symmetric"):
+        prove_pd(_fm([[1, 2], [0, 1]]))

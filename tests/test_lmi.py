@@ -1,0 +1,251 @@
+"""Tests for lagproof.lmi: Φ of Theorem 1 both ways, its block structure, margins, Theorem 2."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.linalg import block_diag
+
+from lagproof.graphs import random_leader_graph
+from lagproof.lmi import (
+    Gains,
+    lyapunov_matrix,
+    maximise_margin,
+    minimise_threshold,
+    phi,
+    phi_block_permutation,
+    phi_blocks,
+    phi_from_matrices,
+    phi_remark1,
+    stacking_permutation,
+    theorem2_threshold,
+)
+from paper_repro.checks.graphs_lmi import example1_gains, example1_readings
+from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
+
+#: Float tolerance for algebraic identities between matrices of size <= 64.
+ATOL = 1e-10
+#: Agreement required between two solves of the same SDP (Clarabel, default tolerances).
+MARGIN_RTOL = 1e-6
+
+
+def _random_case(seed: int, N: int, n: int, shared: bool = False):
+    rng = np.random.default_rng(seed)
+    g = random_leader_graph(N, seed, p=0.3)
+    X = rng.standard_normal((N, N))
+    P = X @ X.T + N * np.eye(N)
+    if shared:
+        gains = Gains.shared(N, *(rng.uniform(0.1, 1.0, n) for _ in range(3)))
+    else:
+        gains = Gains(*(rng.uniform(0.1, 1.0, (N, n)) for _ in range(3)))
+    return g.H, P, gains
+
+
+def _vdot2_closed_loop(P, H, gains, xi, r):
+    """V̇2 of eq. (10) computed directly from the closed loop of law (3) (K3 = 0, f = 0)."""
+    n = gains.n
+    Hn, Pn = np.kron(H, np.eye(n)), np.kron(P, np.eye(n))
+    K1, K2, b = gains.matrix("K1"), gains.matrix("K2"), gains.matrix("beta")
+    dxi = r - K1 @ Hn @ xi  # r = ξ̇ + K1(H⊗I)ξ
+    eta = K2 @ Hn @ xi + r
+    ddxi = -b @ eta  # law (3): ξ̈ = -β η (+ K3 and disturbance terms)
+    deta = (K1 + K2) @ Hn @ dxi + ddxi
+    return xi @ Pn @ dxi + eta @ deta
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 5), st.integers(1, 3))
+def test_derived_phi_is_the_vdot2_quadratic_form(seed, N, n):
+    H, P, gains = _random_case(seed, N, n)
+    rng = np.random.default_rng(seed + 1)
+    xi, r = rng.standard_normal(N * n), rng.standard_normal(N * n)
+    F = phi(P, H, gains, "derived")
+    zeta = np.concatenate([xi, r])
+    lhs = _vdot2_closed_loop(P, H, gains, xi, r)
+    assert lhs == pytest.approx(-zeta @ F @ zeta, rel=1e-9, abs=1e-9)
+    assert np.allclose(F, F.T, atol=0)
+
+
+def test_derived_phi_exact_identity_sympy():
+    """V̇2 + ζᵀΦζ expands to 0 with symbolic ξ, r and rational data (N = 2, n = 2)."""
+    N, n = 2, 2
+    H = sp.Matrix([[2, -1], [0, 1]])
+    P = sp.Matrix([[sp.Rational(3, 2), sp.Rational(-1, 3)], [sp.Rational(-1, 3), 1]])
+    k1, k2, b = (sp.diag(*v) for v in ([1, 2, 3, 4], [sp.Rational(1, 2), 1, 2, 5], [3, 1, 2, 7]))
+    xi = sp.Matrix(sp.symbols("x0:4"))
+    r = sp.Matrix(sp.symbols("r0:4"))
+    Hn, Pn = sp.kronecker_product(H, sp.eye(n)), sp.kronecker_product(P, sp.eye(n))
+    dxi = r - k1 * Hn * xi
+    eta = k2 * Hn * xi + r
+    vdot = (xi.T * Pn * dxi + eta.T * ((k1 + k2) * Hn * dxi - b * eta))[0, 0]
+    gains = Gains(
+        np.array(np.diag(k1), dtype=float).reshape(N, n),
+        np.array(np.diag(k2), dtype=float).reshape(N, n),
+        np.array(np.diag(b), dtype=float).reshape(N, n),
+    )
+    F = phi_from_matrices(Pn, Hn, k1, k2, b, "derived", ops=_sympy_ops())
+    zeta = xi.col_join(r)
+    assert sp.expand(vdot + (zeta.T * F * zeta)[0, 0]) == 0
+    Fnum = np.array(F, dtype=float)
+    assert np.allclose(Fnum, phi(np.array(P, dtype=float), np.array(H, dtype=float), gains))
+
+
+def _sympy_ops():
+    from lagproof.lmi import _Ops
+
+    return _Ops(
+        mm=lambda a, b: a * b,
+        T=lambda a: a.T,
+        scale=lambda c, X: sp.nsimplify(c) * X,
+        block=lambda a, b, c, d: sp.BlockMatrix([[a, b], [c, d]]).as_explicit(),
+        half=sp.Rational(1, 2),
+    )
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 5), st.integers(1, 3))
+def test_printed_equals_derived_iff_gains_shared(seed, N, n):
+    H, P, shared = _random_case(seed, N, n, shared=True)
+    assert np.allclose(phi(P, H, shared, "printed"), phi(P, H, shared, "derived"), atol=ATOL)
+    _, _, per_agent = _random_case(seed, N, n)
+    diff = phi(P, H, per_agent, "printed") - phi(P, H, per_agent, "derived")
+    # only A's first term differs: sym(K1 (P⊗I)(H⊗I) - (P⊗I) K1 (H⊗I))
+    K1, Hn, Pn = per_agent.matrix("K1"), np.kron(H, np.eye(n)), np.kron(P, np.eye(n))
+    X = K1 @ Pn @ Hn - Pn @ K1 @ Hn
+    expected = np.zeros_like(diff)
+    expected[: N * n, : N * n] = (X + X.T) / 2
+    assert np.allclose(diff, expected, atol=ATOL)
+    if N > 1:  # generic per-agent gains do not commute with P⊗I
+        assert np.abs(X).max() > 1e-6
+
+
+def test_remark1_is_printed_form_with_scalar_gains():
+    k, b = 0.3, 2.0
+    gains = Gains.shared(4, [k, k], [k, k], [b, b])
+    P = EXAMPLE1["P"]
+    assert np.allclose(phi_remark1(P, H_PRINTED, k, b, 2), phi(P, H_PRINTED, gains, "printed"))
+    assert np.allclose(phi_remark1(P, H_PRINTED, k, b, 2), phi(P, H_PRINTED, gains, "derived"))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.integers(0, 10_000),
+    st.integers(1, 6),
+    st.integers(1, 3),
+    st.sampled_from(["derived", "printed"]),
+)
+def test_block_split_is_a_permutation_similarity(seed, N, n, form):
+    H, P, gains = _random_case(seed, N, n)
+    S = phi_block_permutation(N, n)
+    assert np.array_equal(S @ S.T, np.eye(2 * N * n))
+    F = phi(P, H, gains, form)
+    assert np.allclose(S @ F @ S.T, block_diag(*phi_blocks(P, H, gains, form)), atol=ATOL)
+    Pi = stacking_permutation(N, n)
+    assert np.array_equal(Pi @ np.kron(H, np.eye(n)) @ Pi.T, np.kron(np.eye(n), H))
+
+
+def test_example1_margin_structured_equals_full():
+    gains = example1_gains("per-joint")
+    full = maximise_margin(H_PRINTED, gains, structured=False)
+    blocks = maximise_margin(H_PRINTED, gains, structured=True)
+    assert full.status == blocks.status == "optimal"
+    assert full.solver == "CLARABEL" and full.fallback == ""
+    assert blocks.t == pytest.approx(full.t, rel=MARGIN_RTOL)
+    assert blocks.lambda_min_phi == pytest.approx(blocks.t, rel=1e-5)
+
+
+def test_random_graph_margin_structured_equals_full():
+    H, _, gains = _random_case(3, 6, 2, shared=True)
+    gains = Gains.shared(6, [0.1, 0.05], [0.12, 0.1], [2.4, 3.0])
+    a = maximise_margin(H, gains, structured=False, lyapunov="PH")
+    b = maximise_margin(H, gains, structured=True, lyapunov="PH")
+    assert a.t == pytest.approx(b.t, rel=MARGIN_RTOL, abs=1e-9)
+
+
+def test_margin_normalisations():
+    gains = example1_gains("per-joint")
+    joint = maximise_margin(H_PRINTED, gains, normalisation="joint")
+    unit = maximise_margin(H_PRINTED, gains, normalisation="unit")
+    assert joint.feasible and joint.lambda_min_P >= joint.t * (1 - 1e-6)
+    assert not unit.feasible and unit.t < 0  # P ⪰ I is too large for these gains
+
+
+def test_solver_fallback_is_reported():
+    gains = example1_gains("per-joint")
+    res = maximise_margin(H_PRINTED, gains, solvers=("NO_SUCH_SOLVER", "SCS"))
+    assert res.solver == "SCS"
+    assert "NO_SUCH_SOLVER not installed" in res.fallback
+    ref = maximise_margin(H_PRINTED, gains)
+    assert res.t == pytest.approx(ref.t, rel=1e-2)
+
+
+def test_no_solver_reports_error():
+    gains = example1_gains("per-joint")
+    res = maximise_margin(H_PRINTED, gains, solvers=("NO_SUCH_SOLVER",))
+    assert res.status == "solver_error" and not res.feasible and res.P is None
+
+
+def test_example1_readings_shape():
+    rows = example1_readings()
+    names = [r.name for r in rows]
+    assert len(names) == len(set(names))
+    assert any(r.status == "reproduced" for r in rows)
+
+
+def test_example2_threshold_matches_print_and_scales():
+    P = EXAMPLE2["P_scale"] * np.eye(4)
+    eps = EXAMPLE2["epsilon"]
+    res = theorem2_threshold(P, H_PRINTED, eps, c1=EXAMPLE2["c1"], c2=EXAMPLE2["c2"])
+    assert round(res.threshold, 4) == EXAMPLE2["c1_threshold"]
+    assert res.c1_ok and res.c2_ok
+    hp = theorem2_threshold(P, H_PRINTED, eps, which="HP")
+    assert hp.threshold == pytest.approx(res.threshold)  # P scalar: both Q coincide
+    half = theorem2_threshold(P, H_PRINTED, eps, q_factor=0.5)
+    assert half.threshold == pytest.approx(2 * res.threshold)
+    # homogeneous of degree one in P
+    assert theorem2_threshold(3 * P, H_PRINTED, eps).threshold == pytest.approx(3 * res.threshold)
+    best, lmi = minimise_threshold(H_PRINTED, eps, scale=EXAMPLE2["P_scale"])
+    assert best.threshold <= res.threshold + 1e-9
+    assert lmi.status == "optimal"
+
+
+def test_lyapunov_forms_differ_for_nonsymmetric_P_H():
+    P = EXAMPLE1["P"]
+    a, b = lyapunov_matrix(P, H_PRINTED, "PH"), lyapunov_matrix(P, H_PRINTED, "HP")
+    assert np.allclose(a, a.T) and np.allclose(b, b.T)
+    assert not np.allclose(a, b)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"K1": [[1.0, -1.0]], "K2": [[1.0, 1.0]], "beta": [[1.0, 1.0]]}, "K1 must be positive"),
+        ({"K1": [[1.0, 1.0]], "K2": [[1.0]], "beta": [[1.0, 1.0]]}, "K2 has shape"),
+        ({"K1": [1.0, 1.0], "K2": [[1.0]], "beta": [[1.0]]}, "K1 must be an"),
+        ({"K1": [[1.0]], "K2": [[1.0]], "beta": [[0.0]]}, "beta must be positive"),
+    ],
+)
+def test_bad_gains(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Gains(**kwargs)
+
+
+def test_bad_shapes():
+    gains = example1_gains("per-joint")
+    with pytest.raises(ValueError, match="H must have shape"):
+        phi(np.eye(4), np.eye(3), gains)
+    with pytest.raises(ValueError, match="P must be symmetric"):
+        phi(np.triu(np.ones((4, 4))), H_PRINTED, gains)
+    with pytest.raises(ValueError, match="form must be"):
+        phi(np.eye(4), H_PRINTED, gains, "other")
+    with pytest.raises(ValueError, match="normalisation"):
+        maximise_margin(H_PRINTED, gains, normalisation="x")
+    with pytest.raises(ValueError, match="epsilon"):
+        theorem2_threshold(np.eye(4), H_PRINTED, -1.0)
+    with pytest.raises(ValueError, match="positive-definite"):
+        theorem2_threshold(-np.eye(4), H_PRINTED, 1.0)
+    with pytest.raises(ValueError, match="k must be"):
+        phi_remark1(np.eye(4), H_PRINTED, -1.0, 1.0, 2)
