@@ -1,0 +1,65 @@
+"""Machine-checked proof steps of Theorems 1 and 2 (Sect. 3 of the paper).
+
+* :mod:`lagproof.proofs.core` -- step/decision records and the deciders
+  (equalities by ``expand``/``cancel``, inequalities by case splits, sum-of-squares
+  certificates and PSD tests).
+* :mod:`lagproof.proofs.theorem1` -- every displayed step of the proof of
+  Theorem 1 (eqs. (3)-(10)) and of Remarks 1-2.
+* :mod:`lagproof.proofs.theorem2` -- every displayed step of the proof of
+  Theorem 2 (eqs. (14)-(21)) and its gain conditions.
+* :mod:`lagproof.proofs.corroborate` -- fixed-step RK4 closed loops and the
+  corrected Lyapunov functions along them.
+* :mod:`lagproof.proofs.report` -- Markdown/LaTeX renderings for notebooks.
+"""
+
+from lagproof.proofs.core import (
+    FOLLOWS,
+    FOLLOWS_AFTER_CORRECTION,
+    NOT_FOLLOWS,
+    VERDICTS,
+    Decision,
+    StepCheck,
+    decide_equal,
+    decide_nonneg_cases,
+    decide_psd_2x2,
+    decide_sos,
+    step_verdict,
+)
+from lagproof.proofs.corroborate import (
+    Corroboration,
+    LyapunovTrace,
+    corroborate_example1,
+    corroborate_example2,
+    lyapunov_check,
+    rk4,
+)
+from lagproof.proofs.report import corroboration_markdown, step_markdown, steps_table_markdown
+from lagproof.proofs.theorem1 import theorem1_steps
+from lagproof.proofs.theorem2 import GainConditions, gain_conditions, theorem2_steps
+
+__all__ = [
+    "FOLLOWS",
+    "FOLLOWS_AFTER_CORRECTION",
+    "NOT_FOLLOWS",
+    "VERDICTS",
+    "Corroboration",
+    "Decision",
+    "GainConditions",
+    "LyapunovTrace",
+    "StepCheck",
+    "corroborate_example1",
+    "corroborate_example2",
+    "corroboration_markdown",
+    "decide_equal",
+    "decide_nonneg_cases",
+    "decide_psd_2x2",
+    "decide_sos",
+    "gain_conditions",
+    "lyapunov_check",
+    "rk4",
+    "step_markdown",
+    "step_verdict",
+    "steps_table_markdown",
+    "theorem1_steps",
+    "theorem2_steps",
+]

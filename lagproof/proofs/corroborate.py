@@ -1,0 +1,514 @@
+"""Numerical corroboration of the corrected Lyapunov functions along closed-loop trajectories.
+
+A deliberately small, independent fixed-step RK4 simulation (vectorised over the
+agents) of
+
+* law (3) (compact coupling ``(H⊗I)ξ``, or the printed coupling with ``b_i0``
+  inside the sum) with the adaptive law ``d f̂/dt = γW`` on system (2), and
+* law (14) with adaptation (15) on system (1),
+
+followed by the evaluation of the Lyapunov functions of the proofs along the
+trajectory:
+
+* ``V2 = ½ξᵀ(P⊗I)ξ + ½ηᵀη + (1/2γ)f̃ᵀf̃`` (eq. (7)),
+* ``V4 = ½ξᵀ(P⊗I)ξ + (c2/2)zᵀMz + (w/2)Θ̃ᵀΓ⁻¹Θ̃`` (eq. (20)) with ``w = c2``
+  (corrected) or ``w = 1`` (as printed).
+
+A function is *non-increasing within integration error* when its largest
+one-step increase is below the tolerance ``tol`` of :class:`LyapunovTrace`
+(see :func:`lyapunov_check`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "TOL_FACTOR",
+    "Corroboration",
+    "Law3Setup",
+    "Law14Setup",
+    "LyapunovTrace",
+    "corroborate_example1",
+    "corroborate_example2",
+    "example1_setup",
+    "example2_setup",
+    "halving_tolerance",
+    "lyapunov_check",
+    "rk4",
+    "simulate_law3",
+    "simulate_law14",
+]
+
+
+def rk4(
+    f: Callable[[float, np.ndarray], np.ndarray], x0: np.ndarray, t_end: float, h: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Classical fixed-step Runge-Kutta 4 for ``ẋ = f(t, x)`` on ``[0, t_end]``.
+
+    Parameters
+    ----------
+    f : callable
+        Right-hand side on arrays of any shape (the state's shape is kept).
+    x0 : ndarray
+        Initial state.
+    t_end, h : float
+        Horizon and step (``t_end / h`` rounded to an integer number of steps).
+
+    Returns
+    -------
+    t : ndarray, shape (K + 1,)
+    X : ndarray, shape (K + 1, *x0.shape)
+    """
+    if not (np.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end must be positive, got {t_end}")
+    if not (np.isfinite(h) and 0 < h <= t_end):
+        raise ValueError(f"h must be in (0, t_end], got {h}")
+    K = round(t_end / h)
+    x = np.array(x0, dtype=float)
+    X = np.empty((K + 1, *x.shape))
+    X[0] = x
+    t = np.arange(K + 1) * h
+    for k in range(K):
+        tk = t[k]
+        k1 = f(tk, x)
+        k2 = f(tk + h / 2, x + h / 2 * k1)
+        k3 = f(tk + h / 2, x + h / 2 * k2)
+        k4 = f(tk + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        X[k + 1] = x
+    return t, X
+
+
+def _check_square(name: str, A: np.ndarray, N: int | None = None) -> np.ndarray:
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or (N is not None and A.shape[0] != N):
+        raise ValueError(f"{name} must be a square {N or ''} matrix, got shape {A.shape}")
+    return A
+
+
+@dataclass(frozen=True, eq=False)
+class Law3Setup:
+    """Closed loop of law (3) with ``d f̂/dt = γW`` (Theorem 1, corrected).
+
+    Parameters
+    ----------
+    arm : NumericArm
+        Numeric dynamics of the ``N`` agents (``lagproof.models.planar_arm(n).numeric``).
+    leader : Leader
+        ``signals(t)`` gives ``q0, q̇0, q̈0``.
+    H, P : ndarray (N, N)
+        ``H = L + B`` and the ``P`` of ``V1``.
+    K1, K2, K3, beta : ndarray (N, n)
+        Diagonals of the per-agent gains (positive).
+    gamma : float
+        Adaptation gain (> 0).
+    fstar : ndarray (N, n)
+        Componentwise disturbance bound ``|f_ik| <= f*_ik``.
+    disturbance : callable
+        ``t -> f(t)`` of shape (N, n).
+    coupling : {"compact", "printed"}
+        ``(H⊗I)ξ`` (the proof) or the printed bracket with ``b_i0`` inside the sum.
+    """
+
+    arm: object
+    leader: object
+    H: np.ndarray
+    P: np.ndarray
+    K1: np.ndarray
+    K2: np.ndarray
+    K3: np.ndarray
+    beta: np.ndarray
+    gamma: float
+    fstar: np.ndarray
+    disturbance: Callable[[float], np.ndarray]
+    coupling: str = "compact"
+
+    def __post_init__(self) -> None:
+        H = _check_square("H", self.H)
+        N = H.shape[0]
+        _check_square("P", self.P, N)
+        n = int(self.arm.n)
+        for name in ("K1", "K2", "K3", "beta", "fstar"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != (N, n):
+                raise ValueError(f"{name} must have shape ({N}, {n}), got {v.shape}")
+            if name != "fstar" and not np.all(v > 0):
+                raise ValueError(f"{name} must be positive")
+            if name == "fstar" and not np.all(v >= 0):
+                raise ValueError("fstar must be nonnegative")
+        if not self.gamma > 0:
+            raise ValueError(f"gamma must be positive, got {self.gamma}")
+        if self.coupling not in ("compact", "printed"):
+            raise ValueError(f"coupling must be 'compact' or 'printed', got {self.coupling!r}")
+
+    @property
+    def N(self) -> int:
+        """Number of agents."""
+        return int(np.asarray(self.H).shape[0])
+
+    def coupling_error(self, xi: np.ndarray) -> np.ndarray:
+        """``(H⊗I)ξ`` or the printed bracket ``Σ_j a_ij[(q_i − q_j) + b_i0(q_i − q0)]``."""
+        H = np.asarray(self.H, dtype=float)
+        if self.coupling == "compact":
+            return H @ xi
+        A = -(H - np.diag(np.diag(H)))
+        deg = A.sum(axis=1)
+        b = np.diag(H) - deg
+        L = np.diag(deg) - A
+        return L @ xi + (b * deg)[:, None] * xi
+
+    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        """``ẋ`` for the stacked state ``x = [q, q̇, f̂]`` of shape (N, 3n)."""
+        n = int(self.arm.n)
+        q, dq, fhat = x[:, :n], x[:, n : 2 * n], x[:, 2 * n :]
+        s = self.leader.signals(t)
+        xi, dxi = q - s.q0, dq - s.dq0
+        eta = (self.K1 + self.K2) * self.coupling_error(xi) + dxi
+        M = self.arm.M(q)
+        u = np.linalg.solve(M, eta[..., None])[..., 0]
+        Cdq = np.einsum("kij,kj->ki", self.arm.C(q, dq), dq)
+        G = self.arm.G(q)
+        Mv = lambda v: np.einsum("kij,kj->ki", M, v)  # noqa: E731
+        tau = (
+            Cdq
+            + G
+            + Mv(np.broadcast_to(s.ddq0, q.shape))
+            - Mv(self.beta * eta)
+            - Mv(self.K3 * eta * np.abs(eta))
+            - fhat * np.sign(u)
+        )
+        f = self.disturbance(t)
+        ddq = np.linalg.solve(M, (tau + f - Cdq - G)[..., None])[..., 0]
+        dfhat = self.gamma * np.abs(u)
+        return np.concatenate([dq, ddq, dfhat], axis=1)
+
+    def V2(self, t: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """eq. (7) along a trajectory ``X`` of shape (T, N, 3n) (the proof's ``η``)."""
+        n = int(self.arm.n)
+        s = self.leader.signals(t)
+        q, dq, fhat = X[..., :n], X[..., n : 2 * n], X[..., 2 * n :]
+        xi, dxi = q - s.q0[:, None, :], dq - s.dq0[:, None, :]
+        Hxi = np.einsum("ij,tjk->tik", self.H, xi)
+        eta = (self.K1 + self.K2) * Hxi + dxi
+        ftil = self.fstar - fhat
+        V1 = 0.5 * np.einsum("tik,ij,tjk->t", xi, self.P, xi)
+        return (
+            V1 + 0.5 * np.sum(eta**2, axis=(1, 2)) + np.sum(ftil**2, axis=(1, 2)) / (2 * self.gamma)
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Law14Setup:
+    """Closed loop of law (14) with adaptation (15) (Theorem 2).
+
+    Parameters
+    ----------
+    arm : NumericArm
+    leader : Leader
+    H, P : ndarray (N, N)
+    c1, c2 : float
+        Gain of ``v*`` and the analysis weight of (20) (``c2`` is not in the law).
+    Gamma : float
+        ``Γ_i = Gamma * I_d`` (> 0).
+    """
+
+    arm: object
+    leader: object
+    H: np.ndarray
+    P: np.ndarray
+    c1: float
+    c2: float
+    Gamma: float
+
+    def __post_init__(self) -> None:
+        H = _check_square("H", self.H)
+        _check_square("P", self.P, H.shape[0])
+        for name in ("c1", "c2", "Gamma"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be positive, got {v}")
+
+    def _signals(self, t, q, dq):
+        s = self.leader.signals(t)
+        xi, dxi = q - s.q0, dq - s.dq0
+        vstar = s.dq0 - self.c1 * (self.H @ xi)
+        dvstar = s.ddq0 - self.c1 * (self.H @ dxi)
+        return xi, vstar, dvstar
+
+    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        """``ẋ`` for the stacked state ``x = [q, q̇, Θ̂]`` of shape (N, 2n + d)."""
+        n = int(self.arm.n)
+        q, dq, th_hat = x[:, :n], x[:, n : 2 * n], x[:, 2 * n :]
+        _, vstar, dvstar = self._signals(t, q, dq)
+        z = dq - vstar
+        Y = self.arm.Y(q, dq, vstar, dvstar)
+        tau = np.einsum("kij,kj->ki", Y, th_hat) - z
+        ddq = self.arm.forward(q, dq, tau)
+        dth_hat = -self.Gamma * np.einsum("kij,ki->kj", Y, z)
+        return np.concatenate([dq, ddq, dth_hat], axis=1)
+
+    def V4(self, t: np.ndarray, X: np.ndarray, *, corrected: bool) -> np.ndarray:
+        """eq. (20) along ``X`` (T, N, 2n + d); ``corrected`` weights Θ̃ by ``c2``."""
+        n = int(self.arm.n)
+        out = np.empty(len(t))
+        w = self.c2 if corrected else 1.0
+        for k, tk in enumerate(t):
+            q, dq, th_hat = X[k, :, :n], X[k, :, n : 2 * n], X[k, :, 2 * n :]
+            xi, vstar, _ = self._signals(tk, q, dq)
+            z = dq - vstar
+            M = self.arm.M(q)
+            tt = self.arm.theta - th_hat
+            out[k] = (
+                0.5 * np.einsum("ik,ij,jk->", xi, self.P, xi)
+                + self.c2 / 2 * np.einsum("ki,kij,kj->", z, M, z)
+                + w / 2 * np.sum(tt**2) / self.Gamma
+            )
+        return out
+
+
+@dataclass(frozen=True)
+class LyapunovTrace:
+    """A Lyapunov function evaluated along a trajectory, with the monotonicity verdict.
+
+    Attributes
+    ----------
+    name : str
+    V0, V_end : float
+        First and last value (rounded, 6 significant digits).
+    max_increase : float
+        Largest one-step increase ``max_k (V_{k+1} − V_k)`` (rounded).
+    tol : float
+        Tolerance for "non-increasing within integration error".
+    nonincreasing : bool
+        ``max_increase <= tol``.
+    """
+
+    name: str
+    V0: float
+    V_end: float
+    max_increase: float
+    tol: float
+    nonincreasing: bool
+
+
+def _r6(x: float) -> float:
+    return float(f"{x:.6g}")
+
+
+def lyapunov_check(name: str, V: np.ndarray, tol: float) -> LyapunovTrace:
+    """Decide whether ``V`` (sampled on the RK4 grid) is non-increasing within ``tol``.
+
+    Parameters
+    ----------
+    name : str
+    V : ndarray, shape (T,)
+    tol : float
+        Absolute tolerance on one-step increases (> 0).
+    """
+    V = np.asarray(V, dtype=float)
+    if V.ndim != 1 or V.size < 2:
+        raise ValueError(f"V must be a 1-D array with at least two samples, got shape {V.shape}")
+    if not np.all(np.isfinite(V)):
+        raise ValueError(f"{name}: V has non-finite values (simulation diverged?)")
+    if not tol > 0:
+        raise ValueError(f"tol must be positive, got {tol}")
+    inc = float(np.max(np.diff(V)))
+    return LyapunovTrace(name, _r6(V[0]), _r6(V[-1]), _r6(inc), _r6(tol), bool(inc <= tol))
+
+
+def _per_agent_gain(spec: tuple[float, Sequence[float]], N: int, reading: str) -> np.ndarray:
+    """Diagonals (N, n) of a printed gain ``s (diag(a_1..a_n) ⊗ I_N)``.
+
+    ``reading="agent-major"`` applies the printed Kronecker product literally to the
+    agent-major stacked state (so the factors ``a_k`` index groups of agents);
+    ``"per-joint"`` reads it as ``I_N ⊗ s diag(a)`` (the same gains for every agent).
+    """
+    s, a = spec
+    a = np.asarray(a, dtype=float)
+    n = a.size
+    if reading == "per-joint":
+        return np.tile(s * a, (N, 1))
+    if reading == "agent-major":
+        return (s * np.kron(a, np.ones(N))).reshape(N, n)
+    raise ValueError(f"reading must be 'agent-major' or 'per-joint', got {reading!r}")
+
+
+def _disturbance(spec: Mapping, N: int) -> tuple[Callable[[float], np.ndarray], np.ndarray]:
+    scale = float(spec["scale"])
+    amp = np.asarray(spec["amp"], dtype=float)
+    freq = np.asarray(spec["freq"], dtype=float)
+    ph = np.asarray(spec["phase_per_agent"], dtype=float)
+    shift = np.where(np.array(spec["kind"]) == "cos", np.pi / 2, 0.0)
+    i = np.arange(1, N + 1)[:, None]
+
+    def f(t: float) -> np.ndarray:
+        return scale * amp * np.sin(freq * t + ph * i + shift)
+
+    return f, np.tile(scale * np.abs(amp), (N, 1))
+
+
+def example1_setup(
+    *, coupling: str = "compact", reading: str = "agent-major", K3: float = 1.0
+) -> tuple[Law3Setup, np.ndarray]:
+    """Law (3) on Example 1 (printed gains, P, disturbance, initial state).
+
+    ``K3`` is not given by the paper (``paper_repro.data.UNSPECIFIED``); it does not
+    enter Φ.  Returns the setup and the initial state (N, 3n).
+    """
+    from lagproof.dynamics import ArmParameters
+    from lagproof.leaders import SinusoidLeader
+    from lagproof.models import planar_arm
+    from paper_repro.data import EXAMPLE1, H_PRINTED, example_arm_parameters
+
+    E = EXAMPLE1
+    N, n = E["N"], E["n"]
+    arm = planar_arm(n).numeric([ArmParameters.from_dict(d) for d in example_arm_parameters(E)])
+    f, fstar = _disturbance(E["disturbance"], N)
+    setup = Law3Setup(
+        arm=arm,
+        leader=SinusoidLeader.from_spec(E["leader"]),
+        H=H_PRINTED,
+        P=E["P"],
+        K1=_per_agent_gain(E["K1"], N, reading),
+        K2=_per_agent_gain(E["K2"], N, reading),
+        K3=np.full((N, n), K3),
+        beta=_per_agent_gain(E["beta"], N, reading),
+        gamma=E["gamma"],
+        fstar=fstar,
+        disturbance=f,
+        coupling=coupling,
+    )
+    return setup, np.asarray(E["x0"], dtype=float).reshape(N, 3 * n)
+
+
+def example2_setup(*, c2: float | None = None) -> tuple[Law14Setup, np.ndarray]:
+    """Law (14)+(15) on Example 2 (printed P, c1, c2, Γ, initial state)."""
+    from lagproof.dynamics import ArmParameters
+    from lagproof.leaders import SinusoidLeader
+    from lagproof.models import planar_arm
+    from paper_repro.data import EXAMPLE2, H_PRINTED, example_arm_parameters
+
+    E = EXAMPLE2
+    N, n = E["N"], E["n"]
+    arm = planar_arm(n).numeric([ArmParameters.from_dict(d) for d in example_arm_parameters(E)])
+    setup = Law14Setup(
+        arm=arm,
+        leader=SinusoidLeader.from_spec(E["leader"]),
+        H=H_PRINTED,
+        P=E["P_scale"] * np.eye(N),
+        c1=E["c1"],
+        c2=E["c2"] if c2 is None else c2,
+        Gamma=E["Gamma_scale"],
+    )
+    d = arm.d
+    return setup, np.asarray(E["x0"], dtype=float).reshape(N, 2 * n + d)
+
+
+def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_end: float, h: float):
+    """RK4 trajectory of law (3); returns ``(t, X, V2)``."""
+    t, X = rk4(setup.rhs, x0, t_end, h)
+    return t, X, setup.V2(t, X)
+
+
+def simulate_law14(setup: Law14Setup, x0: np.ndarray, t_end: float, h: float):
+    """RK4 trajectory of law (14)+(15); returns ``(t, X, V4_corrected, V4_printed)``."""
+    t, X = rk4(setup.rhs, x0, t_end, h)
+    return t, X, setup.V4(t, X, corrected=True), setup.V4(t, X, corrected=False)
+
+
+#: Safety factor between the step-halving estimate of the per-step integration error and
+#: the tolerance on one-step increases (the estimate is a global difference spread evenly
+#: over the steps; a factor 10 covers its unevenness without masking real increases,
+#: which are orders of magnitude larger, see the tests).
+TOL_FACTOR = 10.0
+#: Floor of the tolerance (roundoff of V itself, |V| ~ 1e2).
+TOL_FLOOR = 1e-10
+
+
+def halving_tolerance(V_h: np.ndarray, V_h2: np.ndarray) -> float:
+    """Tolerance from step halving: ``TOL_FACTOR * max_k |V_h − V_{h/2}| / K + TOL_FLOOR``.
+
+    Parameters
+    ----------
+    V_h : ndarray (K + 1,)
+        Lyapunov function on the grid of step ``h``.
+    V_h2 : ndarray (2K + 1,)
+        The same on the grid of step ``h/2``.
+    """
+    V_h, V_h2 = np.asarray(V_h, float), np.asarray(V_h2, float)
+    if V_h2.shape[0] != 2 * (V_h.shape[0] - 1) + 1:
+        raise ValueError("V_h2 must be sampled on the halved grid of V_h")
+    K = V_h.shape[0] - 1
+    return float(TOL_FACTOR * np.max(np.abs(V_h - V_h2[::2])) / K + TOL_FLOOR)
+
+
+@dataclass(frozen=True)
+class Corroboration:
+    """Lyapunov traces of one simulated example (values rounded to 6 significant digits).
+
+    Attributes
+    ----------
+    example : str
+    law : str
+    t_end, h : float
+    traces : tuple of LyapunovTrace
+    final_errors : tuple of float
+        ``‖q_i(t_end) − q0(t_end)‖`` per agent.
+    initial_errors : tuple of float
+    """
+
+    example: str
+    law: str
+    t_end: float
+    h: float
+    traces: tuple[LyapunovTrace, ...]
+    final_errors: tuple[float, ...]
+    initial_errors: tuple[float, ...]
+
+    def trace(self, name: str) -> LyapunovTrace:
+        """The trace called ``name``."""
+        for tr in self.traces:
+            if tr.name == name:
+                return tr
+        raise ValueError(f"no trace {name!r}; have {[t.name for t in self.traces]}")
+
+
+def _errors(setup, t, X) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    n = int(setup.arm.n)
+    s = setup.leader.signals(t[[0, -1]])
+    e = [np.linalg.norm(X[k, :, :n] - s.q0[j], axis=1) for j, k in enumerate((0, -1))]
+    return tuple(_r6(v) for v in e[0]), tuple(_r6(v) for v in e[1])
+
+
+def corroborate_example1(
+    coupling: str = "compact", t_end: float = 10.0, h: float = 5e-3
+) -> Corroboration:
+    """V2 of (7) along law (3) on Example 1 (``coupling`` as in :class:`Law3Setup`).
+
+    The tolerance comes from step halving (:func:`halving_tolerance`).
+    """
+    setup, x0 = example1_setup(coupling=coupling)
+    t, X, V = simulate_law3(setup, x0, t_end, h)
+    _, _, V2 = simulate_law3(setup, x0, t_end, h / 2)
+    tr = lyapunov_check("V2", V, halving_tolerance(V, V2))
+    e0, e1 = _errors(setup, t, X)
+    return Corroboration(
+        "Example 1", f"law (3), {coupling} coupling, dfhat/dt = gamma W", t_end, h, (tr,), e1, e0
+    )
+
+
+def corroborate_example2(t_end: float = 3.0, h: float = 2e-3) -> Corroboration:
+    """V4 of (20), corrected (Θ̃ weighted by c2) and as printed, along law (14)+(15)."""
+    setup, x0 = example2_setup()
+    t, X, Vc, Vp = simulate_law14(setup, x0, t_end, h)
+    _, _, Vc2, Vp2 = simulate_law14(setup, x0, t_end, h / 2)
+    traces = (
+        lyapunov_check("V4 corrected", Vc, halving_tolerance(Vc, Vc2)),
+        lyapunov_check("V4 printed", Vp, halving_tolerance(Vp, Vp2)),
+    )
+    e0, e1 = _errors(setup, t, X)
+    return Corroboration("Example 2", "law (14) + (15)", t_end, h, traces, e1, e0)
