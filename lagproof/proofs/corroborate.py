@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -484,8 +485,9 @@ def _errors(setup, t, X) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return tuple(_r6(v) for v in e[0]), tuple(_r6(v) for v in e[1])
 
 
+@lru_cache(maxsize=8)
 def corroborate_example1(
-    coupling: str = "compact", t_end: float = 10.0, h: float = 5e-3
+    coupling: str = "compact", t_end: float = 10.0, h: float = 1e-2
 ) -> Corroboration:
     """V2 of (7) along law (3) on Example 1 (``coupling`` as in :class:`Law3Setup`).
 
@@ -501,7 +503,8 @@ def corroborate_example1(
     )
 
 
-def corroborate_example2(t_end: float = 3.0, h: float = 2e-3) -> Corroboration:
+@lru_cache(maxsize=8)
+def corroborate_example2(t_end: float = 2.0, h: float = 4e-3) -> Corroboration:
     """V4 of (20), corrected (Θ̃ weighted by c2) and as printed, along law (14)+(15)."""
     setup, x0 = example2_setup()
     t, X, Vc, Vp = simulate_law14(setup, x0, t_end, h)

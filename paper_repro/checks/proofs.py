@@ -1,0 +1,189 @@
+"""Ledger entries for every displayed step of the proofs of Theorems 1 and 2 (issue 4).
+
+Each step is decided by :mod:`lagproof.proofs` on concrete symbolic matrices
+(N = 2 agents, n = 2 joints, d = 2 parameters); the status is computed from the
+step's verdict: "follows" → reproduced, "follows after correction" →
+reproduced_with_correction, "does not follow" → refuted.  Two further entries
+record the numerical corroboration of the corrected Lyapunov functions along
+RK4 trajectories of Examples 1 and 2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lagproof.proofs import (
+    FOLLOWS,
+    FOLLOWS_AFTER_CORRECTION,
+    StepCheck,
+    corroborate_example1,
+    corroborate_example2,
+    gain_conditions,
+    theorem1_steps,
+    theorem2_steps,
+)
+from paper_repro.data import EXAMPLE2, H_PRINTED
+from paper_repro.ledger import Claim, Reading, verdict
+
+NB1 = "notebooks/03_theorem1_proof.ipynb"
+NB2 = "notebooks/04_theorem2_proof.ipynb"
+T1 = "tests/test_proofs.py::test_theorem1_step_verdicts"
+T2 = "tests/test_proofs.py::test_theorem2_step_verdicts"
+T_ERR = "tests/test_proofs.py::test_errata_residuals_identified"
+
+T_NUM1 = "tests/test_corroborate.py::test_example1_v2_corrected_vs_printed_coupling"
+T_NUM2 = "tests/test_corroborate.py::test_example2_v4_corrected_vs_printed"
+
+#: Symbolic sizes of the checks (every entry a symbol; larger sizes are slower, not different).
+SIZES = {"N": 2, "n": 2, "d": 2}
+
+
+def _status(step: StepCheck) -> str:
+    if step.verdict == FOLLOWS:
+        return verdict(True)
+    if step.verdict == FOLLOWS_AFTER_CORRECTION:
+        return verdict(True, corrected=True)
+    return verdict(False)
+
+
+def _residual_text(step: StepCheck) -> str:
+    if step.printed.holds:
+        return "0"
+    return step.residual_latex
+
+
+def _notes(step: StepCheck) -> str:
+    parts = [f"Verdict: {step.verdict} (decided by {step.method})."]
+    if not step.printed.holds:
+        parts.append(f"Residual of the printed line: {_residual_text(step)}.")
+    if step.verdict == FOLLOWS_AFTER_CORRECTION:
+        parts.append(f"Correction: {step.correction}.")
+    if step.notes:
+        parts.append(step.notes)
+    parts.append(
+        f"Checked symbolically with N = {SIZES['N']} agents, n = {SIZES['n']} joints"
+        + (f", d = {SIZES['d']} parameters." if step.id.startswith("thm2") else ".")
+    )
+    return " ".join(parts)
+
+
+def _step_claim(step: StepCheck, evidence: tuple[str, ...]) -> Claim:
+    return Claim(
+        id=step.id,
+        paper_ref=step.paper_ref,
+        statement=step.statement,
+        status=_status(step),
+        paper_value=step.paper_line,
+        reproduced_value=step.derived_line,
+        evidence=evidence,
+        notes=_notes(step),
+    )
+
+
+def _gain_claim_extra(step: StepCheck) -> Claim:
+    E = EXAMPLE2
+    g = gain_conditions(H_PRINTED, E["P_scale"] * np.eye(E["N"]), E["epsilon"], E["c1"], E["c2"])
+    base = _step_claim(step, (T2, NB2))
+    return Claim(
+        id=base.id,
+        paper_ref=base.paper_ref,
+        statement=base.statement,
+        status=base.status,
+        paper_value={
+            "c1 threshold": E["c1_threshold"],
+            "c2 threshold": E["c2_threshold"],
+            "condition": base.paper_value,
+        },
+        reproduced_value={
+            "c1 threshold (Example 2)": g.c1_threshold,
+            "c2 threshold (Example 2)": g.c2_threshold,
+            "lambda_1(Q) for Q = HP+PH^T and PH+H^TP": g.lambda1_Q,
+            "printed conditions hold (Example 2)": g.printed_conditions_hold,
+            "sharp margin lambda_min(2 c1 c2 Q' - P^2)": g.sharp_margin,
+            "c1 c2 must exceed": g.product_threshold,
+        },
+        evidence=base.evidence,
+        notes=base.notes,
+    )
+
+
+def _corroboration_claims() -> list[Claim]:
+    c1 = corroborate_example1("compact")
+    c1p = corroborate_example1("printed")
+    c2 = corroborate_example2()
+    tr1, tr1p = c1.trace("V2"), c1p.trace("V2")
+    trc, trp = c2.trace("V4 corrected"), c2.trace("V4 printed")
+    ok1 = tr1.nonincreasing and not tr1p.nonincreasing
+    ok2 = trc.nonincreasing and not trp.nonincreasing
+
+    def reading(name, tr):
+        return Reading(
+            name,
+            {"V0": tr.V0, "V_end": tr.V_end, "max_increase": tr.max_increase, "tol": tr.tol},
+            verdict(tr.nonincreasing),
+        )
+
+    return [
+        Claim(
+            id="thm1-lyapunov-numeric",
+            paper_ref="Sect. 3.1, Theorem 1, eqs. (7)-(10); Example 1",
+            statement="V2 of (7) is non-increasing along the closed loop of law (3) (compact "
+            "coupling, d f̂/dt = γW) on Example 1.",
+            status=verdict(ok1, corrected=True),
+            paper_value="V2 non-increasing (V̇2 ≤ −ζᵀΦζ ≤ 0)",
+            reproduced_value={
+                "max one-step increase (corrected law)": tr1.max_increase,
+                "tolerance": tr1.tol,
+                "max one-step increase (printed coupling)": tr1p.max_increase,
+                "final |q_i - q0| (corrected)": list(c1.final_errors),
+                "final |q_i - q0| (printed coupling)": list(c1p.final_errors),
+            },
+            readings=(reading("corrected law (3)", tr1), reading("printed coupling", tr1p)),
+            evidence=(T_NUM1, NB1),
+            notes=(
+                f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
+                "read agent-major, K3 = I: not given by the paper). Tolerance on one-step "
+                "increases = 10 × (step-halving error of V2)/steps. With the printed coupling "
+                "(b_i0 inside the sum) the proof's V2 increases and agent 1 (pinned, no "
+                "neighbours) loses the leader."
+            ),
+        ),
+        Claim(
+            id="thm2-lyapunov-numeric",
+            paper_ref="Sect. 3.2, Theorem 2, eqs. (20)-(21); Example 2",
+            statement="V4 of (20) is non-increasing along the closed loop of law (14)+(15) on "
+            "Example 2.",
+            status=verdict(ok2, corrected=True),
+            paper_value="V4 = V3 + (c2/2) zᵀMz + (1/2) Θ̃ᵀΞΘ̃ non-increasing",
+            reproduced_value={
+                "max one-step increase, corrected V4 (c2-weighted Θ̃ term)": trc.max_increase,
+                "tolerance (corrected)": trc.tol,
+                "max one-step increase, printed V4": trp.max_increase,
+                "printed V4 at 0 and T": [trp.V0, trp.V_end],
+            },
+            readings=(
+                reading("corrected V4", trc),
+                reading(f"printed V4 (c2 = {EXAMPLE2['c2']})", trp),
+            ),
+            evidence=(T_NUM2, NB2),
+            notes=(
+                f"Fixed-step RK4, T = {c2.t_end:g} s, h = {c2.h:g} s, Example 2 data. The "
+                "corrected V4 (parameter term weighted by c2, law (15) unchanged) decreases at "
+                "every step; the printed V4 increases because dV4/dt contains (1 − c2)zᵀYΘ̃."
+            ),
+        ),
+    ]
+
+
+def claims() -> list[Claim]:
+    """One claim per checked proof step, plus the numerical Lyapunov corroborations."""
+    out = []
+    for step in theorem1_steps(SIZES["N"], SIZES["n"]):
+        out.append(_step_claim(step, (T1, NB1) + ((T_ERR,) if step.residual_identified else ())))
+    for step in theorem2_steps(SIZES["N"], SIZES["n"], SIZES["d"]):
+        if step.id == "thm2-gain-conditions":
+            out.append(_gain_claim_extra(step))
+            continue
+        out.append(_step_claim(step, (T2, NB2) + ((T_ERR,) if step.residual_identified else ())))
+    out.extend(_corroboration_claims())
+    return out

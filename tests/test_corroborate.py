@@ -1,0 +1,84 @@
+"""Tests of the numerical Lyapunov corroboration (lagproof.proofs.corroborate)."""
+
+import numpy as np
+import pytest
+
+from lagproof.proofs.corroborate import (
+    corroborate_example1,
+    corroborate_example2,
+    example1_setup,
+    halving_tolerance,
+    lyapunov_check,
+    rk4,
+)
+
+#: RK4 is fourth order: halving h divides the error by ~16; accept 12..20 for rounding.
+RK4_RATIO_RANGE = (12.0, 20.0)
+#: A "real" increase must exceed the integration tolerance by at least this factor.
+MARGIN = 2.0
+
+
+def test_rk4_is_fourth_order():
+    def f(t, x):
+        return np.array([x[1], -x[0]])
+
+    errs = []
+    for h in (0.1, 0.05):
+        t, X = rk4(f, np.array([1.0, 0.0]), 2.0, h)
+        errs.append(abs(X[-1, 0] - np.cos(t[-1])))
+    assert RK4_RATIO_RANGE[0] < errs[0] / errs[1] < RK4_RATIO_RANGE[1]
+
+
+def test_example1_v2_corrected_vs_printed_coupling():
+    good = corroborate_example1("compact")
+    bad = corroborate_example1("printed")
+    tg, tb = good.trace("V2"), bad.trace("V2")
+    assert tg.nonincreasing and tg.V_end < tg.V0
+    assert not tb.nonincreasing and tb.max_increase > MARGIN * tb.tol
+    # agent 1 (pinned, no neighbours) loses the leader under the printed coupling
+    assert bad.final_errors[0] > bad.initial_errors[0] > good.final_errors[0]
+
+
+def test_example2_v4_corrected_vs_printed():
+    c = corroborate_example2()
+    tc, tp = c.trace("V4 corrected"), c.trace("V4 printed")
+    assert tc.nonincreasing and tc.V_end < tc.V0
+    assert not tp.nonincreasing and tp.max_increase > MARGIN * tp.tol
+    assert tp.V_end > tp.V0  # the printed V4 even ends higher than it starts
+
+
+def test_printed_coupling_residual_matches_symbolic():
+    """Numeric printed − compact coupling equals b_i0 (d_i − 1) ξ_i (thm1-law3-compact)."""
+    printed, _ = example1_setup(coupling="printed")
+    compact, _ = example1_setup(coupling="compact")
+    xi = np.random.default_rng(0).normal(size=(4, 2))
+    H = np.asarray(compact.H)
+    deg = -(H - np.diag(np.diag(H))).sum(1)
+    b = np.diag(H) - deg
+    expected = (b * (deg - 1))[:, None] * xi
+    got = printed.coupling_error(xi) - compact.coupling_error(xi)
+    np.testing.assert_allclose(got, expected, atol=1e-14)
+
+
+def test_bad_inputs_raise():
+    with pytest.raises(ValueError, match="h must"):
+        rk4(lambda t, x: x, np.zeros(1), 1.0, 0.0)
+    with pytest.raises(ValueError, match="t_end"):
+        rk4(lambda t, x: x, np.zeros(1), -1.0, 0.1)
+    with pytest.raises(ValueError, match="non-finite"):
+        lyapunov_check("V", np.array([1.0, np.nan]), 1e-6)
+    with pytest.raises(ValueError, match="tol"):
+        lyapunov_check("V", np.array([1.0, 0.5]), 0.0)
+    with pytest.raises(ValueError, match="halved grid"):
+        halving_tolerance(np.zeros(3), np.zeros(4))
+    with pytest.raises(ValueError, match="coupling"):
+        example1_setup(coupling="other")
+    with pytest.raises(ValueError, match="reading"):
+        example1_setup(reading="other")
+
+
+def test_lyapunov_check_detects_increase():
+    V = np.array([3.0, 2.0, 2.5, 1.0])
+    tr = lyapunov_check("V", V, 0.1)
+    assert not tr.nonincreasing and tr.max_increase == pytest.approx(0.5)
+    assert lyapunov_check("V", np.array([3.0, 2.0, 2.05]), 0.1).nonincreasing
