@@ -1,0 +1,322 @@
+"""Command line: certify Theorem 1's LMI for your own network.
+
+``python -m lagproof certify SCENARIO.toml [--out CERT.json]``
+    Read a network, gains and options from TOML, maximise the LMI margin (Clarabel,
+    SCS fallback), round P to rationals and prove Φ(P) ≻ 0, P ≻ 0 (and the Lyapunov
+    matrix ≻ 0) exactly.  Exit 0 after writing the certificate; exit 1 with the
+    refutation or the solver status otherwise; exit 2 on invalid input.
+``python -m lagproof certify --check CERT.json``
+    Re-verify a stored certificate in exact arithmetic (no solver).  Exit 0 if valid.
+
+Scenario format (every key is checked; unknown keys are errors)::
+
+    [graph]                 # one of: edges (+ pinned), adjacency (+ pinning), H
+    N = 4
+    edges = [[2, 3], [4, 2], [1, 4], [3, 4]]   # [sender, receiver(, weight)]; 0 = leader
+    pinned = [1, 2]                            # or a table {"1" = 0.5}
+    # adjacency = [[...]]  pinning = [...]      (a_ij > 0: agent i receives from j)
+    # H = [[...]]
+
+    [gains]
+    n = 2
+    K1 = {scale = 0.08, values = [1.4, 0.76]}  # per joint (all agents), or N x n lists
+    K2 = [0.1176, 0.1032]
+    beta = [2.425, 3.0]
+
+    [lmi]                    # optional
+    form = "derived"         # or "printed" (Sect. 3.1 as printed)
+    lyapunov = "PH"          # "PH" (PH + HᵀP), "HP" (HP + PHᵀ) or "none"
+    normalisation = "joint"  # see lagproof.lmi.maximise_margin
+    structured = true
+    decimals = 8             # rounding of P before the exact proof
+    P = [[...]]              # optional: certify this P instead of solving
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lagproof.certify import (
+    ExactProblem,
+    certify,
+    check_certificate,
+    load_certificate,
+    save_certificate,
+    to_fraction,
+)
+from lagproof.graphs import LeaderGraph
+from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS, maximise_margin
+
+__all__ = ["Scenario", "load_scenario", "main"]
+
+_KEYS = {
+    None: {"graph", "gains", "lmi", "name", "description"},
+    "graph": {"N", "edges", "pinned", "adjacency", "pinning", "H"},
+    "gains": {"n", "K1", "K2", "beta", "K3"},
+    "lmi": {"form", "lyapunov", "normalisation", "structured", "decimals", "P"},
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed, validated scenario: graph, exact problem and LMI options."""
+
+    name: str
+    graph: LeaderGraph
+    problem: ExactProblem
+    normalisation: str
+    structured: bool
+    decimals: int
+    P: tuple[tuple[Fraction, ...], ...] | None
+
+
+def _err(where: str, msg: str) -> ValueError:
+    return ValueError(f"{where}: {msg}")
+
+
+def _check_keys(table: dict, section: str | None, where: str) -> None:
+    unknown = set(table) - _KEYS[section]
+    if unknown:
+        label = f"[{section}]" if section else "top level"
+        raise _err(
+            where, f"unknown key(s) {sorted(unknown)} in {label}; allowed: {sorted(_KEYS[section])}"
+        )
+
+
+def _number(x: Any, key: str) -> Fraction:
+    if isinstance(x, bool) or not isinstance(x, int | float | str):
+        raise ValueError(f"{key}: expected a number, got {x!r}")
+    try:
+        return to_fraction(x)
+    except (ValueError, ZeroDivisionError) as exc:
+        raise ValueError(f"{key}: not a number ({x!r})") from exc
+
+
+def _matrix(x: Any, key: str) -> list[list[Fraction]]:
+    if not isinstance(x, list) or not x or not all(isinstance(r, list) for r in x):
+        raise ValueError(f"{key}: expected a non-empty list of rows")
+    return [[_number(v, f"{key}[{i}][{j}]") for j, v in enumerate(r)] for i, r in enumerate(x)]
+
+
+def _gain(x: Any, key: str, N: int, n: int) -> list[list[Fraction]]:
+    scale = Fraction(1)
+    if isinstance(x, dict):
+        bad = set(x) - {"scale", "values"}
+        if bad or "values" not in x:
+            raise ValueError(
+                f"{key}: a table needs 'values' (and optional 'scale'), got {sorted(x)}"
+            )
+        scale = _number(x.get("scale", 1), f"{key}.scale")
+        x = x["values"]
+        key = f"{key}.values"
+    if isinstance(x, int | float | str) and not isinstance(x, bool):
+        rows = [[_number(x, key)] * n for _ in range(N)]
+    elif isinstance(x, list) and x and all(not isinstance(v, list) for v in x):
+        if len(x) != n:
+            raise ValueError(f"{key}: per-joint gains need n = {n} values, got {len(x)}")
+        v = [_number(e, f"{key}[{j}]") for j, e in enumerate(x)]
+        rows = [list(v) for _ in range(N)]
+    else:
+        rows = _matrix(x, key)
+        if len(rows) != N or any(len(r) != n for r in rows):
+            raise ValueError(f"{key}: per-agent gains must be N x n = {N} x {n}")
+    out = [[scale * v for v in r] for r in rows]
+    if any(v <= 0 for r in out for v in r):
+        raise ValueError(f"{key}: gains must be positive definite (all entries > 0)")
+    return out
+
+
+def _graph(t: dict, where: str) -> LeaderGraph:
+    _check_keys(t, "graph", where)
+    kinds = [k for k in ("edges", "adjacency", "H") if k in t]
+    if len(kinds) != 1:
+        raise _err(where, "[graph] needs exactly one of 'edges', 'adjacency', 'H'")
+    try:
+        if kinds[0] == "H":
+            return LeaderGraph.from_H(np.array(_matrix(t["H"], "[graph].H"), dtype=float))
+        if kinds[0] == "adjacency":
+            if "pinning" not in t:
+                raise ValueError("[graph].pinning is required with adjacency")
+            A = np.array(_matrix(t["adjacency"], "[graph].adjacency"), dtype=float)
+            b = np.array([float(_number(v, "[graph].pinning")) for v in t["pinning"]])
+            return LeaderGraph.from_adjacency(A, b)
+        if "N" not in t or isinstance(t["N"], bool) or not isinstance(t["N"], int):
+            raise ValueError("[graph].N must be an integer (required with edges)")
+        edges = t["edges"]
+        if not isinstance(edges, list) or not all(isinstance(e, list) for e in edges):
+            raise ValueError("[graph].edges must be a list of [sender, receiver(, weight)]")
+        pinned = t.get("pinned", [])
+        if isinstance(pinned, dict):
+            pinned = {int(k): float(_number(v, f"[graph].pinned.{k}")) for k, v in pinned.items()}
+        return LeaderGraph.from_edges(t["N"], [tuple(e) for e in edges], pinned)
+    except ValueError as exc:
+        raise _err(where, f"[graph]: {exc}") from exc
+
+
+def load_scenario(path: Path | str) -> Scenario:
+    """Parse and validate a scenario TOML file (errors name the offending key)."""
+    path = Path(path)
+    where = path.name
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise _err(where, "file not found") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise _err(where, f"invalid TOML ({exc})") from exc
+    _check_keys(data, None, where)
+    for sec in ("graph", "gains"):
+        if not isinstance(data.get(sec), dict):
+            raise _err(where, f"missing section [{sec}]")
+    graph = _graph(data["graph"], where)
+    g = data["gains"]
+    _check_keys(g, "gains", where)
+    n = g.get("n")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise _err(where, "[gains].n must be a positive integer")
+    for key in ("K1", "K2", "beta"):
+        if key not in g:
+            raise _err(where, f"[gains].{key} is required")
+    try:
+        gains = {k: _gain(g[k], f"[gains].{k}", graph.N, n) for k in ("K1", "K2", "beta")}
+        if "K3" in g:
+            _gain(g["K3"], "[gains].K3", graph.N, n)  # validated; K3 does not enter Φ
+    except ValueError as exc:
+        raise _err(where, str(exc)) from exc
+    lmi = data.get("lmi", {})
+    if not isinstance(lmi, dict):
+        raise _err(where, "[lmi] must be a table")
+    _check_keys(lmi, "lmi", where)
+    form = lmi.get("form", "derived")
+    if form not in FORMS:
+        raise _err(where, f"[lmi].form must be one of {FORMS}, got {form!r}")
+    lyap = lmi.get("lyapunov", "PH")
+    if lyap not in (*LYAPUNOV_FORMS, "none"):
+        raise _err(where, f"[lmi].lyapunov must be 'PH', 'HP' or 'none', got {lyap!r}")
+    norm = lmi.get("normalisation", "joint")
+    if norm not in NORMALISATIONS:
+        raise _err(where, f"[lmi].normalisation must be one of {NORMALISATIONS}, got {norm!r}")
+    structured = lmi.get("structured", True)
+    if not isinstance(structured, bool):
+        raise _err(where, "[lmi].structured must be true or false")
+    decimals = lmi.get("decimals", 8)
+    if isinstance(decimals, bool) or not isinstance(decimals, int) or not 1 <= decimals <= 30:
+        raise _err(where, "[lmi].decimals must be an integer in 1..30")
+    P = None
+    if "P" in lmi:
+        try:
+            Pm = _matrix(lmi["P"], "[lmi].P")
+        except ValueError as exc:
+            raise _err(where, str(exc)) from exc
+        if len(Pm) != graph.N or any(len(r) != graph.N for r in Pm):
+            raise _err(where, f"[lmi].P must be N x N = {graph.N} x {graph.N}")
+        if any(Pm[i][j] != Pm[j][i] for i in range(graph.N) for j in range(i)):
+            raise _err(where, "[lmi].P must be symmetric")
+        P = tuple(tuple(r) for r in Pm)
+    H = [[to_fraction(x) for x in row] for row in graph.H]
+    problem = ExactProblem(
+        H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
+    )
+    name = data.get("name", path.stem)
+    return Scenario(str(name), graph, problem, norm, structured, decimals, P)
+
+
+def _fmt(x: Fraction) -> str:
+    return f"{float(x):.6g}"
+
+
+def _cmd_certify(scenario_path: str, out: str | None) -> int:
+    sc = load_scenario(scenario_path)
+    prob = sc.problem
+    print(
+        f"scenario {sc.name}: N = {prob.N}, n = {prob.n}, Φ {prob.form}, "
+        f"Lyapunov {prob.lyapunov or 'none'}"
+    )
+    if sc.P is not None:
+        P: Any = sc.P
+        print("using the P given in [lmi].P")
+        decimals = None
+    else:
+        res = maximise_margin(
+            prob.H_float(),
+            prob.gains(),
+            form=prob.form,
+            structured=sc.structured,
+            normalisation=sc.normalisation,
+            lyapunov=prob.lyapunov,
+        )
+        note = f" (fallback: {res.fallback})" if res.fallback else ""
+        print(
+            f"solver {res.solver}{note}: status {res.status}, margin t = "
+            f"{res.t if res.t is None else f'{res.t:.6g}'}"
+        )
+        if res.P is None:
+            print(f"NOT PROVEN: no candidate P (solver status {res.status})")
+            return 1
+        P, decimals = res.P, sc.decimals
+    result = certify(prob, P, decimals=decimals)
+    if not result.proven:
+        print(f"NOT PROVEN: {result.message}")
+        for r in result.refutations:
+            print(
+                f"  refutation of {r.which}: zeta^T M zeta = {r.value} "
+                f"(~{float(r.value):.6g}); zeta = [{', '.join(map(str, r.zeta))}]"
+            )
+        return 1
+    cert = result.certificate
+    target = Path(out) if out else Path(scenario_path).with_suffix(".cert.json")
+    save_certificate(cert, target)
+    print(
+        f"PROVEN: lambda_min(Phi) > {_fmt(cert.margin_lower_bound)}, "
+        f"lambda_min(P) > {_fmt(cert.P_lower_bound)}"
+        + (f", lambda_min(Q) > {_fmt(cert.Q_lower_bound)}" if prob.lyapunov else "")
+        + f" [{cert.method}]"
+    )
+    print(f"certificate written to {target}")
+    return 0
+
+
+def _cmd_check(path: str) -> int:
+    cert = load_certificate(path)
+    chk = check_certificate(cert)
+    print(
+        f"{path}: {chk.message} (Phi {chk.phi_ok}, P {chk.P_ok}, Q {chk.Q_ok}; "
+        f"{chk.method}); claimed lambda_min(Phi) > {_fmt(cert.margin_lower_bound)}"
+    )
+    return 0 if chk.valid else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m lagproof``; returns the exit status."""
+    parser = argparse.ArgumentParser(
+        prog="python -m lagproof",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("certify", help="certify Theorem 1's LMI for a scenario")
+    c.add_argument("scenario", nargs="?", help="scenario TOML file")
+    c.add_argument("--out", help="certificate path (default: SCENARIO.cert.json)")
+    c.add_argument("--check", metavar="CERT.json", help="re-verify a stored certificate")
+    args = parser.parse_args(argv)
+    if (args.scenario is None) == (args.check is None):
+        parser.error("give either SCENARIO.toml or --check CERT.json")
+    try:
+        if args.check:
+            return _cmd_check(args.check)
+        return _cmd_certify(args.scenario, args.out)
+    except (ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
