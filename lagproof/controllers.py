@@ -1,0 +1,554 @@
+"""The paper's distributed tracking laws, one class per law: eqs. (3), (11), (12) and (14)+(15).
+
+Every law is evaluated for all ``N`` agents at once (arrays of shape ``(N, n)``)
+and returns the torques ``τ`` together with the time derivative of its own
+estimator state (``f̂`` for eqs. (3), (11), (12); ``Θ̂`` for eq. (15)).
+
+Readings adopted (documented in the ledger):
+
+* **Coupling term of eq. (3).** The law is printed with ``b_i0`` *inside* the sum
+  over ``j``: ``Σ_j a_ij[(q_i − q_j) + b_i0 (q_i − q_0)]``.  The proof (compact
+  form, ``(H ⊗ I_n) ξ``) uses ``Σ_j a_ij (q_i − q_j) + b_i0 (q_i − q_0)``.  The
+  default ``coupling="compact"`` is the proof's reading (the one Theorem 1 is
+  about); ``coupling="printed"`` implements the printed text, in which the
+  leader term is multiplied by the in-degree ``Σ_j a_ij`` of agent ``i`` (so a
+  pinned agent without neighbours never sees ``q_0``).
+* **Adaptive law (9).** Printed ``f̂ = γ W``; the proof needs the update
+  ``d f̂/dt = γ W`` with ``W = (M⁻¹η) ∘ sgn(M⁻¹η) = |M⁻¹η|`` (elementwise).
+* **Eq. (3) is not smooth.** Besides the smooth ``η ∘ η ∘ sgn(η)`` term it keeps
+  ``f̂ ∘ sgn(M⁻¹η)``, a discontinuous term, so it is flagged ``discontinuous``
+  and simulated in sampled-data mode like eq. (12).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+import numpy as np
+
+from lagproof.leaders import LeaderSignals
+
+__all__ = [
+    "ControlLaw",
+    "Eq3FamilyLaw",
+    "Eq3Gains",
+    "Eq3Law",
+    "Eq11Law",
+    "Eq12Law",
+    "Eq14Gains",
+    "Eq14Law",
+    "GraphArrays",
+    "InformationUse",
+    "PlantTerms",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class PlantTerms:
+    """``M(q)`` (N, n, n), ``C(q, q̇) q̇`` (N, n) and ``G(q)`` (N, n) at the current state."""
+
+    M: np.ndarray
+    Cdq: np.ndarray
+    G: np.ndarray
+
+
+class RegressorPlant(Protocol):
+    """What eq. (14) needs from the plant model: the regressor of Property 3."""
+
+    def Y(self, q: np.ndarray, dq: np.ndarray, xi: np.ndarray, dxi: np.ndarray) -> np.ndarray: ...
+
+
+@dataclass(frozen=True, eq=False)
+class GraphArrays:
+    """Adjacency ``A`` (a_ij > 0 when i receives from j), pinning ``b`` and ``H = L + B``.
+
+    Parameters
+    ----------
+    adjacency : ndarray (N, N)
+        Nonnegative, zero diagonal.
+    pinning : ndarray (N,)
+        Nonnegative ``b_i0``.
+    """
+
+    adjacency: np.ndarray
+    pinning: np.ndarray
+
+    def __post_init__(self) -> None:
+        A = np.array(self.adjacency, dtype=float)
+        b = np.array(self.pinning, dtype=float)
+        if A.ndim != 2 or A.shape[0] != A.shape[1]:
+            raise ValueError(f"adjacency must be square (N, N), got shape {A.shape}")
+        if b.shape != (A.shape[0],):
+            raise ValueError(f"pinning must have shape ({A.shape[0]},), got {b.shape}")
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+            raise ValueError("adjacency and pinning must be finite")
+        if np.any(A < 0) or np.any(np.diag(A) != 0):
+            raise ValueError("adjacency must be nonnegative with zero diagonal")
+        if np.any(b < 0):
+            raise ValueError(f"pinning must be nonnegative, got {b.tolist()}")
+        deg = A.sum(axis=1)
+        H = np.diag(deg + b) - A
+        for arr in (A, b, H, deg):
+            arr.setflags(write=False)
+        object.__setattr__(self, "adjacency", A)
+        object.__setattr__(self, "pinning", b)
+        # cached: the laws evaluate the coupling at every sample / RHS call
+        object.__setattr__(self, "_H", H)
+        object.__setattr__(self, "_deg", deg)
+
+    @classmethod
+    def from_H(cls, H: np.ndarray) -> GraphArrays:
+        """From ``H = L + B``: ``a_ij = −H_ij`` (i ≠ j), ``b_i0`` = row sum of ``H``."""
+        H = np.asarray(H, dtype=float)
+        if H.ndim != 2 or H.shape[0] != H.shape[1]:
+            raise ValueError(f"H must be square, got shape {H.shape}")
+        A = -H.copy()
+        np.fill_diagonal(A, 0.0)
+        b = H.sum(axis=1)
+        if np.any(A < -1e-12) or np.any(b < -1e-12):
+            raise ValueError("H is not of the form L + B (off-diagonals ≤ 0, row sums ≥ 0)")
+        return cls(np.clip(A, 0, None), np.clip(b, 0, None))
+
+    @property
+    def N(self) -> int:
+        """Number of followers."""
+        return int(self.pinning.shape[0])
+
+    @property
+    def in_degree(self) -> np.ndarray:
+        """``Σ_j a_ij`` for each agent."""
+        return self._deg
+
+    @property
+    def H(self) -> np.ndarray:
+        """``H = L + B`` (Sect. 2)."""
+        return self._H
+
+    def consensus_error(self, q: np.ndarray, q0: np.ndarray) -> np.ndarray:
+        """``e_i = Σ_j a_ij (q_i − q_j) + b_i0 (q_i − q0)``, i.e. ``(H ⊗ I_n) ξ`` (N, n)."""
+        return self._H @ q - self.pinning[:, None] * q0
+
+    def printed_eq3_graph(self) -> GraphArrays:
+        """The graph whose :meth:`consensus_error` equals :meth:`printed_eq3_error`.
+
+        The printed sum ``Σ_j a_ij [(q_i − q_j) + b_i0 (q_i − q0)]`` is the compact
+        form with pinning ``b_i0 Σ_j a_ij`` instead of ``b_i0``.
+        """
+        return GraphArrays(self.adjacency, self.pinning * self._deg)
+
+    def printed_eq3_error(self, q: np.ndarray, q0: np.ndarray) -> np.ndarray:
+        """Eq. (3) as printed: ``Σ_j a_ij [(q_i − q_j) + b_i0 (q_i − q0)]`` (N, n)."""
+        deg = self._deg
+        lap = np.diag(deg) - self.adjacency
+        return lap @ q + (self.pinning * deg)[:, None] * (q - q0)
+
+
+@dataclass(frozen=True)
+class InformationUse:
+    """Which signals a law uses at follower ``i``.
+
+    Attributes
+    ----------
+    neighbour_positions, neighbour_velocities, own_velocity : bool
+    leader_position : str
+        ``"pinned followers only"`` (``b_i0 > 0``) for every law of the paper.
+    leader_velocity, leader_acceleration : bool
+        Used by every follower.
+    model : str
+        What must be known of the follower's own dynamics.
+    note : str
+    """
+
+    neighbour_positions: bool
+    neighbour_velocities: bool
+    own_velocity: bool
+    leader_position: str
+    leader_velocity: bool
+    leader_acceleration: bool
+    model: str
+    note: str = ""
+
+
+def _positive(name: str, value: object) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.ndim > 2:
+        raise ValueError(
+            f"{name} must be a scalar, (n,) or (N, n) array of diagonals, got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(
+            f"{name} must be positive definite (positive finite diagonal), got {arr.tolist()}"
+        )
+    arr.setflags(write=False)
+    return arr
+
+
+def _check_diag(name: str, arr: np.ndarray, N: int, n: int) -> None:
+    try:
+        np.broadcast_to(arr, (N, n))
+    except ValueError:
+        raise ValueError(
+            f"{name} has shape {arr.shape}; expected scalar, ({n},) or ({N}, {n})"
+        ) from None
+
+
+def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``M⁻¹ b`` for stacked matrices; closed form for 2×2 (much faster than LAPACK here)."""
+    if M.shape[-1] == 2:
+        a, c, d = M[..., 0, 0], M[..., 0, 1], M[..., 1, 1]
+        e = M[..., 1, 0]
+        b0, b1 = b[..., 0], b[..., 1]
+        det = a * d - c * e
+        out = np.empty(np.broadcast_shapes(b.shape, M.shape[:-1]))
+        out[..., 0] = (d * b0 - c * b1) / det
+        out[..., 1] = (a * b1 - e * b0) / det
+        return out
+    return np.linalg.solve(M, b[..., None])[..., 0]
+
+
+def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("kij,kj->ki", M, v)
+
+
+class ControlLaw(ABC):
+    """A distributed tracking law evaluated for all agents at once.
+
+    Attributes
+    ----------
+    equation : str
+        The paper's equation number(s).
+    discontinuous : bool
+        Whether ``τ`` contains ``sgn`` terms (then it is simulated in sampled-data mode).
+    estimate_name : str
+        Name of the per-agent estimator state.
+    """
+
+    equation: str = ""
+    discontinuous: bool = False
+    estimate_name: str = ""
+
+    @abstractmethod
+    def n_estimates(self, n: int, d: int) -> int:
+        """Length of the per-agent estimator state for ``n`` joints and ``d`` parameters."""
+
+    @abstractmethod
+    def check(self, N: int, n: int, d: int) -> None:
+        """Raise ``ValueError`` if the gains do not fit ``N`` agents with ``n`` joints."""
+
+    @property
+    @abstractmethod
+    def information_claimed(self) -> InformationUse:
+        """The signals the paper says the law uses."""
+
+    @property
+    @abstractmethod
+    def information_needed(self) -> InformationUse:
+        """The signals the formula really needs (read off the implementation)."""
+
+    @abstractmethod
+    def evaluate(
+        self,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        est: np.ndarray,
+        leader: LeaderSignals,
+        graph: GraphArrays,
+        terms: PlantTerms,
+        plant: RegressorPlant,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Torques ``τ`` (N, n) and estimator derivative (N, p) at time ``t``."""
+
+
+@dataclass(frozen=True, eq=False)
+class Eq3Gains:
+    """Gains of eqs. (3) and (12): positive diagonal ``K1, K2, K3, β`` and scalar ``γ > 0``.
+
+    Each matrix gain is given by its diagonal: a scalar, ``(n,)`` (per joint,
+    shared by all agents) or ``(N, n)`` (per agent and joint).
+
+    Parameters
+    ----------
+    K1, K2, K3, beta : array_like
+    gamma : float
+        Adaptation gain of eq. (9) (read as ``d f̂/dt = γ W``).
+    coupling : {"compact", "printed"}
+        Reading of the coupling term (module docstring).
+    """
+
+    K1: np.ndarray
+    K2: np.ndarray
+    K3: np.ndarray
+    beta: np.ndarray
+    gamma: float
+    coupling: Literal["compact", "printed"] = "compact"
+
+    def __post_init__(self) -> None:
+        for name in ("K1", "K2", "K3", "beta"):
+            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        if not (np.isfinite(self.gamma) and self.gamma > 0):
+            raise ValueError(f"gamma must be a positive finite number, got {self.gamma!r}")
+        if self.coupling not in ("compact", "printed"):
+            raise ValueError(f"coupling must be 'compact' or 'printed', got {self.coupling!r}")
+
+    def check(self, N: int, n: int) -> None:
+        """Raise ``ValueError`` unless every gain broadcasts to ``(N, n)``."""
+        for name in ("K1", "K2", "K3", "beta"):
+            _check_diag(name, getattr(self, name), N, n)
+
+
+class _DisturbanceLaw(ControlLaw):
+    """Shared machinery of eqs. (3), (11), (12): they differ only in the robust term."""
+
+    discontinuous = True
+    estimate_name = "fhat"
+
+    def __init__(self, gains: Eq3Gains):
+        if not isinstance(gains, Eq3Gains):
+            raise ValueError(f"gains must be Eq3Gains, got {type(gains).__name__}")
+        self.gains = gains
+
+    def n_estimates(self, n: int, d: int) -> int:
+        return n
+
+    def check(self, N: int, n: int, d: int) -> None:
+        self.gains.check(N, n)
+
+    @abstractmethod
+    def _robust(self, eta: np.ndarray) -> np.ndarray:
+        """The term multiplied by ``M K3``: ``η∘η∘sgn(η)`` (eq. (3)) or ``sgn(η)`` (eq. (12))."""
+
+    @property
+    def information_claimed(self) -> InformationUse:
+        return InformationUse(
+            neighbour_positions=True,
+            neighbour_velocities=False,
+            own_velocity=True,
+            leader_position="pinned followers only",
+            leader_velocity=True,
+            leader_acceleration=True,
+            model="not stated (adaptive only in the disturbance bound f*)",
+            note="Sect. 1/Remark 3: 'only positions measurement of the neighbors'.",
+        )
+
+    @property
+    def information_needed(self) -> InformationUse:
+        return InformationUse(
+            neighbour_positions=True,
+            neighbour_velocities=False,
+            own_velocity=True,
+            leader_position="pinned followers only",
+            leader_velocity=True,
+            leader_acceleration=True,
+            model="exact M_i, C_i, G_i (cancelled in τ_i and used in M_i⁻¹η_i)",
+            note="Position-only claim holds: η_i uses neighbours' positions and own velocity; "
+            "but the law needs the exact model of the follower, unlike eq. (14).",
+        )
+
+    def evaluate(self, t, q, dq, est, leader, graph, terms, plant):
+        """Eq. (3)/(12): ``τ = C q̇ + G + M q̈0 − M β η − M K3 ρ(η) − f̂ ∘ sgn(M⁻¹η)``.
+
+        ``η_i = (K1i + K2i) e_i + (q̇_i − q̇0)`` with ``e`` the coupling term and
+        ``d f̂/dt = γ |M⁻¹η|`` (eq. (9) read as an update law).
+        """
+        g = self.gains
+        if g.coupling == "compact":
+            e = graph.consensus_error(q, leader.q0)
+        else:
+            e = graph.printed_eq3_error(q, leader.q0)
+        eta = (g.K1 + g.K2) * e + (dq - leader.dq0)
+        minv_eta = _solve(terms.M, eta)
+        inner = leader.ddq0 - g.beta * eta - g.K3 * self._robust(eta)
+        tau = terms.Cdq + terms.G + _matvec(terms.M, inner) - est * np.sign(minv_eta)
+        return tau, g.gamma * np.abs(minv_eta)
+
+
+class Eq3FamilyLaw(_DisturbanceLaw):
+    """Eqs. (3)/(12) with robust term ``M K3 |η|^p ∘ sgn(η)`` (elementwise).
+
+    ``p = 2`` is eq. (3) (``η ∘ η ∘ sgn η``), ``p = 0`` is eq. (12) (``sgn η``).
+    ``p`` may be given per agent, shape ``(N,)``, so that runs of both laws can be
+    stacked into one network (:meth:`lagproof.simulate.Network.stack`).
+
+    Parameters
+    ----------
+    gains : Eq3Gains
+    power : float or array (N,)
+        Nonnegative exponents.
+    """
+
+    equation = "(3)/(12)"
+
+    def __init__(self, gains: Eq3Gains, power: float | np.ndarray):
+        super().__init__(gains)
+        p = np.array(power, dtype=float)
+        if p.ndim > 1 or not np.all(np.isfinite(p)) or np.any(p < 0):
+            raise ValueError(f"power must be a nonnegative scalar or (N,) array, got {power!r}")
+        self.power = p if p.ndim == 0 else p[:, None]
+
+    def check(self, N: int, n: int, d: int) -> None:
+        super().check(N, n, d)
+        if self.power.ndim and self.power.shape[0] != N:
+            raise ValueError(f"power has {self.power.shape[0]} entries, expected N = {N}")
+
+    def _robust(self, eta: np.ndarray) -> np.ndarray:
+        return np.abs(eta) ** self.power * np.sign(eta)
+
+
+class Eq3Law(_DisturbanceLaw):
+    """Eq. (3): robust term ``M K3 (η ∘ η ∘ sgn η)``, Theorem 1.
+
+    Parameters
+    ----------
+    gains : Eq3Gains
+    """
+
+    equation = "(3)"
+
+    def _robust(self, eta: np.ndarray) -> np.ndarray:
+        return eta * np.abs(eta)
+
+
+class Eq12Law(_DisturbanceLaw):
+    """Eq. (12) (Remark 2): robust term ``M K3 sgn(η)``, the chattering variant.
+
+    Parameters
+    ----------
+    gains : Eq3Gains
+    """
+
+    equation = "(12)"
+
+    def _robust(self, eta: np.ndarray) -> np.ndarray:
+        return np.sign(eta)
+
+
+class Eq11Law(Eq3Law):
+    """Eq. (11): eq. (3) with scalar ``K1 = K2 = K3 = k`` and scalar ``β``.
+
+    Parameters
+    ----------
+    k, beta, gamma : float
+        Positive scalars.
+    """
+
+    equation = "(11)"
+
+    def __init__(self, k: float, beta: float, gamma: float):
+        for name, v in (("k", k), ("beta", beta)):
+            if np.ndim(v) != 0:
+                raise ValueError(f"{name} must be a scalar for eq. (11), got shape {np.shape(v)}")
+        super().__init__(Eq3Gains(K1=k, K2=k, K3=k, beta=beta, gamma=gamma))
+
+
+@dataclass(frozen=True, eq=False)
+class Eq14Gains:
+    """Gains of eqs. (14)-(15): ``c1 > 0`` and ``Γ_i`` symmetric positive definite.
+
+    Parameters
+    ----------
+    c1 : float
+        Feedback gain of the virtual control ``v*``.
+    Gamma : float or array (d, d) or (N, d, d)
+        Adaptation gain; a scalar means ``Γ_i = Gamma · I_d``.
+    c2 : float, optional
+        Only appears in the proof (eq. (20)), not in the law; kept for the record.
+    """
+
+    c1: float
+    Gamma: np.ndarray
+    c2: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.c1) and self.c1 > 0):
+            raise ValueError(f"c1 must be a positive finite number, got {self.c1!r}")
+        if self.c2 is not None and not (np.isfinite(self.c2) and self.c2 > 0):
+            raise ValueError(f"c2 must be a positive finite number, got {self.c2!r}")
+        G = np.array(self.Gamma, dtype=float)
+        if G.ndim == 0:
+            if not (np.isfinite(G) and G > 0):
+                raise ValueError(f"Gamma must be positive, got {G}")
+        elif G.ndim in (2, 3) and G.shape[-1] == G.shape[-2]:
+            if not np.all(np.isfinite(G)) or not np.allclose(G, np.swapaxes(G, -1, -2)):
+                raise ValueError("Gamma must be finite and symmetric")
+            if np.any(np.linalg.eigvalsh(G) <= 0):
+                raise ValueError("Gamma must be positive definite")
+        else:
+            raise ValueError(f"Gamma must be a scalar, (d, d) or (N, d, d), got shape {G.shape}")
+        G.setflags(write=False)
+        object.__setattr__(self, "Gamma", G)
+
+
+class Eq14Law(ControlLaw):
+    """Eq. (14) with adaptation (15): ``τ_i = Y_i(q_i, q̇_i, v*_i, v̇*_i) Θ̂_i − z_i``.
+
+    ``v*_i = q̇0 − c1 e_i``, ``z_i = q̇_i − v*_i``, ``dΘ̂_i/dt = −Γ_i Y_iᵀ z_i``.
+    ``v̇*_i = q̈0 − c1 ė_i`` with ``ė_i = Σ_j a_ij (q̇_i − q̇_j) + b_i0 (q̇_i − q̇0)``:
+    the regressor needs the *neighbours' velocities* (see :attr:`information_needed`).
+
+    Parameters
+    ----------
+    gains : Eq14Gains
+    """
+
+    equation = "(14)+(15)"
+    discontinuous = False
+    estimate_name = "theta_hat"
+
+    def __init__(self, gains: Eq14Gains):
+        if not isinstance(gains, Eq14Gains):
+            raise ValueError(f"gains must be Eq14Gains, got {type(gains).__name__}")
+        self.gains = gains
+
+    def n_estimates(self, n: int, d: int) -> int:
+        return d
+
+    def check(self, N: int, n: int, d: int) -> None:
+        G = self.gains.Gamma
+        if G.ndim == 2 and G.shape != (d, d):
+            raise ValueError(f"Gamma has shape {G.shape}, expected ({d}, {d})")
+        if G.ndim == 3 and G.shape != (N, d, d):
+            raise ValueError(f"Gamma has shape {G.shape}, expected ({N}, {d}, {d})")
+
+    @property
+    def information_claimed(self) -> InformationUse:
+        return InformationUse(
+            neighbour_positions=True,
+            neighbour_velocities=False,
+            own_velocity=True,
+            leader_position="pinned followers only",
+            leader_velocity=True,
+            leader_acceleration=True,
+            model="regressor Y_i only (Θ_i adapted)",
+            note="Sect. 3.2 stresses only that a subset of followers knows q0.",
+        )
+
+    @property
+    def information_needed(self) -> InformationUse:
+        return InformationUse(
+            neighbour_positions=True,
+            neighbour_velocities=True,
+            own_velocity=True,
+            leader_position="pinned followers only",
+            leader_velocity=True,
+            leader_acceleration=True,
+            model="regressor Y_i only (Θ_i adapted)",
+            note="v̇*_i = q̈0 − c1 ė_i contains Σ_j a_ij (q̇_i − q̇_j): neighbours' velocities.",
+        )
+
+    def evaluate(self, t, q, dq, est, leader, graph, terms, plant):
+        """Eqs. (14)-(15) for all agents; returns ``τ`` (N, n) and ``dΘ̂/dt`` (N, d)."""
+        c1 = self.gains.c1
+        e = graph.consensus_error(q, leader.q0)
+        de = graph.consensus_error(dq, leader.dq0)
+        vstar = leader.dq0 - c1 * e
+        dvstar = leader.ddq0 - c1 * de
+        z = dq - vstar
+        Y = plant.Y(q, dq, vstar, dvstar)  # (N, n, d)
+        tau = np.einsum("kij,kj->ki", Y, est) - z
+        ytz = np.einsum("kij,ki->kj", Y, z)
+        G = self.gains.Gamma
+        dest = -G * ytz if G.ndim == 0 else -np.einsum("...ab,...b->...a", G, ytz)
+        return tau, dest

@@ -1,0 +1,223 @@
+"""Plotting helpers for closed-loop runs (tracking curves, phase portraits, torque zooms).
+
+Figures use the Agg backend and are saved reproducibly: PNG without the
+``Software`` entry, PDF without ``CreationDate``/``Producer``, written through
+:func:`lagproof._atomic.atomic_path`.  Data files are CSV with a fixed number
+format so that reruns are byte-identical.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from lagproof._atomic import atomic_path, atomic_write_text
+from lagproof.simulate import SimulationResult
+
+__all__ = [
+    "AGENT_COLOURS",
+    "csv_text",
+    "plot_phase_portraits",
+    "plot_torque_zoom",
+    "plot_tracking",
+    "save_figure",
+    "tracking_columns",
+    "write_csv",
+]
+
+#: One colour per follower (tab10), leader in black dashed.
+AGENT_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+
+_STYLE = {
+    "font.size": 9,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "svg.hashsalt": "lagproof",
+}
+
+
+def _colour(i: int) -> str:
+    return AGENT_COLOURS[i % len(AGENT_COLOURS)]
+
+
+def _decimate(result: SimulationResult, dt: float | None) -> np.ndarray:
+    """Indices of ``result.t`` at spacing about ``dt`` (all samples if ``dt`` is None)."""
+    if dt is None:
+        return np.arange(result.t.size)
+    step = max(1, round(dt / float(np.median(np.diff(result.t)))))
+    return np.arange(0, result.t.size, step)
+
+
+def plot_tracking(
+    result: SimulationResult,
+    which: str = "q",
+    *,
+    dt: float | None = 0.05,
+    title: str | None = None,
+) -> plt.Figure:
+    """One panel per joint: every follower's ``q_ij`` (or ``q̇_ij``) and the leader's.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    which : {"q", "dq"}
+    dt : float, optional
+        Plot spacing in seconds (decimation of the stored output).
+    title : str, optional
+    """
+    if which not in ("q", "dq"):
+        raise ValueError(f"which must be 'q' or 'dq', got {which!r}")
+    idx = _decimate(result, dt)
+    t = result.t[idx]
+    x = (result.q if which == "q" else result.dq)[idx]
+    x0 = (result.q0 if which == "q" else result.dq0)[idx]
+    sym, unit = ("q", "rad") if which == "q" else (r"\dot q", "rad/s")
+    with plt.rc_context(_STYLE):
+        fig, axes = plt.subplots(
+            result.n, 1, figsize=(6.4, 2.1 * result.n), sharex=True, squeeze=False
+        )
+        for j, ax in enumerate(axes[:, 0]):
+            for i in range(result.N):
+                ax.plot(
+                    t,
+                    x[:, i, j],
+                    color=_colour(i),
+                    lw=1.0,
+                    label=f"${sym}_{{{i + 1}{j + 1}}}$ (follower {i + 1})",
+                )
+            ax.plot(t, x0[:, j], "k--", lw=1.2, label=f"${sym}_{{0{j + 1}}}$ (leader)")
+            ax.set_ylabel(f"joint {j + 1}: ${sym}$ [{unit}]")
+            ax.legend(loc="upper right", ncol=3)
+        axes[-1, 0].set_xlabel("time t [s]")
+        if title:
+            axes[0, 0].set_title(title)
+        fig.tight_layout()
+    return fig
+
+
+def plot_torque_zoom(
+    results: Sequence[tuple[str, SimulationResult]],
+    agent: int = 0,
+    joint: int = 0,
+    span: float = 0.5,
+) -> plt.Figure:
+    """The applied torque ``τ_ij`` at every sample over the last ``span`` seconds.
+
+    Uses ``tau_fine`` (full-rate record of a sampled-data run).
+    """
+    with plt.rc_context(_STYLE):
+        fig, ax = plt.subplots(figsize=(6.4, 2.4))
+        for k, (label, r) in enumerate(results):
+            if r.t_fine is None:
+                raise ValueError(f"result {label!r} has no full-rate torque (fine_window)")
+            w = r.t_fine >= r.t_fine[-1] - span
+            ax.step(
+                r.t_fine[w],
+                r.tau_fine[w, agent, joint],
+                where="post",
+                lw=0.8,
+                color=_colour(k),
+                label=label,
+            )
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel(f"$\\tau_{{{agent + 1}{joint + 1}}}$ [N m]")
+        ax.legend(loc="upper right")
+        fig.tight_layout()
+    return fig
+
+
+def plot_phase_portraits(
+    result: SimulationResult,
+    windows: dict[str, tuple[float, float]],
+    *,
+    highlight: str = "late",
+    dt: float | None = 0.02,
+) -> plt.Figure:
+    """``q_ij`` against ``q̇_ij`` per joint on ``windows["full"]``; ``windows[highlight]`` in purple.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    windows : dict
+        Needs a ``"full"`` window; ``highlight`` names the sub-window drawn in purple.
+    """
+    if "full" not in windows or highlight not in windows:
+        raise ValueError(f"windows must contain 'full' and {highlight!r}, got {sorted(windows)}")
+    idx = _decimate(result, dt)
+    t, q, dq = result.t[idx], result.q[idx], result.dq[idx]
+    q0, dq0 = result.q0[idx], result.dq0[idx]
+    lo, hi = windows["full"]
+    late_lo, late_hi = windows[highlight]
+    w = (t >= lo) & (t <= hi)
+    wl = (t >= late_lo) & (t <= late_hi)
+    with plt.rc_context(_STYLE):
+        fig, axes = plt.subplots(1, result.n, figsize=(3.3 * result.n, 3.2), squeeze=False)
+        for j, ax in enumerate(axes[0]):
+            for i in range(result.N):
+                ax.plot(
+                    q[w, i, j], dq[w, i, j], color=_colour(i), lw=0.7, label=f"follower {i + 1}"
+                )
+                ax.plot(q[wl, i, j], dq[wl, i, j], color="purple", lw=1.4)
+            ax.plot(q0[w, j], dq0[w, j], "k--", lw=1.0, label="leader")
+            ax.set_xlabel(f"$q_{{i{j + 1}}}$ [rad]")
+            ax.set_ylabel(f"$\\dot q_{{i{j + 1}}}$ [rad/s]")
+            ax.set_title(f"joint {j + 1}; purple: t in [{late_lo:g}, {late_hi:g}] s")
+        axes[0, 0].legend(loc="lower left", fontsize=7)
+        fig.tight_layout()
+    return fig
+
+
+def save_figure(fig: plt.Figure, outdir: Path, stem: str) -> list[Path]:
+    """Save ``fig`` as ``stem.png`` and ``stem.pdf`` reproducibly and close it."""
+    outdir = Path(outdir)
+    paths = []
+    for ext, meta in (
+        ("png", {"Software": None}),
+        ("pdf", {"CreationDate": None, "Producer": None, "Creator": None}),
+    ):
+        target = outdir / f"{stem}.{ext}"
+        with atomic_path(target) as tmp:
+            fig.savefig(tmp, format=ext, dpi=150, metadata=meta)
+        paths.append(target)
+    plt.close(fig)
+    return paths
+
+
+def csv_text(header: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "%.9g") -> str:
+    """CSV text with a header line and a fixed number format (deterministic)."""
+    data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
+    if data.shape[1] != len(header):
+        raise ValueError(f"{len(header)} header names for {data.shape[1]} columns")
+    rows = [",".join(fmt % v for v in row) for row in data]
+    return ",".join(header) + "\n" + "\n".join(rows) + "\n"
+
+
+def write_csv(path: Path, header: Sequence[str], columns: Sequence[np.ndarray]) -> Path:
+    """Write :func:`csv_text` atomically to ``path``."""
+    return atomic_write_text(path, csv_text(header, columns))
+
+
+def tracking_columns(
+    result: SimulationResult, which: str = "q", dt: float | None = 0.05
+) -> tuple[list[str], list[np.ndarray]]:
+    """Header and columns (t, leader, followers) of a tracking figure's data."""
+    idx = _decimate(result, dt)
+    x = (result.q if which == "q" else result.dq)[idx]
+    x0 = (result.q0 if which == "q" else result.dq0)[idx]
+    header, cols = ["t"], [result.t[idx]]
+    for j in range(result.n):
+        header.append(f"{which}0_{j + 1}")
+        cols.append(x0[:, j])
+        for i in range(result.N):
+            header.append(f"{which}{i + 1}_{j + 1}")
+            cols.append(x[:, i, j])
+    return header, cols

@@ -1,0 +1,625 @@
+"""Ledger entries for the simulation claims of Sect. 4 (Examples 1 and 2, Figs. 2-8).
+
+Every status is decided from closed-loop runs of :mod:`paper_repro.examples`
+(computed once per process) through :mod:`lagproof.metrics`:
+
+* tracking: the residual error over the last 10 % of the horizon relative to
+  the leader's amplitude per joint: at most :data:`STRICT_REL` counts as
+  tracking (reproduced), at most :data:`QUALITATIVE_REL` as qualitative
+  tracking (partially reproduced: the curves lie on the leader's at figure
+  scale but the error has not gone to zero), beyond that as not reproduced;
+* chattering: total variation per second of the applied torque and its energy
+  share above :data:`F_CUT` Hz, over the last ``FINE_WINDOW`` seconds, both laws
+  at the same sampling period; "chattering-free" means a share below
+  :data:`SMOOTH_HF_SHARE`.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from lagproof.controllers import GraphArrays
+from lagproof.leaders import LeaderSignals
+from lagproof.metrics import (
+    chattering_index,
+    lyapunov_theorem2,
+    residual_error,
+    settling_time,
+)
+from lagproof.simulate import SimulationResult
+from paper_repro.data import EXAMPLE1, EXAMPLE2, FIG8_WINDOWS, UNSPECIFIED
+from paper_repro.examples import (
+    EX1_VARIANTS,
+    FINE_WINDOW,
+    HORIZON_EX1,
+    HORIZON_EX2,
+    K3_DEFAULT,
+    SAMPLE_PERIOD,
+    example1,
+    example2,
+    run_example1_batch,
+    run_example2,
+)
+from paper_repro.ledger import Claim, Reading, verdict
+
+__all__ = [
+    "F_CUT",
+    "QUALITATIVE_REL",
+    "SMOOTH_HF_SHARE",
+    "STRICT_REL",
+    "chattering_summary",
+    "claims",
+    "tracking_summary",
+]
+
+NB1 = "notebooks/05_example1_simulation.ipynb"
+NB2 = "notebooks/06_example2_simulation.ipynb"
+TS = "tests/test_simulate.py"
+TC = "tests/test_controllers.py"
+TM = "tests/test_metrics.py"
+ROUND = 6
+
+#: Residual / leader amplitude at most this: tracking (asymptotic claim reproduced).
+STRICT_REL = 0.01
+#: Residual / leader amplitude at most this: qualitative tracking only.
+QUALITATIVE_REL = 0.25
+#: Absolute thresholds (rad, rad/s) for the reported settling times.
+SETTLE_Q = (0.05, 0.01)
+SETTLE_DQ = 0.05
+#: Chattering: energy above this frequency (Hz) counts as chattering.  The leaders'
+#: frequencies are at most 0.3 Hz, so 5 Hz is far above the reference's band.
+F_CUT = 5.0
+#: A torque with less than this share of its energy above F_CUT is called chattering-free.
+SMOOTH_HF_SHARE = 0.01
+#: Residual window: last fraction of the horizon.
+RESIDUAL_FRACTION = 0.1
+
+
+def _r(x: float) -> float:
+    x = float(x)
+    return x if not np.isfinite(x) else float(f"{x:.{ROUND}g}")
+
+
+def _rl(a: np.ndarray) -> list:
+    return [[_r(v) for v in row] for row in np.atleast_2d(a)]
+
+
+def _amplitudes(r: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
+    """Leader amplitudes per joint (half peak-to-peak) of q0 and q̇0 over the run."""
+    aq = 0.5 * (r.q0.max(axis=0) - r.q0.min(axis=0))
+    adq = 0.5 * (r.dq0.max(axis=0) - r.dq0.min(axis=0))
+    return aq, adq
+
+
+def tracking_summary(r: SimulationResult, horizon: float | None = None) -> dict:
+    """Settling times, residual errors and the tracking verdict of one run.
+
+    Parameters
+    ----------
+    r : SimulationResult
+    horizon : float, optional
+        Judge the run truncated at this time (to measure the horizon's influence).
+    """
+    if horizon is not None:
+        w = r.t <= horizon + 1e-9
+        t, eq, edq = r.t[w], r.position_error[w], r.velocity_error[w]
+    else:
+        t, eq, edq = r.t, r.position_error, r.velocity_error
+    aq, adq = _amplitudes(r)
+    res_q = residual_error(t, eq, RESIDUAL_FRACTION)
+    res_dq = residual_error(t, edq, RESIDUAL_FRACTION)
+    # the same measure one residual window earlier: is the error still shrinking?
+    t_prev = t[-1] - RESIDUAL_FRACTION * (t[-1] - t[0])
+    wp = t <= t_prev + 1e-9
+    prev_q = residual_error(t[wp], eq[wp], RESIDUAL_FRACTION / (1 - RESIDUAL_FRACTION))
+    rel = max(float(np.max(res_q.max_abs / aq)), float(np.max(res_dq.max_abs / adq)))
+    settle = {f"q<{thr:g}": settling_time(t, eq, thr).worst for thr in SETTLE_Q}
+    settle[f"dq<{SETTLE_DQ:g}"] = settling_time(t, edq, SETTLE_DQ).worst
+    return {
+        "horizon": _r(t[-1]),
+        "residual_q_max": _r(res_q.worst),
+        "residual_dq_max": _r(res_dq.worst),
+        "residual_q_previous_window": _r(prev_q.worst),
+        "residual_relative_to_leader_amplitude": _r(rel),
+        "residual_q_per_agent": [_r(v) for v in res_q.max_abs.max(axis=1)],
+        "settling_times_worst": {k: _r(v) for k, v in settle.items()},
+        "strict": rel <= STRICT_REL,
+        "qualitative": rel <= QUALITATIVE_REL,
+    }
+
+
+def _track_status(s: dict) -> str:
+    return verdict(s["strict"] or s["qualitative"], partial=not s["strict"])
+
+
+def chattering_summary(r: SimulationResult) -> dict:
+    """Chattering index of the applied torque over the run's full-rate window."""
+    c = chattering_index(r.t_fine, r.tau_fine, F_CUT)
+    return {
+        "tv_per_s_mean": _r(c.total_variation_per_s.mean()),
+        "tv_per_s_max": _r(c.total_variation_per_s.max()),
+        "hf_share_mean": _r(c.hf_energy_share.mean()),
+        "hf_share_max": _r(c.hf_energy_share.max()),
+        "window": [_r(c.window[0]), _r(c.window[1])],
+    }
+
+
+@cache
+def _reference_tv() -> float:
+    """TV/s of the smooth torque that makes every follower move exactly like the leader.
+
+    ``M_i(q0) q̈0 + C_i(q0, q̇0) q̇0 + G_i(q0)`` (Example 1, no disturbance),
+    sampled at ``SAMPLE_PERIOD`` over the chattering window: the scale of a
+    chattering-free torque.
+    """
+    s = example1()
+    t = np.arange(HORIZON_EX1 - FINE_WINDOW, HORIZON_EX1 + 1e-9, SAMPLE_PERIOD)
+    lead = s.leader.signals(t)
+    N = s.network.N
+    tau = np.empty((t.size, N, 2))
+    for k in range(t.size):  # output grid only
+        q = np.broadcast_to(lead.q0[k], (N, 2)).copy()
+        dq = np.broadcast_to(lead.dq0[k], (N, 2)).copy()
+        terms = s.network.fast.terms(q, dq)
+        tau[k] = np.einsum("kij,j->ki", terms.M, lead.ddq0[k]) + terms.Cdq + terms.G
+    return float(chattering_index(t, tau, F_CUT).total_variation_per_s.mean())
+
+
+def _uses_neighbour(law_name: str, signal: str) -> bool:
+    """Does τ_i change when a neighbour's ``signal`` (``"q"`` or ``"dq"``) is perturbed?
+
+    Evaluated on Example 1's network for law (3) and Example 2's for law (14), at a
+    random state (fixed seed); agent 1 (0-based) receives from agent 3 (a_{24} = 1).
+    """
+    rng = np.random.default_rng(5)
+    s = example1() if law_name == "eq3" else example2()
+    net, law = s.network, s.law
+    N, n, d = net.N, net.n, net.d
+    q, dq = rng.normal(size=(N, n)), rng.normal(size=(N, n))
+    est = rng.normal(size=(N, law.n_estimates(n, d)))
+    lead = LeaderSignals(rng.normal(size=n), rng.normal(size=n), rng.normal(size=n))
+    graph: GraphArrays = net.graph
+    i, j = 1, 3
+    if graph.adjacency[i, j] <= 0:
+        raise ValueError("expected agent 2 to receive from agent 4 in the printed graph")
+
+    def tau_i(q_: np.ndarray, dq_: np.ndarray) -> np.ndarray:
+        return law.evaluate(0.0, q_, dq_, est, lead, graph, net.fast.terms(q_, dq_), net.fast)[0][i]
+
+    base = tau_i(q, dq)
+    q2, dq2 = q.copy(), dq.copy()
+    (q2 if signal == "q" else dq2)[j] += 0.1
+    return bool(np.max(np.abs(tau_i(q2, dq2) - base)) > 1e-9)
+
+
+def _interval_claims() -> list[Claim]:
+    out = []
+    for ex, key, ref, name in (
+        (EXAMPLE1, "ex1-x0-interval", "Sect. 4, Example 1, initial values", "Example 1"),
+        (EXAMPLE2, "ex2-x0-interval", "Sect. 4, Example 2, initial values", "Example 2"),
+    ):
+        x0 = np.asarray(ex["x0"])
+        lo, hi = ex["x0_interval"]
+        outside = x0[(x0 <= lo) | (x0 >= hi)]
+        out.append(
+            Claim(
+                id=key,
+                paper_ref=ref,
+                statement=f"The printed initial vector of {name} lies in ({lo:g}, {hi:g}).",
+                status=verdict(outside.size == 0),
+                paper_value=f"in ({lo:g}, {hi:g})",
+                reproduced_value={
+                    "n_values": int(x0.size),
+                    "n_outside": int(outside.size),
+                    "range": [_r(x0.min()), _r(x0.max())],
+                    "outside": [_r(v) for v in outside],
+                },
+                evidence=(f"{TS}::test_printed_initial_values_split",),
+                notes=f"{outside.size} of {x0.size} printed values lie outside the stated "
+                "interval; the simulations use the printed values.",
+            )
+        )
+    return out
+
+
+@cache
+def claims() -> list[Claim]:
+    """All simulation claims (Figs. 2-8, Remark 2, the unspecified choices)."""
+    batch = run_example1_batch()
+    r3, r12 = batch[("eq3", "base")], batch[("eq12", "base")]
+    s3, s12 = tracking_summary(r3), tracking_summary(r12)
+    c3, c12 = chattering_summary(r3), chattering_summary(r12)
+    f_neg = int(np.sum(example1().initial.est < 0))
+    fstar = float(EXAMPLE1["disturbance"]["scale"]) * np.asarray(EXAMPLE1["disturbance"]["amp"])
+    choice = (
+        f"K3 = {K3_DEFAULT:g} I (unspecified), horizon {HORIZON_EX1:g} s (unspecified), "
+        f"ZOH sampling {SAMPLE_PERIOD * 1e3:g} ms with RK4 between samples (unspecified); "
+        "coupling read as (H ⊗ I)ξ; gains per joint; d f̂/dt = γ|M⁻¹η| for eq. (9)."
+    )
+    out: list[Claim] = []
+
+    # -- Example 1: tracking under law (3) and law (12) ---------------------------------
+    for law, s, ref, fig in (
+        ("eq3", s3, "Sect. 4, Example 1, Theorem 1, Figs. 2-3", "Figs. 2-3"),
+        ("eq12", s12, "Sect. 3.1, Remark 2 (eq. (13)), Example 1, Fig. 4", "Fig. 4"),
+    ):
+        eq = "(3)" if law == "eq3" else "(12)"
+        out.append(
+            Claim(
+                id=f"ex1-{law}-tracking",
+                paper_ref=ref,
+                statement=f"Under law {eq}, all four followers' joint angles and velocities "
+                f"converge to the leader's ({fig}).",
+                status=_track_status(s),
+                paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
+                reproduced_value=s,
+                evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+                notes=(
+                    f"{choice} Residual max|q_i - q0| over the last 10 % of the horizon: "
+                    f"{s['residual_q_max']:g} rad (previous window "
+                    f"{s['residual_q_previous_window']:g} rad), max|dq_i - dq0| "
+                    f"{s['residual_dq_max']:g} rad/s; "
+                    f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
+                    "Settling (worst agent/joint): "
+                    + ", ".join(f"{k}: {v:g} s" for k, v in s["settling_times_worst"].items())
+                    + f". {f_neg} of the 8 printed f̂_i(0) are negative although f̂ estimates the "
+                    f"bound f* = {fstar.tolist()} >= 0; f̂ only grows (d f̂/dt >= 0), so where "
+                    "f̂ < f* the disturbance is not dominated and a residual error remains."
+                ),
+            )
+        )
+
+    # -- Remark 2: does law (3) remove the chattering of law (12)? ----------------------
+    readings = []
+    per_h = {}
+    for name, _k3, _c, _g, hold in EX1_VARIANTS:
+        if name != "base" and not name.startswith("h="):
+            continue
+        a, b = chattering_summary(batch[("eq3", name)]), chattering_summary(batch[("eq12", name)])
+        h_ms = SAMPLE_PERIOD * hold * 1e3
+        reduces = a["tv_per_s_mean"] < b["tv_per_s_mean"]
+        free = a["hf_share_max"] < SMOOTH_HF_SHARE
+        per_h[f"h={h_ms:g}ms"] = {"eq3": a, "eq12": b}
+        readings.append(
+            Reading(
+                name=f"sampling {h_ms:g} ms: TV/s (3) vs (12), HF share (3) vs (12)",
+                value=[
+                    a["tv_per_s_mean"],
+                    b["tv_per_s_mean"],
+                    a["hf_share_mean"],
+                    b["hf_share_mean"],
+                ],
+                status=verdict(reduces, partial=not free),
+            )
+        )
+    chatters12 = c12["hf_share_mean"] > 0.5
+    reduces = c3["tv_per_s_mean"] < c12["tv_per_s_mean"]
+    free3 = c3["hf_share_max"] < SMOOTH_HF_SHARE
+    ref_tv = _reference_tv()
+    out.append(
+        Claim(
+            id="ex1-eq3-removes-chattering",
+            paper_ref="Abstract; Sect. 3.1 Remark 2; Sect. 4 (Fig. 4 vs Fig. 3); Sect. 5",
+            statement="Law (12) chatters during tracking; law (3) eliminates the chattering "
+            "(same parameters, same sampling period).",
+            status=verdict(chatters12 and reduces, partial=not free3),
+            paper_value="(12): chattering 'appears clearly'; (3): 'efficiently eliminate[s]' it",
+            reproduced_value={
+                "sampling_period_s": SAMPLE_PERIOD,
+                "f_cut_hz": F_CUT,
+                "eq3": c3,
+                "eq12": c12,
+                "tv_ratio_eq3_over_eq12": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
+                "smooth_reference_tv_per_s": _r(ref_tv),
+            },
+            readings=readings,
+            evidence=(
+                f"{TM}::test_chattering_index_square_wave_vs_sine",
+                f"{TC}::test_eq3_keeps_discontinuous_fhat_term",
+                NB1,
+            ),
+            notes=(
+                f"Chattering index over the last {FINE_WINDOW:g} s at {SAMPLE_PERIOD * 1e3:g} ms: "
+                f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
+                f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
+                f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
+                f"(the leader-following feed-forward) has TV {_r(ref_tv):g} N m/s. Law (3) reduces "
+                "the chattering but does not eliminate it: besides the smooth η∘η∘sgn(η) term it "
+                "keeps -f̂∘sgn(M⁻¹η), which switches with amplitude f̂ at every sign change of "
+                "M⁻¹η. The claim holds only in the weaker form 'less chattering'."
+            ),
+        )
+    )
+
+    # -- unspecified K3 -------------------------------------------------------------------
+    k3_readings, k3_ok = [], []
+    for name, k3, _coupling, _reading, _hold in EX1_VARIANTS:
+        if not (name == "base" or name.startswith("K3=")):
+            continue
+        for law in ("eq3", "eq12"):
+            st = tracking_summary(batch[(law, name)])
+            ch = chattering_summary(batch[(law, name)])
+            k3_ok.append(st["qualitative"])
+            k3_readings.append(
+                Reading(
+                    name=f"law {law}, K3 = {k3:g}: residual q (rad), TV/s",
+                    value=[st["residual_q_max"], ch["tv_per_s_mean"]],
+                    status=_track_status(st),
+                )
+            )
+    eq3_tv = [
+        chattering_summary(batch[("eq3", v[0])])["tv_per_s_mean"]
+        for v in EX1_VARIANTS
+        if v[0] == "base" or v[0].startswith("K3=")
+    ]
+    eq12_tv = [
+        chattering_summary(batch[("eq12", v[0])])["tv_per_s_mean"]
+        for v in EX1_VARIANTS
+        if v[0] == "base" or v[0].startswith("K3=")
+    ]
+    order_kept = max(eq3_tv) < min(eq12_tv)
+    out.append(
+        Claim(
+            id="ex1-k3-choice",
+            paper_ref="Sect. 4, Example 1 (K3 not printed); Theorem 1 (Φ does not contain K3)",
+            statement="The conclusions of Figs. 2-4 (tracking; (3) chatters less than (12)) do not "
+            "depend on the unprinted K3.",
+            status=verdict(all(k3_ok) and order_kept),
+            paper_value=UNSPECIFIED["K3"],
+            reproduced_value={
+                "chosen_K3": K3_DEFAULT,
+                "eq3_tv_per_s": eq3_tv,
+                "eq12_tv_per_s": eq12_tv,
+            },
+            readings=k3_readings,
+            evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+            notes=(
+                "K3 in {0.1, 0.5, 2} (identity on both joints of every agent). K3 barely "
+                "changes law (3) (its term η∘η∘sgn(η) is quadratic in the small η) but scales "
+                "the chattering of law (12) roughly linearly."
+            ),
+        )
+    )
+
+    # -- unspecified sampling ---------------------------------------------------------------
+    h_readings, h_ok = [], []
+    for name, _k3, _c, _g, hold in EX1_VARIANTS:
+        if not (name == "base" or name.startswith("h=")):
+            continue
+        for law in ("eq3", "eq12"):
+            st = tracking_summary(batch[(law, name)])
+            h_ok.append(st["qualitative"])
+            h_readings.append(
+                Reading(
+                    name=f"law {law}, ZOH {SAMPLE_PERIOD * hold * 1e3:g} ms: residual q (rad), "
+                    "dq (rad/s)",
+                    value=[st["residual_q_max"], st["residual_dq_max"]],
+                    status=_track_status(st),
+                )
+            )
+    h_order = all(v["eq3"]["tv_per_s_mean"] < v["eq12"]["tv_per_s_mean"] for v in per_h.values())
+    out.append(
+        Claim(
+            id="ex1-sampling-choice",
+            paper_ref="Sect. 4, Example 1 (integration/sampling of the sgn laws not stated)",
+            statement="The conclusions of Figs. 2-4 do not depend on the unstated sampling of the "
+            "discontinuous laws (ZOH 1, 2, 5 ms).",
+            status=verdict(all(h_ok) and h_order),
+            paper_value=UNSPECIFIED["sampling"],
+            reproduced_value=per_h,
+            readings=h_readings,
+            evidence=(
+                f"{TS}::test_sampled_mode_matches_adaptive_for_smooth_law",
+                f"{TS}::test_multirate_hold_equals_slower_sampling",
+                NB1,
+            ),
+            notes=(
+                "Total variation per second scales like 1/h for both laws (a switching torque "
+                "toggles once per sample); the ordering (3) < (12) is kept at every period."
+            ),
+        )
+    )
+
+    # -- unspecified horizon ----------------------------------------------------------------
+    hz_readings, hz_status = [], []
+    for T in (30.0, 60.0, HORIZON_EX1):
+        for law in ("eq3", "eq12"):
+            st = tracking_summary(batch[(law, "base")], horizon=T)
+            hz_status.append(_track_status(st))
+            hz_readings.append(
+                Reading(
+                    name=f"law {law}, horizon {T:g} s: residual q (rad), relative",
+                    value=[st["residual_q_max"], st["residual_relative_to_leader_amplitude"]],
+                    status=_track_status(st),
+                )
+            )
+    out.append(
+        Claim(
+            id="ex1-horizon-choice",
+            paper_ref="Sect. 4, Figs. 2-4 (time axis range not stated in the text)",
+            statement="The tracking verdict of Figs. 2-4 does not depend on the unstated horizon "
+            "(30, 60, 120 s).",
+            status=verdict(len(set(hz_status)) == 1, partial=len(set(hz_status)) != 1),
+            paper_value=UNSPECIFIED["horizon"],
+            reproduced_value={"chosen_horizon_s": HORIZON_EX1, "statuses": hz_status},
+            readings=hz_readings,
+            evidence=(NB1,),
+            notes=(
+                "Convergence is slow (K1 + K2 ≈ 0.2 per joint): at 30 s the followers are "
+                "still visibly off the leader; the chosen 120 s shows the plateau of law (3)."
+            ),
+        )
+    )
+
+    # -- reading of the coupling term of eq. (3) ------------------------------------------
+    sp3 = tracking_summary(batch[("eq3", "printed_coupling")])
+    out.append(
+        Claim(
+            id="ex1-eq3-printed-coupling",
+            paper_ref="Sect. 3.1, eq. (3) as printed vs its compact form in the proof",
+            statement="Law (3) as printed, Σ_j a_ij[(q_i - q_j) + b_i0(q_i - q0)], makes all "
+            "followers track the leader (Example 1).",
+            status=_track_status(sp3),
+            paper_value="b_i0 inside the sum over j",
+            reproduced_value={"printed": sp3, "compact": s3},
+            readings=(
+                Reading("printed (b_i0 inside the sum)", sp3["residual_q_max"], _track_status(sp3)),
+                Reading(
+                    "compact (H ⊗ I_n)ξ (used everywhere else)",
+                    s3["residual_q_max"],
+                    _track_status(s3),
+                ),
+            ),
+            evidence=(f"{TC}::test_printed_coupling_hides_leader_from_isolated_pinned_agent", NB1),
+            notes=(
+                "As printed, the leader term is multiplied by the in-degree Σ_j a_ij. Agent 1 "
+                "is pinned (b_10 = 1) but has no neighbours, so it never sees q0: its position "
+                f"error stays at {sp3['residual_q_per_agent'][0]:g} rad (velocities still "
+                "match through q̇0). The proof's compact form (H ⊗ I_n)ξ is the correct law."
+            ),
+        )
+    )
+
+    # -- reading of the Kronecker gains -------------------------------------------------------
+    sg = tracking_summary(batch[("eq3", "agent_block_gains")])
+    out.append(
+        Claim(
+            id="ex1-gain-reading",
+            paper_ref="Sect. 4, Example 1, K1 = 0.08(diag(1.4, 0.76) ⊗ I4) etc.",
+            statement="Example 1's tracking does not depend on how diag(·,·) ⊗ I4 is read "
+            "(per joint, or per agent pair with the agent-major stacking).",
+            status=verdict(_track_status(sg) == _track_status(s3)),
+            paper_value="diag(a, b) ⊗ I4",
+            reproduced_value={
+                "per_joint": s3["residual_q_max"],
+                "agent_blocks": sg["residual_q_max"],
+            },
+            readings=(
+                Reading("per joint (used)", s3["residual_q_max"], _track_status(s3)),
+                Reading("agent blocks", sg["residual_q_max"], _track_status(sg)),
+            ),
+            evidence=(NB1,),
+            notes="Both readings give the same qualitative result.",
+        )
+    )
+
+    # -- information pattern --------------------------------------------------------------
+    q3, dq3 = _uses_neighbour("eq3", "q"), _uses_neighbour("eq3", "dq")
+    q14, dq14 = _uses_neighbour("eq14", "q"), _uses_neighbour("eq14", "dq")
+    out.append(
+        Claim(
+            id="eq3-neighbour-positions-only",
+            paper_ref="Abstract; Sect. 1; Remark 3",
+            statement="Law (3) uses only the neighbours' positions (no neighbours' velocities).",
+            status=verdict(q3 and not dq3),
+            paper_value="only positions measurement of the neighbors",
+            reproduced_value={
+                "tau_i_depends_on_neighbour_q": q3,
+                "tau_i_depends_on_neighbour_dq": dq3,
+            },
+            evidence=(f"{TC}::test_eq3_uses_only_neighbour_positions",),
+            notes="Decided by perturbing a neighbour's q and q̇ in the implemented law. The law "
+            "does need the exact model M_i, C_i, G_i of the follower (it cancels them).",
+        )
+    )
+    out.append(
+        Claim(
+            id="eq14-information-pattern",
+            paper_ref="Sect. 3.2, eq. (14) with v_i* and the regressor Y_i(q_i, dq_i, v_i*, dv_i*)",
+            statement="Law (14) can be computed from the signals Sect. 3.2 lists (leader q̇0, q̈0; "
+            "q0 at pinned followers; neighbours' positions).",
+            status=verdict(q14 and not dq14),
+            paper_value="neighbours' velocities not listed",
+            reproduced_value={
+                "tau_i_depends_on_neighbour_q": q14,
+                "tau_i_depends_on_neighbour_dq": dq14,
+            },
+            readings=(
+                Reading("listed signals only", bool(not dq14), verdict(not dq14)),
+                Reading("listed signals + neighbours' velocities", True, verdict(q14)),
+            ),
+            evidence=(f"{TC}::test_eq14_needs_neighbour_velocities",),
+            notes="Y_i needs dv_i* = q̈0 - c1[Σ_j a_ij(q̇_i - q̇_j) + b_i0(q̇_i - q̇0)]: law (14) "
+            "needs the neighbours' velocities, unlike law (3) (the paper's contrast in the "
+            "abstract holds for law (3) only).",
+        )
+    )
+
+    # -- Example 2 ------------------------------------------------------------------------
+    r2 = run_example2()
+    s2 = tracking_summary(r2)
+    ex2 = example2()
+    V = lyapunov_theorem2(
+        r2,
+        ex2.network,
+        EXAMPLE2["P_scale"] * np.eye(ex2.network.N),
+        EXAMPLE2["c2"],
+        EXAMPLE2["Gamma_scale"],
+        EXAMPLE2["c1"],
+    )
+    v_monotone = bool(np.max(np.diff(V)) <= 1e-6 * V[0])
+    late_rate = (V[-1] - V[r2.t.searchsorted(HORIZON_EX2 / 2)]) / (HORIZON_EX2 / 2)
+    out.append(
+        Claim(
+            id="ex2-eq14-tracking",
+            paper_ref="Sect. 4, Example 2, Theorem 2, Figs. 6-7",
+            statement="Under law (14)+(15), all four followers' joint angles and velocities "
+            "converge to the leader's (Figs. 6-7).",
+            status=_track_status(s2),
+            paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
+            reproduced_value={
+                **s2,
+                "V_start": _r(V[0]),
+                "V_end": _r(V[-1]),
+                "V_nonincreasing": v_monotone,
+                "V_rate_second_half": _r(late_rate),
+            },
+            evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
+            notes=(
+                f"Adaptive DOP853, rtol/atol as in paper_repro.examples, horizon {HORIZON_EX2:g} s "
+                f"(Fig. 8). Residual max|q_i - q0| {s2['residual_q_max']:g} rad, max|dq_i - dq0| "
+                f"{s2['residual_dq_max']:g} rad/s over the last 10 % "
+                f"({s2['residual_relative_to_leader_amplitude']:g} of the leader's amplitude); "
+                "settling: "
+                + ", ".join(f"{k}: {v:g} s" for k, v in s2["settling_times_worst"].items())
+                + f". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) decreases "
+                f"monotonically ({v_monotone}) from {_r(V[0]):g} to {_r(V[-1]):g}, in the second "
+                f"half only at {_r(late_rate):g} per s: the parameter error Θ̃ stores most of V and "
+                "the tracking error decays extremely slowly (it plateaus at a few 1e-2 rad up to "
+                "240 s in a longer run; notebook 06)."
+            ),
+        )
+    )
+
+    # -- Fig. 8 ---------------------------------------------------------------------------
+    lo, hi = FIG8_WINDOWS["late"]
+    w = (r2.t >= lo) & (r2.t <= hi)
+    err_late = float(np.max(np.abs(r2.position_error[w])))
+    derr_late = float(np.max(np.abs(r2.velocity_error[w])))
+    aq, adq = _amplitudes(r2)
+    rel_late = max(err_late / float(aq.min()), derr_late / float(adq.min()))
+    out.append(
+        Claim(
+            id="fig8-phase-portraits",
+            paper_ref="Sect. 4, Example 2, Fig. 8 (t in [2.25, 80] s; purple t in [67.5, 80] s)",
+            statement="On t in [67.5, 80] s every follower's (q_ij, dq_ij) portrait lies on the "
+            "leader's closed orbit.",
+            status=verdict(rel_late <= QUALITATIVE_REL, partial=rel_late > STRICT_REL),
+            paper_value="purple circular portraits for t in [67.5, 80] s",
+            reproduced_value={
+                "max_q_error": _r(err_late),
+                "max_dq_error": _r(derr_late),
+                "relative_to_leader_amplitude": _r(rel_late),
+            },
+            evidence=(NB2,),
+            notes=(
+                "The leader's orbit is an ellipse (semi-axes 0.25 rad x 0.471 rad/s and "
+                "0.375 rad x 0.707 rad/s), not a circle; the followers lie on it within the "
+                "stated relative error, i.e. the figure is reproduced qualitatively."
+            ),
+        )
+    )
+    out += _interval_claims()
+    return out

@@ -1,0 +1,279 @@
+"""The paper's Example 1 and Example 2 as simulation set-ups, built from :mod:`paper_repro.data`.
+
+Choices for what the paper leaves open (their influence is measured in
+:mod:`paper_repro.checks.simulation`):
+
+* ``K3`` (Example 1 prints none): :data:`K3_DEFAULT` per joint, all agents.
+* Gains ``K1 = 0.08 (diag(1.4, 0.76) ⊗ I4)`` etc. are read as per-joint gains
+  shared by all agents (``gain_reading="per_joint"``); the literal Kronecker
+  order with agent-major stacking (agents 1-2 get 1.4, agents 3-4 get 0.76, on
+  both joints) is available as ``gain_reading="agent_blocks"``.
+* Horizons: :data:`HORIZON_EX1` and :data:`HORIZON_EX2` (Fig. 8 prints 80 s).
+* Sampling of the discontinuous laws: ZOH at :data:`SAMPLE_PERIOD`, one RK4
+  step per sample.
+* Law (14) is smooth and is solved adaptively (``DOP853``, rtol/atol below).
+
+Results are cached per process (figures and ledger share one run).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Literal
+
+import numpy as np
+
+from lagproof.controllers import (
+    Eq3FamilyLaw,
+    Eq3Gains,
+    Eq3Law,
+    Eq12Law,
+    Eq14Gains,
+    Eq14Law,
+    GraphArrays,
+)
+from lagproof.dynamics import ArmParameters
+from lagproof.leaders import SinusoidLeader
+from lagproof.models import planar_arm
+from lagproof.simulate import (
+    InitialState,
+    Network,
+    SimulationResult,
+    SinusoidDisturbance,
+    simulate,
+)
+from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED, example_arm_parameters
+
+__all__ = [
+    "EX1_VARIANTS",
+    "EX2_ATOL",
+    "EX2_RTOL",
+    "FINE_WINDOW",
+    "HORIZON_EX1",
+    "HORIZON_EX2",
+    "K3_DEFAULT",
+    "SAMPLE_PERIOD",
+    "ExampleSetup",
+    "example1",
+    "example2",
+    "paper_graph",
+    "run_example1",
+    "run_example1_batch",
+    "run_example2",
+]
+
+#: Chosen K3 (Example 1 prints none): the same diagonal on both joints of every agent.
+K3_DEFAULT = 0.5
+#: Chosen horizons (s).  Example 1 converges slowly (K1 + K2 ≈ 0.2): see the ledger.
+HORIZON_EX1 = 120.0
+HORIZON_EX2 = 80.0
+#: Chosen zero-order-hold period (s) of the sampled-data runs of the sgn laws.
+SAMPLE_PERIOD = 1e-3
+#: Adaptive-mode tolerances for Example 2.
+EX2_RTOL = 1e-8
+EX2_ATOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class ExampleSetup:
+    """Everything ``simulate`` needs for one of the paper's examples."""
+
+    network: Network
+    law: Eq3Law | Eq12Law | Eq14Law
+    leader: SinusoidLeader
+    initial: InitialState
+
+
+def paper_graph() -> GraphArrays:
+    """The printed ``H`` of Example 1 (also Example 2): ``a_ij = −H_ij``, ``b_i`` = row sums."""
+    try:
+        from lagproof.graphs import LeaderGraph  # written by the graphs helper
+
+        g = LeaderGraph.from_H(H_PRINTED)
+        return GraphArrays(np.asarray(g.adjacency, float), np.asarray(g.pinning, float))
+    except (ImportError, AttributeError):
+        return GraphArrays.from_H(H_PRINTED)
+
+
+def _plant(example: dict):
+    params = [ArmParameters.from_dict(d) for d in example_arm_parameters(example)]
+    return planar_arm(example["n"]).numeric(params)
+
+
+def _gain(spec: tuple[float, tuple[float, ...]], N: int, reading: str) -> np.ndarray:
+    scale, diag = spec
+    per_joint = scale * np.asarray(diag, float)
+    if reading == "per_joint":
+        return per_joint
+    if reading == "agent_blocks":
+        # (diag(a, b) ⊗ I_N) with the agent-major stacking q = [q_1; ...; q_N]:
+        # entries 1..N of the nN diagonal are a, the rest b.
+        flat = np.repeat(per_joint, N)
+        return flat.reshape(N, -1)
+    raise ValueError(f"gain_reading must be 'per_joint' or 'agent_blocks', got {reading!r}")
+
+
+def example1(
+    law: Literal["eq3", "eq12"] = "eq3",
+    K3: float = K3_DEFAULT,
+    coupling: Literal["compact", "printed"] = "compact",
+    gain_reading: Literal["per_joint", "agent_blocks"] = "per_joint",
+) -> ExampleSetup:
+    """Example 1 (Sect. 4): four two-link arms, law (3) (or (12)), disturbance ``f_i``.
+
+    Parameters
+    ----------
+    law : {"eq3", "eq12"}
+    K3 : float
+        The unspecified gain (positive).
+    coupling : {"compact", "printed"}
+        Reading of the coupling sum of eq. (3) (see :mod:`lagproof.controllers`).
+    gain_reading : {"per_joint", "agent_blocks"}
+        Reading of ``diag(·, ·) ⊗ I4``.
+    """
+    ex = EXAMPLE1
+    N, n = ex["N"], ex["n"]
+    gains = Eq3Gains(
+        K1=_gain(ex["K1"], N, gain_reading),
+        K2=_gain(ex["K2"], N, gain_reading),
+        K3=K3,
+        beta=_gain(ex["beta"], N, gain_reading),
+        gamma=ex["gamma"],
+        coupling=coupling,
+    )
+    cls = {"eq3": Eq3Law, "eq12": Eq12Law}.get(law)
+    if cls is None:
+        raise ValueError(f"law must be 'eq3' or 'eq12', got {law!r}")
+    network = Network(
+        _plant(ex), paper_graph(), disturbance=SinusoidDisturbance.from_spec(N, ex["disturbance"])
+    )
+    return ExampleSetup(
+        network=network,
+        law=cls(gains),
+        leader=SinusoidLeader.from_spec(ex["leader"]),
+        initial=InitialState.from_stacked(ex["x0"], N, n, n),
+    )
+
+
+def example2(c1: float | None = None) -> ExampleSetup:
+    """Example 2 (Sect. 4): four two-link arms, law (14) with adaptation (15), no disturbance.
+
+    Parameters
+    ----------
+    c1 : float, optional
+        Override of the printed ``c1`` (for sensitivity runs).
+    """
+    ex = EXAMPLE2
+    N, n = ex["N"], ex["n"]
+    plant = _plant(ex)
+    gains = Eq14Gains(c1=ex["c1"] if c1 is None else c1, Gamma=ex["Gamma_scale"], c2=ex["c2"])
+    return ExampleSetup(
+        network=Network(plant, paper_graph()),
+        law=Eq14Law(gains),
+        leader=SinusoidLeader.from_spec(ex["leader"]),
+        initial=InitialState.from_stacked(ex["x0"], N, n, plant.d),
+    )
+
+
+#: Example 1 variants simulated together in one stacked network per law:
+#: (name, K3, coupling, gain reading, sampling period in units of SAMPLE_PERIOD).
+EX1_VARIANTS = (
+    ("base", K3_DEFAULT, "compact", "per_joint", 1),
+    ("K3=0.1", 0.1, "compact", "per_joint", 1),
+    ("K3=2", 2.0, "compact", "per_joint", 1),
+    ("printed_coupling", K3_DEFAULT, "printed", "per_joint", 1),
+    ("agent_block_gains", K3_DEFAULT, "compact", "agent_blocks", 1),
+    ("h=2ms", K3_DEFAULT, "compact", "per_joint", 2),
+    ("h=5ms", K3_DEFAULT, "compact", "per_joint", 5),
+)
+#: Output spacing of the states (the torque is also kept at full rate over FINE_WINDOW).
+EX1_RECORD_EVERY = 10
+#: Final window (s) over which the applied torque is kept at every sample (chattering).
+FINE_WINDOW = 20.0
+
+
+@lru_cache(maxsize=4)
+def run_example1_batch(horizon: float = HORIZON_EX1) -> dict[tuple[str, str], SimulationResult]:
+    """Every :data:`EX1_VARIANTS` of Example 1 under laws (3) and (12), as one stacked run.
+
+    The variants are independent copies of the 4-agent network (block-diagonal
+    graph), so each block evolves as it would alone (checked in
+    ``tests/test_simulate.py``); stacking only amortises the per-sample Python
+    overhead.  Law (3) and law (12) blocks share one
+    :class:`~lagproof.controllers.Eq3FamilyLaw` with per-agent exponent
+    ``p = 2`` / ``p = 0``.  The printed coupling reading of eq. (3) is the compact
+    form on :meth:`~lagproof.controllers.GraphArrays.printed_eq3_graph`.  Cached
+    per process; keys are ``(law, variant)`` with ``law`` in ``{"eq3", "eq12"}``.
+    """
+    setups, holds, powers, keys = [], [], [], []
+    for law, power in (("eq3", 2.0), ("eq12", 0.0)):
+        for name, K3, coupling, reading, hold in EX1_VARIANTS:
+            s = example1(law, K3, "compact", reading)
+            if coupling == "printed":
+                net = s.network
+                s = ExampleSetup(
+                    Network(net.plant, net.graph.printed_eq3_graph(), net.disturbance),
+                    s.law,
+                    s.leader,
+                    s.initial,
+                )
+            setups.append(s)
+            holds.append(hold)
+            powers.append(power)
+            keys.append((law, name))
+    N, n = setups[0].network.N, setups[0].network.n
+    g = [s.law.gains for s in setups]
+
+    def stacked(name: str) -> np.ndarray:
+        return np.concatenate([np.broadcast_to(getattr(gi, name), (N, n)) for gi in g])
+
+    gains = Eq3Gains(
+        K1=stacked("K1"), K2=stacked("K2"), K3=stacked("K3"), beta=stacked("beta"), gamma=g[0].gamma
+    )
+    res = simulate(
+        Network.stack([s.network for s in setups]),
+        Eq3FamilyLaw(gains, np.repeat(np.array(powers), N)),
+        setups[0].leader,
+        InitialState.stack([s.initial for s in setups]),
+        horizon,
+        mode="sampled",
+        sample_period=SAMPLE_PERIOD,
+        hold=np.repeat(np.array(holds), N),
+        record_every=EX1_RECORD_EVERY,
+        fine_window=FINE_WINDOW,
+    )
+    return {key: res.select_agents(slice(k * N, (k + 1) * N)) for k, key in enumerate(keys)}
+
+
+@lru_cache(maxsize=32)
+def run_example1(
+    law: Literal["eq3", "eq12"] = "eq3",
+    K3: float = K3_DEFAULT,
+    coupling: Literal["compact", "printed"] = "compact",
+    gain_reading: Literal["per_joint", "agent_blocks"] = "per_joint",
+    horizon: float = HORIZON_EX1,
+    sample_period: float = SAMPLE_PERIOD,
+) -> SimulationResult:
+    """Simulate Example 1 in sampled-data mode (cached per process)."""
+    s = example1(law, K3, coupling, gain_reading)
+    return simulate(
+        s.network, s.law, s.leader, s.initial, horizon, mode="sampled", sample_period=sample_period
+    )
+
+
+@lru_cache(maxsize=8)
+def run_example2(horizon: float = HORIZON_EX2, c1: float | None = None) -> SimulationResult:
+    """Simulate Example 2 adaptively (cached per process)."""
+    s = example2(c1)
+    return simulate(
+        s.network,
+        s.law,
+        s.leader,
+        s.initial,
+        horizon,
+        mode="adaptive",
+        rtol=EX2_RTOL,
+        atol=EX2_ATOL,
+        output_dt=0.01,
+    )

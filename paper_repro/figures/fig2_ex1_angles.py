@@ -1,0 +1,25 @@
+"""Fig. 2: "The joint angle tracking results of the system (22) for leader joint angle q0(t)
+with input control (3)".
+
+Example 1, law (3) (compact coupling reading, K3 = ``K3_DEFAULT``), sampled-data
+run at ``SAMPLE_PERIOD``; data ``fig2_ex1_angles.csv`` (t, leader, followers).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lagproof.plotting_sim import plot_tracking, save_figure, tracking_columns, write_csv
+from paper_repro.examples import run_example1_batch
+
+STEM = "fig2_ex1_angles"
+
+
+def make(outdir: Path) -> list[Path]:
+    """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
+    r = run_example1_batch()[("eq3", "base")]
+    fig = plot_tracking(r, "q", title="Fig. 2: joint angles, law (3), Example 1")
+    paths = save_figure(fig, outdir, STEM)
+    header, cols = tracking_columns(r, "q")
+    paths.append(write_csv(Path(outdir) / f"{STEM}.csv", header, cols))
+    return paths

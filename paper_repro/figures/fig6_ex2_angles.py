@@ -1,0 +1,25 @@
+"""Fig. 6: "Joint angle tracking results of the system (23) for leader's joint angle q0(t)
+with input control (14)".
+
+Example 2, law (14) with adaptation (15), adaptive ``solve_ivp`` run; data
+``fig6_ex2_angles.csv``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lagproof.plotting_sim import plot_tracking, save_figure, tracking_columns, write_csv
+from paper_repro.examples import run_example2
+
+STEM = "fig6_ex2_angles"
+
+
+def make(outdir: Path) -> list[Path]:
+    """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
+    r = run_example2()
+    fig = plot_tracking(r, "q", title="Fig. 6: joint angles, law (14), Example 2")
+    paths = save_figure(fig, outdir, STEM)
+    header, cols = tracking_columns(r, "q")
+    paths.append(write_csv(Path(outdir) / f"{STEM}.csv", header, cols))
+    return paths

@@ -1,0 +1,249 @@
+"""Tests of lagproof.simulate and lagproof.leaders, and of the paper's example set-ups."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lagproof.controllers import ControlLaw, InformationUse
+from lagproof.leaders import FunctionLeader, SinusoidLeader
+from lagproof.simulate import (
+    FastPlant,
+    InitialState,
+    Network,
+    SimulationDiverged,
+    SimulationFailed,
+    SinusoidDisturbance,
+    simulate,
+)
+from paper_repro.data import EXAMPLE1, EXAMPLE2
+from paper_repro.examples import example1, example2, run_example1, run_example2
+
+#: Agreement of two integrations of the same smooth trajectory.
+SAME_TRAJECTORY = 1e-9
+#: Floating-point round-off of the same arithmetic in a different order.
+ROUNDOFF = 1e-12
+
+
+def test_printed_initial_values_split():
+    s = example1()
+    x0 = EXAMPLE1["x0"]
+    np.testing.assert_array_equal(s.initial.q[0], x0[0:2])
+    np.testing.assert_array_equal(s.initial.dq[0], x0[2:4])
+    np.testing.assert_array_equal(s.initial.est[3], x0[22:24])
+    s2 = example2()
+    np.testing.assert_array_equal(s2.initial.est[1], EXAMPLE2["x0"][13:18])
+    with pytest.raises(ValueError, match="x0 must have length"):
+        InitialState.from_stacked(x0[:-1], 4, 2, 2)
+
+
+def test_disturbance_matches_printed_formula():
+    f = example1().network.disturbance
+    t = 1.7
+    for i in range(1, 5):
+        expected = 0.6 * np.array(
+            [0.25 * np.sin(0.9 * t + 0.02 * i), 0.5 * np.cos(0.6 * t + 0.03 * i)]
+        )
+        np.testing.assert_allclose(f(t)[i - 1], expected, atol=ROUNDOFF)
+    np.testing.assert_allclose(f.bound, np.tile([0.15, 0.3], (4, 1)))
+    with pytest.raises(ValueError, match="kind"):
+        SinusoidDisturbance(2, 1.0, (1.0,), (1.0,), (0.0,), ("tan",))
+
+
+def test_leader_matches_printed_formula():
+    lead = example1().leader
+    t = np.array([0.0, 0.4, 3.0])
+    s = lead.signals(t)
+    np.testing.assert_allclose(s.q0[:, 0], 0.21 * np.sin(0.82 * t), atol=ROUNDOFF)
+    np.testing.assert_allclose(s.q0[:, 1], 0.2 + 0.26 * np.cos(0.5 * t), atol=ROUNDOFF)
+    np.testing.assert_allclose(s.dq0[:, 1], -0.13 * np.sin(0.5 * t), atol=ROUNDOFF)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(0.0, 20.0), st.floats(0.1, 3.0), st.floats(-2.0, 2.0))
+def test_sinusoid_derivatives(t, w, phase):
+    lead = SinusoidLeader(amp=[0.3, 1.2], freq=[w, 2 * w], phase=[phase, 0.0], offset=[0.1, 0])
+    h = 1e-5
+    s, sp, sm = lead.signals(t), lead.signals(t + h), lead.signals(t - h)
+    np.testing.assert_allclose(s.dq0, (sp.q0 - sm.q0) / (2 * h), atol=1e-7)
+    np.testing.assert_allclose(s.ddq0, (sp.dq0 - sm.dq0) / (2 * h), atol=1e-6)
+
+
+def test_function_leader_finite_differences_match_exact():
+    exact = SinusoidLeader(amp=[0.25, 0.375], freq=[1.9, 1.9], phase=[np.pi / 2, 0.0])
+    fl = FunctionLeader(n=2, q0=lambda t: exact.signals(t).q0)
+    t = np.linspace(0, 3, 7)
+    a, b = fl.signals(t), exact.signals(t)
+    np.testing.assert_allclose(a.dq0, b.dq0, atol=1e-8)
+    np.testing.assert_allclose(a.ddq0, b.ddq0, atol=1e-4)  # 2nd difference: O(eps / h²)
+    with pytest.raises(ValueError, match="returned shape"):
+        FunctionLeader(n=3, q0=lambda t: np.zeros(2)).signals(0.0)
+    with pytest.raises(ValueError, match="fd_step"):
+        FunctionLeader(n=2, q0=lambda t: np.zeros(2), fd_step=0.0)
+
+
+def test_fast_plant_matches_numeric_arm():
+    s = example2()
+    plant = s.network.plant
+    fast = FastPlant(plant)
+    rng = np.random.default_rng(0)
+    q, dq, xi, dxi = (rng.normal(size=(4, 2)) for _ in range(4))
+    t = fast.terms(q, dq)
+    np.testing.assert_allclose(t.M, plant.M(q), atol=ROUNDOFF)
+    np.testing.assert_allclose(t.Cdq, np.einsum("kij,kj->ki", plant.C(q, dq), dq), atol=1e-11)
+    np.testing.assert_allclose(t.G, plant.G(q), atol=ROUNDOFF)
+    np.testing.assert_allclose(fast.Y(q, dq, xi, dxi), plant.Y(q, dq, xi, dxi), atol=1e-11)
+    np.testing.assert_allclose(fast.forward(q, dq, xi), plant.forward(q, dq, xi), atol=1e-10)
+
+
+def test_example1_short_run_reduces_error():
+    for law in ("eq3", "eq12"):
+        r = run_example1(law, horizon=5.0)
+        e = np.abs(r.position_error).max(axis=(1, 2))
+        ev = np.abs(r.velocity_error).max(axis=(1, 2))
+        assert e[-1] < 0.6 * e[0]
+        assert ev[-1] < 0.2 * ev[0]
+        assert r.mode == "sampled" and r.sample_period == 1e-3 and r.rtol is None
+        assert np.all(np.diff(r.estimates, axis=0) >= 0)  # d f̂/dt = γ|M⁻¹η| >= 0
+
+
+def test_example2_short_run_reduces_error():
+    r = run_example2(horizon=6.0)
+    e = np.abs(r.position_error).max(axis=(1, 2))
+    assert e[-1] < 0.5 * e[0]
+    assert r.mode == "adaptive" and r.rtol == 1e-8 and r.method == "DOP853"
+    assert r.estimates.shape == (r.t.size, 4, 5)
+
+
+def test_stacked_blocks_match_single_runs():
+    a, b = example1("eq3"), example1("eq3", K3=2.0)
+    net = Network.stack([a.network, b.network])
+    from lagproof.controllers import Eq3Gains, Eq3Law
+
+    ga, gb = a.law.gains, b.law.gains
+    gains = Eq3Gains(
+        K1=np.tile(ga.K1, (8, 1)),
+        K2=np.tile(ga.K2, (8, 1)),
+        K3=np.repeat([0.5, 2.0], 4)[:, None] * np.ones((8, 2)),
+        beta=np.tile(ga.beta, (8, 1)),
+        gamma=ga.gamma,
+    )
+    init = InitialState.stack([a.initial, b.initial])
+    r = simulate(net, Eq3Law(gains), a.leader, init, 0.5)
+    ra = simulate(a.network, a.law, a.leader, a.initial, 0.5)
+    rb = simulate(b.network, Eq3Law(gb), b.leader, b.initial, 0.5)
+    np.testing.assert_allclose(r.select_agents(slice(0, 4)).q, ra.q, atol=ROUNDOFF)
+    np.testing.assert_allclose(r.select_agents(slice(4, 8)).tau, rb.tau, atol=1e-10)
+
+
+def test_sampled_mode_matches_adaptive_for_smooth_law():
+    """ZOH error of the smooth law (14) is first order in h (sampled mode converges)."""
+    s = example2()
+    ref = simulate(s.network, s.law, s.leader, s.initial, 1.0, mode="adaptive", output_dt=0.01)
+    errs = []
+    for h in (2e-3, 1e-3):
+        r = simulate(
+            s.network,
+            s.law,
+            s.leader,
+            s.initial,
+            1.0,
+            mode="sampled",
+            sample_period=h,
+            record_every=round(0.01 / h),
+        )
+        errs.append(np.max(np.abs(r.q - ref.q)))
+    # initial transient of Example 2 is violent (|τ| ~ 200 N m): 1.5e-2 rad after 1 s at 1 ms
+    assert errs[1] < 3e-2
+    assert 1.6 < errs[0] / errs[1] < 2.5  # first order: halving h halves the error
+
+
+def test_rk4_substeps_do_not_change_sampled_result():
+    s = example1()
+    a = simulate(s.network, s.law, s.leader, s.initial, 0.5, substeps=1)
+    b = simulate(s.network, s.law, s.leader, s.initial, 0.5, substeps=4)
+    assert np.max(np.abs(a.q - b.q)) < SAME_TRAJECTORY
+
+
+def test_multirate_hold_equals_slower_sampling():
+    s = example1()
+    a = simulate(
+        s.network,
+        s.law,
+        s.leader,
+        s.initial,
+        0.4,
+        sample_period=1e-3,
+        hold=np.full(4, 2),
+        record_every=2,
+    )
+    b = simulate(s.network, s.law, s.leader, s.initial, 0.4, sample_period=2e-3, substeps=2)
+    np.testing.assert_allclose(a.q, b.q, atol=1e-11)
+    np.testing.assert_allclose(a.tau, b.tau, atol=1e-9)
+    with pytest.raises(ValueError, match="hold"):
+        simulate(s.network, s.law, s.leader, s.initial, 0.4, hold=np.zeros(4, int))
+
+
+class _Unstable(ControlLaw):
+    """τ_i = k_i q̇_i with k > 0 for one agent: positive velocity feedback, blows up."""
+
+    equation = "test"
+    estimate_name = "none"
+
+    def __init__(self, agent):
+        self.agent = agent
+
+    def n_estimates(self, n, d):
+        return 1
+
+    def check(self, N, n, d):
+        pass
+
+    information_claimed = information_needed = InformationUse(
+        False, False, True, "none", False, False, "none"
+    )
+
+    def evaluate(self, t, q, dq, est, leader, graph, terms, plant):
+        k = np.zeros((q.shape[0], 1))
+        k[self.agent] = 2e3
+        return terms.G + k * dq, np.zeros_like(est)
+
+
+@pytest.mark.parametrize("mode", ["adaptive", "sampled"])
+def test_blow_up_names_time_and_agent(mode):
+    s = example2()
+    init = InitialState(s.initial.q, s.initial.dq, np.zeros((4, 1)))
+    with pytest.raises(SimulationDiverged, match="agent 2") as info:
+        simulate(s.network, _Unstable(2), s.leader, init, 5.0, mode=mode, state_bound=1e3)
+    assert info.value.agent == 2 and 0 < info.value.t < 5.0
+
+
+def test_eval_budget_raises():
+    s = example2()
+    with pytest.raises(SimulationFailed, match="max_evals"):
+        simulate(s.network, s.law, s.leader, s.initial, 5.0, max_evals=50)
+
+
+def test_bad_inputs():
+    s = example1()
+    args = (s.network, s.law, s.leader)
+    with pytest.raises(ValueError, match="initial est"):
+        simulate(*args, InitialState(s.initial.q, s.initial.dq, np.zeros((4, 3))), 1.0)
+    with pytest.raises(ValueError, match="initial q must have shape"):
+        simulate(*args, InitialState(np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((3, 2))), 1.0)
+    with pytest.raises(ValueError, match="finite"):
+        InitialState(np.full((4, 2), np.nan), np.zeros((4, 2)), np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="t_final"):
+        simulate(*args, s.initial, 0.0)
+    with pytest.raises(ValueError, match="whole number"):
+        simulate(*args, s.initial, 1.0005, sample_period=1e-3 * 0.7)
+    with pytest.raises(ValueError, match="leader has n"):
+        simulate(s.network, s.law, SinusoidLeader([1.0], [1.0]), s.initial, 1.0)
+    with pytest.raises(ValueError, match="mode"):
+        simulate(*args, s.initial, 1.0, mode="euler")
+    with pytest.raises(ValueError, match="agents but graph"):
+        Network(s.network.plant, np.eye(3))
+    with pytest.raises(SimulationDiverged, match="t = 0"):
+        simulate(*args, InitialState(s.initial.q * 1e7, s.initial.dq, s.initial.est), 1.0)
