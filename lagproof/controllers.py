@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
+import scipy.sparse
 
 from lagproof.leaders import LeaderSignals
 
@@ -94,8 +95,11 @@ class GraphArrays:
             arr.setflags(write=False)
         object.__setattr__(self, "adjacency", A)
         object.__setattr__(self, "pinning", b)
-        # cached: the laws evaluate the coupling at every sample / RHS call
+        # cached: the laws evaluate the coupling at every sample / RHS call; large sparse
+        # graphs use a CSR operator (a dense N x N product would dominate the RHS)
         object.__setattr__(self, "_H", H)
+        sparse_op = A.shape[0] >= 64 and np.count_nonzero(H) < 0.1 * H.size
+        object.__setattr__(self, "_Hop", scipy.sparse.csr_matrix(H) if sparse_op else H)
         object.__setattr__(self, "_deg", deg)
 
     @classmethod
@@ -128,7 +132,7 @@ class GraphArrays:
 
     def consensus_error(self, q: np.ndarray, q0: np.ndarray) -> np.ndarray:
         """``e_i = Σ_j a_ij (q_i − q_j) + b_i0 (q_i − q0)``, i.e. ``(H ⊗ I_n) ξ`` (N, n)."""
-        return self._H @ q - self.pinning[:, None] * q0
+        return self._Hop @ q - self.pinning[:, None] * q0
 
     def printed_eq3_graph(self) -> GraphArrays:
         """The graph whose :meth:`consensus_error` equals :meth:`printed_eq3_error`.
