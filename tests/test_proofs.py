@@ -245,3 +245,54 @@ def test_corrected_phi_is_the_quadratic_form_for_any_size(N, n, seed):
     commutator = np.abs(Pk @ K1 - K1 @ Pk).max()
     if commutator > 1e-3:
         assert np.abs(Phi_c - Phi_p).max() > 1e-9
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    N=st.integers(2, 5),
+    n=st.integers(1, 3),
+    d=st.integers(1, 4),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_corrected_v4_identity_for_any_size(N, n, d, seed):
+    """Numerically, for any size, the corrected V4 (c2-weighted Θ̃ term) has
+    dV4/dt = ξᵀ(P⊗I)z − ½c1ξᵀ(Q'⊗I)ξ − c2zᵀz along (17)+(15), with Q' = PH + HᵀP;
+    the printed V4 leaves (1 − c2)zᵀYΘ̃."""
+    rng = np.random.default_rng(seed)
+    m = N * n
+    A = rng.uniform(0, 1, (N, N)) * (rng.uniform(size=(N, N)) < 0.6)
+    np.fill_diagonal(A, 0)
+    H = np.diag(A.sum(1)) - A + np.diag(rng.uniform(0, 1, N))
+    R = rng.normal(size=(N, N))
+    P = R @ R.T + np.eye(N)
+    Pk, Hk = np.kron(P, np.eye(n)), np.kron(H, np.eye(n))
+    blocks = [rng.normal(size=(n, n)) for _ in range(N)]
+    M = np.zeros((m, m))
+    Md = np.zeros((m, m))
+    Sk = np.zeros((m, m))
+    Y = np.zeros((m, N * d))
+    Xi = np.zeros((N * d, N * d))
+    for i, Bm in enumerate(blocks):
+        sl, sd = slice(i * n, (i + 1) * n), slice(i * d, (i + 1) * d)
+        M[sl, sl] = Bm @ Bm.T + np.eye(n)
+        T = rng.normal(size=(n, n))
+        Md[sl, sl] = T + T.T
+        U = rng.normal(size=(n, n))
+        Sk[sl, sl] = U - U.T
+        Y[sl, sd] = rng.normal(size=(n, d))
+        W = rng.normal(size=(d, d))
+        Xi[sd, sd] = W @ W.T + np.eye(d)
+    C = (Md - Sk) / 2  # Property 2
+    c1, c2 = rng.uniform(0.1, 2), rng.uniform(0.1, 2)
+    xi, z, tt = rng.normal(size=m), rng.normal(size=m), rng.normal(size=N * d)
+    dxi = z - c1 * Hk @ xi
+    dz = np.linalg.solve(M, -C @ z - Y @ tt - z)  # eq. (17)
+    dtt = np.linalg.solve(Xi, Y.T @ z)  # dΘ̃/dt = −dΘ̂/dt = ΓYᵀz, eq. (15)
+    base = xi @ Pk @ dxi + c2 * z @ M @ dz + c2 / 2 * z @ Md @ z
+    corrected = base + c2 * tt @ Xi @ dtt
+    printed = base + tt @ Xi @ dtt
+    Qp = np.kron(P @ H + H.T @ P, np.eye(n))
+    target = xi @ Pk @ z - c1 / 2 * xi @ Qp @ xi - c2 * z @ z
+    scale = 1 + abs(target) + abs(z @ Y @ tt)
+    assert abs(corrected - target) <= 1e-9 * scale
+    assert abs(printed - target - (1 - c2) * z @ Y @ tt) <= 1e-9 * scale

@@ -10,7 +10,15 @@ from collections.abc import Sequence
 
 from lagproof.proofs.core import FOLLOWS, FOLLOWS_AFTER_CORRECTION, StepCheck
 
-__all__ = ["corroboration_markdown", "step_markdown", "steps_table_markdown", "verdict_counts"]
+__all__ = [
+    "corroboration_markdown",
+    "errors_markdown",
+    "step_markdown",
+    "steps_table_markdown",
+    "survival_markdown",
+    "theorem_survives",
+    "verdict_counts",
+]
 
 _BADGE = {FOLLOWS: "follows", FOLLOWS_AFTER_CORRECTION: "**follows after correction**"}
 
@@ -57,8 +65,23 @@ def verdict_counts(steps: Sequence[StepCheck]) -> dict[str, int]:
     return dict(sorted(out.items()))
 
 
-def corroboration_markdown(results: Sequence) -> str:
-    """Table of :class:`~lagproof.proofs.corroborate.Corroboration` traces."""
+def corroboration_markdown(results: Sequence, digits: int = 3) -> str:
+    """Table of :class:`~lagproof.proofs.corroborate.Corroboration` traces.
+
+    Parameters
+    ----------
+    results : sequence of Corroboration
+    digits : int
+        Significant digits shown (few, so that notebook outputs are identical across
+        machines even for the discontinuous law (3), whose trajectories are sensitive
+        to rounding at the sign switches).
+    """
+    if digits < 1:
+        raise ValueError(f"digits must be >= 1, got {digits}")
+
+    def g(x: float) -> str:
+        return f"{x:.{digits}g}"
+
     rows = [
         "| example | law | function | V(0) | V(T) | max one-step increase | tol | non-increasing |",
         "|---|---|---|---|---|---|---|---|",
@@ -67,7 +90,41 @@ def corroboration_markdown(results: Sequence) -> str:
         for tr in c.traces:
             rows.append(
                 f"| {c.example} (T = {c.t_end:g} s, h = {c.h:g} s) | {_cell(c.law)} | "
-                f"{tr.name} | {tr.V0:g} | {tr.V_end:g} | {tr.max_increase:.3e} | "
-                f"{tr.tol:.3e} | {tr.nonincreasing} |"
+                f"{tr.name} | {g(tr.V0)} | {g(tr.V_end)} | {g(tr.max_increase)} | "
+                f"{g(tr.tol)} | {tr.nonincreasing} |"
             )
     return "\n".join(rows) + "\n"
+
+
+def errors_markdown(result, digits: int = 3) -> str:
+    """Per-agent tracking errors ``‖q_i − q0‖`` at ``t = 0`` and ``t = T`` as a table."""
+    rows = ["| agent | at t = 0 | at t = T |", "|---|---|---|"]
+    for i, (e0, e1) in enumerate(zip(result.initial_errors, result.final_errors, strict=True)):
+        rows.append(f"| {i + 1} | {e0:.{digits}g} | {e1:.{digits}g} |")
+    return "\n".join(rows) + "\n"
+
+
+def theorem_survives(steps: Sequence[StepCheck], prefix: str) -> bool:
+    """True when every step whose id starts with ``prefix`` follows (possibly after correction).
+
+    The remarks (ids ``rem…``) are excluded by choosing ``prefix="thm1"``/``"thm2"``.
+    """
+    chosen = [s for s in steps if s.id.startswith(prefix)]
+    if not chosen:
+        raise ValueError(f"no step id starts with {prefix!r}")
+    return all(s.verdict in (FOLLOWS, FOLLOWS_AFTER_CORRECTION) for s in chosen)
+
+
+def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str:
+    """One-paragraph verdict on a theorem from its decided steps."""
+    counts = verdict_counts([s for s in steps if s.id.startswith(prefix)])
+    ok = theorem_survives(steps, prefix)
+    fixed = counts.get(FOLLOWS_AFTER_CORRECTION, 0)
+    text = ", ".join(f"{k}: {v}" for k, v in counts.items())
+    verdict = (
+        f"every step follows, {fixed} of them only after the correction shown, so the "
+        "conclusion survives for the corrected statement"
+        if ok
+        else "some step does not follow even after correction"
+    )
+    return f"**{name}** — steps by verdict ({text}); {verdict}.\n"

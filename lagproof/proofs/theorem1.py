@@ -637,7 +637,10 @@ def step_conclusion(S: Theorem1Symbols) -> StepCheck:
             "The theorem survives for the corrected law. 'Invariance-like theorem' must be "
             "Barbalat/LaSalle-Yoshizawa (the closed loop is time-varying through q0 and f); f̃ "
             "does not converge to 0 and is not claimed to. Property 1 as printed (bounds on "
-            "‖M_i‖) does not bound M_i⁻¹; the usual k I ≤ M_i ≤ K I is needed for ζ̇ bounded."
+            "‖M_i‖) does not bound M_i⁻¹; the usual k I ≤ M_i ≤ K I is needed for ζ̇ bounded. "
+            "The closed loop is discontinuous (sgn(M⁻¹η)), so solutions are Filippov "
+            "solutions; the bound of (8) holds for every selection sgn(0) ∈ [−1, 1] because the "
+            "term u_k f̂_k sgn(u_k) vanishes at u_k = 0."
         ),
     )
 
