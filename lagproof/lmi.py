@@ -55,7 +55,9 @@ __all__ = [
     "NORMALISATIONS",
     "Gains",
     "LMIResult",
+    "MarginComparison",
     "ThresholdResult",
+    "compare_structured_full",
     "lyapunov_matrix",
     "maximise_margin",
     "minimise_threshold",
@@ -588,7 +590,12 @@ def maximise_margin(
         Q = P @ H + H.T @ P if lyapunov == "PH" else H @ P + P @ H.T
         cons.append(_sym(Q) >> (t if normalisation == "joint" else 0) * np.eye(N))
     prob = cp.Problem(cp.Maximize(t), cons)
-    opts = {"CLARABEL": {}, "SCS": {"eps": 1e-9, "max_iters": 200000}}
+    # tight interior-point tolerances: margins of large graphs are ~1e-5, and Clarabel's
+    # default absolute gap 1e-8 would leave only ~3 correct digits
+    opts = {
+        "CLARABEL": {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+        "SCS": {"eps": 1e-9, "max_iters": 200000},
+    }
     opts.update(solver_opts or {})
     t0 = time.perf_counter()
     status, solver, note = _solve(prob, solvers, opts)
@@ -671,3 +678,48 @@ def minimise_threshold(
         lyapunov=which,
     )
     return res, lmi
+
+
+@dataclass(frozen=True)
+class MarginComparison:
+    """Full ``2nN`` LMI versus the ``n`` blocks of size ``2N``: margins and wall times.
+
+    ``rel_diff = |t_full - t_structured| / |t_full|``; times are volatile (do not display
+    them where outputs must be reproducible).
+    """
+
+    N: int
+    n: int
+    t_full: float | None
+    t_structured: float | None
+    rel_diff: float | None
+    seconds_full: float | None
+    seconds_structured: float
+    solver: str
+
+
+def compare_structured_full(
+    H: Any,
+    gains: Gains,
+    lyapunov: str | None = "PH",
+    form: str = "derived",
+    full: bool = True,
+    solvers: Sequence[str] = ("CLARABEL", "SCS"),
+) -> MarginComparison:
+    """Solve the margin problem both ways (:func:`maximise_margin`) and compare."""
+    s = maximise_margin(H, gains, form, True, "joint", lyapunov, solvers)
+    f = maximise_margin(H, gains, form, False, "joint", lyapunov, solvers) if full else None
+    tf = None if f is None else f.t
+    rel = None
+    if tf is not None and s.t is not None and tf != 0:
+        rel = abs(tf - s.t) / abs(tf)
+    return MarginComparison(
+        N=gains.N,
+        n=gains.n,
+        t_full=tf,
+        t_structured=s.t,
+        rel_diff=rel,
+        seconds_full=None if f is None else f.seconds,
+        seconds_structured=s.seconds,
+        solver=s.solver,
+    )
