@@ -39,6 +39,13 @@ def test_example1_v2_corrected_vs_printed_coupling():
     assert bad.final_errors[0] > bad.initial_errors[0] > good.final_errors[0]
 
 
+def test_example1_law12_v2_nonincreasing():
+    c = corroborate_example1("compact", robust="eq12")
+    tr = c.trace("V2")
+    assert tr.nonincreasing and tr.V_end < tr.V0
+    assert "law (12)" in c.law
+
+
 def test_example2_v4_corrected_vs_printed():
     c = corroborate_example2()
     tc, tp = c.trace("V4 corrected"), c.trace("V4 printed")
@@ -75,6 +82,8 @@ def test_bad_inputs_raise():
         example1_setup(coupling="other")
     with pytest.raises(ValueError, match="reading"):
         example1_setup(reading="other")
+    with pytest.raises(ValueError, match="robust"):
+        example1_setup(robust="eq99")
 
 
 def test_lyapunov_check_detects_increase():

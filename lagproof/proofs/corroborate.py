@@ -113,6 +113,8 @@ class Law3Setup:
         ``t -> f(t)`` of shape (N, n).
     coupling : {"compact", "printed"}
         ``(H⊗I)ξ`` (the proof) or the printed bracket with ``b_i0`` inside the sum.
+    robust : {"eq3", "eq12"}
+        The ``K3`` term of law (3) (``η∘η∘sgn η``) or of law (12) (``sgn η``).
     """
 
     arm: object
@@ -127,8 +129,11 @@ class Law3Setup:
     fstar: np.ndarray
     disturbance: Callable[[float], np.ndarray]
     coupling: str = "compact"
+    robust: str = "eq3"
 
     def __post_init__(self) -> None:
+        if self.robust not in ("eq3", "eq12"):
+            raise ValueError(f"robust must be 'eq3' or 'eq12', got {self.robust!r}")
         H = _check_square("H", self.H)
         N = H.shape[0]
         _check_square("P", self.P, N)
@@ -162,6 +167,10 @@ class Law3Setup:
         L = np.diag(deg) - A
         return L @ xi + (b * deg)[:, None] * xi
 
+    def robust_term(self, eta: np.ndarray) -> np.ndarray:
+        """``η∘η∘sgn(η)`` of law (3) or ``sgn(η)`` of law (12)."""
+        return eta * np.abs(eta) if self.robust == "eq3" else np.sign(eta)
+
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         """``ẋ`` for the stacked state ``x = [q, q̇, f̂]`` of shape (N, 3n)."""
         n = int(self.arm.n)
@@ -179,7 +188,7 @@ class Law3Setup:
             + G
             + Mv(np.broadcast_to(s.ddq0, q.shape))
             - Mv(self.beta * eta)
-            - Mv(self.K3 * eta * np.abs(eta))
+            - Mv(self.K3 * self.robust_term(eta))
             - fhat * np.sign(u)
         )
         f = self.disturbance(t)
@@ -353,7 +362,7 @@ def _disturbance(spec: Mapping, N: int) -> tuple[Callable[[float], np.ndarray], 
 
 
 def example1_setup(
-    *, coupling: str = "compact", reading: str = "agent-major", K3: float = 1.0
+    *, coupling: str = "compact", reading: str = "agent-major", K3: float = 1.0, robust: str = "eq3"
 ) -> tuple[Law3Setup, np.ndarray]:
     """Law (3) on Example 1 (printed gains, P, disturbance, initial state).
 
@@ -382,6 +391,7 @@ def example1_setup(
         fstar=fstar,
         disturbance=f,
         coupling=coupling,
+        robust=robust,
     )
     return setup, np.asarray(E["x0"], dtype=float).reshape(N, 3 * n)
 
@@ -487,19 +497,21 @@ def _errors(setup, t, X) -> tuple[tuple[float, ...], tuple[float, ...]]:
 
 @lru_cache(maxsize=8)
 def corroborate_example1(
-    coupling: str = "compact", t_end: float = 10.0, h: float = 1e-2
+    coupling: str = "compact", t_end: float = 10.0, h: float = 1e-2, robust: str = "eq3"
 ) -> Corroboration:
-    """V2 of (7) along law (3) on Example 1 (``coupling`` as in :class:`Law3Setup`).
+    """V2 of (7) along law (3) (or (12)) on Example 1.
 
-    The tolerance comes from step halving (:func:`halving_tolerance`).
+    ``coupling`` and ``robust`` as in :class:`Law3Setup`; the tolerance comes from
+    step halving (:func:`halving_tolerance`).
     """
-    setup, x0 = example1_setup(coupling=coupling)
+    setup, x0 = example1_setup(coupling=coupling, robust=robust)
     t, X, V = simulate_law3(setup, x0, t_end, h)
     _, _, V2 = simulate_law3(setup, x0, t_end, h / 2)
     tr = lyapunov_check("V2", V, halving_tolerance(V, V2))
     e0, e1 = _errors(setup, t, X)
+    law = "law (3)" if robust == "eq3" else "law (12)"
     return Corroboration(
-        "Example 1", f"law (3), {coupling} coupling, dfhat/dt = gamma W", t_end, h, (tr,), e1, e0
+        "Example 1", f"{law}, {coupling} coupling, dfhat/dt = gamma W", t_end, h, (tr,), e1, e0
     )
 
 

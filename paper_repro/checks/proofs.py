@@ -110,10 +110,11 @@ def _gain_claim_extra(step: StepCheck) -> Claim:
 def _corroboration_claims() -> list[Claim]:
     c1 = corroborate_example1("compact")
     c1p = corroborate_example1("printed")
+    c12 = corroborate_example1("compact", robust="eq12")
     c2 = corroborate_example2()
-    tr1, tr1p = c1.trace("V2"), c1p.trace("V2")
+    tr1, tr1p, tr12 = c1.trace("V2"), c1p.trace("V2"), c12.trace("V2")
     trc, trp = c2.trace("V4 corrected"), c2.trace("V4 printed")
-    ok1 = tr1.nonincreasing and not tr1p.nonincreasing
+    ok1 = tr1.nonincreasing and tr12.nonincreasing and not tr1p.nonincreasing
     ok2 = trc.nonincreasing and not trp.nonincreasing
 
     def reading(name, tr):
@@ -127,18 +128,23 @@ def _corroboration_claims() -> list[Claim]:
         Claim(
             id="thm1-lyapunov-numeric",
             paper_ref="Sect. 3.1, Theorem 1, eqs. (7)-(10); Example 1",
-            statement="V2 of (7) is non-increasing along the closed loop of law (3) (compact "
-            "coupling, d f̂/dt = γW) on Example 1.",
+            statement="V2 of (7) is non-increasing along the closed loops of laws (3) and (12) "
+            "(compact coupling, d f̂/dt = γW) on Example 1.",
             status=verdict(ok1, corrected=True),
             paper_value="V2 non-increasing (V̇2 ≤ −ζᵀΦζ ≤ 0)",
             reproduced_value={
                 "max one-step increase (corrected law)": tr1.max_increase,
                 "tolerance": tr1.tol,
+                "max one-step increase (corrected law (12))": tr12.max_increase,
                 "max one-step increase (printed coupling)": tr1p.max_increase,
                 "final |q_i - q0| (corrected)": list(c1.final_errors),
                 "final |q_i - q0| (printed coupling)": list(c1p.final_errors),
             },
-            readings=(reading("corrected law (3)", tr1), reading("printed coupling", tr1p)),
+            readings=(
+                reading("corrected law (3)", tr1),
+                reading("corrected law (12)", tr12),
+                reading("printed coupling", tr1p),
+            ),
             evidence=(T_NUM1, NB1),
             notes=(
                 f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
