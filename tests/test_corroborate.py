@@ -91,3 +91,14 @@ def test_lyapunov_check_detects_increase():
     tr = lyapunov_check("V", V, 0.1)
     assert not tr.nonincreasing and tr.max_increase == pytest.approx(0.5)
     assert lyapunov_check("V", np.array([3.0, 2.0, 2.05]), 0.1).nonincreasing
+
+
+def test_tables_render():
+    from lagproof.proofs.report import corroboration_markdown, errors_markdown
+
+    c = corroborate_example2()
+    md = corroboration_markdown([c])
+    assert md.count("\n") == 2 + len(c.traces)
+    assert errors_markdown(c).count("\n") == 2 + len(c.final_errors)
+    with pytest.raises(ValueError, match="digits"):
+        corroboration_markdown([c], digits=0)

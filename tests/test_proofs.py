@@ -296,3 +296,16 @@ def test_corrected_v4_identity_for_any_size(N, n, d, seed):
     scale = 1 + abs(target) + abs(z @ Y @ tt)
     assert abs(corrected - target) <= 1e-9 * scale
     assert abs(printed - target - (1 - c2) * z @ Y @ tt) <= 1e-9 * scale
+
+
+def test_survival_and_tables():
+    from lagproof.proofs.report import survival_markdown, theorem_survives, verdict_counts
+
+    s1, s2 = theorem1_steps(2, 2), theorem2_steps(2, 2, 2)
+    assert theorem_survives(s1, "thm1") and theorem_survives(s2, "thm2")
+    # the remarks contain the refuted chattering claim
+    assert not theorem_survives(s1, "rem2")
+    assert verdict_counts(s1)[NF] == 1
+    assert "survives" in survival_markdown(s2, "thm2", "Theorem 2")
+    with pytest.raises(ValueError, match="no step"):
+        theorem_survives(s1, "thm9")

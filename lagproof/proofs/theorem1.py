@@ -498,8 +498,10 @@ def step_eq10_line1(S: Theorem1Symbols) -> StepCheck:
         V1dot
         + _dot(eta, Kt * net.Hk * S.dxi + S.Minv * (-S.C * qd - S.G + tau) - S.dv0)
         + _dot(W, S.fhat)
-        - _dot(ftil, S.gamma * W - S.gamma * W) / S.gamma
+        - _dot(ftil, S.dfhat - S.gamma * W) / S.gamma
     )
+    # the corrected adaptive law (9): d f̂/dt = γW
+    line4 = line4.xreplace(dict(zip(S.dfhat, S.gamma * W, strict=True)))
     paper = V1dot + _dot(eta, Kt * net.Hk * S.dxi) - _dot(eta, S.beta * eta + S.K3 * S.h)
     return StepCheck(
         id="thm1-eq10-line1",
