@@ -1,6 +1,7 @@
 """Plotting helpers for closed-loop runs (tracking curves, phase portraits, torque zooms).
 
-Figures use the Agg backend and are saved reproducibly: PNG without the
+The backend is left to the caller (``python -m paper_repro`` selects Agg; notebooks
+use inline).  Figures are saved reproducibly: PNG without the
 ``Software`` entry, PDF without ``CreationDate``/``Producer``, written through
 :func:`lagproof._atomic.atomic_path`.  Data files are CSV with a fixed number
 format so that reruns are byte-identical.
@@ -10,10 +11,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-
-import matplotlib
-
-matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 import numpy as np

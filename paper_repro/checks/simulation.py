@@ -25,6 +25,7 @@ from lagproof.leaders import LeaderSignals
 from lagproof.metrics import (
     chattering_index,
     lyapunov_theorem2,
+    markdown_table,
     residual_error,
     settling_time,
 )
@@ -50,8 +51,11 @@ __all__ = [
     "SMOOTH_HF_SHARE",
     "STRICT_REL",
     "chattering_summary",
+    "chattering_table",
     "claims",
+    "claims_table",
     "tracking_summary",
+    "tracking_table",
 ]
 
 NB1 = "notebooks/05_example1_simulation.ipynb"
@@ -623,3 +627,65 @@ def claims() -> list[Claim]:
     )
     out += _interval_claims()
     return out
+
+
+def tracking_table(results: dict[str, SimulationResult]) -> str:
+    """Markdown table of :func:`tracking_summary` for named runs (notebooks)."""
+    rows = []
+    for name, r in results.items():
+        s = tracking_summary(r)
+        st = s["settling_times_worst"]
+        rows.append(
+            [
+                name,
+                s["horizon"],
+                *st.values(),
+                s["residual_q_max"],
+                s["residual_dq_max"],
+                s["residual_relative_to_leader_amplitude"],
+                _track_status(s),
+            ]
+        )
+    header = [
+        "run",
+        "horizon s",
+        *(f"settle {k} s" for k in st),
+        "residual q rad",
+        "residual dq rad/s",
+        "relative",
+        "status",
+    ]
+    return markdown_table(header, rows)
+
+
+def chattering_table(results: dict[str, SimulationResult]) -> str:
+    """Markdown table of :func:`chattering_summary` for named sampled-data runs (notebooks)."""
+    rows = []
+    for name, r in results.items():
+        c = chattering_summary(r)
+        rows.append(
+            [
+                name,
+                f"{r.sample_period * (1 if r.hold is None else int(r.hold[0])) * 1e3:g}",
+                c["tv_per_s_mean"],
+                c["tv_per_s_max"],
+                c["hf_share_mean"],
+                c["hf_share_max"],
+            ]
+        )
+    header = [
+        "run",
+        "ZOH ms",
+        "TV/s mean N m/s",
+        "TV/s max",
+        f"share > {F_CUT:g} Hz mean",
+        "share max",
+    ]
+    return markdown_table(header, rows)
+
+
+def claims_table() -> str:
+    """Markdown table (id, status, paper ref) of this module's claims (notebooks)."""
+    return markdown_table(
+        ["id", "status", "paper ref"], [[c.id, c.status, c.paper_ref] for c in claims()]
+    )
