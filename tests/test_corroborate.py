@@ -9,6 +9,7 @@ from lagproof.proofs.corroborate import (
     example1_setup,
     halving_tolerance,
     lyapunov_check,
+    phi_matrix,
     rk4,
 )
 
@@ -44,6 +45,43 @@ def test_example1_law12_v2_nonincreasing():
     tr = c.trace("V2")
     assert tr.nonincreasing and tr.V_end < tr.V0
     assert "law (12)" in c.law
+
+
+def test_example1_pointwise_bound_corrected_vs_printed_phi():
+    for robust in ("eq3", "eq12"):
+        c = corroborate_example1("compact", robust=robust)
+        corrected, printed = c.gaps
+        assert corrected.name == "Φ corrected" and corrected.holds and corrected.min_gap > 0
+        assert printed.name == "Φ printed" and not printed.holds and printed.min_gap < 0
+    assert corroborate_example1("printed").gaps == ()
+
+
+def test_phi_matrix_matches_symbolic_abd():
+    """The numeric Φ equals the symbolic A, B, D of lagproof.proofs.theorem1 at a point."""
+    import sympy as sp
+
+    from lagproof.proofs.theorem1 import theorem1_symbols
+
+    S = theorem1_symbols(2, 2)
+    rng = np.random.default_rng(3)
+    H = np.array([[1.5, -0.5], [-1.0, 1.0]])
+    P = np.array([[2.0, 0.3], [0.3, 1.0]])
+    K1, K2, beta = (rng.uniform(0.5, 2, (2, 2)) for _ in range(3))
+    sub = {S.net.a[0, 1]: 0.5, S.net.a[1, 0]: 1.0, S.net.b[0]: 1.0, S.net.b[1]: 0.0}
+    sub.update({S.net.P[0, 0]: 2.0, S.net.P[0, 1]: 0.3, S.net.P[1, 1]: 1.0})
+    for G, vals in ((S.K1, K1), (S.K2, K2), (S.beta, beta)):
+        sub.update(dict(zip(G.diagonal(), vals.ravel(), strict=True)))
+    for corrected in (True, False):
+        A, B, D = (
+            np.array(sp.Matrix(X).xreplace(sub), dtype=float) for X in S.abd(corrected=corrected)
+        )
+        Phi = phi_matrix(H, P, K1, K2, beta, corrected=corrected)
+        m = 4
+        np.testing.assert_allclose(Phi[:m, :m], (A + A.T) / 2, atol=1e-12)
+        np.testing.assert_allclose(Phi[:m, m:], B / 2, atol=1e-12)
+        np.testing.assert_allclose(Phi[m:, m:], (D + D.T) / 2, atol=1e-12)
+    with pytest.raises(ValueError, match="shape"):
+        phi_matrix(H, P, K1, K2, beta[:1], corrected=True)
 
 
 def test_example2_v4_corrected_vs_printed():

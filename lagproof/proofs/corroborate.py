@@ -28,17 +28,21 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = [
+    "GAP_TOL",
     "TOL_FACTOR",
+    "BoundGap",
     "Corroboration",
     "Law3Setup",
     "Law14Setup",
     "LyapunovTrace",
+    "bound_gaps",
     "corroborate_example1",
     "corroborate_example2",
     "example1_setup",
     "example2_setup",
     "halving_tolerance",
     "lyapunov_check",
+    "phi_matrix",
     "rk4",
     "simulate_law3",
     "simulate_law14",
@@ -89,6 +93,73 @@ def _check_square(name: str, A: np.ndarray, N: int | None = None) -> np.ndarray:
     if A.ndim != 2 or A.shape[0] != A.shape[1] or (N is not None and A.shape[0] != N):
         raise ValueError(f"{name} must be a square {N or ''} matrix, got shape {A.shape}")
     return A
+
+
+def phi_matrix(H, P, K1, K2, beta, *, corrected: bool) -> np.ndarray:
+    """Φ of Theorem 1 from A, B, D (numeric), for the agent-major stacked state.
+
+    Parameters
+    ----------
+    H, P : ndarray (N, N)
+    K1, K2, beta : ndarray (N, n)
+        Diagonals of the per-agent diagonal gains.
+    corrected : bool
+        First term of ``A``: ``(P⊗I)K1(H⊗I)`` (derived, thm1-eq10-line3) or the
+        printed ``K1[(PH)⊗I]``.
+    """
+    H, P = np.asarray(H, float), np.asarray(P, float)
+    K1, K2, beta = (np.asarray(v, float) for v in (K1, K2, beta))
+    N = H.shape[0]
+    if H.shape != (N, N) or P.shape != (N, N):
+        raise ValueError(f"H and P must be square of the same size, got {H.shape}, {P.shape}")
+    if K1.ndim != 2 or K1.shape[0] != N or K2.shape != K1.shape or beta.shape != K1.shape:
+        raise ValueError("K1, K2, beta must all have shape (N, n)")
+    n = K1.shape[1]
+    In = np.eye(n)
+    Hk, Pk = np.kron(H, In), np.kron(P, In)
+    K1m, K2m, Bm = np.diag(K1.ravel()), np.diag(K2.ravel()), np.diag(beta.ravel())
+    Kt = K1m + K2m
+    first = Pk @ K1m @ Hk if corrected else K1m @ (Pk @ Hk)
+    A = first + Hk.T @ K2m @ (Kt @ Hk) @ K1m @ Hk + Hk.T @ K2m @ Bm @ K2m @ Hk
+    B = -Pk - Hk.T @ K2m @ (Kt @ Hk) + Hk.T @ K1m @ (Hk.T @ Kt) + 2 * Hk.T @ K2m @ Bm
+    D = Bm - Kt @ Hk
+    return np.block([[(A + A.T) / 2, B / 2], [B.T / 2, (D + D.T) / 2]])
+
+
+@dataclass(frozen=True)
+class BoundGap:
+    """The pointwise bound of (10) along a trajectory (values rounded to 6 digits).
+
+    Attributes
+    ----------
+    name : str
+    min_gap, max_gap : float
+        Extremes of ``(−ζᵀΦζ − ηᵀK3ρ(η)) − dV2/dt`` over the sampled states.
+    holds : bool
+        ``min_gap >= −GAP_TOL``.
+    """
+
+    name: str
+    min_gap: float
+    max_gap: float
+    holds: bool
+
+
+#: Rounding tolerance of the pointwise bound (dV2/dt is exact; |terms| ~ 1e1).
+GAP_TOL = 1e-9
+
+
+def bound_gaps(setup: Law3Setup, t: np.ndarray, X: np.ndarray, *, stride: int = 5):
+    """:class:`BoundGap` with the corrected and the printed Φ along ``(t, X)``."""
+    if stride < 1:
+        raise ValueError(f"stride must be >= 1, got {stride}")
+    out = []
+    for corrected in (True, False):
+        Phi = setup.phi(corrected=corrected)
+        g = np.array([setup.bound_gap(t[k], X[k], Phi) for k in range(0, len(t), stride)])
+        name = "Φ corrected" if corrected else "Φ printed"
+        out.append(BoundGap(name, _r6(g.min()), _r6(g.max()), bool(g.min() >= -GAP_TOL)))
+    return tuple(out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,6 +266,37 @@ class Law3Setup:
         ddq = np.linalg.solve(M, (tau + f - Cdq - G)[..., None])[..., 0]
         dfhat = self.gamma * np.abs(u)
         return np.concatenate([dq, ddq, dfhat], axis=1)
+
+    def phi(self, *, corrected: bool) -> np.ndarray:
+        """Φ of Theorem 1 for these gains (agent-major stacking; see :func:`phi_matrix`)."""
+        return phi_matrix(self.H, self.P, self.K1, self.K2, self.beta, corrected=corrected)
+
+    def bound_gap(self, t: float, x: np.ndarray, Phi: np.ndarray) -> float:
+        """``(−ζᵀΦζ − ηᵀK3 ρ(η)) − dV2/dt`` at one state (eqs. (8)-(10), (13)).
+
+        ``dV2/dt`` is computed exactly from the vector field :meth:`rhs` (no
+        integration error); ``ρ(η) = η∘η∘sgn η`` for law (3), ``sgn η`` for law (12).
+        The corrected chain (8)-(10) says the gap is ``Wᵀf* − (M⁻¹η)ᵀf >= 0``.
+        """
+        n = int(self.arm.n)
+        dx = self.rhs(t, x)
+        s = self.leader.signals(t)
+        xi, dxi = x[:, :n] - s.q0, x[:, n : 2 * n] - s.dq0
+        ddxi = dx[:, n : 2 * n] - s.ddq0
+        Kt = self.K1 + self.K2
+        Hxi, Hdxi = self.H @ xi, self.H @ dxi
+        eta = Kt * Hxi + dxi
+        deta = Kt * Hdxi + ddxi
+        ftil = self.fstar - x[:, 2 * n :]
+        vdot = (
+            np.sum(xi * (self.P @ dxi))
+            + np.sum(eta * deta)
+            - np.sum(ftil * dx[:, 2 * n :]) / self.gamma
+        )
+        r = dxi + self.K1 * Hxi
+        zeta = np.concatenate([xi.ravel(), r.ravel()])
+        bound = -zeta @ Phi @ zeta - np.sum(eta * self.K3 * self.robust_term(eta))
+        return float(bound - vdot)
 
     def V2(self, t: np.ndarray, X: np.ndarray) -> np.ndarray:
         """eq. (7) along a trajectory ``X`` of shape (T, N, 3n) (the proof's ``η``)."""
@@ -470,6 +572,10 @@ class Corroboration:
     final_errors : tuple of float
         ``‖q_i(t_end) − q0(t_end)‖`` per agent.
     initial_errors : tuple of float
+    gaps : tuple of BoundGap
+        The pointwise bound of (10) with the corrected and the printed Φ (law (3)
+        with the compact coupling only: for the printed coupling the proof's bound
+        is about a different closed loop).
     """
 
     example: str
@@ -479,6 +585,7 @@ class Corroboration:
     traces: tuple[LyapunovTrace, ...]
     final_errors: tuple[float, ...]
     initial_errors: tuple[float, ...]
+    gaps: tuple[BoundGap, ...] = ()
 
     def trace(self, name: str) -> LyapunovTrace:
         """The trace called ``name``."""
@@ -510,8 +617,16 @@ def corroborate_example1(
     tr = lyapunov_check("V2", V, halving_tolerance(V, V2))
     e0, e1 = _errors(setup, t, X)
     law = "law (3)" if robust == "eq3" else "law (12)"
+    gaps = bound_gaps(setup, t, X) if coupling == "compact" else ()
     return Corroboration(
-        "Example 1", f"{law}, {coupling} coupling, dfhat/dt = gamma W", t_end, h, (tr,), e1, e0
+        "Example 1",
+        f"{law}, {coupling} coupling, dfhat/dt = gamma W",
+        t_end,
+        h,
+        (tr,),
+        e1,
+        e0,
+        gaps,
     )
 
 

@@ -13,6 +13,7 @@ from lagproof.proofs.core import FOLLOWS, FOLLOWS_AFTER_CORRECTION, StepCheck
 __all__ = [
     "corroboration_markdown",
     "errors_markdown",
+    "gaps_markdown",
     "step_markdown",
     "steps_table_markdown",
     "survival_markdown",
@@ -128,3 +129,15 @@ def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str
         else "some step does not follow even after correction"
     )
     return f"**{name}** — steps by verdict ({text}); {verdict}.\n"
+
+
+def gaps_markdown(results: Sequence, digits: int = 3) -> str:
+    """Table of the pointwise bound gaps of (10) (:class:`~.corroborate.BoundGap`)."""
+    rows = ["| law | Φ | min gap | max gap | bound holds |", "|---|---|---|---|---|"]
+    for c in results:
+        for gp in c.gaps:
+            rows.append(
+                f"| {_cell(c.law)} | {gp.name} | {gp.min_gap:.{digits}g} | "
+                f"{gp.max_gap:.{digits}g} | {gp.holds} |"
+            )
+    return "\n".join(rows) + "\n"

@@ -33,6 +33,7 @@ T_ERR = "tests/test_proofs.py::test_errata_residuals_identified"
 
 T_NUM1 = "tests/test_corroborate.py::test_example1_v2_corrected_vs_printed_coupling"
 T_NUM2 = "tests/test_corroborate.py::test_example2_v4_corrected_vs_printed"
+T_GAP = "tests/test_corroborate.py::test_example1_pointwise_bound_corrected_vs_printed_phi"
 
 #: Symbolic sizes of the checks (every entry a symbol; larger sizes are slower, not different).
 SIZES = {"N": 2, "n": 2, "d": 2}
@@ -124,7 +125,38 @@ def _corroboration_claims() -> list[Claim]:
             verdict(tr.nonincreasing),
         )
 
+    gap_ok = all(c.gaps[0].holds for c in (c1, c12))
+    gap_printed_fails = all(not c.gaps[1].holds for c in (c1, c12))
+    gap_readings = tuple(
+        Reading(
+            f"{c.law}; {g.name}", {"min_gap": g.min_gap, "max_gap": g.max_gap}, verdict(g.holds)
+        )
+        for c in (c1, c12)
+        for g in c.gaps
+    )
     return [
+        Claim(
+            id="thm1-eq10-bound-numeric",
+            paper_ref="Sect. 3.1, eq. (10) (and (13)); A, B, D before Theorem 1; Example 1",
+            statement="Along closed-loop trajectories, dV2/dt ≤ −ζᵀΦζ − ηᵀK3ρ(η) with Φ as "
+            "printed.",
+            status=verdict(gap_ok and gap_printed_fails, corrected=True),
+            paper_value="dV2/dt ≤ −ζᵀΦζ − K3ηᵀ(η∘η∘sgn η)",
+            reproduced_value={
+                f"{c.law}: min gap ({g.name})": g.min_gap for c in (c1, c12) for g in c.gaps
+            },
+            readings=gap_readings,
+            evidence=(T_GAP, NB1),
+            notes=(
+                "dV2/dt is evaluated exactly from the closed-loop vector field (RK4 samples, "
+                f"every 5th step, T = {c1.t_end:g} s) on Example 1 with the gains read "
+                "agent-major (K1 differs between agents, so it does not commute with P⊗I). "
+                "With the corrected first term of A, (P⊗I)K1(H⊗I), the gap is ≥ 0 everywhere "
+                "(it equals Wᵀf* − (M⁻¹η)ᵀf); with the printed K1[(PH)⊗I] the bound is "
+                "violated at some states (negative min gap), confirming thm1-eq10-line3 "
+                "numerically. Under the per-joint reading K1 = I_N ⊗ k1 both Φ coincide."
+            ),
+        ),
         Claim(
             id="thm1-lyapunov-numeric",
             paper_ref="Sect. 3.1, Theorem 1, eqs. (7)-(10); Example 1",
