@@ -466,7 +466,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
             statement="The cross terms cancel and V̇3 is replaced by (19).",
             paper_line=r"=\xi^T(P\otimes I_n)z-\tfrac12c_1\xi^T(Q\otimes I_n)\xi-c_2z^Tz",
             derived_line=r"-c_2z^TY\tilde\Theta+c_2\tilde\Theta^TY^Tz=0",
-            printed=decide_equal(paper5, paper4.xreplace({}) - V3dot + V3dot_19),
+            printed=decide_equal(paper5, paper4 - V3dot + V3dot_19),
             notes="Follows from the printed line 4 (scalar transpose) with V̇3 from (19) (Q' as in "
             "thm2-eq19-line4).",
         )
