@@ -280,6 +280,10 @@ class Eq3Gains:
         Adaptation gain of eq. (9) (read as ``d f̂/dt = γ W``).
     coupling : {"compact", "printed"}
         Reading of the coupling term (module docstring).
+    adaptation : {"rate", "printed"}
+        ``"rate"``: eq. (9) as the update law ``d f̂/dt = γ W`` the proof needs;
+        ``"printed"``: literally ``f̂ = γ W`` (an algebraic assignment; the estimator
+        state is then unused and ``f̂ ∘ sgn(M⁻¹η) = γ M⁻¹η`` is smooth).
     """
 
     K1: np.ndarray
@@ -288,6 +292,7 @@ class Eq3Gains:
     beta: np.ndarray
     gamma: float
     coupling: Literal["compact", "printed"] = "compact"
+    adaptation: Literal["rate", "printed"] = "rate"
 
     def __post_init__(self) -> None:
         for name in ("K1", "K2", "K3", "beta"):
@@ -296,6 +301,8 @@ class Eq3Gains:
             raise ValueError(f"gamma must be a positive finite number, got {self.gamma!r}")
         if self.coupling not in ("compact", "printed"):
             raise ValueError(f"coupling must be 'compact' or 'printed', got {self.coupling!r}")
+        if self.adaptation not in ("rate", "printed"):
+            raise ValueError(f"adaptation must be 'rate' or 'printed', got {self.adaptation!r}")
 
     def check(self, N: int, n: int) -> None:
         """Raise ``ValueError`` unless every gain broadcasts to ``(N, n)``."""
@@ -306,13 +313,19 @@ class Eq3Gains:
 class _DisturbanceLaw(ControlLaw):
     """Shared machinery of eqs. (3), (11), (12): they differ only in the robust term."""
 
-    discontinuous = True
     estimate_name = "fhat"
+    #: Whether the robust K3 term itself is discontinuous (eq. (12)).
+    _sgn_robust = False
 
     def __init__(self, gains: Eq3Gains):
         if not isinstance(gains, Eq3Gains):
             raise ValueError(f"gains must be Eq3Gains, got {type(gains).__name__}")
         self.gains = gains
+
+    @property
+    def discontinuous(self) -> bool:  # type: ignore[override]
+        """``f̂ ∘ sgn(M⁻¹η)`` is discontinuous unless eq. (9) is read literally (``f̂ = γW``)."""
+        return self._sgn_robust or self.gains.adaptation == "rate"
 
     def n_estimates(self, n: int, d: int) -> int:
         return n
@@ -365,8 +378,12 @@ class _DisturbanceLaw(ControlLaw):
         eta = (g.K1 + g.K2) * e + (dq - leader.dq0)
         minv_eta = _solve(terms.M, eta)
         inner = leader.ddq0 - g.beta * eta - g.K3 * self._robust(eta)
-        tau = terms.Cdq + terms.G + _matvec(terms.M, inner) - est * np.sign(minv_eta)
-        return tau, g.gamma * np.abs(minv_eta)
+        if g.adaptation == "rate":
+            fhat, dest = est, g.gamma * np.abs(minv_eta)
+        else:  # printed (9): f̂ = γ W is an assignment, the estimator state stays put
+            fhat, dest = g.gamma * np.abs(minv_eta), np.zeros_like(est)
+        tau = terms.Cdq + terms.G + _matvec(terms.M, inner) - fhat * np.sign(minv_eta)
+        return tau, dest
 
 
 class Eq3FamilyLaw(_DisturbanceLaw):
@@ -397,6 +414,10 @@ class Eq3FamilyLaw(_DisturbanceLaw):
         if self.power.ndim and self.power.shape[0] != N:
             raise ValueError(f"power has {self.power.shape[0]} entries, expected N = {N}")
 
+    @property
+    def _sgn_robust(self) -> bool:  # type: ignore[override]
+        return bool(np.any(self.power == 0))
+
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         return np.abs(eta) ** self.power * np.sign(eta)
 
@@ -424,6 +445,7 @@ class Eq12Law(_DisturbanceLaw):
     """
 
     equation = "(12)"
+    _sgn_robust = True
 
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         return np.sign(eta)

@@ -60,6 +60,7 @@ __all__ = [
     "paper_graph",
     "run_example1",
     "run_example1_batch",
+    "run_example1_printed_adaptation",
     "run_example2",
 ]
 
@@ -119,6 +120,7 @@ def example1(
     K3: float = K3_DEFAULT,
     coupling: Literal["compact", "printed"] = "compact",
     gain_reading: Literal["per_joint", "agent_blocks"] = "per_joint",
+    adaptation: Literal["rate", "printed"] = "rate",
 ) -> ExampleSetup:
     """Example 1 (Sect. 4): four two-link arms, law (3) (or (12)), disturbance ``f_i``.
 
@@ -131,6 +133,8 @@ def example1(
         Reading of the coupling sum of eq. (3) (see :mod:`lagproof.controllers`).
     gain_reading : {"per_joint", "agent_blocks"}
         Reading of ``diag(·, ·) ⊗ I4``.
+    adaptation : {"rate", "printed"}
+        Reading of eq. (9) (see :class:`~lagproof.controllers.Eq3Gains`).
     """
     ex = EXAMPLE1
     N, n = ex["N"], ex["n"]
@@ -141,6 +145,7 @@ def example1(
         beta=_gain(ex["beta"], N, gain_reading),
         gamma=ex["gamma"],
         coupling=coupling,
+        adaptation=adaptation,
     )
     cls = {"eq3": Eq3Law, "eq12": Eq12Law}.get(law)
     if cls is None:
@@ -259,6 +264,27 @@ def run_example1(
     s = example1(law, K3, coupling, gain_reading)
     return simulate(
         s.network, s.law, s.leader, s.initial, horizon, mode="sampled", sample_period=sample_period
+    )
+
+
+@lru_cache(maxsize=4)
+def run_example1_printed_adaptation(horizon: float = HORIZON_EX1) -> SimulationResult:
+    """Example 1 under law (3) with eq. (9) read literally, ``f̂ = γ W`` (cached per process).
+
+    Then ``f̂ ∘ sgn(M⁻¹η) = γ M⁻¹η`` and the whole law is smooth, so the run is
+    adaptive (DOP853, :data:`EX2_RTOL`, :data:`EX2_ATOL`).
+    """
+    s = example1("eq3", adaptation="printed")
+    return simulate(
+        s.network,
+        s.law,
+        s.leader,
+        s.initial,
+        horizon,
+        mode="adaptive",
+        rtol=EX2_RTOL,
+        atol=EX2_ATOL,
+        output_dt=0.01,
     )
 
 

@@ -240,3 +240,25 @@ def test_eq14_matrix_gamma_equals_scalar():
     )
     np.testing.assert_allclose(a[1], b[1], atol=1e-12)
     np.testing.assert_allclose(a[1], c[1], atol=1e-12)
+
+
+def test_printed_adaptation_is_smooth_linear_damping():
+    """Eq. (9) read as f̂ = γW turns −f̂∘sgn(M⁻¹η) into the smooth term −γ M⁻¹η."""
+    rate = example1()
+    printed = example1(adaptation="printed")
+    assert rate.law.discontinuous and not printed.law.discontinuous
+    assert Eq12Law(printed.law.gains).discontinuous  # the sgn(η) term stays
+    q, dq, est, lead = _state(rate, 8)
+    net, g = rate.network, rate.law.gains
+    terms = net.fast.terms(q, dq)
+    tau_p, dest_p = _tau(printed, q, dq, est, lead)
+    e = net.graph.consensus_error(q, lead.q0)
+    eta = (g.K1 + g.K2) * e + dq - lead.dq0
+    minv_eta = np.linalg.solve(terms.M, eta[..., None])[..., 0]
+    # same law with f̂ replaced by the smooth γ M⁻¹η term
+    inner = lead.ddq0 - g.beta * eta - g.K3 * eta * np.abs(eta)
+    expected = terms.Cdq + terms.G + np.einsum("kij,kj->ki", terms.M, inner) - g.gamma * minv_eta
+    np.testing.assert_allclose(tau_p, expected, atol=ATOL)
+    np.testing.assert_array_equal(dest_p, 0.0)
+    with pytest.raises(ValueError, match="adaptation"):
+        Eq3Gains(K1=0.1, K2=0.1, K3=0.1, beta=1.0, gamma=0.8, adaptation="x")

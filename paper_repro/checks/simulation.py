@@ -41,12 +41,14 @@ from paper_repro.examples import (
     example1,
     example2,
     run_example1_batch,
+    run_example1_printed_adaptation,
     run_example2,
 )
 from paper_repro.ledger import Claim, Reading, verdict
 
 __all__ = [
     "F_CUT",
+    "LONG_HORIZON_EX2",
     "QUALITATIVE_REL",
     "SMOOTH_HF_SHARE",
     "STRICT_REL",
@@ -77,6 +79,8 @@ SETTLE_DQ = 0.05
 F_CUT = 5.0
 #: A torque with less than this share of its energy above F_CUT is called chattering-free.
 SMOOTH_HF_SHARE = 0.01
+#: A three times longer run of Example 2 (s) to see whether its residual error is still shrinking.
+LONG_HORIZON_EX2 = 3 * HORIZON_EX2
 #: Residual window: last fraction of the horizon.
 RESIDUAL_FRACTION = 0.1
 
@@ -486,6 +490,35 @@ def claims() -> list[Claim]:
         )
     )
 
+    # -- reading of the adaptive law (9) -----------------------------------------------------
+    s9 = tracking_summary(run_example1_printed_adaptation())
+    out.append(
+        Claim(
+            id="ex1-eq9-printed-reading",
+            paper_ref="Sect. 3.1, adaptive law (9) 'f̂ = γW' (printed without a dot)",
+            statement="With eq. (9) as printed (f̂ = γW, an assignment), law (3) makes all "
+            "followers track the leader (Example 1).",
+            status=_track_status(s9),
+            paper_value="f̂ = γW",
+            reproduced_value={"printed_assignment": s9, "update_law": s3},
+            readings=(
+                Reading("printed f̂ = γW", s9["residual_q_max"], _track_status(s9)),
+                Reading(
+                    "d f̂/dt = γW (used everywhere else)", s3["residual_q_max"], _track_status(s3)
+                ),
+            ),
+            evidence=(f"{TC}::test_printed_adaptation_is_smooth_linear_damping", NB1),
+            notes=(
+                "Read literally, f̂∘sgn(M⁻¹η) = γ|M⁻¹η|∘sgn(M⁻¹η) = γM⁻¹η: the law becomes "
+                "smooth (simulated adaptively) but nothing estimates the disturbance bound any "
+                f"more; the residual error is {s9['residual_q_max']:g} rad "
+                f"({s9['residual_relative_to_leader_amplitude']:g} of the leader's amplitude) "
+                f"against {s3['residual_q_max']:g} rad with the update law. The proof's step "
+                "(8)-(10) needs d f̂/dt = γW."
+            ),
+        )
+    )
+
     # -- reading of the Kronecker gains -------------------------------------------------------
     sg = tracking_summary(batch[("eq3", "agent_block_gains")])
     out.append(
@@ -554,6 +587,7 @@ def claims() -> list[Claim]:
     # -- Example 2 ------------------------------------------------------------------------
     r2 = run_example2()
     s2 = tracking_summary(r2)
+    s2_long = tracking_summary(run_example2(horizon=LONG_HORIZON_EX2))
     ex2 = example2()
     V = lyapunov_theorem2(
         r2,
@@ -575,6 +609,7 @@ def claims() -> list[Claim]:
             paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
             reproduced_value={
                 **s2,
+                "long_run": s2_long,
                 "V_start": _r(V[0]),
                 "V_end": _r(V[-1]),
                 "V_nonincreasing": v_monotone,
@@ -591,8 +626,10 @@ def claims() -> list[Claim]:
                 + f". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) decreases "
                 f"monotonically ({v_monotone}) from {_r(V[0]):g} to {_r(V[-1]):g}, in the second "
                 f"half only at {_r(late_rate):g} per s: the parameter error Θ̃ stores most of V and "
-                "the tracking error decays extremely slowly (it plateaus at a few 1e-2 rad up to "
-                "240 s in a longer run; notebook 06)."
+                "the tracking error decays extremely slowly: in a run three times as long "
+                f"({_r(s2_long['horizon']):g} s) the residual is still "
+                f"{s2_long['residual_q_max']:g} rad / {s2_long['residual_dq_max']:g} rad/s "
+                f"(settling: {s2_long['settling_times_worst']})."
             ),
         )
     )
