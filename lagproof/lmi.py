@@ -41,10 +41,12 @@ halves is :func:`phi_block_permutation`.  Φ ≻ 0 iff every 2N × 2N block is.
 
 from __future__ import annotations
 
+import contextlib
 import time
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -57,9 +59,11 @@ __all__ = [
     "LMIResult",
     "MarginComparison",
     "ThresholdResult",
+    "blas_threads",
     "compare_structured_full",
     "lyapunov_matrix",
     "maximise_margin",
+    "maximise_margin_barrier",
     "minimise_threshold",
     "phi",
     "phi_block_permutation",
@@ -722,4 +726,282 @@ def compare_structured_full(
         seconds_full=None if f is None else f.seconds,
         seconds_structured=s.seconds,
         solver=s.solver,
+    )
+
+
+@contextlib.contextmanager
+def blas_threads(n: int = 1) -> Iterator[int]:
+    """Temporarily limit the OpenBLAS thread pools loaded by numpy and scipy to ``n`` threads.
+
+    On a shared 2-core machine multi-threaded OpenBLAS spins against other processes:
+    a 2081 × 2081 Cholesky took 2.9 s with 2 threads versus 0.09 s with one.  Linux
+    only (reads ``/proc/self/maps``); elsewhere a no-op.  Yields the number of pools set.
+    """
+    import ctypes
+    import re
+
+    pools = []
+    try:
+        maps = Path("/proc/self/maps").read_text()
+    except OSError:
+        maps = ""
+    for path in sorted(set(re.findall(r"(/\S*openblas\S*\.so\S*)", maps))):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for suffix in ("64_", ""):
+            get = getattr(lib, f"scipy_openblas_get_num_threads{suffix}", None)
+            put = getattr(lib, f"scipy_openblas_set_num_threads{suffix}", None)
+            if get is None or put is None:
+                get = getattr(lib, f"openblas_get_num_threads{suffix}", None)
+                put = getattr(lib, f"openblas_set_num_threads{suffix}", None)
+            if get is not None and put is not None:
+                pools.append((get(), put))
+                put(int(n))
+                break
+    try:
+        yield len(pools)
+    finally:
+        for old, put in pools:
+            put(int(old))
+
+
+# ------------------------------------------------- structured barrier solver
+def _margin_blocks(
+    H: np.ndarray, gains: Gains, form: str, lyapunov: str | None
+) -> list[tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]]:
+    """The margin problem as blocks ``C_k + Σ_r (A_r P B_rᵀ + B_r P A_rᵀ) - tI ⪰ 0``.
+
+    Φ^(j)(P) - Φ^(j)(0) = [[sym(P K H), -P/2], [-P/2, 0]] (derived) or with ``K P H``
+    (printed); plus ``P ⪰ tI`` and optionally ``Q(P) ⪰ tI``.
+    """
+    N = gains.N
+    I, Z = np.eye(N), np.zeros((N, N))
+    E1, E2 = np.vstack([I, Z]), np.vstack([Z, I])
+    zero = np.zeros((N, N))
+    blocks = []
+    for j, F0 in enumerate(phi_blocks(zero, H, gains, form)):
+        K = np.diag(gains.K1[:, j])
+        if form == "derived":  # E1 P (K H E1ᵀ - E2ᵀ)/2 + transpose
+            terms = [(E1, 0.5 * (E1 @ H.T @ K - E2))]
+        else:  # (E1 K) P (H E1ᵀ)/2 + E1 P (-E2ᵀ/2) + transposes
+            terms = [(E1 @ K, 0.5 * E1 @ H.T), (E1, -0.5 * E2)]
+        blocks.append((F0, terms))
+    blocks.append((zero, [(I, 0.5 * I)]))
+    if lyapunov == "PH":
+        blocks.append((zero, [(I, H.T.copy())]))
+    elif lyapunov == "HP":
+        blocks.append((zero, [(H.copy(), I)]))
+    return blocks
+
+
+def maximise_margin_barrier(
+    H: Any,
+    gains: Gains,
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    rtol: float = 1e-7,
+    P0: np.ndarray | None = None,
+    max_newton: int = 400,
+    threads: int = 1,
+) -> LMIResult:
+    """Maximise ``t`` with ``Φ(P) ⪰ tI``, ``P ⪰ tI`` (and ``Q ⪰ tI``): structured barrier method.
+
+    Same problem as :func:`maximise_margin` with ``normalisation="joint"`` and the block
+    form, solved by Newton's method on ``-t/μ - Σ_k log det(M_k)`` with ``μ`` decreased
+    geometrically.  The Newton system is the *Schur complement* in the ``N(N+1)/2``
+    entries of P: every block's Hessian is a sum of Kronecker products
+    ``(Y ⊗ X)`` of ``N × N`` matrices (``tr(D X D Y)`` terms), so one Newton step costs
+    ``O(N⁴)`` to form and ``O(N⁶/8)`` to factor -- instead of the dense
+    ``(2N²)²``-sized scaling blocks a general-purpose conic solver factors.  On exit
+    the barrier gap bound ``ν μ`` (``ν`` = total block size) is below ``rtol |t|``.
+
+    Parameters
+    ----------
+    H, gains, form, lyapunov
+        As in :func:`maximise_margin`.
+    rtol : float
+        Relative accuracy of ``t`` guaranteed by the barrier gap bound.
+    P0 : (N, N) array, optional
+        Starting P (any symmetric P: ``t`` starts below the smallest eigenvalue).
+    max_newton : int
+        Newton-step budget (status ``"optimal_inaccurate"`` when exhausted).
+    threads : int
+        OpenBLAS threads during the solve (:func:`blas_threads`).
+
+    Returns
+    -------
+    LMIResult
+        ``solver = "lagproof-barrier"``, ``extra = {"newton_steps", "gap_bound"}``.
+    """
+    with blas_threads(threads):
+        return _maximise_margin_barrier(H, gains, form, lyapunov, rtol, P0, max_newton)
+
+
+def _maximise_margin_barrier(
+    H: Any,
+    gains: Gains,
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    rtol: float = 1e-7,
+    P0: np.ndarray | None = None,
+    max_newton: int = 400,
+) -> LMIResult:
+    """Body of :func:`maximise_margin_barrier`."""
+    from scipy.linalg import cho_factor, cho_solve
+
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if lyapunov is not None and lyapunov not in LYAPUNOV_FORMS:
+        raise ValueError(f"lyapunov must be None or one of {LYAPUNOV_FORMS}, got {lyapunov!r}")
+    H = np.asarray(H, dtype=float)
+    N = gains.N
+    if H.shape != (N, N):
+        raise ValueError(f"H must have shape ({N}, {N}) to match the gains, got {H.shape}")
+    t_start = time.perf_counter()
+    blocks = _margin_blocks(H, gains, form, lyapunov)
+    nu = sum(C.shape[0] for C, _ in blocks)
+    ia, ib = np.triu_indices(N)
+    idx1, idx2 = ia * N + ib, ib * N + ia
+    diag = ia == ib
+    w = np.where(diag, 0.5, 1.0)
+    ww = np.outer(w, w)
+    NN = N * N
+    # flat indices into R (N² × N²) of the four (u, v) combinations below
+    a_, b_ = ia.astype(np.int64), ib.astype(np.int64)
+
+    def flat(u1, v1, u2, v2):
+        return ((u1 * N)[:, None] + v1[None, :]) * NN + ((u2 * N)[:, None] + v2[None, :])
+
+    combos = (
+        flat(a_, a_, b_, b_),
+        flat(a_, b_, b_, a_),
+        flat(b_, a_, a_, b_),
+        flat(b_, b_, a_, a_),
+    )
+
+    def to_mat(p: np.ndarray) -> np.ndarray:
+        M = np.zeros((N, N))
+        M[ia, ib] = p
+        M[ib, ia] = p
+        return M
+
+    def lmis(P: np.ndarray, t: float) -> list[np.ndarray]:
+        out = []
+        for C, terms in blocks:
+            M = C.copy()
+            for A, B in terms:
+                X = A @ P @ B.T
+                M += X + X.T
+            M -= t * np.eye(C.shape[0])
+            out.append(M)
+        return out
+
+    def chol_all(Ms: list[np.ndarray]) -> list[np.ndarray] | None:
+        try:
+            return [np.linalg.cholesky(M) for M in Ms]
+        except np.linalg.LinAlgError:
+            return None
+
+    def barrier(Ls: list[np.ndarray]) -> float:
+        return float(-2 * sum(np.log(np.diag(L)).sum() for L in Ls))
+
+    P = np.eye(N) if P0 is None else _sym(np.asarray(P0, dtype=float))
+    lam0 = min(np.linalg.eigvalsh(M).min() for M in lmis(P, 0.0))
+    t = lam0 - max(1.0, abs(lam0))
+    mu = 1.0
+    steps = 0
+    status = "optimal"
+    while True:
+        # centering: Newton on f(p, t) = -t/mu + barrier
+        for _ in range(50):
+            Ms = lmis(P, t)
+            Ls = chol_all(Ms)
+            gP = np.zeros((N, N))
+            hPt = np.zeros((N, N))
+            gt, htt = -1.0 / mu, 0.0
+            left, right = [], []
+            for (_C, terms), L in zip(blocks, Ls, strict=True):
+                Li = np.linalg.inv(L)
+                S = Li.T @ Li
+                S2 = S @ S
+                gt += np.trace(S)
+                htt += np.sum(S * S)
+                for A, B in terms:
+                    gP -= 2 * _sym(A.T @ S @ B)
+                    hPt -= 2 * _sym(A.T @ S2 @ B)
+                for Ar, Br in terms:
+                    for As, Bs in terms:
+                        # 2 tr(D X D Y) for (X, Y) = (Brᵀ S As, Bsᵀ S Ar), (Brᵀ S Bs, Asᵀ S Ar):
+                        # Hessian entry [(k,i),(l,j)] = Yᵀ[k,l] X[i,j] + Y[k,l] Xᵀ[i,j]
+                        for X, Y in (
+                            (Br.T @ S @ As, Bs.T @ S @ Ar),
+                            (Br.T @ S @ Bs, As.T @ S @ Ar),
+                        ):
+                            left += [Y.T.ravel(), Y.ravel()]
+                            right += [X.ravel(), X.T.ravel()]
+            # R[(k,l),(i,j)] = Σ_q left_q[k,l] right_q[i,j]: one GEMM instead of Kronecker sums
+            R = np.stack(left, axis=1) @ np.stack(right, axis=0)
+            Rf = R.reshape(-1)
+            # Hessian in the upper-triangular coordinates of P (D = Σ p_ab E_ab):
+            # Hs[α,β] = Σ R[u1 N + v1, u2 N + v2] over u ∈ {(a,b),(b,a)}, v ∈ {(c,d),(d,c)}
+            Hs = Rf[combos[0]] + Rf[combos[1]]
+            Hs += Rf[combos[2]]
+            Hs += Rf[combos[3]]
+            Hs *= ww
+            gp = (gP.reshape(-1)[idx1] + gP.reshape(-1)[idx2]) * w
+            hpt = (hPt.reshape(-1)[idx1] + hPt.reshape(-1)[idx2]) * w
+            m = ia.size
+            K = np.empty((m + 1, m + 1))
+            K[:m, :m], K[:m, m], K[m, :m], K[m, m] = Hs, hpt, hpt, htt
+            g = np.concatenate([gp, [gt]])
+            steps += 1
+            try:
+                dx = -cho_solve(cho_factor(K), g)
+            except np.linalg.LinAlgError:
+                dx = -np.linalg.lstsq(K, g, rcond=None)[0]
+            dec = float(-g @ dx)
+            if dec / 2 < 1e-6:
+                break
+            # backtracking line search on f, staying strictly feasible
+            f0 = -t / mu + barrier(Ls)
+            dP, dt = to_mat(dx[:m]), dx[m]
+            s = 1.0
+            while s > 1e-12:
+                Ln = chol_all(lmis(P + s * dP, t + s * dt))
+                if Ln is not None and -(t + s * dt) / mu + barrier(Ln) <= f0 - 0.25 * s * dec:
+                    break
+                s *= 0.5
+            P, t = P + s * dP, t + s * dt
+            if steps >= max_newton:
+                break
+            if dec / 2 < 1e-2 and s == 1.0:
+                break  # close enough to the central path for this mu
+        if steps >= max_newton:
+            status = "optimal_inaccurate"
+            break
+        if nu * mu <= rtol * max(abs(t), 1e-12):
+            break
+        mu /= 10.0
+    seconds = time.perf_counter() - t_start
+    P = _sym(P)
+    return LMIResult(
+        status=status,
+        feasible=bool(t > 0),
+        t=float(t),
+        P=P,
+        lambda_min_phi=float(np.linalg.eigvalsh(phi(P, H, gains, form)).min()),
+        lambda_min_P=float(np.linalg.eigvalsh(P).min()),
+        lambda_min_Q=None
+        if lyapunov is None
+        else float(np.linalg.eigvalsh(_sym(lyapunov_matrix(P, H, lyapunov))).min()),
+        solver="lagproof-barrier",
+        fallback="",
+        seconds=seconds,
+        structured=True,
+        normalisation="joint",
+        form=form,
+        lyapunov=lyapunov,
+        extra={"newton_steps": steps, "gap_bound": float(nu * mu)},
     )

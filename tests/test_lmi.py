@@ -12,8 +12,10 @@ from scipy.linalg import block_diag
 from lagproof.graphs import random_leader_graph
 from lagproof.lmi import (
     Gains,
+    blas_threads,
     lyapunov_matrix,
     maximise_margin,
+    maximise_margin_barrier,
     minimise_threshold,
     phi,
     phi_block_permutation,
@@ -249,3 +251,48 @@ def test_bad_shapes():
         theorem2_threshold(-np.eye(4), H_PRINTED, 1.0)
     with pytest.raises(ValueError, match="k must be"):
         phi_remark1(np.eye(4), H_PRINTED, -1.0, 1.0, 2)
+
+
+@pytest.mark.parametrize(
+    ("layout", "form"),
+    [
+        ("per-joint", "derived"),
+        ("per-agent-pairs", "derived"),
+        ("per-agent-alternating", "printed"),
+    ],
+)
+def test_barrier_matches_clarabel_example1(layout, form):
+    gains = example1_gains(layout)
+    ref = maximise_margin(H_PRINTED, gains, form=form, lyapunov="PH")
+    res = maximise_margin_barrier(H_PRINTED, gains, form=form, lyapunov="PH")
+    assert res.status == "optimal" and res.solver == "lagproof-barrier"
+    assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL)
+    # the returned point is feasible with the reported margin
+    assert res.lambda_min_phi >= res.t * (1 - 1e-9)
+    assert res.lambda_min_P >= res.t * (1 - 1e-9) and res.lambda_min_Q >= res.t * (1 - 1e-9)
+    assert res.extra["gap_bound"] <= 1e-7 * abs(res.t)
+
+
+def test_barrier_matches_clarabel_random_per_agent_gains():
+    H, _, gains = _random_case(11, 7, 2)
+    for lyap in ("PH", "HP", None):
+        ref = maximise_margin(H, gains, lyapunov=lyap)
+        res = maximise_margin_barrier(H, gains, lyapunov=lyap)
+        assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL, abs=1e-10)
+
+
+def test_blas_threads_restores():
+    import ctypes  # noqa: F401  (the context manager uses it; make sure it imports)
+
+    with blas_threads(1) as pools:
+        assert pools >= 0
+    with blas_threads(1) as again:
+        assert again == pools
+
+
+def test_barrier_bad_input():
+    gains = example1_gains("per-joint")
+    with pytest.raises(ValueError, match="H must have shape"):
+        maximise_margin_barrier(np.eye(3), gains)
+    with pytest.raises(ValueError, match="lyapunov"):
+        maximise_margin_barrier(H_PRINTED, gains, lyapunov="XX")

@@ -1,0 +1,133 @@
+"""Benchmark: Theorem 1's margin LMI, full versus structured, solvers, exact certificates.
+
+Seeded random directed graphs with a spanning tree rooted at the leader
+(``random_leader_graph(N, seed=N, p=2/N, n_pinned=max(1, N // 8))``), n = 2 joints,
+per-joint gains shared by all agents, scaled by the largest row sum d of H:
+``K1 = (0.45, 0.25)/d``, ``K2 = (0.47, 0.41)/d``, ``β = (2.4, 3.0)``.  Problem:
+maximise t with Φ(P) ⪰ tI, P ⪰ tI, PH + HᵀP ⪰ tI (derived Φ, "joint" normalisation).
+
+Methods: ``clarabel-full`` (one 2nN LMI), ``clarabel-blocks`` (n LMIs of size 2N),
+``scs-blocks``, ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`).
+For every returned P: the exact certificate (P rounded to 8 decimals, Φ's blocks proven
+positive definite with a margin, P and Q too) and its independent re-check on the full
+Φ.  ``rel_err`` is relative to the barrier margin (gap bound ≤ 1e-7 |t|).
+
+Usage::
+
+    python benchmarks/bench_lmi.py [--sizes 4 8 16 32 64] [--cert-sizes 128]
+        [--full-max 16] [--clarabel-max 32] [--scs-max 64] [--barrier-max 64]
+
+Sizes above a method's cap are skipped (Clarabel needs minutes at N = 64).  Timings are
+wall-clock on a shared 2-core machine and vary between runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from lagproof.certify import ExactProblem, certify, check_certificate
+from lagproof.graphs import random_leader_graph
+from lagproof.lmi import Gains, maximise_margin, maximise_margin_barrier
+from lagproof.report import markdown_table
+
+
+def problem(N: int) -> tuple[np.ndarray, Gains]:
+    """The benchmark's graph and gains for N agents."""
+    H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
+    d = float(np.abs(H).sum(axis=1).max())
+    return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
+
+
+def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> list:
+    if method == "barrier-blocks":
+        res = maximise_margin_barrier(H, gains, lyapunov="PH")
+    else:
+        solver = "CLARABEL" if method.startswith("clarabel") else "SCS"
+        opts = {"SCS": {"eps": 1e-6, "max_iters": 20000}}
+        res = maximise_margin(
+            H,
+            gains,
+            structured=not method.endswith("full"),
+            lyapunov="PH",
+            solvers=(solver,),
+            solver_opts=opts,
+        )
+    rel = None if (ref is None or res.t is None) else abs(res.t - ref) / abs(ref)
+    cert_s = check_s = None
+    proven = False
+    how = ""
+    if res.P is not None:
+        prob = ExactProblem.from_floats(H, gains, "derived", "PH")
+        t0 = time.perf_counter()
+        out = certify(prob, res.P, decimals=8)
+        cert_s = time.perf_counter() - t0
+        proven = out.proven
+        if proven:
+            how = out.certificate.method
+            t0 = time.perf_counter()
+            proven = check_certificate(out.certificate).valid
+            check_s = time.perf_counter() - t0
+    return [N, method, res.status, res.t, rel, res.seconds, cert_s, check_s, proven, how]
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[4, 8, 16, 32, 64])
+    ap.add_argument(
+        "--cert-sizes",
+        type=int,
+        nargs="*",
+        default=[128],
+        help="sizes where only SCS + the exact certificate are run",
+    )
+    ap.add_argument("--full-max", type=int, default=16)
+    ap.add_argument("--clarabel-max", type=int, default=32)
+    ap.add_argument("--scs-max", type=int, default=64)
+    ap.add_argument("--barrier-max", type=int, default=64)
+    args = ap.parse_args(argv)
+    rows = []
+    for N in args.sizes:
+        H, gains = problem(N)
+        ref = None
+        plan = []
+        if args.barrier_max >= N:
+            plan.append("barrier-blocks")
+        if args.full_max >= N:
+            plan.append("clarabel-full")
+        if args.clarabel_max >= N:
+            plan.append("clarabel-blocks")
+        if args.scs_max >= N:
+            plan.append("scs-blocks")
+        for method in plan:
+            row = run(N, method, H, gains, ref)
+            if method == "barrier-blocks":
+                ref = row[3]
+            rows.append(row)
+            print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
+    for N in args.cert_sizes:
+        H, gains = problem(N)
+        row = run(N, "scs-blocks", H, gains, None)
+        rows.append(row)
+        print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
+    print()
+    print(markdown_table(HEAD, rows, digits=4))
+
+
+HEAD = [
+    "N",
+    "method",
+    "status",
+    "margin t",
+    "rel_err",
+    "solve [s]",
+    "certify [s]",
+    "re-check [s]",
+    "proven",
+    "proof",
+]
+
+if __name__ == "__main__":
+    main()
