@@ -24,7 +24,6 @@ __all__ = [
     "Settling",
     "chattering_index",
     "lyapunov_theorem2",
-    "markdown_table",
     "residual_error",
     "settling_time",
 ]
@@ -196,21 +195,6 @@ def chattering_index(t: np.ndarray, x: np.ndarray, f_cut: float = 5.0) -> Chatte
         window=(float(t[0]), float(t[-1])),
         sample_period=h,
     )
-
-
-def markdown_table(header: list[str], rows: list[list[object]], digits: int = 4) -> str:
-    """A Markdown table with floats rounded to ``digits`` significant digits (notebooks)."""
-    if any(len(r) != len(header) for r in rows):
-        raise ValueError("every row must have as many cells as the header")
-
-    def cell(v: object) -> str:
-        if isinstance(v, float | np.floating):
-            return "inf" if np.isinf(v) else f"{float(v):.{digits}g}"
-        return str(v)
-
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(cell(v) for v in r) + " |" for r in rows]
-    return "\n".join(lines)
 
 
 def lyapunov_theorem2(

@@ -10,7 +10,6 @@ from hypothesis import strategies as st
 from lagproof.metrics import (
     chattering_index,
     lyapunov_theorem2,
-    markdown_table,
     residual_error,
     settling_time,
 )
@@ -75,14 +74,6 @@ def test_chattering_index_rejects_bad_input():
         chattering_index(t, np.zeros(t.size), f_cut=600.0)
     with pytest.raises(ValueError, match="non-finite"):
         chattering_index(t, np.full(t.size, np.nan))
-
-
-def test_markdown_table():
-    md = markdown_table(["a", "b"], [["x", 1.234567], ["y", float("inf")]], digits=3)
-    assert md.splitlines()[2] == "| x | 1.23 |"
-    assert "inf" in md
-    with pytest.raises(ValueError, match="cells"):
-        markdown_table(["a"], [[1, 2]])
 
 
 def test_lyapunov_theorem2_nonincreasing_on_example2():

@@ -247,3 +247,12 @@ def test_bad_inputs():
         Network(s.network.plant, np.eye(3))
     with pytest.raises(SimulationDiverged, match="t = 0"):
         simulate(*args, InitialState(s.initial.q * 1e7, s.initial.dq, s.initial.est), 1.0)
+
+
+def test_adaptive_mode_converges_with_tolerance():
+    """Example 2 at rtol 1e-6 and at the ledger's 1e-8 agree: the integrator is resolved."""
+    s = example2()
+    a = simulate(s.network, s.law, s.leader, s.initial, 3.0, rtol=1e-6, atol=1e-8)
+    b = run_example2(horizon=3.0)
+    assert np.max(np.abs(a.q - b.q)) < 1e-4
+    assert np.max(np.abs(a.q - b.q)) > 0  # two genuinely different integrations

@@ -25,10 +25,10 @@ from lagproof.leaders import LeaderSignals
 from lagproof.metrics import (
     chattering_index,
     lyapunov_theorem2,
-    markdown_table,
     residual_error,
     settling_time,
 )
+from lagproof.report import markdown_table
 from lagproof.simulate import SimulationResult
 from paper_repro.data import EXAMPLE1, EXAMPLE2, FIG8_WINDOWS, UNSPECIFIED
 from paper_repro.examples import (
@@ -692,7 +692,7 @@ def tracking_table(results: dict[str, SimulationResult]) -> str:
         "relative",
         "status",
     ]
-    return markdown_table(header, rows)
+    return markdown_table(header, rows, digits=4)
 
 
 def chattering_table(results: dict[str, SimulationResult]) -> str:
@@ -718,11 +718,11 @@ def chattering_table(results: dict[str, SimulationResult]) -> str:
         f"share > {F_CUT:g} Hz mean",
         "share max",
     ]
-    return markdown_table(header, rows)
+    return markdown_table(header, rows, digits=4)
 
 
 def claims_table() -> str:
     """Markdown table (id, status, paper ref) of this module's claims (notebooks)."""
     return markdown_table(
-        ["id", "status", "paper ref"], [[c.id, c.status, c.paper_ref] for c in claims()]
+        ["id", "status", "paper ref"], [[c.id, c.status, c.paper_ref] for c in claims()], digits=4
     )
