@@ -18,6 +18,7 @@ from lagproof.certify import (
     ExactProblem,
     certify,
     exact_lyapunov,
+    exact_phi_blocks,
     exact_phi_full,
     prove_pd,
     refute,
@@ -188,6 +189,24 @@ def example1_readings() -> tuple[Reading, ...]:
                     out.append(
                         Reading(name, {"lambda_min": _sig(lam_f), "printed_P": fate}, status)
                     )
+    # one joint at a time (n = 1 with that joint's gains): Φ's diagonal blocks
+    gains = example1_gains("per-joint")
+    prob = ExactProblem.from_floats(H_PRINTED, gains, "derived", lyapunov=None)
+    for j, M in enumerate(exact_phi_blocks(prob, P_exact)):
+        lam_f = _lam_exact_float(M)
+        ok = prove_pd(M, 0, "ldl").proven
+        fate = (
+            "certified" if ok else f"refuted (zeta^T Phi zeta = {_sig(float(refute(M).value), 4)})"
+        )
+        match = abs(lam_f - target) <= reading_tolerance(gains, H_PRINTED)
+        status = "refuted" if not ok else ("reproduced" if match else "partially_reproduced")
+        out.append(
+            Reading(
+                f"per-joint | H | joint {j + 1} block only (n = 1)",
+                {"lambda_min": _sig(lam_f), "printed_P": fate},
+                status,
+            )
+        )
     return tuple(out)
 
 
@@ -415,6 +434,7 @@ def _example1_claims() -> list[Claim]:
     stated = next(r for r in readings if r.name == "per-agent-pairs | H | Phi printed | as-printed")
     intended = next(r for r in readings if r.name == "per-joint | H | Phi derived | as-printed")
     repro = [r.name for r in readings if r.status == "reproduced"]
+    joint1 = next(r for r in readings if r.name.startswith("per-joint | H | joint 1 block"))
     nearest = min(readings, key=lambda r: abs(r.value["lambda_min"] - target))
     # P, HP + PH^T, PH + H^T P for the printed P (exact)
     prob = ExactProblem.from_floats(H_PRINTED, example1_gains(), "derived", "PH")
@@ -457,7 +477,10 @@ def _example1_claims() -> list[Claim]:
                 f"is {intended.value['printed_P']}. Reading(s) within the rounding tolerance "
                 f"of 0.0061: {repro or 'none'}; nearest: {nearest.name} = "
                 f"{nearest.value['lambda_min']}. Tolerance = 5e-5 + N·5e-5·(||K1|| ||H|| + "
-                "1/2) from the 4-digit P."
+                f"1/2) = {_sig(reading_tolerance(example1_gains(), H_PRINTED), 3)} (per-joint) "
+                "from the 4-digit P. With per-joint gains, the joint-1 block alone gives "
+                f"{joint1.value['lambda_min']} (just outside) while the joint-2 block is "
+                "negative: checking one joint only would have hidden the failure."
             ),
         ),
         Claim(
