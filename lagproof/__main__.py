@@ -261,6 +261,11 @@ def _cmd_certify(scenario_path: str, out: str | None) -> int:
         if res.P is None:
             print(f"NOT PROVEN: no candidate P (solver status {res.status})")
             return 1
+        if res.t is not None and res.t <= 0:
+            print(
+                "solver: maximum margin t <= 0, the LMI looks infeasible (float evidence); "
+                "the exact refutations below concern the returned P"
+            )
         P, decimals = res.P, sc.decimals
     result = certify(prob, P, decimals=decimals)
     if not result.proven:

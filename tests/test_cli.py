@@ -55,6 +55,14 @@ def test_printed_P_scenario_is_refuted(capsys):
     assert "NOT PROVEN" in text and "refutation of Phi" in text
 
 
+def test_infeasible_gains_exit_1_with_refutation(tmp_path, capsys):
+    text = EXAMPLE.replace("{ scale = 0.08, values = [1.4, 0.76] }", "[2.0, 2.0]")
+    text = text.replace("{ scale = 2.5, values = [0.97, 1.2] }", "[0.5, 0.5]")
+    assert main(["certify", str(_write(tmp_path, text))]) == 1
+    out = capsys.readouterr().out
+    assert "looks infeasible" in out and "refutation of Phi" in out
+
+
 def test_scenario_models_agree():
     a = load_scenario(SCEN / "example1.toml")
     b = load_scenario(SCEN / "example1_printed_P.toml")
