@@ -81,6 +81,11 @@ FORMS = ("derived", "printed")
 LYAPUNOV_FORMS = ("PH", "HP")
 #: Normalisations of P for the margin problem (see :func:`maximise_margin`).
 NORMALISATIONS = ("joint", "trace", "unit")
+#: Barrier schedule of :func:`maximise_margin_barrier`: mu is divided by _MU_FACTOR once the
+#: Newton decrement² / 2 drops below _CENTER_TOL with a full step (measured on seeded random
+#: graphs N = 16, 32 and Example 1: ~50 Newton steps instead of ~75 for (10, 1e-2)).
+_MU_FACTOR = 100.0
+_CENTER_TOL = 0.5
 
 
 def _positive_array(name: str, value: Any, shape: tuple[int, int] | None) -> np.ndarray:
@@ -976,14 +981,14 @@ def _maximise_margin_barrier(
             P, t = P + s * dP, t + s * dt
             if steps >= max_newton:
                 break
-            if dec / 2 < 1e-2 and s == 1.0:
+            if dec / 2 < _CENTER_TOL and s == 1.0:
                 break  # close enough to the central path for this mu
         if steps >= max_newton:
             status = "optimal_inaccurate"
             break
         if nu * mu <= rtol * max(abs(t), 1e-12):
             break
-        mu /= 10.0
+        mu /= _MU_FACTOR
     seconds = time.perf_counter() - t_start
     P = _sym(P)
     return LMIResult(
