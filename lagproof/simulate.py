@@ -16,7 +16,13 @@ agents (no per-agent Python loop).  Two integration modes:
     ``substeps`` steps per sample (smooth between samples, so RK4 is accurate:
     local error ``O((h/substeps)^5)``).  This is how the discontinuous
     ``sgn``-laws (3), (11), (12) behave in practice; an adaptive solver would
-    grind to a halt on their sliding motion.
+    grind to a halt on their sliding motion.  Agents may sample at different
+    integer multiples of ``h`` (``hold``), and the applied torque can be kept at
+    every sample over a final window (``fine_window``) for chattering measurements.
+
+Independent set-ups can be run as one network (:meth:`Network.stack`, split with
+:meth:`SimulationResult.select_agents`): the per-sample cost is dominated by
+Python overhead, so a batch of a dozen 4-agent networks costs about one run.
 
 A state that becomes non-finite or exceeds ``state_bound`` stops the run with
 :class:`SimulationDiverged`, naming the time and the agent.
