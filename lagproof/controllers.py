@@ -205,7 +205,8 @@ def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
         e = M[..., 1, 0]
         b0, b1 = b[..., 0], b[..., 1]
         det = a * d - c * e
-        out = np.empty(np.broadcast_shapes(b.shape, M.shape[:-1]))
+        shape = b.shape if b.shape == M.shape[:-1] else np.broadcast_shapes(b.shape, M.shape[:-1])
+        out = np.empty(shape)
         out[..., 0] = (d * b0 - c * b1) / det
         out[..., 1] = (a * b1 - e * b0) / det
         return out
