@@ -85,6 +85,14 @@ LONG_HORIZON_EX2 = 3 * HORIZON_EX2
 RESIDUAL_FRACTION = 0.1
 
 
+#: Settling-time value of a component that is still above its threshold at the end.
+NOT_SETTLED = "not within horizon"
+
+
+def _settle_text(name: str, value: float | str) -> str:
+    return f"{name}: {value}" if isinstance(value, str) else f"{name}: {value:g} s"
+
+
 def _r(x: float) -> float:
     x = float(x)
     return x if not np.isfinite(x) else float(f"{x:.{ROUND}g}")
@@ -132,7 +140,11 @@ def tracking_summary(r: SimulationResult, horizon: float | None = None) -> dict:
         "residual_q_previous_window": _r(prev_q.worst),
         "residual_relative_to_leader_amplitude": _r(rel),
         "residual_q_per_agent": [_r(v) for v in res_q.max_abs.max(axis=1)],
-        "settling_times_worst": {k: _r(v) for k, v in settle.items()},
+        # JSON has no infinity: a component still above the threshold at the end is reported
+        # as NOT_SETTLED
+        "settling_times_worst": {
+            k: _r(v) if np.isfinite(v) else NOT_SETTLED for k, v in settle.items()
+        },
         "strict": rel <= STRICT_REL,
         "qualitative": rel <= QUALITATIVE_REL,
     }
@@ -271,7 +283,7 @@ def claims() -> list[Claim]:
                     f"{s['residual_dq_max']:g} rad/s; "
                     f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
                     "Settling (worst agent/joint): "
-                    + ", ".join(f"{k}: {v:g} s" for k, v in s["settling_times_worst"].items())
+                    + ", ".join(_settle_text(k, v) for k, v in s["settling_times_worst"].items())
                     + f". {f_neg} of the 8 printed f̂_i(0) are negative although f̂ estimates the "
                     f"bound f* = {fstar.tolist()} >= 0; f̂ only grows (d f̂/dt >= 0), so where "
                     "f̂ < f* the disturbance is not dominated and a residual error remains."
@@ -622,14 +634,16 @@ def claims() -> list[Claim]:
                 f"{s2['residual_dq_max']:g} rad/s over the last 10 % "
                 f"({s2['residual_relative_to_leader_amplitude']:g} of the leader's amplitude); "
                 "settling: "
-                + ", ".join(f"{k}: {v:g} s" for k, v in s2["settling_times_worst"].items())
+                + ", ".join(_settle_text(k, v) for k, v in s2["settling_times_worst"].items())
                 + f". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) decreases "
                 f"monotonically ({v_monotone}) from {_r(V[0]):g} to {_r(V[-1]):g}, in the second "
                 f"half only at {_r(late_rate):g} per s: the parameter error Θ̃ stores most of V and "
                 "the tracking error decays extremely slowly: in a run three times as long "
                 f"({_r(s2_long['horizon']):g} s) the residual is still "
                 f"{s2_long['residual_q_max']:g} rad / {s2_long['residual_dq_max']:g} rad/s "
-                f"(settling: {s2_long['settling_times_worst']})."
+                "(settling: "
+                + ", ".join(_settle_text(k, v) for k, v in s2_long["settling_times_worst"].items())
+                + ")."
             ),
         )
     )
