@@ -101,6 +101,7 @@ def test_write_ledger_atomic_and_readable(tmp_path):
     text = m.read_text()
     assert "| `a-1` |" in text and "Errata summary" in text and "residual x" in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["CLAIMS.md", "claims.json"]
+    assert j.stat().st_mode & 0o044 == 0o044, "ledger files must be readable by others"
     assert ledger_markdown(claims) == text
     assert ledger_dict(claims)["claims"][1]["status"] == "reproduced"
 
