@@ -7,7 +7,8 @@ per-joint gains shared by all agents, scaled by the largest row sum d of H:
 maximise t with Φ(P) ⪰ tI, P ⪰ tI, PH + HᵀP ⪰ tI (derived Φ, "joint" normalisation).
 
 Methods: ``clarabel-full`` (one 2nN LMI), ``clarabel-blocks`` (n LMIs of size 2N),
-``scs-blocks``, ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`).
+``scs-blocks`` (eps 1e-6), ``scs-fast`` (eps 1e-4; feasibility only, for the
+``--cert-sizes``), ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`).
 For every returned P: the exact certificate (P rounded to 8 decimals, Φ's blocks proven
 positive definite with a margin, P and Q too) and its independent re-check on the full
 Φ.  ``rel_err`` is relative to the barrier margin (gap bound ≤ 1e-7 |t|).
@@ -46,7 +47,9 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
         res = maximise_margin_barrier(H, gains, lyapunov="PH")
     else:
         solver = "CLARABEL" if method.startswith("clarabel") else "SCS"
-        opts = {"SCS": {"eps": 1e-6, "max_iters": 20000}}
+        # "scs-fast": a loose first-order solve whose P only has to pass the exact check
+        eps, iters = (1e-4, 5000) if method == "scs-fast" else (1e-6, 20000)
+        opts = {"SCS": {"eps": eps, "max_iters": iters}}
         res = maximise_margin(
             H,
             gains,
@@ -75,7 +78,7 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", type=int, nargs="+", default=[4, 8, 16, 32, 64])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[4, 8, 16, 32, 64])
     ap.add_argument(
         "--cert-sizes",
         type=int,
@@ -109,7 +112,7 @@ def main(argv: list[str] | None = None) -> None:
             print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     for N in args.cert_sizes:
         H, gains = problem(N)
-        row = run(N, "scs-blocks", H, gains, None)
+        row = run(N, "scs-fast", H, gains, None)
         rows.append(row)
         print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     print()
