@@ -86,6 +86,8 @@ NORMALISATIONS = ("joint", "trace", "unit")
 #: graphs N = 16, 32 and Example 1: ~50 Newton steps instead of ~75 for (10, 1e-2)).
 _MU_FACTOR = 100.0
 _CENTER_TOL = 0.5
+#: Newton decrement² / 2 required at the final μ before the result is called "optimal".
+_FINAL_TOL = 1e-3
 
 
 def _positive_array(name: str, value: Any, shape: tuple[int, int] | None) -> np.ndarray:
@@ -917,10 +919,12 @@ def _maximise_margin_barrier(
     t = lam0 - max(1.0, abs(lam0))
     mu = 1.0
     steps = 0
-    status = "optimal"
+    dec = np.inf
+    final = False  # last centering: tight decrement so that the gap bound ν μ applies
     while True:
         # centering: Newton on f(p, t) = -t/mu + barrier
-        for _ in range(50):
+        centred = False
+        for _ in range(30 if final else 50):
             Ms = lmis(P, t)
             Ls = chol_all(Ms)
             gP = np.zeros((N, N))
@@ -967,7 +971,8 @@ def _maximise_margin_barrier(
             except np.linalg.LinAlgError:
                 dx = -np.linalg.lstsq(K, g, rcond=None)[0]
             dec = float(-g @ dx)
-            if dec / 2 < 1e-6:
+            if dec / 2 < (_FINAL_TOL if final else 1e-6):
+                centred = True
                 break
             # backtracking line search on f, staying strictly feasible
             f0 = -t / mu + barrier(Ls)
@@ -981,14 +986,16 @@ def _maximise_margin_barrier(
             P, t = P + s * dP, t + s * dt
             if steps >= max_newton:
                 break
-            if dec / 2 < _CENTER_TOL and s == 1.0:
+            if not final and dec / 2 < _CENTER_TOL and s == 1.0:
+                centred = True
                 break  # close enough to the central path for this mu
-        if steps >= max_newton:
-            status = "optimal_inaccurate"
+        if final or steps >= max_newton:
             break
         if nu * mu <= rtol * max(abs(t), 1e-12):
-            break
+            final = True  # re-centre tightly at this mu before reporting
+            continue
         mu /= _MU_FACTOR
+    status = "optimal" if (final and centred) else "optimal_inaccurate"
     seconds = time.perf_counter() - t_start
     P = _sym(P)
     return LMIResult(
@@ -1008,5 +1015,6 @@ def _maximise_margin_barrier(
         normalisation="joint",
         form=form,
         lyapunov=lyapunov,
-        extra={"newton_steps": steps, "gap_bound": float(nu * mu)},
+        # near the central path (Newton decrement λ² = dec) the gap is at most μ(ν + λ√ν)
+        extra={"newton_steps": steps, "gap_bound": float(mu * (nu + np.sqrt(max(dec, 0) * nu)))},
     )

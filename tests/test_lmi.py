@@ -296,3 +296,11 @@ def test_barrier_bad_input():
         maximise_margin_barrier(np.eye(3), gains)
     with pytest.raises(ValueError, match="lyapunov"):
         maximise_margin_barrier(H_PRINTED, gains, lyapunov="XX")
+
+
+def test_barrier_budget_exhausted_is_reported():
+    gains = example1_gains("per-joint")
+    res = maximise_margin_barrier(H_PRINTED, gains, max_newton=5)
+    assert res.status == "optimal_inaccurate"
+    full = maximise_margin_barrier(H_PRINTED, gains)
+    assert full.status == "optimal" and full.extra["newton_steps"] > 5
