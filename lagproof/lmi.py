@@ -410,6 +410,16 @@ class ThresholdResult:
     which: str
     q_factor: float
 
+    @property
+    def message(self) -> str:
+        """One-line summary of the Theorem 2 conditions."""
+        parts = [f"threshold {self.threshold:.6g} (Q = {self.which}, factor {self.q_factor:g})"]
+        if self.c1_ok is not None:
+            parts.append("c1 ok" if self.c1_ok else "c1 too small")
+        if self.c2_ok is not None:
+            parts.append("c2 ok" if self.c2_ok else "c2 too small")
+        return ", ".join(parts)
+
 
 def theorem2_threshold(
     P: Any,
@@ -487,6 +497,15 @@ class LMIResult:
     form: str
     lyapunov: str | None
     extra: dict = field(default_factory=dict)
+
+    @property
+    def message(self) -> str:
+        """One-line verdict (float evidence only; certify with :mod:`lagproof.certify`)."""
+        if self.t is None:
+            return f"{self.solver}: no solution (status {self.status}; {self.fallback})"
+        verdict = "feasible" if self.feasible else "infeasible (max margin t <= 0)"
+        note = f"; fallback: {self.fallback}" if self.fallback else ""
+        return f"{self.solver}: {self.status}, t = {self.t:.6g}, {verdict}{note}"
 
 
 def _solve(prob: Any, solvers: Sequence[str], solver_opts: dict) -> tuple[str, str, str]:

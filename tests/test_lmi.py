@@ -173,6 +173,7 @@ def test_margin_normalisations():
     unit = maximise_margin(H_PRINTED, gains, normalisation="unit")
     assert joint.feasible and joint.lambda_min_P >= joint.t * (1 - 1e-6)
     assert not unit.feasible and unit.t < 0  # P ⪰ I is too large for these gains
+    assert "infeasible" in unit.message and "feasible" in joint.message
 
 
 def test_solver_fallback_is_reported():
@@ -188,6 +189,7 @@ def test_no_solver_reports_error():
     gains = example1_gains("per-joint")
     res = maximise_margin(H_PRINTED, gains, solvers=("NO_SUCH_SOLVER",))
     assert res.status == "solver_error" and not res.feasible and res.P is None
+    assert "no solution" in res.message and "NO_SUCH_SOLVER not installed" in res.message
 
 
 def test_example1_readings_shape():
@@ -203,6 +205,7 @@ def test_example2_threshold_matches_print_and_scales():
     res = theorem2_threshold(P, H_PRINTED, eps, c1=EXAMPLE2["c1"], c2=EXAMPLE2["c2"])
     assert round(res.threshold, 4) == EXAMPLE2["c1_threshold"]
     assert res.c1_ok and res.c2_ok
+    assert "c1 ok, c2 ok" in res.message
     hp = theorem2_threshold(P, H_PRINTED, eps, which="HP")
     assert hp.threshold == pytest.approx(res.threshold)  # P scalar: both Q coincide
     half = theorem2_threshold(P, H_PRINTED, eps, q_factor=0.5)
