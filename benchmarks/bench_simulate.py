@@ -37,7 +37,7 @@ def _network(N: int, seed: int = 0) -> tuple[Network, list[ArmParameters], Graph
         for _ in range(N)
     ]
     g = random_leader_graph(N, seed, p=min(0.3, 3.0 / N))
-    graph = GraphArrays(np.asarray(g.adjacency, float), np.asarray(g.pinning, float))
+    graph = GraphArrays.from_leader_graph(g)
     return Network(planar_arm(2).numeric(params), graph), params, graph
 
 

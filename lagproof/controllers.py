@@ -29,6 +29,7 @@ from typing import Literal, Protocol
 import numpy as np
 import scipy.sparse
 
+from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
 
 __all__ = [
@@ -63,12 +64,20 @@ class RegressorPlant(Protocol):
 
 @dataclass(frozen=True, eq=False)
 class GraphArrays:
-    """Adjacency ``A`` (a_ij > 0 when i receives from j), pinning ``b`` and ``H = L + B``.
+    """A :class:`~lagproof.graphs.LeaderGraph` prepared for evaluating the laws at every step.
+
+    Validation and ``H = L + B`` come from :class:`lagproof.graphs.LeaderGraph`
+    (one definition of the Laplacian in the library); this class only caches
+    ``H`` (as a CSR operator for large sparse graphs) and the in-degrees, which
+    the laws use at every sample / right-hand-side call.  Graphs without a
+    spanning tree are accepted here (``require_spanning_tree=False``): they are
+    needed to simulate the printed reading of eq. (3), in which an isolated
+    pinned agent loses the leader (:meth:`printed_eq3_graph`).
 
     Parameters
     ----------
     adjacency : ndarray (N, N)
-        Nonnegative, zero diagonal.
+        ``a_ij > 0`` when agent ``i`` receives from ``j``; nonnegative, zero diagonal.
     pinning : ndarray (N,)
         Nonnegative ``b_i0``.
     """
@@ -77,43 +86,33 @@ class GraphArrays:
     pinning: np.ndarray
 
     def __post_init__(self) -> None:
-        A = np.array(self.adjacency, dtype=float)
-        b = np.array(self.pinning, dtype=float)
-        if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise ValueError(f"adjacency must be square (N, N), got shape {A.shape}")
-        if b.shape != (A.shape[0],):
-            raise ValueError(f"pinning must have shape ({A.shape[0]},), got {b.shape}")
-        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
-            raise ValueError("adjacency and pinning must be finite")
-        if np.any(A < 0) or np.any(np.diag(A) != 0):
-            raise ValueError("adjacency must be nonnegative with zero diagonal")
-        if np.any(b < 0):
-            raise ValueError(f"pinning must be nonnegative, got {b.tolist()}")
-        deg = A.sum(axis=1)
-        H = np.diag(deg + b) - A
-        for arr in (A, b, H, deg):
+        lg = LeaderGraph(self.adjacency, self.pinning, require_spanning_tree=False)
+        H, L = lg.H, lg.laplacian
+        deg = np.diag(L).copy()  # l_ii = Σ_j a_ij
+        for arr in (H, L, deg):
             arr.setflags(write=False)
-        object.__setattr__(self, "adjacency", A)
-        object.__setattr__(self, "pinning", b)
+        object.__setattr__(self, "adjacency", lg.adjacency)
+        object.__setattr__(self, "pinning", lg.pinning)
+        object.__setattr__(self, "leader_graph", lg)
         # cached: the laws evaluate the coupling at every sample / RHS call; large sparse
         # graphs use a CSR operator (a dense N x N product would dominate the RHS)
         object.__setattr__(self, "_H", H)
-        sparse_op = A.shape[0] >= 64 and np.count_nonzero(H) < 0.1 * H.size
+        sparse_op = H.shape[0] >= 64 and np.count_nonzero(H) < 0.1 * H.size
         object.__setattr__(self, "_Hop", scipy.sparse.csr_matrix(H) if sparse_op else H)
         object.__setattr__(self, "_deg", deg)
+        object.__setattr__(self, "_L", L)
+
+    @classmethod
+    def from_leader_graph(cls, graph: LeaderGraph) -> GraphArrays:
+        """From a :class:`~lagproof.graphs.LeaderGraph` (its arrays are reused)."""
+        if not isinstance(graph, LeaderGraph):
+            raise ValueError(f"graph must be a LeaderGraph, got {type(graph).__name__}")
+        return cls(graph.adjacency, graph.pinning)
 
     @classmethod
     def from_H(cls, H: np.ndarray) -> GraphArrays:
-        """From ``H = L + B``: ``a_ij = −H_ij`` (i ≠ j), ``b_i0`` = row sum of ``H``."""
-        H = np.asarray(H, dtype=float)
-        if H.ndim != 2 or H.shape[0] != H.shape[1]:
-            raise ValueError(f"H must be square, got shape {H.shape}")
-        A = -H.copy()
-        np.fill_diagonal(A, 0.0)
-        b = H.sum(axis=1)
-        if np.any(A < -1e-12) or np.any(b < -1e-12):
-            raise ValueError("H is not of the form L + B (off-diagonals ≤ 0, row sums ≥ 0)")
-        return cls(np.clip(A, 0, None), np.clip(b, 0, None))
+        """From ``H = L + B`` via :meth:`lagproof.graphs.LeaderGraph.from_H`."""
+        return cls.from_leader_graph(LeaderGraph.from_H(H))
 
     @property
     def N(self) -> int:
@@ -145,7 +144,7 @@ class GraphArrays:
     def printed_eq3_error(self, q: np.ndarray, q0: np.ndarray) -> np.ndarray:
         """Eq. (3) as printed: ``Σ_j a_ij [(q_i − q_j) + b_i0 (q_i − q0)]`` (N, n)."""
         deg = self._deg
-        lap = np.diag(deg) - self.adjacency
+        lap = self._L
         return lap @ q + (self.pinning * deg)[:, None] * (q - q0)
 
 
@@ -455,19 +454,26 @@ class Eq12Law(_DisturbanceLaw):
 class Eq11Law(Eq3Law):
     """Eq. (11): eq. (3) with scalar ``K1 = K2 = K3 = k`` and scalar ``β``.
 
+    ``τ_i = C_i q̇_i + G_i + M_i q̈0 − M_i β{2k e_i + (q̇_i − q̇0)}
+    − M_i k[η_i∘η_i∘sgn η_i] − f̂_i∘sgn(M_i⁻¹η_i)`` with ``η_i = 2k e_i + (q̇_i − q̇0)``.
+
     Parameters
     ----------
     k, beta, gamma : float
-        Positive scalars.
+        Positive finite scalars (eq. (11) is stated for scalar gains; an array
+        raises ``ValueError`` naming the argument).
     """
 
     equation = "(11)"
 
     def __init__(self, k: float, beta: float, gamma: float):
-        for name, v in (("k", k), ("beta", beta)):
+        for name, v in (("k", k), ("beta", beta), ("gamma", gamma)):
             if np.ndim(v) != 0:
                 raise ValueError(f"{name} must be a scalar for eq. (11), got shape {np.shape(v)}")
-        super().__init__(Eq3Gains(K1=k, K2=k, K3=k, beta=beta, gamma=gamma))
+            if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+                raise ValueError(f"{name} must be a real scalar for eq. (11), got {v!r}")
+        super().__init__(Eq3Gains(K1=k, K2=k, K3=k, beta=beta, gamma=float(gamma)))
+        self.k, self.beta, self.gamma = float(k), float(beta), float(gamma)
 
 
 @dataclass(frozen=True, eq=False)

@@ -40,6 +40,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from lagproof.controllers import ControlLaw, GraphArrays, PlantTerms, _solve
+from lagproof.graphs import LeaderGraph
 from lagproof.leaders import Leader, LeaderSignals
 
 __all__ = [
@@ -261,10 +262,12 @@ class Network:
         g = self.graph
         if isinstance(g, np.ndarray | list | tuple):
             g = GraphArrays.from_H(np.asarray(g, float))
+        elif isinstance(g, LeaderGraph):
+            g = GraphArrays.from_leader_graph(g)
         elif not isinstance(g, GraphArrays):
-            if not (hasattr(g, "adjacency") and hasattr(g, "pinning")):
-                raise ValueError("graph must be GraphArrays, a LeaderGraph or an H matrix")
-            g = GraphArrays(np.asarray(g.adjacency, float), np.asarray(g.pinning, float))
+            raise ValueError(
+                f"graph must be GraphArrays, a LeaderGraph or an H matrix, got {type(g).__name__}"
+            )
         object.__setattr__(self, "graph", g)
         fast = self.plant if isinstance(self.plant, FastPlant) else FastPlant(self.plant)
         object.__setattr__(self, "fast", fast)

@@ -5,9 +5,11 @@ Choices for what the paper leaves open (their influence is measured in
 
 * ``K3`` (Example 1 prints none): :data:`K3_DEFAULT` per joint, all agents.
 * Gains ``K1 = 0.08 (diag(1.4, 0.76) ⊗ I4)`` etc. are read as per-joint gains
-  shared by all agents (``gain_reading="per_joint"``); the literal Kronecker
-  order with agent-major stacking (agents 1-2 get 1.4, agents 3-4 get 0.76, on
-  both joints) is available as ``gain_reading="agent_blocks"``.
+  shared by all agents (``gain_reading="per_joint"``, the joint-major stacking);
+  the literal Kronecker order with agent-major stacking (agents 1-2 get 1.4,
+  agents 3-4 get 0.76, on both joints) is available as
+  ``gain_reading="agent_blocks"``.  Both go through
+  :meth:`lagproof.lmi.Gains.from_stacked_diagonals`, the LMI module's reading.
 * Horizons: :data:`HORIZON_EX1` and :data:`HORIZON_EX2` (Fig. 8 prints 80 s).
 * Sampling of the discontinuous laws: ZOH at :data:`SAMPLE_PERIOD`, one RK4
   step per sample.
@@ -34,7 +36,9 @@ from lagproof.controllers import (
     GraphArrays,
 )
 from lagproof.dynamics import ArmParameters
+from lagproof.graphs import LeaderGraph
 from lagproof.leaders import SinusoidLeader
+from lagproof.lmi import Gains
 from lagproof.models import planar_arm
 from lagproof.simulate import (
     InitialState,
@@ -50,6 +54,7 @@ __all__ = [
     "EX2_ATOL",
     "EX2_RTOL",
     "FINE_WINDOW",
+    "GAIN_READING_STACKING",
     "HORIZON_EX1",
     "HORIZON_EX2",
     "K3_DEFAULT",
@@ -87,14 +92,12 @@ class ExampleSetup:
 
 
 def paper_graph() -> GraphArrays:
-    """The printed ``H`` of Example 1 (also Example 2): ``a_ij = −H_ij``, ``b_i`` = row sums."""
-    try:
-        from lagproof.graphs import LeaderGraph  # written by the graphs helper
+    """The printed ``H`` of Example 1 (also Example 2): ``a_ij = −H_ij``, ``b_i`` = row sums.
 
-        g = LeaderGraph.from_H(H_PRINTED)
-        return GraphArrays(np.asarray(g.adjacency, float), np.asarray(g.pinning, float))
-    except (ImportError, AttributeError):
-        return GraphArrays.from_H(H_PRINTED)
+    Built by :meth:`lagproof.graphs.LeaderGraph.from_H` (which also checks the
+    spanning tree rooted at the leader).
+    """
+    return GraphArrays.from_leader_graph(LeaderGraph.from_H(H_PRINTED))
 
 
 def _plant(example: dict):
@@ -102,17 +105,27 @@ def _plant(example: dict):
     return planar_arm(example["n"]).numeric(params)
 
 
-def _gain(spec: tuple[float, tuple[float, ...]], N: int, reading: str) -> np.ndarray:
-    scale, diag = spec
-    per_joint = scale * np.asarray(diag, float)
-    if reading == "per_joint":
-        return per_joint
-    if reading == "agent_blocks":
-        # (diag(a, b) ⊗ I_N) with the agent-major stacking q = [q_1; ...; q_N]:
-        # entries 1..N of the nN diagonal are a, the rest b.
-        flat = np.repeat(per_joint, N)
-        return flat.reshape(N, -1)
-    raise ValueError(f"gain_reading must be 'per_joint' or 'agent_blocks', got {reading!r}")
+#: Gain readings of ``diag(a, b) ⊗ I_N`` → stacking of ``q`` that makes them the printed matrix.
+#: ``kron([a, b], ones(N))`` is "joint 1 / joint 2 for every agent" in the joint-major
+#: stacking and "agents 1..N/2 / the rest" in the agent-major stacking; the unstacking
+#: is :meth:`lagproof.lmi.Gains.from_stacked_diagonals` (one implementation for both).
+GAIN_READING_STACKING = {"per_joint": "joint-major", "agent_blocks": "agent-major"}
+
+
+def _gains(example: dict, reading: str) -> Gains:
+    """Per-agent, per-joint ``K1, K2, β`` (N, n) of ``scale · (diag(·) ⊗ I_N)``."""
+    stacking = GAIN_READING_STACKING.get(reading)
+    if stacking is None:
+        raise ValueError(f"gain_reading must be 'per_joint' or 'agent_blocks', got {reading!r}")
+    N, n = example["N"], example["n"]
+
+    def diagonal(name: str) -> np.ndarray:
+        scale, diag = example[name]
+        return scale * np.kron(np.asarray(diag, float), np.ones(N))
+
+    return Gains.from_stacked_diagonals(
+        N, n, diagonal("K1"), diagonal("K2"), diagonal("beta"), stacking=stacking
+    )
 
 
 def example1(
@@ -138,11 +151,12 @@ def example1(
     """
     ex = EXAMPLE1
     N, n = ex["N"], ex["n"]
+    g = _gains(ex, gain_reading)
     gains = Eq3Gains(
-        K1=_gain(ex["K1"], N, gain_reading),
-        K2=_gain(ex["K2"], N, gain_reading),
+        K1=g.K1,
+        K2=g.K2,
         K3=K3,
-        beta=_gain(ex["beta"], N, gain_reading),
+        beta=g.beta,
         gamma=ex["gamma"],
         coupling=coupling,
         adaptation=adaptation,

@@ -165,18 +165,67 @@ def test_from_H_roundtrip_and_errors():
         GraphArrays(np.eye(2), np.ones(2))
 
 
-def test_eq11_is_eq3_with_equal_scalar_gains():
+def _eq11_printed(k, beta, gamma, q, dq, fhat, lead, H, terms):
+    """Eq. (11) typed from the paper, agent by agent, independent of the library's law.
+
+    τ_i = C_i q̇_i + G_i + M_i q̈0 − M_i β{2k e_i + (q̇_i − q̇0)} − M_i k[η_i∘η_i∘sgn η_i]
+    − f̂_i∘sgn(M_i⁻¹η_i), η_i = 2k e_i + (q̇_i − q̇0), e_i = Σ_j h_ij q_j − b_i0 q0 (compact
+    form (H ⊗ I)ξ written with H only: b_i0 is the row sum of H).
+    """
+    N = q.shape[0]
+    b = H.sum(axis=1)
+    tau = np.empty_like(q)
+    dfhat = np.empty_like(q)
+    for i in range(N):
+        e_i = sum(H[i, j] * q[j] for j in range(N)) - b[i] * lead.q0
+        eta = 2 * k * e_i + (dq[i] - lead.dq0)
+        M = terms.M[i]
+        minv_eta = np.linalg.solve(M, eta)
+        tau[i] = (
+            terms.Cdq[i]
+            + terms.G[i]
+            + M @ lead.ddq0
+            - M @ (beta * eta)
+            - M @ (k * eta * eta * np.sign(eta))
+            - fhat[i] * np.sign(minv_eta)
+        )
+        dfhat[i] = gamma * minv_eta * np.sign(minv_eta)  # W_i = (M⁻¹η)∘sgn(M⁻¹η)
+    return tau, dfhat
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    seed=st.integers(0, 2**16),
+    k=st.floats(0.01, 3.0),
+    beta=st.floats(0.1, 5.0),
+    gamma=st.floats(0.1, 2.0),
+)
+def test_eq11_matches_printed_formula(seed, k, beta, gamma):
     s = example1()
-    q, dq, est, lead = _state(s, 5)
+    q, dq, est, lead = _state(s, seed)
     net = s.network
-    a = Eq11Law(k=0.3, beta=2.0, gamma=0.8)
-    b = Eq3Law(Eq3Gains(K1=0.3, K2=0.3, K3=0.3, beta=2.0, gamma=0.8))
     terms = net.fast.terms(q, dq)
-    ta = a.evaluate(0.0, q, dq, est, lead, net.graph, terms, net.fast)
-    tb = b.evaluate(0.0, q, dq, est, lead, net.graph, terms, net.fast)
-    np.testing.assert_array_equal(ta[0], tb[0])
-    with pytest.raises(ValueError, match="k must be a scalar"):
-        Eq11Law(k=[0.3, 0.2], beta=2.0, gamma=0.8)
+    tau, dest = Eq11Law(k=k, beta=beta, gamma=gamma).evaluate(
+        0.0, q, dq, est, lead, net.graph, terms, net.fast
+    )
+    tau_ref, dest_ref = _eq11_printed(k, beta, gamma, q, dq, est, lead, H_PRINTED, terms)
+    np.testing.assert_allclose(tau, tau_ref, rtol=1e-10, atol=ATOL)
+    np.testing.assert_allclose(dest, dest_ref, rtol=1e-10, atol=ATOL)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"k": [0.3, 0.2]}, "k"),
+        ({"beta": np.ones(2)}, "beta"),
+        ({"gamma": np.array([0.8])}, "gamma"),
+        ({"k": "0.3"}, "k"),
+        ({"k": -0.3}, "K1"),
+    ],
+)
+def test_eq11_rejects_non_scalar_gains(kw, name):
+    with pytest.raises(ValueError, match=name):
+        Eq11Law(**{"k": 0.3, "beta": 2.0, "gamma": 0.8, **kw})
 
 
 def test_family_law_reproduces_eq3_and_eq12():

@@ -123,11 +123,15 @@ def test_stacked_blocks_match_single_runs():
     from lagproof.controllers import Eq3Gains, Eq3Law
 
     ga, gb = a.law.gains, b.law.gains
+
+    def twice(x):  # the same per-agent gains on both copies
+        return np.concatenate([np.broadcast_to(x, (4, 2))] * 2)
+
     gains = Eq3Gains(
-        K1=np.tile(ga.K1, (8, 1)),
-        K2=np.tile(ga.K2, (8, 1)),
+        K1=twice(ga.K1),
+        K2=twice(ga.K2),
         K3=np.repeat([0.5, 2.0], 4)[:, None] * np.ones((8, 2)),
-        beta=np.tile(ga.beta, (8, 1)),
+        beta=twice(ga.beta),
         gamma=ga.gamma,
     )
     init = InitialState.stack([a.initial, b.initial])
