@@ -21,6 +21,9 @@ import numpy as np
 
 __all__ = ["FunctionLeader", "Leader", "LeaderSignals", "SinusoidLeader"]
 
+#: Unit round-off of float64, for the finite-difference steps of :class:`FunctionLeader`.
+_EPS = float(np.finfo(float).eps)
+
 
 @dataclass(frozen=True, eq=False)
 class LeaderSignals:
@@ -135,17 +138,31 @@ class FunctionLeader:
         ``q0(t) -> array (n,)``.
     dq0, ddq0 : callable, optional
         Exact derivatives.  If omitted they are approximated by central
-        differences of ``q0`` (respectively ``dq0``) with step ``fd_step``
-        (truncation error ``O(fd_step²)``).
-    fd_step : float
-        Finite-difference step in seconds (default ``1e-5``).
+        differences of ``q0`` (respectively ``dq0``).  With step ``h`` and unit
+        round-off ``ε`` (float64: 2.2e-16), the errors are
+
+        * first difference ``(q(t+h) − q(t−h)) / 2h``:
+          ``h²/6 |q⁽³⁾| + ε|q|/h`` (truncation + round-off);
+        * second difference ``(q(t+h) − 2q(t) + q(t−h)) / h²``:
+          ``h²/12 |q⁽⁴⁾| + 4ε|q|/h²``.
+
+        The round-off term grows as the step shrinks: at ``h = 1e-5`` the second
+        difference of an O(1) signal is only good to about ``1e-6``.  The default
+        steps balance the two terms: ``h ≈ ε^(1/3) s`` (≈ 6e-6 s) for first
+        differences and ``h ≈ ε^(1/4) s`` (≈ 1.2e-4 s) for the second difference,
+        both scaled by ``max(1, |t|)`` because ``t ± h`` itself is rounded to
+        ``ε|t|``; the resulting errors are about ``1e-11`` and ``1e-8`` for
+        signals and derivatives of order one.
+    fd_step : float, optional
+        Fixed finite-difference step in seconds for both derivatives (overrides
+        the balanced defaults above).
     """
 
     n: int
     q0: Callable[[float], np.ndarray]
     dq0: Callable[[float], np.ndarray] | None = None
     ddq0: Callable[[float], np.ndarray] | None = None
-    fd_step: float = 1e-5
+    fd_step: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.n, int | np.integer) or self.n < 1:
@@ -156,8 +173,14 @@ class FunctionLeader:
                 raise ValueError(f"{name} must be callable, got {type(f).__name__}")
         if self.q0 is None:
             raise ValueError("q0 is required")
-        if not (np.isfinite(self.fd_step) and self.fd_step > 0):
+        if self.fd_step is not None and not (np.isfinite(self.fd_step) and self.fd_step > 0):
             raise ValueError(f"fd_step must be a positive finite number, got {self.fd_step!r}")
+
+    def _step(self, t: float, order: int) -> float:
+        """Step of a central difference of the given order at time ``t`` (class docstring)."""
+        if self.fd_step is not None:
+            return float(self.fd_step)
+        return _EPS ** (1.0 / (2 + order)) * max(1.0, abs(t))
 
     def _eval(self, name: str, f: Callable[[float], np.ndarray], t: float) -> np.ndarray:
         v = np.asarray(f(t), dtype=float)
@@ -170,15 +193,16 @@ class FunctionLeader:
     def _velocity(self, t: float) -> np.ndarray:
         if self.dq0 is not None:
             return self._eval("dq0", self.dq0, t)
-        h = self.fd_step
+        h = self._step(t, 1)
         return (self._eval("q0", self.q0, t + h) - self._eval("q0", self.q0, t - h)) / (2 * h)
 
     def _acceleration(self, t: float) -> np.ndarray:
         if self.ddq0 is not None:
             return self._eval("ddq0", self.ddq0, t)
-        h = self.fd_step
         if self.dq0 is not None:
+            h = self._step(t, 1)
             return (self._velocity(t + h) - self._velocity(t - h)) / (2 * h)
+        h = self._step(t, 2)
         q = self.q0
         return (
             self._eval("q0", q, t + h) - 2 * self._eval("q0", q, t) + self._eval("q0", q, t - h)

@@ -71,13 +71,26 @@ def test_sinusoid_derivatives(t, w, phase):
     np.testing.assert_allclose(s.ddq0, (sp.dq0 - sm.dq0) / (2 * h), atol=1e-6)
 
 
+#: Errors of FunctionLeader's balanced central differences (first / second difference).
+FD_FIRST_ATOL = 1e-9
+FD_SECOND_ATOL = 4e-7
+
+
 def test_function_leader_finite_differences_match_exact():
     exact = SinusoidLeader(amp=[0.25, 0.375], freq=[1.9, 1.9], phase=[np.pi / 2, 0.0])
     fl = FunctionLeader(n=2, q0=lambda t: exact.signals(t).q0)
     t = np.linspace(0, 3, 7)
     a, b = fl.signals(t), exact.signals(t)
-    np.testing.assert_allclose(a.dq0, b.dq0, atol=1e-8)
-    np.testing.assert_allclose(a.ddq0, b.ddq0, atol=1e-4)  # 2nd difference: O(eps / h²)
+    # balanced steps (FunctionLeader docstring): ~1e-10 and ~4e-8 measured; 10x margin
+    np.testing.assert_allclose(a.dq0, b.dq0, atol=FD_FIRST_ATOL)
+    np.testing.assert_allclose(a.ddq0, b.ddq0, atol=FD_SECOND_ATOL)
+    via_dq0 = FunctionLeader(
+        n=2, q0=lambda t: exact.signals(t).q0, dq0=lambda t: exact.signals(t).dq0
+    )
+    np.testing.assert_allclose(via_dq0.signals(t).ddq0, b.ddq0, atol=FD_FIRST_ATOL)
+    # the round-off term 4ε|q|/h² dominates a too small fixed step
+    small = FunctionLeader(n=2, q0=lambda t: exact.signals(t).q0, fd_step=1e-5).signals(t)
+    assert np.max(np.abs(small.ddq0 - b.ddq0)) > 10 * np.max(np.abs(a.ddq0 - b.ddq0))
     with pytest.raises(ValueError, match="returned shape"):
         FunctionLeader(n=3, q0=lambda t: np.zeros(2)).signals(0.0)
     with pytest.raises(ValueError, match="fd_step"):
