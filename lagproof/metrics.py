@@ -20,10 +20,12 @@ import numpy as np
 
 __all__ = [
     "ChatteringIndex",
+    "LyapunovTerms",
     "Residual",
     "Settling",
     "chattering_index",
     "lyapunov_theorem2",
+    "lyapunov_theorem2_terms",
     "residual_error",
     "settling_time",
 ]
@@ -197,15 +199,41 @@ def chattering_index(t: np.ndarray, x: np.ndarray, f_cut: float = 5.0) -> Chatte
     )
 
 
-def lyapunov_theorem2(
+@dataclass(frozen=True)
+class LyapunovTerms:
+    """The three terms of ``V`` (eq. (20), Θ̃ term weighted by ``c2``) along a run.
+
+    Attributes
+    ----------
+    consensus, velocity, parameter : ndarray (T,)
+        ``½ ξᵀ(P⊗I)ξ``, ``(c2/2) zᵀ M z`` and ``(c2/2) Θ̃ᵀ Γ⁻¹ Θ̃``.
+    """
+
+    consensus: np.ndarray
+    velocity: np.ndarray
+    parameter: np.ndarray
+
+    @property
+    def V(self) -> np.ndarray:
+        """``V(t)``, the sum of the three terms."""
+        return self.consensus + self.velocity + self.parameter
+
+    @property
+    def parameter_share(self) -> np.ndarray:
+        """Share of ``V`` held by the parameter-error term ``(c2/2) Θ̃ᵀ Γ⁻¹ Θ̃`` (in [0, 1])."""
+        V = self.V
+        return np.divide(self.parameter, V, out=np.zeros_like(V), where=V > 0)
+
+
+def lyapunov_theorem2_terms(
     result: Any,
     network: Any,
     P: np.ndarray,
     c2: float,
     Gamma: float,
     c1: float,
-) -> np.ndarray:
-    """``V(t) = ½ ξᵀ(P⊗I)ξ + (c2/2) zᵀ M z + (c2/2) Θ̃ᵀ Γ⁻¹ Θ̃`` along a run of law (14)+(15).
+) -> LyapunovTerms:
+    """The terms of ``V(t) = ½ ξᵀ(P⊗I)ξ + (c2/2) zᵀ M z + (c2/2) Θ̃ᵀ Γ⁻¹ Θ̃`` (law (14)+(15)).
 
     This is eq. (20) with the ``Θ̃`` term weighted by ``c2`` as well: that is the
     weighting under which the cross terms of eq. (21) cancel for the printed
@@ -226,15 +254,26 @@ def lyapunov_theorem2(
     xi = result.position_error  # (T, N, n)
     graph, fast = network.graph, network.fast
     theta = np.asarray(network.plant.theta, dtype=float)
-    V = np.empty(result.t.size)
-    for k in range(result.t.size):
+    T = result.t.size
+    cons, vel, par = np.empty(T), np.empty(T), np.empty(T)
+    for k in range(T):
         e = graph.consensus_error(result.q[k], result.q0[k])
         z = result.dq[k] - (result.dq0[k] - c1 * e)
         M = fast.terms(result.q[k], result.dq[k]).M
         tt = theta - result.estimates[k]
-        V[k] = (
-            0.5 * np.einsum("ij,ik,jk->", P, xi[k], xi[k])
-            + 0.5 * c2 * np.einsum("ki,kij,kj->", z, M, z)
-            + 0.5 * c2 / Gamma * np.sum(tt**2)
-        )
-    return V
+        cons[k] = 0.5 * np.einsum("ij,ik,jk->", P, xi[k], xi[k])
+        vel[k] = 0.5 * c2 * np.einsum("ki,kij,kj->", z, M, z)
+        par[k] = 0.5 * c2 / Gamma * np.sum(tt**2)
+    return LyapunovTerms(cons, vel, par)
+
+
+def lyapunov_theorem2(
+    result: Any,
+    network: Any,
+    P: np.ndarray,
+    c2: float,
+    Gamma: float,
+    c1: float,
+) -> np.ndarray:
+    """``V(t)`` of :func:`lyapunov_theorem2_terms` (eq. (20), Θ̃ term weighted by ``c2``)."""
+    return lyapunov_theorem2_terms(result, network, P, c2, Gamma, c1).V

@@ -21,6 +21,7 @@ from lagproof.simulate import SimulationResult
 __all__ = [
     "AGENT_COLOURS",
     "csv_text",
+    "decimate_indices",
     "plot_phase_portraits",
     "plot_torque_zoom",
     "plot_tracking",
@@ -46,7 +47,7 @@ def _colour(i: int) -> str:
     return AGENT_COLOURS[i % len(AGENT_COLOURS)]
 
 
-def _decimate(result: SimulationResult, dt: float | None) -> np.ndarray:
+def decimate_indices(result: SimulationResult, dt: float | None) -> np.ndarray:
     """Indices of ``result.t`` at spacing about ``dt`` (all samples if ``dt`` is None)."""
     if dt is None:
         return np.arange(result.t.size)
@@ -73,7 +74,7 @@ def plot_tracking(
     """
     if which not in ("q", "dq"):
         raise ValueError(f"which must be 'q' or 'dq', got {which!r}")
-    idx = _decimate(result, dt)
+    idx = decimate_indices(result, dt)
     t = result.t[idx]
     x = (result.q if which == "q" else result.dq)[idx]
     x0 = (result.q0 if which == "q" else result.dq0)[idx]
@@ -149,7 +150,7 @@ def plot_phase_portraits(
     """
     if "full" not in windows or highlight not in windows:
         raise ValueError(f"windows must contain 'full' and {highlight!r}, got {sorted(windows)}")
-    idx = _decimate(result, dt)
+    idx = decimate_indices(result, dt)
     t, q, dq = result.t[idx], result.q[idx], result.dq[idx]
     q0, dq0 = result.q0[idx], result.dq0[idx]
     lo, hi = windows["full"]
@@ -207,7 +208,7 @@ def tracking_columns(
     result: SimulationResult, which: str = "q", dt: float | None = 0.05
 ) -> tuple[list[str], list[np.ndarray]]:
     """Header and columns (t, leader, followers) of a tracking figure's data."""
-    idx = _decimate(result, dt)
+    idx = decimate_indices(result, dt)
     x = (result.q if which == "q" else result.dq)[idx]
     x0 = (result.q0 if which == "q" else result.dq0)[idx]
     header, cols = ["t"], [result.t[idx]]

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from lagproof.metrics import (
     chattering_index,
     lyapunov_theorem2,
+    lyapunov_theorem2_terms,
     residual_error,
     settling_time,
 )
@@ -76,6 +77,10 @@ def test_chattering_index_rejects_bad_input():
         chattering_index(t, np.full(t.size, np.nan))
 
 
+#: Relative increase of V per output step tolerated as integration error (rtol 1e-8 runs).
+V_INCREASE_TOL = 1e-6
+
+
 def test_lyapunov_theorem2_nonincreasing_on_example2():
     """Along law (14)+(15) the (c2-weighted) eq. (20) function must not increase."""
     r = run_example2(horizon=6.0)
@@ -88,5 +93,19 @@ def test_lyapunov_theorem2_nonincreasing_on_example2():
         EXAMPLE2["Gamma_scale"],
         EXAMPLE2["c1"],
     )
-    assert np.max(np.diff(V)) <= 1e-6 * V[0]
+    assert np.max(np.diff(V)) <= V_INCREASE_TOL * V[0]
     assert V[-1] < 0.8 * V[0]
+    terms = lyapunov_theorem2_terms(
+        r,
+        s.network,
+        EXAMPLE2["P_scale"] * np.eye(4),
+        EXAMPLE2["c2"],
+        EXAMPLE2["Gamma_scale"],
+        EXAMPLE2["c1"],
+    )
+    np.testing.assert_allclose(terms.V, V, rtol=1e-12)
+    assert np.all((terms.parameter_share >= 0) & (terms.parameter_share <= 1))
+    # Θ̃ term at t = 0 from the printed initial estimates, computed directly
+    theta_err = np.asarray(s.network.plant.theta) - s.initial.est
+    expected = 0.5 * EXAMPLE2["c2"] / EXAMPLE2["Gamma_scale"] * np.sum(theta_err**2)
+    np.testing.assert_allclose(terms.parameter[0], expected, rtol=1e-12)

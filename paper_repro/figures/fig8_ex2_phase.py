@@ -9,9 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from lagproof.plotting_sim import plot_phase_portraits, save_figure, write_csv
+from lagproof.plotting_sim import decimate_indices, plot_phase_portraits, save_figure, write_csv
 from paper_repro.data import FIG8_WINDOWS
 from paper_repro.examples import run_example2
 
@@ -24,9 +22,8 @@ def make(outdir: Path) -> list[Path]:
     r = run_example2()
     fig = plot_phase_portraits(r, FIG8_WINDOWS, dt=DT)
     paths = save_figure(fig, outdir, STEM)
-    step = max(1, round(DT / float(np.median(np.diff(r.t)))))
     lo, hi = FIG8_WINDOWS["full"]
-    idx = np.arange(0, r.t.size, step)
+    idx = decimate_indices(r, DT)
     idx = idx[(r.t[idx] >= lo) & (r.t[idx] <= hi)]
     header, cols = ["t"], [r.t[idx]]
     for j in range(r.n):
