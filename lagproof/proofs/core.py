@@ -30,6 +30,8 @@ import sympy as sp
 __all__ = [
     "FOLLOWS",
     "FOLLOWS_AFTER_CORRECTION",
+    "FOLLOWS_UNDER_ASSUMPTIONS",
+    "NETWORK_SCOPE",
     "NOT_FOLLOWS",
     "VERDICTS",
     "Decision",
@@ -40,10 +42,13 @@ __all__ = [
     "decide_equal",
     "decide_nonneg_cases",
     "decide_psd_2x2",
+    "decide_shape",
     "decide_sos",
     "diag_gain",
+    "dot",
     "general_matrix",
     "kron",
+    "round6",
     "short_latex",
     "sign_cases",
     "step_verdict",
@@ -53,9 +58,14 @@ __all__ = [
 
 FOLLOWS = "follows"
 FOLLOWS_AFTER_CORRECTION = "follows after correction"
+#: The decidable parts were proved, but the step also rests on hypotheses that no
+#: decider checked (listed in :attr:`StepCheck.unchecked`), e.g. Barbalat's lemma.
+FOLLOWS_UNDER_ASSUMPTIONS = "follows under unchecked assumptions"
 NOT_FOLLOWS = "does not follow"
-#: The three verdicts a step can receive.
-VERDICTS = (FOLLOWS, FOLLOWS_AFTER_CORRECTION, NOT_FOLLOWS)
+#: The verdicts a step can receive.
+VERDICTS = (FOLLOWS, FOLLOWS_AFTER_CORRECTION, FOLLOWS_UNDER_ASSUMPTIONS, NOT_FOLLOWS)
+#: Default :attr:`StepCheck.scope`: decided on the symbolic network of the caller's size.
+NETWORK_SCOPE = "network"
 
 #: Longest LaTeX residual kept verbatim for display; longer ones are summarised.
 _MAX_LATEX = 400
@@ -128,17 +138,21 @@ class StepCheck:
     extra: Mapping[str, object] = field(default_factory=dict)
     residual_form: str = ""
     residual_identified: bool | None = None
+    unchecked: str = ""
+    scope: str = NETWORK_SCOPE
 
     def __post_init__(self) -> None:
         if not self.id or not self.paper_ref or not self.statement:
             raise ValueError("StepCheck needs id, paper_ref and statement")
         if self.corrected is not None and not self.correction:
             raise ValueError(f"step {self.id!r}: a corrected decision needs a correction text")
+        if not self.scope:
+            raise ValueError(f"step {self.id!r}: scope must be non-empty")
 
     @property
     def verdict(self) -> str:
         """One of :data:`VERDICTS`, computed by :func:`step_verdict`."""
-        return step_verdict(self.printed, self.corrected)
+        return step_verdict(self.printed, self.corrected, self.unchecked)
 
     @property
     def residual_latex(self) -> str:
@@ -160,18 +174,21 @@ class StepCheck:
         return (d or self.printed).method
 
 
-def step_verdict(printed: Decision, corrected: Decision | None) -> str:
+def step_verdict(printed: Decision, corrected: Decision | None, unchecked: str = "") -> str:
     """Verdict of a step from the decision on the printed line and on its correction.
 
     Returns ``"follows"`` when the printed line was proved, ``"follows after
-    correction"`` when only the corrected line was proved and ``"does not
-    follow"`` otherwise.
+    correction"`` when only the corrected line was proved, ``"follows under
+    unchecked assumptions"`` when the proved line (printed or corrected) also rests
+    on hypotheses ``unchecked`` that no decider checked, and ``"does not follow"``
+    otherwise.
     """
-    if printed.holds:
-        return FOLLOWS
-    if corrected is not None and corrected.holds:
-        return FOLLOWS_AFTER_CORRECTION
-    return NOT_FOLLOWS
+    proved = printed.holds or (corrected is not None and corrected.holds)
+    if not proved:
+        return NOT_FOLLOWS
+    if unchecked:
+        return FOLLOWS_UNDER_ASSUMPTIONS
+    return FOLLOWS if printed.holds else FOLLOWS_AFTER_CORRECTION
 
 
 def short_latex(expr: sp.Expr, max_len: int = _MAX_LATEX) -> str:
@@ -191,6 +208,44 @@ def short_latex(expr: sp.Expr, max_len: int = _MAX_LATEX) -> str:
         return text
     n_terms = len(sp.Add.make_args(sp.expand(expr)))
     return rf"\text{{(nonzero, {n_terms} terms)}}"
+
+
+def dot(u: sp.Matrix, v: sp.Matrix) -> sp.Expr:
+    """Scalar ``uᵀv`` of two column vectors."""
+    return (u.T * v)[0, 0]
+
+
+def round6(x: float) -> float:
+    """``x`` rounded to 6 significant digits (via :func:`lagproof.report.fmt`), for the ledger."""
+    from lagproof.report import fmt
+
+    return float(fmt(float(x), 6))
+
+
+def decide_shape(expr, expected: tuple[int, int], what: str) -> Decision:
+    """Decide that a printed (matrix) expression has the shape its position requires.
+
+    Parameters
+    ----------
+    expr : sympy Matrix or scalar
+        The printed expression, built literally (e.g. ``K3 * (ηᵀ ρ)`` with matrix ``K3``).
+    expected : (rows, cols)
+        The shape required where it is printed (``(1, 1)`` for a term of a scalar sum).
+    what : str
+        The expression in words, for the method text.
+
+    Returns
+    -------
+    Decision
+        ``holds`` when the shapes agree; the residual is the computed shape.
+    """
+    shape = tuple(expr.shape) if isinstance(expr, sp.MatrixBase) else (1, 1)
+    holds = shape == tuple(expected)
+    return Decision(
+        holds,
+        sp.Tuple(*shape),
+        f"type check: {what} has shape {shape[0]}x{shape[1]}, needs {expected[0]}x{expected[1]}",
+    )
 
 
 def kron(A: sp.Matrix, B: sp.Matrix) -> sp.Matrix:

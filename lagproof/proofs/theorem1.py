@@ -26,7 +26,9 @@ from lagproof.proofs.core import (
     ddt,
     decide_equal,
     decide_nonneg_cases,
+    decide_shape,
     diag_gain,
+    dot,
     general_matrix,
     identify_residual,
     sign_cases,
@@ -35,10 +37,6 @@ from lagproof.proofs.core import (
 )
 
 __all__ = ["Theorem1Symbols", "theorem1_steps", "theorem1_symbols"]
-
-
-def _dot(u: sp.Matrix, v: sp.Matrix) -> sp.Expr:
-    return (u.T * v)[0, 0]
 
 
 def _had(u: sp.Matrix, v: sp.Matrix) -> sp.Matrix:
@@ -109,7 +107,7 @@ class Theorem1Symbols:
 
     def V1(self) -> sp.Expr:
         """eq. (5): ``V1 = ½ ξᵀ (P⊗I) ξ``."""
-        return sp.Rational(1, 2) * _dot(self.xi, self.net.Pk * self.xi)
+        return sp.Rational(1, 2) * dot(self.xi, self.net.Pk * self.xi)
 
     def law_compact(self) -> sp.Matrix:
         """The compact form of law (3) printed before (8), with ``sgn(M⁻¹η)`` values ``s``.
@@ -147,17 +145,13 @@ class Theorem1Symbols:
         half = sp.Rational(1, 2)
         Phi = sp.BlockMatrix([[half * (A + A.T), half * B], [half * B.T, half * (D + D.T)]])
         zeta = sp.Matrix.vstack(self.xi, self.r)
-        return _dot(zeta, Phi.as_explicit() * zeta)
+        return dot(zeta, Phi.as_explicit() * zeta)
 
 
 @lru_cache(maxsize=4)
 def theorem1_symbols(N: int = 2, n: int = 2) -> Theorem1Symbols:
     """Cached :class:`Theorem1Symbols` for ``N`` agents with ``n`` joints."""
     return Theorem1Symbols(N, n)
-
-
-def _illtyped(what: str, residual: sp.Expr) -> Decision:
-    return Decision(False, residual, f"type check: {what}")
 
 
 # ---------------------------------------------------------------------------------------
@@ -239,7 +233,7 @@ def step_eq6_line1(S: Theorem1Symbols) -> StepCheck:
     """dV1/dt = ξᵀ(P⊗I)ξ̇ = ξᵀ(P⊗I)[r − K1(H⊗I)ξ]."""
     net = S.net
     derived = ddt(S.V1(), dict(zip(S.xi, S.dxi_zeta, strict=True)))
-    paper = _dot(S.xi, net.Pk * (S.r - S.K1 * net.Hk * S.xi))
+    paper = dot(S.xi, net.Pk * (S.r - S.K1 * net.Hk * S.xi))
     return StepCheck(
         id="thm1-eq6-line1",
         paper_ref="Sect. 3.1, eq. (6), first line",
@@ -253,11 +247,11 @@ def step_eq6_line1(S: Theorem1Symbols) -> StepCheck:
 def step_eq6_line2(S: Theorem1Symbols) -> StepCheck:
     """The reordering ξᵀ(P⊗I)K1(H⊗I)ξ = ξᵀ[K1((PH)⊗I)]ξ."""
     net = S.net
-    line1 = _dot(S.xi, net.Pk * (S.r - S.K1 * net.Hk * S.xi))
-    paper = _dot(S.xi, net.Pk * S.r) - _dot(S.xi, S.K1 * (net.Pk * net.Hk) * S.xi)
-    fixed = _dot(S.xi, net.Pk * S.r) - _dot(S.xi, net.Pk * S.K1 * net.Hk * S.xi)
+    line1 = dot(S.xi, net.Pk * (S.r - S.K1 * net.Hk * S.xi))
+    paper = dot(S.xi, net.Pk * S.r) - dot(S.xi, S.K1 * (net.Pk * net.Hk) * S.xi)
+    fixed = dot(S.xi, net.Pk * S.r) - dot(S.xi, net.Pk * S.K1 * net.Hk * S.xi)
     p = decide_equal(paper, line1)
-    comm = _dot(S.xi, (net.Pk * S.K1 - S.K1 * net.Pk) * net.Hk * S.xi)
+    comm = dot(S.xi, (net.Pk * S.K1 - S.K1 * net.Pk) * net.Hk * S.xi)
     ident = identify_residual(p, comm)
     # the printed line does hold for agent-uniform gains K1 = I_N ⊗ k (K1 commutes with P⊗I)
     n = int(net.n)
@@ -289,7 +283,7 @@ def _V2_true_derivative(S: Theorem1Symbols) -> sp.Expr:
     """dV2/dt for V2 = V1 + ½ηᵀη + (1/2γ) f̃ᵀ f̃, coordinates (ξ, ξ̇), f̂ evolving with dfhat."""
     eta = S.eta_xi
     ftil = S.fstar - S.fhat
-    V2 = S.V1() + sp.Rational(1, 2) * _dot(eta, eta) + _dot(ftil, ftil) / (2 * S.gamma)
+    V2 = S.V1() + sp.Rational(1, 2) * dot(eta, eta) + dot(ftil, ftil) / (2 * S.gamma)
     pairs = {
         **dict(zip(S.xi, S.dxi, strict=True)),
         **dict(zip(S.dxi, S.ddxi, strict=True)),
@@ -307,10 +301,10 @@ def step_eq8_line1(S: Theorem1Symbols) -> StepCheck:
     V1dot = ddt(S.V1(), dict(zip(S.xi, S.dxi, strict=True)))
     rdot = S.ddxi + S.K1 * net.Hk * S.dxi
     true = _V2_true_derivative(S)
-    paper = V1dot + _dot(eta, S.K2 * net.Hk * S.dxi + rdot) - _dot(ftil, dftil) / S.gamma
-    fixed = V1dot + _dot(eta, S.K2 * net.Hk * S.dxi + rdot) + _dot(ftil, dftil) / S.gamma
+    paper = V1dot + dot(eta, S.K2 * net.Hk * S.dxi + rdot) - dot(ftil, dftil) / S.gamma
+    fixed = V1dot + dot(eta, S.K2 * net.Hk * S.dxi + rdot) + dot(ftil, dftil) / S.gamma
     p = decide_equal(paper, true)
-    ident = identify_residual(p, 2 * _dot(ftil, S.dfhat) / S.gamma)
+    ident = identify_residual(p, 2 * dot(ftil, S.dfhat) / S.gamma)
     return StepCheck(
         id="thm1-eq8-line1",
         paper_ref="Sect. 3.1, eq. (8), first line",
@@ -352,7 +346,9 @@ def step_eq8_line2(S: Theorem1Symbols) -> StepCheck:
         residual_form=r"\dot q-\ddot q",
         residual_identified=ident,
         correction="q̇ → q̈ (missing second time derivative; the next line substitutes q̈ from (4))",
-        notes="No commutation with H⊗I is needed (gains constant); residual q̇ − q̈.",
+        notes="No commutation with H⊗I is needed (gains constant); residual q̇ − q̈. The q̇ is "
+        "as printed in the available text; may be a lost overdot (the check decides on the "
+        "text as given).",
     )
 
 
@@ -395,16 +391,16 @@ def step_eq8_inequality(S: Theorem1Symbols) -> StepCheck:
     eta = S.M * u_sym
     ftil = fstar - S.fhat
     dftil = -S.dfhat
-    common = _dot(eta, S.Minv * S.tau)
-    lhs = _dot(eta, S.Minv * (S.tau + f))
+    common = dot(eta, S.Minv * S.tau)
+    lhs = dot(eta, S.Minv * (S.tau + f))
     gaps = {}
     for printed in (True, False):
         if printed:
-            lhs_p = lhs - _dot(ftil, dftil) / S.gamma
-            rhs = common + _dot(W, S.fhat) - _dot(ftil, S.fhat - S.gamma * W) / S.gamma
+            lhs_p = lhs - dot(ftil, dftil) / S.gamma
+            rhs = common + dot(W, S.fhat) - dot(ftil, S.fhat - S.gamma * W) / S.gamma
         else:
-            lhs_p = lhs + _dot(ftil, dftil) / S.gamma
-            rhs = common + _dot(W, S.fhat) - _dot(ftil, S.dfhat - S.gamma * W) / S.gamma
+            lhs_p = lhs + dot(ftil, dftil) / S.gamma
+            rhs = common + dot(W, S.fhat) - dot(ftil, S.dfhat - S.gamma * W) / S.gamma
         gaps[printed] = sp.cancel(sp.together(rhs - lhs_p))
 
     def build(case, printed: bool) -> sp.Expr:
@@ -416,7 +412,8 @@ def step_eq8_inequality(S: Theorem1Symbols) -> StepCheck:
 
     atoms = [*a, *p, *qm]
     cases = list(sign_cases(m))
-    printed = decide_nonneg_cases(lambda c: build(c, True), cases[:3], atoms)
+    # every case is tried; the decider stops at the first counterexample and returns it
+    printed = decide_nonneg_cases(lambda c: build(c, True), cases, atoms)
     fixed = decide_nonneg_cases(lambda c: build(c, False), cases, atoms)
     return StepCheck(
         id="thm1-eq8-inequality",
@@ -445,7 +442,7 @@ def step_eq9_law(S: Theorem1Symbols) -> StepCheck:
     ftil = S.fstar - S.fhat
     W = symbol_vector("W", S.net.N, S.net.n, nonnegative=True)
     dW = symbol_vector("dW", S.net.N, S.net.n, real=True)
-    bracket = -_dot(ftil, S.dfhat - S.gamma * W) / S.gamma
+    bracket = -dot(ftil, S.dfhat - S.gamma * W) / S.gamma
     # printed static law f̂ = γW: f̂ and its derivative γẆ
     static = bracket.xreplace(
         {
@@ -464,6 +461,8 @@ def step_eq9_law(S: Theorem1Symbols) -> StepCheck:
         corrected=decide_equal(dynamic, 0),
         correction="f̂ = γW → d f̂/dt = γW (an update law; Example 1 gives f̂(0) as initial data)",
         notes=(
+            "f̂ (for the derivative of f̂) is as printed in the available text; may be a lost "
+            "overdot (the check decides on the text as given). "
             "With the printed static law the term is −f̃ᵀ(Ẇ − W), not sign-definite. With "
             "d f̂/dt = γW ≥ 0 componentwise, f̂ is nondecreasing (it never converges to f* from "
             "above), so the estimate drifts upward whenever M⁻¹η ≠ 0."
@@ -477,10 +476,10 @@ def _line_after_law(S: Theorem1Symbols, use_printed_V1: bool, k3_term) -> sp.Exp
     xi, r = S.xi, S.r
     eta = S.eta_zeta
     if use_printed_V1:
-        V1dot = _dot(xi, net.Pk * r) - _dot(xi, S.K1 * (net.Pk * net.Hk) * xi)
+        V1dot = dot(xi, net.Pk * r) - dot(xi, S.K1 * (net.Pk * net.Hk) * xi)
     else:
-        V1dot = _dot(xi, net.Pk * (r - S.K1 * net.Hk * xi))
-    return V1dot + _dot(eta, Kt * net.Hk * S.dxi_zeta) - _dot(eta, S.beta * eta) - k3_term(eta)
+        V1dot = dot(xi, net.Pk * (r - S.K1 * net.Hk * xi))
+    return V1dot + dot(eta, Kt * net.Hk * S.dxi_zeta) - dot(eta, S.beta * eta) - k3_term(eta)
 
 
 def step_eq10_line1(S: Theorem1Symbols) -> StepCheck:
@@ -492,17 +491,17 @@ def step_eq10_line1(S: Theorem1Symbols) -> StepCheck:
     u = S.Minv * eta
     W = _had(u, S.s)
     tau = S.law_compact()
-    V1dot = _dot(S.xi, net.Pk * S.dxi)
+    V1dot = dot(S.xi, net.Pk * S.dxi)
     ftil = S.fstar - S.fhat
     line4 = (
         V1dot
-        + _dot(eta, Kt * net.Hk * S.dxi + S.Minv * (-S.C * qd - S.G + tau) - S.dv0)
-        + _dot(W, S.fhat)
-        - _dot(ftil, S.dfhat - S.gamma * W) / S.gamma
+        + dot(eta, Kt * net.Hk * S.dxi + S.Minv * (-S.C * qd - S.G + tau) - S.dv0)
+        + dot(W, S.fhat)
+        - dot(ftil, S.dfhat - S.gamma * W) / S.gamma
     )
     # the corrected adaptive law (9): d f̂/dt = γW
     line4 = line4.xreplace(dict(zip(S.dfhat, S.gamma * W, strict=True)))
-    paper = V1dot + _dot(eta, Kt * net.Hk * S.dxi) - _dot(eta, S.beta * eta + S.K3 * S.h)
+    paper = V1dot + dot(eta, Kt * net.Hk * S.dxi) - dot(eta, S.beta * eta + S.K3 * S.h)
     return StepCheck(
         id="thm1-eq10-line1",
         paper_ref="Sect. 3.1, eq. (10), first line",
@@ -522,21 +521,18 @@ def step_eq10_line2(S: Theorem1Symbols) -> StepCheck:
     net = S.net
     Kt = S.K1 + S.K2
     xi, r = S.xi, S.r
-    prev = _line_after_law(S, True, lambda e: _dot(e, S.K3 * S.h))
+    prev = _line_after_law(S, True, lambda e: dot(e, S.K3 * S.h))
     quad = (
-        _dot(xi, net.Pk * r)
-        - _dot(xi, S.K1 * (net.Pk * net.Hk) * xi)
+        dot(xi, net.Pk * r)
+        - dot(xi, S.K1 * (net.Pk * net.Hk) * xi)
         + ((xi.T * net.Hk.T * S.K2 + r.T) * (Kt * net.Hk) * (r - S.K1 * net.Hk * xi))[0, 0]
         - ((xi.T * net.Hk.T * S.K2 + r.T) * S.beta * (S.K2 * net.Hk * xi + r))[0, 0]
     )
     eta = S.eta_zeta
     # the printed "− K3 ηᵀ(η∘η∘sgn η)" is an (nN x nN) matrix times a scalar
-    printed_k3 = S.K3 * _dot(eta, S.h)
-    p = _illtyped(
-        "−K3 ηᵀ(η∘η∘sgn η) is an nN×nN matrix, not a scalar",
-        printed_k3[0, 0] - _dot(eta, S.K3 * S.h),
-    )
-    fixed = quad - _dot(eta, S.K3 * S.h)
+    printed_k3 = S.K3 * dot(eta, S.h)
+    p = decide_shape(printed_k3, (1, 1), "the term −K3 ηᵀ(η∘η∘sgn η) of a scalar sum")
+    fixed = quad - dot(eta, S.K3 * S.h)
     return StepCheck(
         id="thm1-eq10-line2",
         paper_ref="Sect. 3.1, eq. (10), second line",
@@ -561,7 +557,7 @@ def step_eq10_line3(S: Theorem1Symbols) -> StepCheck:
     from_prev = decide_equal(paper, printed_prev)
     p = decide_equal(paper, true)
     net = S.net
-    ident = identify_residual(p, _dot(S.xi, (net.Pk * S.K1 - S.K1 * net.Pk) * net.Hk * S.xi))
+    ident = identify_residual(p, dot(S.xi, (net.Pk * S.K1 - S.K1 * net.Pk) * net.Hk * S.xi))
     return StepCheck(
         id="thm1-eq10-line3",
         paper_ref="Sect. 3.1, eq. (10), last line; A, B, D and Φ before Theorem 1",
@@ -587,8 +583,8 @@ def step_eq10_line3(S: Theorem1Symbols) -> StepCheck:
     )
 
 
-def step_V2_positive(S: Theorem1Symbols) -> StepCheck:
-    """V1 + ½ηᵀη is a positive-definite quadratic form in ζ (Schur complement = P⊗I)."""
+def _v2_positive_decision(S: Theorem1Symbols) -> Decision:
+    """``2V1 + ηᵀη = ζᵀSζ`` and the Schur complement ``S/I = P⊗I`` (so ``S ≻ 0`` iff ``P ≻ 0``)."""
     net = S.net
     Hk, K2 = net.Hk, S.K2
     m = S.m
@@ -597,9 +593,14 @@ def step_V2_positive(S: Theorem1Symbols) -> StepCheck:
     Smat = sp.BlockMatrix([[S11, S12], [S12.T, sp.eye(m)]]).as_explicit()
     zeta = sp.Matrix.vstack(S.xi, S.r)
     eta = S.eta_zeta
-    form = decide_equal(_dot(zeta, Smat * zeta), 2 * S.V1() + _dot(eta, eta))
+    form = decide_equal(dot(zeta, Smat * zeta), 2 * S.V1() + dot(eta, eta))
     schur = decide_equal(S11 - S12 * S12.T, net.Pk)
-    ok = Decision(form.holds and schur.holds, form.residual, "quadratic form + Schur complement")
+    return Decision(form.holds and schur.holds, form.residual, "quadratic form + Schur complement")
+
+
+def step_V2_positive(S: Theorem1Symbols) -> StepCheck:
+    """V1 + ½ηᵀη is a positive-definite quadratic form in ζ (Schur complement = P⊗I)."""
+    ok = _v2_positive_decision(S)
     return StepCheck(
         id="thm1-v2-positive",
         paper_ref="Sect. 3.1, eq. (7) (used implicitly after (10))",
@@ -615,12 +616,28 @@ def step_V2_positive(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_conclusion(S: Theorem1Symbols) -> StepCheck:
-    """The last lines: ‖ζ‖ → 0 and 'r = ξ̇ + (H⊗I)ξ'."""
+    """The last lines: ‖ζ‖ → 0 and 'r = ξ̇ + (H⊗I)ξ'.
+
+    The printed relation is decided against the definition of ``r``.  Of the corrected
+    argument only the algebraic parts are decided: ``ξ̇ = r − K1(H⊗I)ξ`` follows from
+    the definition of ``r`` (so ``ξ, r → 0`` gives ``ξ̇ → 0``) and ``V1 + ½ηᵀη`` is a
+    positive-definite quadratic form in ``ζ`` (:func:`_v2_positive_decision`).  The
+    analytic part (Barbalat's lemma and its hypotheses) is recorded in ``unchecked``,
+    so the verdict is "follows under unchecked assumptions", never "follows".
+    """
     net = S.net
     r_def = S.dxi + S.K1 * net.Hk * S.xi
     paper_r = S.dxi + net.Hk * S.xi
     p = decide_equal(paper_r, r_def)
     ident = identify_residual(p, (sp.eye(S.m) - S.K1) * net.Hk * S.xi)
+    # ξ̇ as used in every step of the proof (S.dxi_zeta), with r replaced by its definition
+    xi_dot = decide_equal(S.dxi_zeta.xreplace(dict(zip(S.r, r_def, strict=True))), S.dxi)
+    pd = _v2_positive_decision(S)
+    corrected = Decision(
+        xi_dot.holds and pd.holds,
+        xi_dot.residual,
+        "ξ̇ = r − K1(H⊗I)ξ from the definition of r + V2 positive definite in ζ (Schur complement)",
+    )
     return StepCheck(
         id="thm1-conclusion",
         paper_ref="Sect. 3.1, last lines of the proof of Theorem 1",
@@ -628,21 +645,29 @@ def step_conclusion(S: Theorem1Symbols) -> StepCheck:
         paper_line=r"r=\dot\xi+(H\otimes I_n)\xi\ \Rightarrow\ \|\xi\|\to0",
         derived_line=r"\dot\xi=r-K_1(H\otimes I_n)\xi\to0",
         printed=p,
-        corrected=decide_equal(S.dxi, r_def - S.K1 * net.Hk * S.xi),
+        corrected=corrected,
         residual_form=r"(I-K_1)(H\otimes I_n)\xi",
         residual_identified=ident,
         correction="r = ξ̇ + K1(H⊗I)ξ (K1 missing); conclude ‖ξ̇‖ → 0 (printed: ‖ξ‖ → 0 twice); "
         "use Barbalat's lemma: V̇2 ≤ −λ1(Φ)‖ζ‖², V2 ≥ ½λ_min(S)‖ζ‖² (thm1-v2-positive) give "
         "ζ ∈ L2 ∩ L∞ and f̂ bounded; ζ̇ is bounded when q̈0 and f are bounded and M⁻¹ is "
         "uniformly bounded, so ζ → 0",
+        unchecked=(
+            "Barbalat's lemma and its hypotheses: Φ ≻ 0 (gain-dependent; decided per example by "
+            "the LMI claims, not here), ∫‖ζ‖² ≤ V2(0)/λ1(Φ) from V̇2 ≤ −ζᵀΦζ (integration, not "
+            "decided), ζ̇ uniformly bounded (needs bounded q0, q̇0, q̈0, f and k I ≤ M_i, which "
+            "Property 1 as printed does not give), and existence of Filippov solutions of the "
+            "discontinuous closed loop"
+        ),
         notes=(
-            "The theorem survives for the corrected law. 'Invariance-like theorem' must be "
-            "Barbalat/LaSalle-Yoshizawa (the closed loop is time-varying through q0 and f); f̃ "
-            "does not converge to 0 and is not claimed to. Property 1 as printed (bounds on "
-            "‖M_i‖) does not bound M_i⁻¹; the usual k I ≤ M_i ≤ K I is needed for ζ̇ bounded. "
-            "The closed loop is discontinuous (sgn(M⁻¹η)), so solutions are Filippov "
-            "solutions; the bound of (8) holds for every selection sgn(0) ∈ [−1, 1] because the "
-            "term u_k f̂_k sgn(u_k) vanishes at u_k = 0."
+            "Decided: the printed r relation is wrong (residual (I − K1)(H⊗I)ξ); with the "
+            "definition of r, ξ̇ = r − K1(H⊗I)ξ, so ξ, r → 0 gives ξ̇ → 0; V1 + ½ηᵀη is positive "
+            "definite in ζ. Not decided: the analytic convergence argument (see the unchecked "
+            "assumptions), so the conclusion is only partially reproduced. 'Invariance-like "
+            "theorem' must be Barbalat/LaSalle-Yoshizawa (the closed loop is time-varying "
+            "through q0 and f); f̃ does not converge to 0 and is not claimed to. The bound of "
+            "(8) holds for every selection sgn(0) ∈ [−1, 1] because the term u_k f̂_k sgn(u_k) "
+            "vanishes at u_k = 0."
         ),
     )
 
@@ -710,23 +735,98 @@ def step_remark1(S: Theorem1Symbols) -> list[StepCheck]:
                 notes=note,
             )
         )
-    # law (11): the per-agent term sgn(M^{-1} η) (stacked) in a per-agent law
-    out.append(
-        StepCheck(
-            id="rem1-law11",
-            paper_ref="Sect. 3.1, Remark 1, eq. (11)",
-            statement="Law (11) is law (3) with K1 = K2 = K3 = k, β scalar.",
-            paper_line=r"\dots-M_ik[\eta_i\circ\eta_i\circ\mathrm{sgn}(\eta_i)]-\hat f_i\circ"
-            r"\mathrm{sgn}(M^{-1}\eta)",
-            derived_line=r"\dots-M_ik[\eta_i\circ\eta_i\circ\mathrm{sgn}(\eta_i)]-\hat f_i\circ"
-            r"\mathrm{sgn}(M_i^{-1}\eta_i)",
-            printed=_illtyped("f̂_i ∈ R^n but sgn(M⁻¹η) ∈ R^{nN}", sp.Integer(int(net.N) - 1)),
-            corrected=decide_equal((S.K1 + S.K2).xreplace(scalar), 2 * k * sp.eye(S.m)),
-            correction="sgn(M⁻¹η) → sgn(M_i⁻¹η_i); (K1+K2) = 2k as printed",
-            notes="Law (11) keeps the bracket error of law (3) (thm1-law3-compact).",
-        )
-    )
+    out.append(_step_law11(S, k, bsc, scalar))
     return out
+
+
+def _step_law11(S: Theorem1Symbols, k: sp.Symbol, bsc: sp.Symbol, scalar: dict) -> StepCheck:
+    """Law (11) per agent against block i of the compact law (3) at scalar gains.
+
+    Printed: ``f̂_i ∘ sgn(M⁻¹η)`` does not conform (``n`` vs ``nN`` entries), decided by
+    :func:`~lagproof.proofs.core.decide_shape`.  Corrected (``sgn(M_i⁻¹η_i)`` and
+    ``b_i0(q_i − q0)`` outside the sum, as in thm1-law3-compact): decided that
+    ``M⁻¹`` is block diagonal with blocks ``M_i⁻¹`` (so block i of ``sgn(M⁻¹η)`` is
+    ``sgn(M_i⁻¹η_i)``, the symbols ``s_i`` of the compact law) and that law (11)
+    equals block i of the compact law (3) with ``K1 = K2 = K3 = kI``, ``β = bI``.
+    """
+    net = S.net
+    N, n = int(net.N), int(net.n)
+    eta = S.eta_xi
+    qd = S.dxi + S.v0
+
+    def blk(X, i, j):
+        return X[i * n : (i + 1) * n, j * n : (j + 1) * n]
+
+    def law11_agent(i: int, sgn_i: sp.Matrix, bracket: str) -> sp.Matrix:
+        qi = net.agent(S.q, i)
+        brk = sp.zeros(n, 1)
+        for j in range(N):
+            qj = net.agent(S.q, j)
+            if bracket == "printed":
+                brk += net.a[i, j] * ((qi - qj) + net.b[i] * (qi - S.q0))
+            else:
+                brk += net.a[i, j] * (qi - qj)
+        if bracket != "printed":
+            brk += net.b[i] * (qi - S.q0)
+        Mi = blk(S.M, i, i)
+        return (
+            blk(S.C, i, i) * net.agent(qd, i)
+            + net.agent(S.G, i)
+            + Mi * S.ddq0
+            - Mi * bsc * (2 * k * brk + net.agent(S.dxi, i))
+            - Mi * k * net.agent(S.h, i)
+            - _had(net.agent(S.fhat, i), sgn_i)
+        )
+
+    # printed: f̂_i (n entries) ∘ sgn(M⁻¹η) (nN entries)
+    printed = decide_shape(
+        S.Minv * eta, tuple(net.agent(S.fhat, 0).shape), "sgn(M⁻¹η) in f̂_i∘sgn(M⁻¹η)"
+    )
+    # M⁻¹ is the inverse of M and block diagonal, so [M⁻¹η]_i = M_i⁻¹η_i
+    inverse = decide_equal(S.M * S.Minv, sp.eye(S.m), rational=True)
+    offdiag = all(blk(S.Minv, i, j).is_zero_matrix for i in range(N) for j in range(N) if i != j)
+    compact = S.law_compact().xreplace(scalar)
+    law = decide_equal(
+        sp.Matrix.vstack(*[law11_agent(i, net.agent(S.s, i), "fixed") for i in range(N)]),
+        compact,
+    )
+    corrected = Decision(
+        inverse.holds and offdiag and law.holds,
+        law.residual,
+        "M⁻¹ block diagonal + law (11) = block i of the compact law (3) at scalar gains",
+    )
+    # with the sgn fixed but the printed bracket, law (11) keeps the error of law (3)
+    kept = decide_equal(
+        sp.Matrix.vstack(*[law11_agent(i, net.agent(S.s, i), "printed") for i in range(N)]),
+        compact,
+    )
+    deg = [sum(net.a.row(i)) for i in range(N)]
+    kept_form = sp.Matrix.vstack(
+        *[
+            -blk(S.M, i, i) * bsc * 2 * k * net.b[i] * (deg[i] - 1) * net.agent(S.xi, i)
+            for i in range(N)
+        ]
+    )
+    kept_ident = identify_residual(kept, kept_form)
+    return StepCheck(
+        id="rem1-law11",
+        paper_ref="Sect. 3.1, Remark 1, eq. (11)",
+        statement="Law (11) is law (3) with K1 = K2 = K3 = k, β scalar.",
+        paper_line=r"\dots-M_ik[\eta_i\circ\eta_i\circ\mathrm{sgn}(\eta_i)]-\hat f_i\circ"
+        r"\mathrm{sgn}(M^{-1}\eta)",
+        derived_line=r"\dots-M_ik[\eta_i\circ\eta_i\circ\mathrm{sgn}(\eta_i)]-\hat f_i\circ"
+        r"\mathrm{sgn}(M_i^{-1}\eta_i)=[\tau_{(3)}]_i\big|_{K_1=K_2=K_3=kI,\ \beta=bI}",
+        printed=printed,
+        corrected=corrected,
+        correction="sgn(M⁻¹η) → sgn(M_i⁻¹η_i), and b_i0(q_i − q0) out of the sum over j (as "
+        "for law (3), thm1-law3-compact)",
+        notes=(
+            "Compared per agent with block i of the compact law (3) at K1 = K2 = K3 = kI, "
+            "β = bI. With only the sgn corrected, law (11) keeps the bracket error of law (3): "
+            f"the residual is −2kb M_i b_i0(d_i − 1)(q_i − q0) (identified: {kept_ident})."
+        ),
+        extra={"bracket_error_kept": (not kept.holds) and kept_ident},
+    )
 
 
 def step_remark2(S: Theorem1Symbols) -> list[StepCheck]:
@@ -770,7 +870,7 @@ def step_remark2(S: Theorem1Symbols) -> list[StepCheck]:
 
     def gap(case):
         e = sp.Matrix([c * ak for c, ak in zip(case, a, strict=True)])
-        return _dot(e, S.K3 * sp.Matrix(case))
+        return dot(e, S.K3 * sp.Matrix(case))
 
     nonneg = decide_nonneg_cases(gap, list(sign_cases(m)), a)
     eq13 = StepCheck(
@@ -780,7 +880,9 @@ def step_remark2(S: Theorem1Symbols) -> list[StepCheck]:
         paper_line=r"\dot V_2\le-\zeta^T\Phi\zeta-K_3\eta^T\mathrm{sgn}(\eta)",
         derived_line=r"\dot V_2\le-\zeta^T\Phi\zeta-\eta^TK_3\,\mathrm{sgn}(\eta),\quad "
         r"\eta^TK_3\,\mathrm{sgn}(\eta)=\textstyle\sum_k k_{3k}|\eta_k|\ge0",
-        printed=_illtyped("K3 ηᵀsgn(η) is an nN×nN matrix", sp.Integer(0)),
+        printed=decide_shape(
+            S.K3 * dot(eta, sgn_eta), (1, 1), "the term −K3 ηᵀsgn(η) of a scalar bound"
+        ),
         corrected=nonneg,
         correction="−K3ηᵀsgn(η) → −ηᵀK3 sgn(η); Φ with the corrected A (thm1-eq10-line3)",
         notes="The rest of (10) is unchanged because (12) differs from (3) only in the K3 term.",
@@ -809,6 +911,7 @@ def step_remark2(S: Theorem1Symbols) -> list[StepCheck]:
             "the estimate is nondecreasing, so the jump does not die out. The chattering claim "
             "does not follow from the proof (no correction within the law as printed)."
         ),
+        scope="scalar symbols x, f̂ (one component; independent of N and n)",
     )
     return [law, eq13, smooth]
 

@@ -31,9 +31,11 @@ from lagproof.proofs.core import (
     decide_equal,
     decide_psd_2x2,
     decide_sos,
+    dot,
     general_matrix,
     identify_residual,
     kron,
+    round6,
     sym_matrix,
     symbol_vector,
 )
@@ -42,13 +44,10 @@ __all__ = [
     "GainConditions",
     "Theorem2Symbols",
     "gain_conditions",
+    "rayleigh_bracket",
     "theorem2_steps",
     "theorem2_symbols",
 ]
-
-
-def _dot(u: sp.Matrix, v: sp.Matrix) -> sp.Expr:
-    return (u.T * v)[0, 0]
 
 
 def _skew(name: str, k: int) -> sp.Matrix:
@@ -137,14 +136,14 @@ class Theorem2Symbols:
 
     def V3(self) -> sp.Expr:
         """eq. (18)."""
-        return sp.Rational(1, 2) * _dot(self.xi, self.net.Pk * self.xi)
+        return sp.Rational(1, 2) * dot(self.xi, self.net.Pk * self.xi)
 
     def V4(self, *, corrected: bool) -> sp.Expr:
         """eq. (20); corrected: the Θ̃ term weighted by ``c2`` like the ``z`` term."""
         w = self.c2 if corrected else sp.Integer(1)
         tt = self.theta_tilde
         return (
-            self.V3() + self.c2 / 2 * _dot(self.z, self.M * self.z) + w / 2 * _dot(tt, self.Xi * tt)
+            self.V3() + self.c2 / 2 * dot(self.z, self.M * self.z) + w / 2 * dot(tt, self.Xi * tt)
         )
 
     def pairs(self, closed: bool) -> dict:
@@ -221,7 +220,8 @@ def step_eq16_line1(S: Theorem2Symbols) -> StepCheck:
         residual_form=r"M(v^*-\dot v^*)",
         residual_identified=ident,
         correction="M v* → M v̇* (q̈ = ż + v̇*)",
-        notes="Residual M(v* − v̇*).",
+        notes="Residual M(v* − v̇*). The Mv* is as printed in the available text; may be a "
+        "lost overdot (the check decides on the text as given).",
     )
 
 
@@ -265,15 +265,15 @@ def step_eq19(S: Theorem2Symbols) -> list[StepCheck]:
     true = ddt(S.V3(), dict(zip(xi, S.dxi_closed, strict=True)))
     lines = [
         (
-            _dot(xi, Pk * (z + S.vstar - S.v0)),
+            dot(xi, Pk * (z + S.vstar - S.v0)),
             r"\xi^T(P\otimes I_n)\dot\xi=\xi^T(P\otimes I_n)(z+v^*-v_0)",
         ),
         (
-            _dot(xi, Pk * z) + _dot(xi, Pk * (-S.c1 * Hk * xi)),
+            dot(xi, Pk * z) + dot(xi, Pk * (-S.c1 * Hk * xi)),
             r"\xi^T(P\otimes I_n)z+\xi^T(P\otimes I_n)(-c_1(H\otimes I_n)\xi)",
         ),
         (
-            _dot(xi, Pk * z) - S.c1 * _dot(xi, kron(net.P * net.H, sp.eye(int(net.n))) * xi),
+            dot(xi, Pk * z) - S.c1 * dot(xi, kron(net.P * net.H, sp.eye(int(net.n))) * xi),
             r"\xi^T(P\otimes I_n)z-c_1\xi^T[(PH)\otimes I_n]\xi",
         ),
     ]
@@ -291,11 +291,11 @@ def step_eq19(S: Theorem2Symbols) -> list[StepCheck]:
         )
     In = sp.eye(int(net.n))
     half = sp.Rational(1, 2)
-    printed = _dot(xi, Pk * z) - half * S.c1 * _dot(xi, kron(S.Q("HP+PH^T"), In) * xi)
-    fixed = _dot(xi, Pk * z) - half * S.c1 * _dot(xi, kron(S.Q("PH+H^TP"), In) * xi)
+    printed = dot(xi, Pk * z) - half * S.c1 * dot(xi, kron(S.Q("HP+PH^T"), In) * xi)
+    fixed = dot(xi, Pk * z) - half * S.c1 * dot(xi, kron(S.Q("PH+H^TP"), In) * xi)
     p = decide_equal(printed, true)
     ident = identify_residual(
-        p, half * S.c1 * _dot(xi, kron(S.Q("PH+H^TP") - S.Q("HP+PH^T"), In) * xi)
+        p, half * S.c1 * dot(xi, kron(S.Q("PH+H^TP") - S.Q("HP+PH^T"), In) * xi)
     )
     out.append(
         StepCheck(
@@ -321,8 +321,12 @@ def _V4_true(S: Theorem2Symbols, corrected: bool, closed: bool) -> sp.Expr:
     return ddt(S.V4(corrected=corrected), S.pairs(closed))
 
 
-def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
-    """Every line of (21)."""
+def step_eq21(S: Theorem2Symbols, example: tuple | None = None) -> list[StepCheck]:
+    """Every line of (21).
+
+    ``example = (H, P)`` (numbers) adds the exact eigenvalue bracket of
+    :func:`rayleigh_bracket` to the decision of the last line.
+    """
     net = S.net
     Pk = net.Pk
     xi, z, Y, M, C, Md, Xi = S.xi, S.z, S.Y, S.M, S.C, S.Md, S.Xi
@@ -333,13 +337,13 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     In = sp.eye(int(net.n))
     Qc = kron(S.Q("PH+H^TP"), In)
     V3dot = ddt(S.V3(), dict(zip(xi, S.dxi_closed, strict=True)))
-    V3dot_19 = _dot(xi, Pk * z) - half * c1 * _dot(xi, Qc * xi)  # (19), corrected Q
+    V3dot_19 = dot(xi, Pk * z) - half * c1 * dot(xi, Qc * xi)  # (19), corrected Q
     out = []
 
     # line 1: V̇4 = V̇3 + c2 zᵀMż + (c2/2) zᵀṀz   (free ż, dΘ̃/dt)
     true1 = ddt(S.V4(corrected=False), S.pairs(False))
     V3dot_free = ddt(S.V3(), dict(zip(xi, S.dxi, strict=True)))
-    paper1 = V3dot_free + c2 * _dot(z, M * S.dz) + c2 / 2 * _dot(z, Md * z)
+    paper1 = V3dot_free + c2 * dot(z, M * S.dz) + c2 / 2 * dot(z, Md * z)
     p1 = decide_equal(paper1, true1)
     out.append(
         StepCheck(
@@ -350,22 +354,22 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
             derived_line=r"\dot V_4=\dot V_3+c_2z^TM\dot z+\tfrac{c_2}2z^T\dot Mz"
             r"+\tilde\Theta^T\Xi\dot{\tilde\Theta}",
             printed=p1,
-            corrected=decide_equal(paper1 + _dot(tt, Xi * dtt), true1),
+            corrected=decide_equal(paper1 + dot(tt, Xi * dtt), true1),
             residual_form=r"-\tilde\Theta^T\Xi\dot{\tilde\Theta}",
-            residual_identified=identify_residual(p1, -_dot(tt, Xi * dtt)),
+            residual_identified=identify_residual(p1, -dot(tt, Xi * dtt)),
             correction="add + Θ̃ᵀΞ dΘ̃/dt (it reappears in line 2)",
             notes="Residual −Θ̃ᵀΞ dΘ̃/dt.",
         )
     )
 
     # line 2: substitute (17), split with Ṁ − 2C
-    line1c = V3dot + c2 * _dot(z, M * S.dz_closed) + c2 / 2 * _dot(z, Md * z) + _dot(tt, Xi * dtt)
+    line1c = V3dot + c2 * dot(z, M * S.dz_closed) + c2 / 2 * dot(z, Md * z) + dot(tt, Xi * dtt)
     paper2 = (
         V3dot
-        + c2 / 2 * _dot(z, (Md - 2 * C) * z)
-        + c2 * _dot(z, M * S.Minv * (-C * z - Y * tt - z))
-        + c2 * _dot(z, C * z)
-        + _dot(tt, Xi * dtt)
+        + c2 / 2 * dot(z, (Md - 2 * C) * z)
+        + c2 * dot(z, M * S.Minv * (-C * z - Y * tt - z))
+        + c2 * dot(z, C * z)
+        + dot(tt, Xi * dtt)
     )
     out.append(
         StepCheck(
@@ -380,8 +384,8 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     )
 
     # line 3: Property 2 (C = (Ṁ − S)/2 already substituted) — sign of the Θ̃ term
-    paper3 = V3dot - c2 * _dot(z, Y * tt) - c2 * _dot(z, z) - _dot(tt, Xi * dtt)
-    fixed3 = V3dot - c2 * _dot(z, Y * tt) - c2 * _dot(z, z) - _dot(tt, Xi * (-dtt))
+    paper3 = V3dot - c2 * dot(z, Y * tt) - c2 * dot(z, z) - dot(tt, Xi * dtt)
+    fixed3 = V3dot - c2 * dot(z, Y * tt) - c2 * dot(z, z) - dot(tt, Xi * (-dtt))
     p3 = decide_equal(paper3, paper2, rational=True)
     out.append(
         StepCheck(
@@ -393,7 +397,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
             printed=p3,
             corrected=decide_equal(fixed3, paper2, rational=True),
             residual_form=r"-2\tilde\Theta^T\Xi\dot{\tilde\Theta}",
-            residual_identified=identify_residual(p3, -2 * _dot(tt, Xi * dtt), rational=True),
+            residual_identified=identify_residual(p3, -2 * dot(tt, Xi * dtt), rational=True),
             correction="−Θ̃ᵀΞ dΘ̃/dt → +Θ̃ᵀΞ dΘ̃/dt = −Θ̃ᵀΞ dΘ̂/dt (dΘ̃/dt = −dΘ̂/dt)",
             notes="Residual −2Θ̃ᵀΞ dΘ̃/dt.",
         )
@@ -401,8 +405,8 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
 
     # line 4: adaptive law (15) dΘ̂/dt = −ΓYᵀz, Γ = Ξ⁻¹
     law = -S.Gamma * Y.T * z
-    derived4 = V3dot - c2 * _dot(z, Y * tt) - c2 * _dot(z, z) - _dot(tt, Xi * law)
-    paper4 = V3dot - c2 * _dot(z, Y * tt) + c2 * _dot(tt, Y.T * z) - c2 * _dot(z, z)
+    derived4 = V3dot - c2 * dot(z, Y * tt) - c2 * dot(z, z) - dot(tt, Xi * law)
+    paper4 = V3dot - c2 * dot(z, Y * tt) + c2 * dot(tt, Y.T * z) - c2 * dot(z, z)
     true_corr = _V4_true(S, corrected=True, closed=True)
     true_print = _V4_true(S, corrected=False, closed=True)
     p4 = decide_equal(paper4, derived4, rational=True)
@@ -419,7 +423,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
             printed=p4,
             corrected=c4,
             residual_form=r"(c_2-1)\,\tilde\Theta^TY^Tz",
-            residual_identified=identify_residual(p4, (c2 - 1) * _dot(tt, Y.T * z), rational=True),
+            residual_identified=identify_residual(p4, (c2 - 1) * dot(tt, Y.T * z), rational=True),
             correction="weight the parameter term of V4 by c2: V4 = V3 + (c2/2)zᵀMz + "
             "(c2/2)Θ̃ᵀΞΘ̃ (law (15) unchanged); equivalently keep V4 and use dΘ̂/dt = −c2ΓYᵀz, "
             "or take c2 = 1",
@@ -435,7 +439,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     )
 
     # end-to-end identity along the closed loop
-    target5 = V3dot_19 - c2 * _dot(z, z)
+    target5 = V3dot_19 - c2 * dot(z, z)
     e_print = decide_equal(true_print, target5, rational=True)
     e_corr = decide_equal(true_corr, target5, rational=True)
     out.append(
@@ -450,7 +454,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
             corrected=e_corr,
             residual_form=r"(1-c_2)\,\tilde\Theta^TY^Tz",
             residual_identified=identify_residual(
-                e_print, (1 - c2) * _dot(tt, Y.T * z), rational=True
+                e_print, (1 - c2) * dot(tt, Y.T * z), rational=True
             ),
             correction="V4 with (c2/2)Θ̃ᵀΞΘ̃ and Q' = PH + HᵀP (thm2-eq21-line4, thm2-eq19-line4)",
             notes="With the printed V4 the residual is (1 − c2) zᵀYΘ̃, sign-indefinite.",
@@ -458,7 +462,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     )
 
     # line 5: the cancellation
-    paper5 = V3dot_19 - c2 * _dot(z, z)
+    paper5 = V3dot_19 - c2 * dot(z, z)
     out.append(
         StepCheck(
             id="thm2-eq21-line5",
@@ -475,10 +479,10 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     # line 6: Young's inequality
     lhs6 = paper5
     rhs6 = (
-        -c1 / 2 * _dot(xi, Qc * xi)
-        + _dot(xi, kron(net.P**2, In) * xi) / (2 * eps)
-        + eps / 2 * _dot(z, z)
-        - c2 * _dot(z, z)
+        -c1 / 2 * dot(xi, Qc * xi)
+        + dot(xi, kron(net.P**2, In) * xi) / (2 * eps)
+        + eps / 2 * dot(z, z)
+        - c2 * dot(z, z)
     )
     w = Pk * xi - eps * z
     out.append(
@@ -495,7 +499,7 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     )
 
     # line 7: regrouping
-    paper7 = -_dot(xi, (c1 / 2 * Qc - kron(net.P**2, In) / (2 * eps)) * xi) - (c2 - eps / 2) * _dot(
+    paper7 = -dot(xi, (c1 / 2 * Qc - kron(net.P**2, In) / (2 * eps)) * xi) - (c2 - eps / 2) * dot(
         z, z
     )
     out.append(
@@ -513,18 +517,31 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
     # line 8: Rayleigh bounds: gap = ξᵀ[(c1/2)(Q − λ1 I) + (1/2ε)(λN I − P²)]⊗I ξ
     lam1, lamN = sp.symbols("lambda_1 lambda_N", real=True)
     m = net.m
-    paper8 = -(c1 * lam1 / 2 - lamN / (2 * eps)) * _dot(xi, xi) - (c2 - eps / 2) * _dot(z, z)
+    paper8 = -(c1 * lam1 / 2 - lamN / (2 * eps)) * dot(xi, xi) - (c2 - eps / 2) * dot(z, z)
     gapmat = c1 / 2 * (Qc - lam1 * sp.eye(m)) + (lamN * sp.eye(m) - kron(net.P**2, In)) / (2 * eps)
-    ident = decide_equal(paper8 - paper7, _dot(xi, gapmat * xi), rational=True)
+    ident = decide_equal(paper8 - paper7, dot(xi, gapmat * xi), rational=True)
+    # instance of the spectral theorem for a general symmetric 2x2 matrix
     x, y, w_ = sp.symbols("x y w", real=True)
     Sg = sp.Matrix([[x, y], [y, w_]])
     rad = sp.sqrt(((x - w_) / 2) ** 2 + y**2)
     lo = decide_psd_2x2(Sg - ((x + w_) / 2 - rad) * sp.eye(2))
     hi = decide_psd_2x2(((x + w_) / 2 + rad) * sp.eye(2) - Sg)
+    checks = [ident.holds, lo.holds, hi.holds]
+    example_text = ""
+    if example is not None:
+        br = rayleigh_bracket(*example)
+        checks.append(br.holds)
+        example_text = (
+            f" For the example's H and P, with exact rational arithmetic: Q' − ℓ1 I ≻ 0 and "
+            f"uN I − P² ≻ 0 (Sylvester's criterion) for the rationals ℓ1 = {br.lambda1_lo} "
+            f"and uN = {br.lambdaN_hi}, and rational vectors show Q' − (ℓ1 + δ)I and "
+            f"(uN − δ)I − P² indefinite (δ = {br.delta}), so ℓ1 ≤ λ1(Q') ≤ ℓ1 + δ and "
+            f"uN − δ ≤ λN(P²) ≤ uN: {br.holds}."
+        )
     ok = Decision(
-        ident.holds and lo.holds and hi.holds,
+        all(checks),
         ident.residual,
-        "identity + Rayleigh (2x2 symbolic: det = 0, trace >= 0)",
+        "identity + 2x2 spectral instance" + (" + exact example bracket" if example else ""),
     )
     out.append(
         StepCheck(
@@ -536,11 +553,109 @@ def step_eq21(S: Theorem2Symbols) -> list[StepCheck]:
             derived_line=r"\text{gap}=\xi^T\big[\tfrac{c_1}2(Q-\lambda_1I)+\tfrac1{2\epsilon}"
             r"(\lambda_NI-P^2)\big]\otimes I_n\,\xi\ge0",
             printed=ok,
-            notes="The gap is a PSD quadratic form: Q − λ1(Q)I ⪰ 0 and λN(P²)I − P² ⪰ 0 (spectral "
-            "theorem; proved symbolically for a general symmetric 2x2 matrix).",
+            notes=(
+                "Decided symbolically: the gap between line 7 and line 8 is the quadratic form "
+                "ξᵀ[(c1/2)(Q' − λ1 I) + (1/2ε)(λN I − P²)]⊗I ξ, with λ1, λN free symbols. That "
+                "this form is ⪰ 0 for λ1 = λ1(Q'), λN = λN(P²) is the spectral theorem for "
+                "symmetric matrices (Q' and P² are symmetric by construction), taken as the "
+                "assumption of the general step, not decided here; it is decided for a general "
+                "symmetric 2x2 matrix (det = 0, trace ≥ 0 of S − λ_min I and λ_max I − S)."
+                + example_text
+            ),
+            scope="network (identity); 2x2 symbolic matrix (spectral instance); the example's "
+            "numbers in exact rational arithmetic (eigenvalue bracket)",
         )
     )
     return out
+
+
+#: Width of the rational eigenvalue brackets of :func:`rayleigh_bracket`.
+BRACKET_DELTA = sp.Rational(1, 10**6)
+
+
+@dataclass(frozen=True)
+class RayleighBracket:
+    """Exact rational brackets of ``λ1(Q')`` and ``λN(P²)`` (eq. (21), last line).
+
+    Attributes
+    ----------
+    lambda1_lo, lambdaN_hi : sympy.Rational
+        ``Q' − lambda1_lo I ≻ 0`` and ``lambdaN_hi I − P² ≻ 0`` (Sylvester's criterion).
+    delta : sympy.Rational
+        ``Q' − (lambda1_lo + delta) I`` and ``(lambdaN_hi − delta) I − P²`` are shown
+        indefinite by a rational vector, so both eigenvalues are within ``delta``.
+    holds : bool
+        All four exact checks passed.
+    """
+
+    lambda1_lo: sp.Rational
+    lambdaN_hi: sp.Rational
+    delta: sp.Rational
+    holds: bool
+
+
+def _to_rational(name: str, A) -> sp.Matrix:
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise ValueError(f"{name} must be a square matrix, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} has non-finite entries")
+    # the decimal string of each float: the printed data are short decimals
+    return sp.Matrix(A.shape[0], A.shape[1], lambda i, j: sp.Rational(repr(float(A[i, j]))))
+
+
+def _sylvester_pd(S: sp.Matrix) -> bool:
+    """Exact positive definiteness of a rational symmetric matrix (leading minors > 0)."""
+    return all(S[:k, :k].det() > 0 for k in range(1, S.rows + 1))
+
+
+def _rational_vector(v: np.ndarray) -> sp.Matrix:
+    return sp.Matrix([sp.Rational(round(float(x) * 10**9), 10**9) for x in v])
+
+
+def rayleigh_bracket(H, P, delta: sp.Rational = BRACKET_DELTA) -> RayleighBracket:
+    """Bracket ``λ1(Q')``, ``Q' = PH + HᵀP``, and ``λN(P²)`` in exact rational arithmetic.
+
+    This connects the symbols ``λ1``, ``λN`` of the last line of eq. (21) to a
+    concrete ``H`` and ``P``: ``Q' − ℓ I ⪰ 0`` is proved for a rational ``ℓ`` at most
+    ``delta`` below ``λ1(Q')`` (and likewise for ``P²``).
+
+    Parameters
+    ----------
+    H, P : array_like (N, N)
+        Finite; ``P`` symmetric (exactly, after conversion to rationals).
+    delta : sympy.Rational
+        Bracket width (positive).
+
+    Raises
+    ------
+    ValueError
+        Non-square, non-finite or mismatched ``H``/``P``, non-symmetric ``P``, ``delta <= 0``.
+    """
+    Hr, Pr = _to_rational("H", H), _to_rational("P", P)
+    if Hr.shape != Pr.shape:
+        raise ValueError(f"P must have the shape of H {Hr.shape}, got {Pr.shape}")
+    if Pr != Pr.T:
+        raise ValueError("P must be symmetric")
+    delta = sp.Rational(delta)
+    if not delta > 0:
+        raise ValueError(f"delta must be positive, got {delta}")
+    Q, P2 = Pr * Hr + Hr.T * Pr, Pr * Pr
+    N = Hr.rows
+    I = sp.eye(N)
+    wq, Vq = np.linalg.eigh(np.array(Q, dtype=float))
+    wp, Vp = np.linalg.eigh(np.array(P2, dtype=float))
+    scale = 10**9
+    lo = sp.Rational(int(np.floor(wq[0] * scale)) - 1, scale)
+    hi = sp.Rational(int(np.ceil(wp[-1] * scale)) + 1, scale)
+    vq, vp = _rational_vector(Vq[:, 0]), _rational_vector(Vp[:, -1])
+    ok = (
+        _sylvester_pd(Q - lo * I)
+        and _sylvester_pd(hi * I - P2)
+        and (vq.T * (Q - (lo + delta) * I) * vq)[0, 0] < 0
+        and (vp.T * ((hi - delta) * I - P2) * vp)[0, 0] < 0
+    )
+    return RayleighBracket(lo, hi, delta, bool(ok))
 
 
 @dataclass(frozen=True)
@@ -591,12 +706,17 @@ def gain_conditions(H, P, eps: float, c1: float, c2: float) -> GainConditions:
         On bad shapes, non-symmetric or non-PD ``P``, nonpositive scalars, or when
         ``Q' = PH + HᵀP`` is not positive definite.
     """
+    from lagproof.lmi import lyapunov_matrix, theorem2_threshold
+
     H = np.asarray(H, dtype=float)
     P = np.asarray(P, dtype=float)
     if H.ndim != 2 or H.shape[0] != H.shape[1]:
         raise ValueError(f"H must be square, got shape {H.shape}")
     if P.shape != H.shape:
         raise ValueError(f"P must have the shape of H {H.shape}, got {P.shape}")
+    for name, A in (("H", H), ("P", P)):
+        if not np.all(np.isfinite(A)):
+            raise ValueError(f"{name} has non-finite entries")
     if not np.allclose(P, P.T):
         raise ValueError("P must be symmetric")
     if np.linalg.eigvalsh(P)[0] <= 0:
@@ -604,27 +724,22 @@ def gain_conditions(H, P, eps: float, c1: float, c2: float) -> GainConditions:
     for name, v in (("eps", eps), ("c1", c1), ("c2", c2)):
         if not np.isfinite(v) or v <= 0:
             raise ValueError(f"{name} must be positive, got {v}")
-    Qs = {"HP+PH^T": H @ P + P @ H.T, "PH+H^TP": P @ H + H.T @ P}
+    # lmi's "PH" is Q' = PH + HᵀP (what (19) needs), "HP" is Q = HP + PHᵀ (Sect. 2)
+    Qs = {"HP+PH^T": lyapunov_matrix(P, H, "HP"), "PH+H^TP": lyapunov_matrix(P, H, "PH")}
     lam = {k: float(np.linalg.eigvalsh(v)[0]) for k, v in Qs.items()}
     if lam["PH+H^TP"] <= 0:
         raise ValueError("Q' = PH + H^T P is not positive definite for this P")
-    P2 = P @ P
-    lamN = float(np.linalg.eigvalsh(P2)[-1])
-
-    def r6(x: float) -> float:
-        return float(f"{x:.6g}")
-
-    t1 = lamN / (eps * lam["PH+H^TP"])
-    t2 = eps / 2
-    sharp = float(np.linalg.eigvalsh(2 * c1 * c2 * Qs["PH+H^TP"] - P2)[0])
+    thr = theorem2_threshold(P, H, eps, which="PH", c1=c1, c2=c2)
+    lamN = thr.lambda_max_P2
+    sharp = float(np.linalg.eigvalsh(2 * c1 * c2 * Qs["PH+H^TP"] - P @ P)[0])
     return GainConditions(
-        lambda1_Q={k: r6(v) for k, v in lam.items()},
-        c1_threshold=r6(t1),
-        c2_threshold=r6(t2),
-        printed_conditions_hold=bool(c1 > t1 and c2 > t2),
-        sharp_margin=r6(sharp),
-        product_threshold=r6(lamN / (2 * lam["PH+H^TP"])),
-        c1_threshold_c2_1=r6(lamN / (2 * lam["PH+H^TP"])),
+        lambda1_Q={k: round6(v) for k, v in lam.items()},
+        c1_threshold=round6(thr.threshold),
+        c2_threshold=round6(eps / 2),
+        printed_conditions_hold=bool(thr.c1_ok and thr.c2_ok),
+        sharp_margin=round6(sharp),
+        product_threshold=round6(lamN / (2 * lam["PH+H^TP"])),
+        c1_threshold_c2_1=round6(lamN / (2 * lam["PH+H^TP"])),
     )
 
 
@@ -663,19 +778,44 @@ def step_gain_conditions(S: Theorem2Symbols) -> StepCheck:
             "c1 > λN(P²)/(2λ1(Q')); Example 2's c2 = 0.56 then is not admissible."
         ),
         extra={"c1_condition_vacuous": vacuous},
+        scope="scalar symbols λ1, λN, ε, c1, c2 (independent of N, n, d)",
     )
 
 
 def step_conclusion(S: Theorem2Symbols) -> StepCheck:
-    """'V̇4 ≤ 0 … ‖ξ‖ → 0 and ‖z‖ → 0' and z = q̇ + c1(H⊗I)ξ − v0."""
+    """'V̇4 ≤ 0 … ‖ξ‖ → 0 and ‖z‖ → 0' and z = q̇ + c1(H⊗I)ξ − v0.
+
+    Printed: the inference "V̇ ≤ 0 ⇒ state → 0" is decided by a computed
+    counterexample (``V = x²/2``, ``ẋ = 0``: ``V̇ = 0`` along a constant nonzero
+    solution).  Corrected: the decidable parts (strict coefficients of the last line of
+    (21) under the gain conditions, ``ξ̇ = z − c1(H⊗I)ξ`` along the closed loop) are
+    decided; Barbalat's lemma and its hypotheses are recorded as ``unchecked``.
+    """
     x = sp.Symbol("x", real=True)
-    # the inference "V̇ ≤ 0 ⇒ state → 0" alone is invalid: V = x²/2 with ẋ = 0 has V̇ = 0
-    Vdot = ddt(x**2 / 2, {x: sp.Integer(0)})
+    x0 = sp.Symbol("x_0", real=True, nonzero=True)
+    # x(t) = x0 solves ẋ = 0 (its time derivative is 0); along it V = x²/2 has V̇ = 0 <= 0
+    solves = decide_equal(ddt(x0, {x0: sp.Integer(0)}), 0)
+    Vdot = ddt(x**2 / 2, {x: sp.Integer(0)}).xreplace({x: x0})
+    vdot_zero = decide_equal(Vdot, 0)
+    counterexample = solves.holds and vdot_zero.holds and x0.is_nonzero is True
     inference = Decision(
-        False, Vdot, "counterexample: V = x²/2, ẋ = 0 gives V̇ = 0 ≤ 0, x(t) = x(0) ↛ 0"
+        not counterexample,
+        x0,
+        "counterexample (computed): V = x²/2, ẋ = 0 gives V̇ = 0 ≤ 0 while x(t) = x_0 ≠ 0",
     )
     xi_dot = S.z - S.c1 * S.net.Hk * S.xi
     ident = decide_equal(xi_dot, S.dxi_closed)
+    # strict coefficients of the last line of (21) when the gain conditions hold
+    lam1, lamN, d1, d2 = sp.symbols("lambda_1 lambda_N delta_1 delta_2", positive=True)
+    c1, c2, eps = S.c1, S.c2, S.eps
+    sub = {c1: lamN / (eps * lam1) + d1, c2: eps / 2 + d2}
+    a_coef = decide_equal((c1 * lam1 / 2 - lamN / (2 * eps)).xreplace(sub), lam1 * d1 / 2)
+    b_coef = decide_equal((c2 - eps / 2).xreplace(sub), d2)
+    corrected = Decision(
+        ident.holds and a_coef.holds and b_coef.holds,
+        ident.residual,
+        "ξ̇ = z − c1(H⊗I)ξ along (17) + strict coefficients a, b > 0 of (21)",
+    )
     return StepCheck(
         id="thm2-conclusion",
         paper_ref="Sect. 3.2, last lines of the proof of Theorem 2",
@@ -685,12 +825,22 @@ def step_conclusion(S: Theorem2Symbols) -> StepCheck:
         derived_line=r"\dot V_4\le-a\|\xi\|^2-b\|z\|^2,\ a,b>0,\ \text{Barbalat}\Rightarrow"
         r"\xi,z\to0,\ \dot\xi=z-c_1(H\otimes I_n)\xi\to0",
         printed=inference,
-        corrected=ident,
+        corrected=corrected,
         correction="use the strict bound of the last line of (21) (a, b > 0) with Barbalat's "
         "lemma; this needs ξ̇, ż bounded, i.e. bounded q0, q̇0, q̈0 (so that q, q̇, v*, v̇* "
         "and hence Y are bounded by Property 3) and M⁻¹ uniformly bounded",
-        notes="With these assumptions Theorem 2 survives (for every c1 > 0, see "
-        "thm2-gain-conditions). Θ̂ need not converge to Θ (no persistent excitation).",
+        unchecked=(
+            "Barbalat's lemma and its hypotheses: ∫(a‖ξ‖² + b‖z‖²) ≤ V4(0) from the strict "
+            "bound (integration, not decided), ξ̇ and ż uniformly bounded (needs bounded q0, "
+            "q̇0, q̈0, hence bounded Y by Property 3, and k I ≤ M_i)"
+        ),
+        notes="Decided: the printed inference from V̇4 ≤ 0 alone is invalid (computed "
+        "counterexample); the last line of (21) has strictly positive coefficients a, b under "
+        "the gain conditions; ξ̇ = z − c1(H⊗I)ξ along the closed loop, so ξ, z → 0 gives "
+        "ξ̇ → 0. Not decided: the analytic convergence argument (see the unchecked "
+        "assumptions), so the conclusion is only partially reproduced. Θ̂ need not converge "
+        "to Θ (no persistent excitation).",
+        scope="network (ξ̇ identity); scalar symbols (counterexample, coefficients)",
     )
 
 
@@ -717,7 +867,15 @@ def step_eq14(S: Theorem2Symbols) -> StepCheck | None:
         derived_line=r"M(\hat\Theta)\dot\xi+C(\hat\Theta)\xi+G(\hat\Theta)=Y\hat\Theta",
         printed=decide_equal(lhs, reg.Y * that),
         notes="Checked on the 2-link planar arm of lagproof.models (M, C, G linear in Θ).",
+        scope="the symbolic 2-link planar arm of lagproof.models (one agent)",
     )
+
+
+def _example2_HP() -> tuple[np.ndarray, np.ndarray]:
+    """``H`` and ``P`` of Example 2 (for the exact eigenvalue bracket of eq. (21))."""
+    from paper_repro.data import EXAMPLE2, H_PRINTED
+
+    return H_PRINTED, EXAMPLE2["P_scale"] * np.eye(EXAMPLE2["N"])
 
 
 @lru_cache(maxsize=4)
@@ -733,7 +891,7 @@ def theorem2_steps(N: int = 2, n: int = 2, d: int = 2) -> tuple[StepCheck, ...]:
         step_eq16(S),
         step_eq17(S),
         *step_eq19(S),
-        *step_eq21(S),
+        *step_eq21(S, example=_example2_HP()),
         step_gain_conditions(S),
         step_conclusion(S),
     ]
