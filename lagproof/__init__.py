@@ -1,11 +1,32 @@
 """lagproof: verification tools for networked Euler-Lagrange systems.
 
-Symbolic manipulator dynamics derived from the Lagrangian, property proofs,
-leader-follower graphs, LMI certificates in exact arithmetic, controllers and
-closed-loop simulation.
+Symbolic manipulator dynamics derived from the Lagrangian (:mod:`lagproof.dynamics`,
+:mod:`lagproof.models`), property proofs (:mod:`lagproof.properties`), leader-follower
+graphs (:mod:`lagproof.graphs`), LMIs and exact rational certificates
+(:mod:`lagproof.lmi`, :mod:`lagproof.certify`), controllers and closed-loop simulation
+(:mod:`lagproof.controllers`, :mod:`lagproof.simulate`, :mod:`lagproof.metrics`) and
+machine-checked proof steps (:mod:`lagproof.proofs`).
+
+The names below are the stable public API; everything else is reachable through
+its module.
 """
 
+from lagproof.certify import Certificate, CertificationResult, certify, check_certificate, refute
+from lagproof.controllers import Eq3Gains, Eq3Law, Eq11Law, Eq12Law, Eq14Gains, Eq14Law
 from lagproof.dynamics import ArmParameters, NumericArm, PlanarArm, Regressor
+from lagproof.graphs import GraphReport, LeaderGraph, random_leader_graph
+from lagproof.leaders import FunctionLeader, SinusoidLeader
+from lagproof.lmi import (
+    Gains,
+    LMIResult,
+    ThresholdResult,
+    maximise_margin,
+    minimise_threshold,
+    phi,
+    phi_blocks,
+    theorem2_threshold,
+)
+from lagproof.metrics import chattering_index, residual_error, settling_time
 from lagproof.models import planar_arm
 from lagproof.properties import (
     PropertyResult,
@@ -15,23 +36,64 @@ from lagproof.properties import (
     check_property2,
     check_property3,
 )
+from lagproof.simulate import (
+    InitialState,
+    Network,
+    SimulationDiverged,
+    SimulationResult,
+    SinusoidDisturbance,
+    simulate,
+)
 from lagproof.symbolic import compare_matrices, trig_is_zero
 
 __version__ = "0.1.0"
 
 __all__ = [
     "ArmParameters",
+    "Certificate",
+    "CertificationResult",
+    "Eq3Gains",
+    "Eq3Law",
+    "Eq11Law",
+    "Eq12Law",
+    "Eq14Gains",
+    "Eq14Law",
+    "FunctionLeader",
+    "Gains",
+    "GraphReport",
+    "InitialState",
+    "LMIResult",
+    "LeaderGraph",
+    "Network",
     "NumericArm",
     "PlanarArm",
     "PropertyResult",
     "Regressor",
+    "SimulationDiverged",
+    "SimulationResult",
+    "SinusoidDisturbance",
+    "SinusoidLeader",
+    "ThresholdResult",
     "__version__",
     "alternative_coriolis",
+    "certify",
+    "chattering_index",
+    "check_certificate",
     "check_positive_definite",
     "check_property1",
     "check_property2",
     "check_property3",
     "compare_matrices",
+    "maximise_margin",
+    "minimise_threshold",
+    "phi",
+    "phi_blocks",
     "planar_arm",
+    "random_leader_graph",
+    "refute",
+    "residual_error",
+    "settling_time",
+    "simulate",
+    "theorem2_threshold",
     "trig_is_zero",
 ]
