@@ -27,6 +27,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from lagproof.proofs.core import round6 as _r6
+
 __all__ = [
     "GAP_TOL",
     "TOL_FACTOR",
@@ -42,11 +44,14 @@ __all__ = [
     "example2_setup",
     "halving_tolerance",
     "lyapunov_check",
-    "phi_matrix",
     "rk4",
     "simulate_law3",
     "simulate_law14",
 ]
+
+
+#: Relative tolerance for ``t_end / h`` being a whole number of steps (float rounding).
+_STEP_RTOL = 1e-9
 
 
 def rk4(
@@ -61,7 +66,8 @@ def rk4(
     x0 : ndarray
         Initial state.
     t_end, h : float
-        Horizon and step (``t_end / h`` rounded to an integer number of steps).
+        Horizon and step; ``t_end / h`` must be a whole number of steps (to 1e-9
+        relative), so that the last sample is at ``t_end``.
 
     Returns
     -------
@@ -73,6 +79,8 @@ def rk4(
     if not (np.isfinite(h) and 0 < h <= t_end):
         raise ValueError(f"h must be in (0, t_end], got {h}")
     K = round(t_end / h)
+    if abs(K * h - t_end) > _STEP_RTOL * t_end:
+        raise ValueError(f"t_end / h must be a whole number of steps, got {t_end} / {h}")
     x = np.array(x0, dtype=float)
     X = np.empty((K + 1, *x.shape))
     X[0] = x
@@ -92,38 +100,23 @@ def _check_square(name: str, A: np.ndarray, N: int | None = None) -> np.ndarray:
     A = np.asarray(A, dtype=float)
     if A.ndim != 2 or A.shape[0] != A.shape[1] or (N is not None and A.shape[0] != N):
         raise ValueError(f"{name} must be a square {N or ''} matrix, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} has non-finite entries")
     return A
 
 
-def phi_matrix(H, P, K1, K2, beta, *, corrected: bool) -> np.ndarray:
-    """Φ of Theorem 1 from A, B, D (numeric), for the agent-major stacked state.
+def _check_agents(arm, N: int) -> None:
+    """The numeric arm must carry one parameter set per agent of ``H``."""
+    K = int(arm.K)
+    if K != N:
+        raise ValueError(f"arm has {K} agents but H has {N}")
 
-    Parameters
-    ----------
-    H, P : ndarray (N, N)
-    K1, K2, beta : ndarray (N, n)
-        Diagonals of the per-agent diagonal gains.
-    corrected : bool
-        First term of ``A``: ``(P⊗I)K1(H⊗I)`` (derived, thm1-eq10-line3) or the
-        printed ``K1[(PH)⊗I]``.
-    """
-    H, P = np.asarray(H, float), np.asarray(P, float)
-    K1, K2, beta = (np.asarray(v, float) for v in (K1, K2, beta))
-    N = H.shape[0]
-    if H.shape != (N, N) or P.shape != (N, N):
-        raise ValueError(f"H and P must be square of the same size, got {H.shape}, {P.shape}")
-    if K1.ndim != 2 or K1.shape[0] != N or K2.shape != K1.shape or beta.shape != K1.shape:
-        raise ValueError("K1, K2, beta must all have shape (N, n)")
-    n = K1.shape[1]
-    In = np.eye(n)
-    Hk, Pk = np.kron(H, In), np.kron(P, In)
-    K1m, K2m, Bm = np.diag(K1.ravel()), np.diag(K2.ravel()), np.diag(beta.ravel())
-    Kt = K1m + K2m
-    first = Pk @ K1m @ Hk if corrected else K1m @ (Pk @ Hk)
-    A = first + Hk.T @ K2m @ (Kt @ Hk) @ K1m @ Hk + Hk.T @ K2m @ Bm @ K2m @ Hk
-    B = -Pk - Hk.T @ K2m @ (Kt @ Hk) + Hk.T @ K1m @ (Hk.T @ Kt) + 2 * Hk.T @ K2m @ Bm
-    D = Bm - Kt @ Hk
-    return np.block([[(A + A.T) / 2, B / 2], [B.T / 2, (D + D.T) / 2]])
+
+def _check_state(x: np.ndarray, N: int, cols: int) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.shape != (N, cols):
+        raise ValueError(f"x must have shape ({N}, {cols}), got {x.shape}")
+    return x
 
 
 @dataclass(frozen=True)
@@ -157,6 +150,8 @@ def bound_gaps(setup: Law3Setup, t: np.ndarray, X: np.ndarray, *, stride: int = 
     for corrected in (True, False):
         Phi = setup.phi(corrected=corrected)
         g = np.array([setup.bound_gap(t[k], X[k], Phi) for k in range(0, len(t), stride)])
+        if not np.all(np.isfinite(g)):
+            raise ValueError("the bound gap has non-finite values (simulation diverged?)")
         name = "Φ corrected" if corrected else "Φ printed"
         out.append(BoundGap(name, _r6(g.min()), _r6(g.max()), bool(g.min() >= -GAP_TOL)))
     return tuple(out)
@@ -207,18 +202,23 @@ class Law3Setup:
             raise ValueError(f"robust must be 'eq3' or 'eq12', got {self.robust!r}")
         H = _check_square("H", self.H)
         N = H.shape[0]
-        _check_square("P", self.P, N)
+        _check_agents(self.arm, N)
+        P = _check_square("P", self.P, N)
+        if not np.array_equal(P, P.T):
+            raise ValueError("P must be symmetric")
         n = int(self.arm.n)
         for name in ("K1", "K2", "K3", "beta", "fstar"):
             v = np.asarray(getattr(self, name), dtype=float)
             if v.shape != (N, n):
                 raise ValueError(f"{name} must have shape ({N}, {n}), got {v.shape}")
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"{name} has non-finite entries")
             if name != "fstar" and not np.all(v > 0):
                 raise ValueError(f"{name} must be positive")
             if name == "fstar" and not np.all(v >= 0):
                 raise ValueError("fstar must be nonnegative")
-        if not self.gamma > 0:
-            raise ValueError(f"gamma must be positive, got {self.gamma}")
+        if not (np.isfinite(self.gamma) and self.gamma > 0):
+            raise ValueError(f"gamma must be positive and finite, got {self.gamma}")
         if self.coupling not in ("compact", "printed"):
             raise ValueError(f"coupling must be 'compact' or 'printed', got {self.coupling!r}")
 
@@ -245,6 +245,7 @@ class Law3Setup:
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         """``ẋ`` for the stacked state ``x = [q, q̇, f̂]`` of shape (N, 3n)."""
         n = int(self.arm.n)
+        x = _check_state(x, self.N, 3 * n)
         q, dq, fhat = x[:, :n], x[:, n : 2 * n], x[:, 2 * n :]
         s = self.leader.signals(t)
         xi, dxi = q - s.q0, dq - s.dq0
@@ -268,8 +269,15 @@ class Law3Setup:
         return np.concatenate([dq, ddq, dfhat], axis=1)
 
     def phi(self, *, corrected: bool) -> np.ndarray:
-        """Φ of Theorem 1 for these gains (agent-major stacking; see :func:`phi_matrix`)."""
-        return phi_matrix(self.H, self.P, self.K1, self.K2, self.beta, corrected=corrected)
+        """Φ of Theorem 1 for these gains (agent-major stacking), from :func:`lagproof.lmi.phi`.
+
+        ``corrected`` selects the first term of ``A``: ``(P⊗I)K1(H⊗I)`` (lmi form
+        ``"derived"``, thm1-eq10-line3) or the printed ``K1[(PH)⊗I]`` (``"printed"``).
+        """
+        from lagproof.lmi import Gains, phi
+
+        gains = Gains(self.K1, self.K2, self.beta)
+        return phi(self.P, self.H, gains, form="derived" if corrected else "printed")
 
     def bound_gap(self, t: float, x: np.ndarray, Phi: np.ndarray) -> float:
         """``(−ζᵀΦζ − ηᵀK3 ρ(η)) − dV2/dt`` at one state (eqs. (8)-(10), (13)).
@@ -338,7 +346,10 @@ class Law14Setup:
 
     def __post_init__(self) -> None:
         H = _check_square("H", self.H)
-        _check_square("P", self.P, H.shape[0])
+        _check_agents(self.arm, H.shape[0])
+        P = _check_square("P", self.P, H.shape[0])
+        if not np.array_equal(P, P.T):
+            raise ValueError("P must be symmetric")
         for name in ("c1", "c2", "Gamma"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
@@ -354,6 +365,7 @@ class Law14Setup:
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         """``ẋ`` for the stacked state ``x = [q, q̇, Θ̂]`` of shape (N, 2n + d)."""
         n = int(self.arm.n)
+        x = _check_state(x, int(np.asarray(self.H).shape[0]), 2 * n + int(self.arm.d))
         q, dq, th_hat = x[:, :n], x[:, n : 2 * n], x[:, 2 * n :]
         _, vstar, dvstar = self._signals(t, q, dq)
         z = dq - vstar
@@ -405,10 +417,6 @@ class LyapunovTrace:
     max_increase: float
     tol: float
     nonincreasing: bool
-
-
-def _r6(x: float) -> float:
-    return float(f"{x:.6g}")
 
 
 def lyapunov_check(name: str, V: np.ndarray, tol: float) -> LyapunovTrace:
@@ -464,18 +472,27 @@ def _disturbance(spec: Mapping, N: int) -> tuple[Callable[[float], np.ndarray], 
 
 
 def example1_setup(
-    *, coupling: str = "compact", reading: str = "agent-major", K3: float = 1.0, robust: str = "eq3"
+    *,
+    coupling: str = "compact",
+    reading: str = "agent-major",
+    K3: float | None = None,
+    robust: str = "eq3",
 ) -> tuple[Law3Setup, np.ndarray]:
     """Law (3) on Example 1 (printed gains, P, disturbance, initial state).
 
     ``K3`` is not given by the paper (``paper_repro.data.UNSPECIFIED``); it does not
-    enter Φ.  Returns the setup and the initial state (N, 3n).
+    enter Φ.  The default (``None``) is the simulation's choice
+    ``paper_repro.examples.K3_DEFAULT`` on every joint of every agent.  Returns the
+    setup and the initial state (N, 3n).
     """
     from lagproof.dynamics import ArmParameters
     from lagproof.leaders import SinusoidLeader
     from lagproof.models import planar_arm
     from paper_repro.data import EXAMPLE1, H_PRINTED, example_arm_parameters
+    from paper_repro.examples import K3_DEFAULT
 
+    if K3 is None:
+        K3 = K3_DEFAULT
     E = EXAMPLE1
     N, n = E["N"], E["n"]
     arm = planar_arm(n).numeric([ArmParameters.from_dict(d) for d in example_arm_parameters(E)])
