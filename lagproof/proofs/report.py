@@ -8,7 +8,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from lagproof.proofs.core import FOLLOWS, FOLLOWS_AFTER_CORRECTION, StepCheck
+from lagproof.proofs.core import (
+    FOLLOWS,
+    FOLLOWS_AFTER_CORRECTION,
+    FOLLOWS_UNDER_ASSUMPTIONS,
+    NETWORK_SCOPE,
+    StepCheck,
+)
 
 __all__ = [
     "corroboration_markdown",
@@ -21,7 +27,12 @@ __all__ = [
     "verdict_counts",
 ]
 
-_BADGE = {FOLLOWS: "follows", FOLLOWS_AFTER_CORRECTION: "**follows after correction**"}
+_BADGE = {
+    FOLLOWS: "follows",
+    FOLLOWS_AFTER_CORRECTION: "**follows after correction**",
+    FOLLOWS_UNDER_ASSUMPTIONS: "**follows under unchecked assumptions**",
+}
+_PROVED = (FOLLOWS, FOLLOWS_AFTER_CORRECTION, FOLLOWS_UNDER_ASSUMPTIONS)
 
 
 def _cell(text: str) -> str:
@@ -42,8 +53,13 @@ def step_markdown(step: StepCheck) -> str:
     ]
     if not step.printed.holds:
         lines.append(f"- residual of the printed line: $${step.residual_latex}$$")
-    if step.correction and step.verdict == FOLLOWS_AFTER_CORRECTION:
+    fixed = step.corrected is not None and step.corrected.holds and not step.printed.holds
+    if step.correction and fixed:
         lines.append(f"- correction: {step.correction}")
+    if step.unchecked:
+        lines.append(f"- not checked (assumed): {step.unchecked}")
+    if step.scope != NETWORK_SCOPE:
+        lines.append(f"- decided on: {step.scope}")
     if step.notes:
         lines.append(f"- notes: {step.notes}")
     return "\n".join(lines) + "\n"
@@ -53,7 +69,8 @@ def steps_table_markdown(steps: Sequence[StepCheck]) -> str:
     """Summary table ``id | paper ref | verdict | correction``."""
     rows = ["| step | paper ref | verdict | correction |", "|---|---|---|---|"]
     for s in steps:
-        corr = s.correction if s.verdict == FOLLOWS_AFTER_CORRECTION else ""
+        shown = not s.printed.holds and s.corrected is not None and s.corrected.holds
+        corr = s.correction if shown else ""
         rows.append(f"| `{s.id}` | {_cell(s.paper_ref)} | {s.verdict} | {_cell(corr)} |")
     return "\n".join(rows) + "\n"
 
@@ -106,14 +123,16 @@ def errors_markdown(result, digits: int = 3) -> str:
 
 
 def theorem_survives(steps: Sequence[StepCheck], prefix: str) -> bool:
-    """True when every step whose id starts with ``prefix`` follows (possibly after correction).
+    """True when every step whose id starts with ``prefix`` was proved in some form.
 
+    "Proved" includes "follows after correction" and "follows under unchecked
+    assumptions" (see :func:`survival_markdown` for how the latter is reported).
     The remarks (ids ``rem…``) are excluded by choosing ``prefix="thm1"``/``"thm2"``.
     """
     chosen = [s for s in steps if s.id.startswith(prefix)]
     if not chosen:
         raise ValueError(f"no step id starts with {prefix!r}")
-    return all(s.verdict in (FOLLOWS, FOLLOWS_AFTER_CORRECTION) for s in chosen)
+    return all(s.verdict in _PROVED for s in chosen)
 
 
 def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str:
@@ -121,13 +140,26 @@ def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str
     counts = verdict_counts([s for s in steps if s.id.startswith(prefix)])
     ok = theorem_survives(steps, prefix)
     fixed = counts.get(FOLLOWS_AFTER_CORRECTION, 0)
+    assumed = [
+        s.id for s in steps if s.id.startswith(prefix) and s.verdict == FOLLOWS_UNDER_ASSUMPTIONS
+    ]
     text = ", ".join(f"{k}: {v}" for k, v in counts.items())
-    verdict = (
-        f"every step follows, {fixed} of them only after the correction shown, so the "
-        "conclusion survives for the corrected statement"
-        if ok
-        else "some step does not follow even after correction"
-    )
+    if not ok:
+        verdict = "some step does not follow even after correction"
+    else:
+        verdict = (
+            f"every displayed step that was decided follows, {fixed} of them only after the "
+            "correction shown"
+        )
+        if assumed:
+            verdict += (
+                "; the convergence conclusion ("
+                + ", ".join(f"`{a}`" for a in assumed)
+                + ") additionally rests on hypotheses that were not checked (listed with the "
+                "step), so the theorem survives for the corrected statement only under them"
+            )
+        else:
+            verdict += ", so the conclusion survives for the corrected statement"
     return f"**{name}** — steps by verdict ({text}); {verdict}.\n"
 
 

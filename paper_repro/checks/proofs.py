@@ -3,9 +3,12 @@
 Each step is decided by :mod:`lagproof.proofs` on concrete symbolic matrices
 (N = 2 agents, n = 2 joints, d = 2 parameters); the status is computed from the
 step's verdict: "follows" → reproduced, "follows after correction" →
-reproduced_with_correction, "does not follow" → refuted.  Two further entries
-record the numerical corroboration of the corrected Lyapunov functions along
-RK4 trajectories of Examples 1 and 2.
+reproduced_with_correction, "follows under unchecked assumptions" (the decidable
+parts were proved, the rest is an explicit unchecked hypothesis such as Barbalat's
+lemma) → partially_reproduced, "does not follow" → refuted.  Three further entries
+record the numerical corroboration along RK4 trajectories of Examples 1 and 2; their
+status is reproduced when the printed variant holds, reproduced_with_correction when
+only the corrected one does, refuted when neither.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import numpy as np
 from lagproof.proofs import (
     FOLLOWS,
     FOLLOWS_AFTER_CORRECTION,
+    NOT_FOLLOWS,
     StepCheck,
     corroborate_example1,
     corroborate_example2,
@@ -22,7 +26,9 @@ from lagproof.proofs import (
     theorem1_steps,
     theorem2_steps,
 )
+from lagproof.proofs.core import FOLLOWS_UNDER_ASSUMPTIONS, NETWORK_SCOPE
 from paper_repro.data import EXAMPLE2, H_PRINTED
+from paper_repro.examples import K3_DEFAULT
 from paper_repro.ledger import Claim, Reading, verdict
 
 NB1 = "notebooks/03_theorem1_proof.ipynb"
@@ -40,11 +46,23 @@ SIZES = {"N": 2, "n": 2, "d": 2}
 
 
 def _status(step: StepCheck) -> str:
-    if step.verdict == FOLLOWS:
+    v = step.verdict
+    if v == FOLLOWS:
         return verdict(True)
-    if step.verdict == FOLLOWS_AFTER_CORRECTION:
+    if v == FOLLOWS_AFTER_CORRECTION:
         return verdict(True, corrected=True)
-    return verdict(False)
+    if v == FOLLOWS_UNDER_ASSUMPTIONS:
+        return verdict(True, partial=True)
+    if v == NOT_FOLLOWS:
+        return verdict(False)
+    raise ValueError(f"step {step.id!r}: unknown verdict {v!r}")
+
+
+def _status_pc(printed_ok: bool, corrected_ok: bool) -> str:
+    """reproduced if the printed variant holds, with_correction if only the corrected one."""
+    if printed_ok:
+        return verdict(True)
+    return verdict(bool(corrected_ok), corrected=True)
 
 
 def _residual_text(step: StepCheck) -> str:
@@ -57,14 +75,21 @@ def _notes(step: StepCheck) -> str:
     parts = [f"Verdict: {step.verdict} (decided by {step.method})."]
     if not step.printed.holds:
         parts.append(f"Residual of the printed line: {_residual_text(step)}.")
-    if step.verdict == FOLLOWS_AFTER_CORRECTION:
+    if not step.printed.holds and step.corrected is not None and step.corrected.holds:
         parts.append(f"Correction: {step.correction}.")
+    if step.unchecked:
+        parts.append(f"Not checked (assumed): {step.unchecked}.")
     if step.notes:
         parts.append(step.notes)
-    parts.append(
-        f"Checked symbolically with N = {SIZES['N']} agents, n = {SIZES['n']} joints"
-        + (f", d = {SIZES['d']} parameters." if step.id.startswith("thm2") else ".")
+    size = f"N = {SIZES['N']} agents, n = {SIZES['n']} joints" + (
+        f", d = {SIZES['d']} parameters" if step.id.startswith("thm2") else ""
     )
+    if step.scope == NETWORK_SCOPE:
+        parts.append(f"Checked symbolically on the network with {size}.")
+    else:
+        parts.append(
+            f"Decided on: {step.scope}".replace("network", f"the network with {size}", 1) + "."
+        )
     return " ".join(parts)
 
 
@@ -115,8 +140,10 @@ def _corroboration_claims() -> list[Claim]:
     c2 = corroborate_example2()
     tr1, tr1p, tr12 = c1.trace("V2"), c1p.trace("V2"), c12.trace("V2")
     trc, trp = c2.trace("V4 corrected"), c2.trace("V4 printed")
-    ok1 = tr1.nonincreasing and tr12.nonincreasing and not tr1p.nonincreasing
-    ok2 = trc.nonincreasing and not trp.nonincreasing
+    # law (3) as printed uses the bracket with b_i0 inside the sum; the proof's corrected
+    # closed loop uses (H⊗I)ξ (both with the corrected adaptive law d f̂/dt = γW)
+    printed1 = tr1p.nonincreasing
+    corrected1 = tr1.nonincreasing and tr12.nonincreasing
 
     def reading(name, tr):
         return Reading(
@@ -126,7 +153,7 @@ def _corroboration_claims() -> list[Claim]:
         )
 
     gap_ok = all(c.gaps[0].holds for c in (c1, c12))
-    gap_printed_fails = all(not c.gaps[1].holds for c in (c1, c12))
+    gap_printed_ok = all(c.gaps[1].holds for c in (c1, c12))
     gap_readings = tuple(
         Reading(
             f"{c.law}; {g.name}", {"min_gap": g.min_gap, "max_gap": g.max_gap}, verdict(g.holds)
@@ -139,8 +166,8 @@ def _corroboration_claims() -> list[Claim]:
             id="thm1-eq10-bound-numeric",
             paper_ref="Sect. 3.1, eq. (10) (and (13)); A, B, D before Theorem 1; Example 1",
             statement="Along closed-loop trajectories, dV2/dt ≤ −ζᵀΦζ − ηᵀK3ρ(η) with Φ as "
-            "printed.",
-            status=verdict(gap_ok and gap_printed_fails, corrected=True),
+            "printed (corrected: first term of A (P⊗I)K1(H⊗I)), for laws (3) and (12).",
+            status=_status_pc(gap_printed_ok, gap_ok),
             paper_value="dV2/dt ≤ −ζᵀΦζ − K3ηᵀ(η∘η∘sgn η)",
             reproduced_value={
                 f"{c.law}: min gap ({g.name})": g.min_gap for c in (c1, c12) for g in c.gaps
@@ -160,9 +187,10 @@ def _corroboration_claims() -> list[Claim]:
         Claim(
             id="thm1-lyapunov-numeric",
             paper_ref="Sect. 3.1, Theorem 1, eqs. (7)-(10); Example 1",
-            statement="V2 of (7) is non-increasing along the closed loops of laws (3) and (12) "
-            "(compact coupling, d f̂/dt = γW) on Example 1.",
-            status=verdict(ok1, corrected=True),
+            statement="V2 of (7) is non-increasing along the closed loop of law (3) on Example "
+            "1 (with d f̂/dt = γW); as printed (b_i0 inside the sum of the coupling) or, "
+            "corrected, with the compact coupling (H⊗I)ξ for law (3) and law (12).",
+            status=_status_pc(printed1, corrected1),
             paper_value="V2 non-increasing (V̇2 ≤ −ζᵀΦζ ≤ 0)",
             reproduced_value={
                 "max one-step increase (corrected law)": tr1.max_increase,
@@ -180,10 +208,13 @@ def _corroboration_claims() -> list[Claim]:
             evidence=(T_NUM1, NB1),
             notes=(
                 f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
-                "read agent-major, K3 = I: not given by the paper). Tolerance on one-step "
+                f"read agent-major, K3 = {K3_DEFAULT:g} I as in the simulations "
+                "(paper_repro.examples; not given by the paper). Tolerance on one-step "
                 "increases = 10 × (step-halving error of V2)/steps. With the printed coupling "
                 "(b_i0 inside the sum) the proof's V2 increases and agent 1 (pinned, no "
-                "neighbours) loses the leader."
+                "neighbours) loses the leader. Status: reproduced if V2 is non-increasing for "
+                "the printed coupling, reproduced_with_correction if only for the compact "
+                "coupling (laws (3) and (12)), refuted if for neither."
             ),
         ),
         Claim(
@@ -191,7 +222,7 @@ def _corroboration_claims() -> list[Claim]:
             paper_ref="Sect. 3.2, Theorem 2, eqs. (20)-(21); Example 2",
             statement="V4 of (20) is non-increasing along the closed loop of law (14)+(15) on "
             "Example 2.",
-            status=verdict(ok2, corrected=True),
+            status=_status_pc(trp.nonincreasing, trc.nonincreasing),
             paper_value="V4 = V3 + (c2/2) zᵀMz + (1/2) Θ̃ᵀΞΘ̃ non-increasing",
             reproduced_value={
                 "max one-step increase, corrected V4 (c2-weighted Θ̃ term)": trc.max_increase,
