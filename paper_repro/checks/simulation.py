@@ -24,11 +24,11 @@ from lagproof.controllers import GraphArrays
 from lagproof.leaders import LeaderSignals
 from lagproof.metrics import (
     chattering_index,
-    lyapunov_theorem2,
+    lyapunov_theorem2_terms,
     residual_error,
     settling_time,
 )
-from lagproof.report import markdown_table
+from lagproof.report import fmt, markdown_table
 from lagproof.simulate import SimulationResult
 from paper_repro.data import EXAMPLE1, EXAMPLE2, FIG8_WINDOWS, UNSPECIFIED
 from paper_repro.examples import (
@@ -47,11 +47,14 @@ from paper_repro.examples import (
 from paper_repro.ledger import Claim, Reading, verdict
 
 __all__ = [
+    "CHATTERS_HF_SHARE",
+    "EX1_HORIZONS",
     "F_CUT",
     "LONG_HORIZON_EX2",
     "QUALITATIVE_REL",
     "SMOOTH_HF_SHARE",
     "STRICT_REL",
+    "V_INCREASE_TOL",
     "chattering_summary",
     "chattering_table",
     "claims",
@@ -83,6 +86,15 @@ SMOOTH_HF_SHARE = 0.01
 LONG_HORIZON_EX2 = 3 * HORIZON_EX2
 #: Residual window: last fraction of the horizon.
 RESIDUAL_FRACTION = 0.1
+#: Law (12) "chatters" (Remark 2) when, on average over agents and joints, more than half of
+#: its torque's energy lies above F_CUT: the switching then dominates the useful torque.
+CHATTERS_HF_SHARE = 0.5
+#: Relative increase of V per output step (of V(0)) tolerated as integration error when
+#: deciding "V is nonincreasing" (Example 2 runs at rtol 1e-8: increments below 1e-6 V(0)
+#: are far below the decrease V shows, and far above the solver's local error).
+V_INCREASE_TOL = 1e-6
+#: Horizons (s) at which the Example 1 verdict is re-judged (the paper states none).
+EX1_HORIZONS = (30.0, 60.0, HORIZON_EX1)
 
 
 #: Settling-time value of a component that is still above its threshold at the end.
@@ -94,12 +106,24 @@ def _settle_text(name: str, value: float | str) -> str:
 
 
 def _r(x: float) -> float:
+    """``x`` rounded to :data:`ROUND` significant digits (:func:`lagproof.report.fmt`)."""
     x = float(x)
-    return x if not np.isfinite(x) else float(f"{x:.{ROUND}g}")
+    return x if not np.isfinite(x) else float(fmt(x, ROUND))
 
 
 def _rl(a: np.ndarray) -> list:
     return [[_r(v) for v in row] for row in np.atleast_2d(a)]
+
+
+def _loglog_slope(x: list[float], y: list[float]) -> float:
+    """Least-squares slope of ``log y`` against ``log x`` (the exponent of ``y ∝ x^p``)."""
+    return float(np.polyfit(np.log(np.asarray(x, float)), np.log(np.asarray(y, float)), 1)[0])
+
+
+def _spread(values: list[float]) -> float:
+    """``max / min`` of positive values: how much a result moves over the choices tried."""
+    v = np.asarray(values, float)
+    return float(v.max() / v.min())
 
 
 def _amplitudes(r: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
@@ -244,6 +268,44 @@ def _interval_claims() -> list[Claim]:
     return out
 
 
+def _fhat0_claim(r3: SimulationResult) -> Claim:
+    """Example 1's printed f̂_i(0) against the nonnegative bound f* they estimate (eq. (9))."""
+    s = example1()
+    f0 = np.asarray(s.initial.est, float)  # (N, n), from the printed x0
+    fstar = np.asarray(s.network.disturbance.bound, float)  # f* = sup |f_i| (N, n)
+    neg = f0 < 0
+    # f̂ is nondecreasing (d f̂/dt = γ|M⁻¹η| ≥ 0): when do all estimates become ≥ 0 / ≥ f*?
+    est = r3.estimates
+    all_nonneg = np.all(est >= 0, axis=(1, 2))
+    t_nonneg = float(r3.t[np.argmax(all_nonneg)]) if all_nonneg.any() else None
+    above_end = int(np.sum(est[-1] >= fstar))
+    return Claim(
+        id="ex1-fhat0-nonnegative",
+        paper_ref="Sect. 4, Example 1, initial values [q_i(0), q̇_i(0), f̂_i(0)]; eq. (9)",
+        statement="The printed initial estimates f̂_i(0) of Example 1 are admissible estimates "
+        "of the disturbance bound f* (which is ≥ 0), i.e. nonnegative.",
+        status=verdict(not neg.any()),
+        paper_value="f̂_i(0) as printed in x(0)",
+        reproduced_value={
+            "fhat0": _rl(f0),
+            "n_negative": int(neg.sum()),
+            "n_values": int(f0.size),
+            "fstar": _rl(fstar),
+            "all_fhat_nonnegative_from_s": _r(t_nonneg) if t_nonneg is not None else NOT_SETTLED,
+            "n_fhat_at_least_fstar_at_end": above_end,
+        },
+        evidence=(f"{TS}::test_printed_initial_values_split", NB1),
+        notes=(
+            f"{int(neg.sum())} of the {f0.size} printed f̂_i(0) are negative although f̂ "
+            f"estimates f* = {_rl(fstar)[0]} (per agent) ≥ 0. Simulated as printed under law (3): "
+            "f̂ is nondecreasing (d f̂/dt = γ|M⁻¹η| ≥ 0); first time all estimates are ≥ 0: "
+            + (f"{_r(t_nonneg):g} s" if t_nonneg is not None else NOT_SETTLED)
+            + f"; at the end of the {HORIZON_EX1:g} s run {above_end} of {f0.size} estimates "
+            "are ≥ f*."
+        ),
+    )
+
+
 @cache
 def claims() -> list[Claim]:
     """All simulation claims (Figs. 2-8, Remark 2, the unspecified choices)."""
@@ -251,8 +313,6 @@ def claims() -> list[Claim]:
     r3, r12 = batch[("eq3", "base")], batch[("eq12", "base")]
     s3, s12 = tracking_summary(r3), tracking_summary(r12)
     c3, c12 = chattering_summary(r3), chattering_summary(r12)
-    f_neg = int(np.sum(example1().initial.est < 0))
-    fstar = float(EXAMPLE1["disturbance"]["scale"]) * np.asarray(EXAMPLE1["disturbance"]["amp"])
     choice = (
         f"K3 = {K3_DEFAULT:g} I (unspecified), horizon {HORIZON_EX1:g} s (unspecified), "
         f"ZOH sampling {SAMPLE_PERIOD * 1e3:g} ms with RK4 between samples (unspecified); "
@@ -284,9 +344,7 @@ def claims() -> list[Claim]:
                     f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
                     "Settling (worst agent/joint): "
                     + ", ".join(_settle_text(k, v) for k, v in s["settling_times_worst"].items())
-                    + f". {f_neg} of the 8 printed f̂_i(0) are negative although f̂ estimates the "
-                    f"bound f* = {fstar.tolist()} >= 0; f̂ only grows (d f̂/dt >= 0), so where "
-                    "f̂ < f* the disturbance is not dominated and a residual error remains."
+                    + "."
                 ),
             )
         )
@@ -314,7 +372,7 @@ def claims() -> list[Claim]:
                 status=verdict(reduces, partial=not free),
             )
         )
-    chatters12 = c12["hf_share_mean"] > 0.5
+    chatters12 = c12["hf_share_mean"] > CHATTERS_HF_SHARE
     reduces = c3["tv_per_s_mean"] < c12["tv_per_s_mean"]
     free3 = c3["hf_share_max"] < SMOOTH_HF_SHARE
     ref_tv = _reference_tv()
@@ -345,23 +403,25 @@ def claims() -> list[Claim]:
                 f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
                 f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
                 f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
-                f"(the leader-following feed-forward) has TV {_r(ref_tv):g} N m/s. Law (3) reduces "
-                "the chattering but does not eliminate it: besides the smooth η∘η∘sgn(η) term it "
-                "keeps -f̂∘sgn(M⁻¹η), which switches with amplitude f̂ at every sign change of "
-                "M⁻¹η. The claim holds only in the weaker form 'less chattering'."
+                f"(the leader-following feed-forward) has TV {_r(ref_tv):g} N m/s. "
+                f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE:g}): {chatters12}; "
+                f"law (3) has less TV than law (12): {reduces} "
+                f"(ratio {_r(c3['tv_per_s_mean'] / c12['tv_per_s_mean']):g}); "
+                f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE:g}): {free3}. "
+                "Law (3) keeps the discontinuous term -f̂∘sgn(M⁻¹η) besides the smooth "
+                f"η∘η∘sgn(η) term ({TC}::test_eq3_keeps_discontinuous_fhat_term)."
             ),
         )
     )
 
     # -- unspecified K3 -------------------------------------------------------------------
-    k3_readings, k3_ok = [], []
+    k3_readings = []
     for name, k3, _coupling, _reading, _hold in EX1_VARIANTS:
         if not (name == "base" or name.startswith("K3=")):
             continue
         for law in ("eq3", "eq12"):
             st = tracking_summary(batch[(law, name)])
             ch = chattering_summary(batch[(law, name)])
-            k3_ok.append(st["qualitative"])
             k3_readings.append(
                 Reading(
                     name=f"law {law}, K3 = {k3:g}: residual q (rad), TV/s",
@@ -380,37 +440,58 @@ def claims() -> list[Claim]:
         if v[0] == "base" or v[0].startswith("K3=")
     ]
     order_kept = max(eq3_tv) < min(eq12_tv)
+    k3s = [v[1] for v in EX1_VARIANTS if v[0] == "base" or v[0].startswith("K3=")]
+    k3_res = {
+        law: [
+            tracking_summary(batch[(law, v[0])])["residual_q_max"]
+            for v in EX1_VARIANTS
+            if v[0] == "base" or v[0].startswith("K3=")
+        ]
+        for law in ("eq3", "eq12")
+    }
+    slope3, slope12 = _loglog_slope(k3s, eq3_tv), _loglog_slope(k3s, eq12_tv)
+    k3_verdicts = sorted({r.status for r in k3_readings})
     out.append(
         Claim(
             id="ex1-k3-choice",
             paper_ref="Sect. 4, Example 1 (K3 not printed); Theorem 1 (Φ does not contain K3)",
-            statement="The conclusions of Figs. 2-4 (tracking; (3) chatters less than (12)) do not "
-            "depend on the unprinted K3.",
-            status=verdict(all(k3_ok) and order_kept),
+            statement="Example 1 prints no K3 (our choice, not a claim of the paper): how much do "
+            "the tracking verdicts and the chattering of laws (3) and (12) depend on it?",
+            status="not_checkable",
             paper_value=UNSPECIFIED["K3"],
             reproduced_value={
                 "chosen_K3": K3_DEFAULT,
+                "K3_values": k3s,
                 "eq3_tv_per_s": eq3_tv,
                 "eq12_tv_per_s": eq12_tv,
+                "tv_loglog_slope_eq3": _r(slope3),
+                "tv_loglog_slope_eq12": _r(slope12),
+                "eq3_tv_below_eq12_for_every_K3": order_kept,
+                "residual_q_max": k3_res,
+                "tracking_verdicts": k3_verdicts,
             },
             readings=k3_readings,
             evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
             notes=(
-                "K3 in {0.1, 0.5, 2} (identity on both joints of every agent). K3 barely "
-                "changes law (3) (its term η∘η∘sgn(η) is quadratic in the small η) but scales "
-                "the chattering of law (12) roughly linearly."
+                f"K3 in {k3s} (identity on both joints of every agent); the paper states nothing "
+                "to check, so the entry is not_checkable and the per-reading statuses are the "
+                f"tracking verdicts ({', '.join(k3_verdicts)}). Residual max|q_i - q0| varies by "
+                f"a factor {_r(_spread(k3_res['eq3'])):g} (law (3)) and "
+                f"{_r(_spread(k3_res['eq12'])):g} (law (12)) over these K3. TV/s grows like "
+                f"K3^{_r(slope3):.3g} for law (3) and K3^{_r(slope12):.3g} for law (12) "
+                f"(log-log least-squares slopes); TV of law (3) below law (12) for every K3: "
+                f"{order_kept}."
             ),
         )
     )
 
     # -- unspecified sampling ---------------------------------------------------------------
-    h_readings, h_ok = [], []
+    h_readings = []
     for name, _k3, _c, _g, hold in EX1_VARIANTS:
         if not (name == "base" or name.startswith("h=")):
             continue
         for law in ("eq3", "eq12"):
             st = tracking_summary(batch[(law, name)])
-            h_ok.append(st["qualitative"])
             h_readings.append(
                 Reading(
                     name=f"law {law}, ZOH {SAMPLE_PERIOD * hold * 1e3:g} ms: residual q (rad), "
@@ -420,15 +501,35 @@ def claims() -> list[Claim]:
                 )
             )
     h_order = all(v["eq3"]["tv_per_s_mean"] < v["eq12"]["tv_per_s_mean"] for v in per_h.values())
+    hs = [SAMPLE_PERIOD * v[4] for v in EX1_VARIANTS if v[0] == "base" or v[0].startswith("h=")]
+    tv_h = {law: [v[law]["tv_per_s_mean"] for v in per_h.values()] for law in ("eq3", "eq12")}
+    h_slope = {law: _r(_loglog_slope(hs, tv_h[law])) for law in tv_h}
+    res_h = {
+        law: [
+            tracking_summary(batch[(law, v[0])])["residual_q_max"]
+            for v in EX1_VARIANTS
+            if v[0] == "base" or v[0].startswith("h=")
+        ]
+        for law in ("eq3", "eq12")
+    }
+    h_verdicts = sorted({r.status for r in h_readings})
     out.append(
         Claim(
             id="ex1-sampling-choice",
             paper_ref="Sect. 4, Example 1 (integration/sampling of the sgn laws not stated)",
-            statement="The conclusions of Figs. 2-4 do not depend on the unstated sampling of the "
-            "discontinuous laws (ZOH 1, 2, 5 ms).",
-            status=verdict(all(h_ok) and h_order),
+            statement="The paper does not state how the discontinuous laws were integrated (our "
+            "choice: ZOH 1, 2, 5 ms, not a claim of the paper): how much do the tracking verdicts "
+            "and the chattering depend on the sampling period h?",
+            status="not_checkable",
             paper_value=UNSPECIFIED["sampling"],
-            reproduced_value=per_h,
+            reproduced_value={
+                "chattering": per_h,
+                "sampling_periods_s": hs,
+                "tv_loglog_slope_vs_h": h_slope,
+                "eq3_tv_below_eq12_at_every_h": h_order,
+                "residual_q_max": res_h,
+                "tracking_verdicts": h_verdicts,
+            },
             readings=h_readings,
             evidence=(
                 f"{TS}::test_sampled_mode_matches_adaptive_for_smooth_law",
@@ -436,18 +537,23 @@ def claims() -> list[Claim]:
                 NB1,
             ),
             notes=(
-                "Total variation per second scales like 1/h for both laws (a switching torque "
-                "toggles once per sample); the ordering (3) < (12) is kept at every period."
+                "Per-reading statuses are the tracking verdicts "
+                f"({', '.join(h_verdicts)}). Total variation per second against h (log-log "
+                f"least-squares slope): h^{h_slope['eq3']:.3g} for law (3), "
+                f"h^{h_slope['eq12']:.3g} for law (12) (a torque that toggles once per sample "
+                f"would give slope -1); TV of law (3) below law (12) at every h: {h_order}. "
+                f"Residual max|q_i - q0| varies by a factor {_r(_spread(res_h['eq3'])):g} "
+                f"(law (3)) and {_r(_spread(res_h['eq12'])):g} (law (12)) over these h."
             ),
         )
     )
 
     # -- unspecified horizon ----------------------------------------------------------------
-    hz_readings, hz_status = [], []
-    for T in (30.0, 60.0, HORIZON_EX1):
+    hz_readings, hz_status = [], {}
+    for T in EX1_HORIZONS:
         for law in ("eq3", "eq12"):
             st = tracking_summary(batch[(law, "base")], horizon=T)
-            hz_status.append(_track_status(st))
+            hz_status[(law, T)] = _track_status(st)
             hz_readings.append(
                 Reading(
                     name=f"law {law}, horizon {T:g} s: residual q (rad), relative",
@@ -455,26 +561,51 @@ def claims() -> list[Claim]:
                     status=_track_status(st),
                 )
             )
+    # earliest horizon from which the verdict equals the one at the chosen horizon
+    stable_from = {
+        law: next(
+            T
+            for k, T in enumerate(EX1_HORIZONS)
+            if all(hz_status[(law, U)] == hz_status[(law, HORIZON_EX1)] for U in EX1_HORIZONS[k:])
+        )
+        for law in ("eq3", "eq12")
+    }
+    shrink = {
+        law: _r(st["residual_q_max"] / st["residual_q_previous_window"])
+        for law, st in (("eq3", s3), ("eq12", s12))
+    }
     out.append(
         Claim(
             id="ex1-horizon-choice",
             paper_ref="Sect. 4, Figs. 2-4 (time axis range not stated in the text)",
-            statement="The tracking verdict of Figs. 2-4 does not depend on the unstated horizon "
-            "(30, 60, 120 s).",
-            status=verdict(len(set(hz_status)) == 1, partial=len(set(hz_status)) != 1),
+            statement="The paper does not state the horizon of Figs. 2-4 (our choice, not a claim "
+            f"of the paper): how much does the tracking verdict depend on it ({EX1_HORIZONS} s)?",
+            status="not_checkable",
             paper_value=UNSPECIFIED["horizon"],
-            reproduced_value={"chosen_horizon_s": HORIZON_EX1, "statuses": hz_status},
+            reproduced_value={
+                "chosen_horizon_s": HORIZON_EX1,
+                "horizons_s": list(EX1_HORIZONS),
+                "statuses": {f"{law}@{T:g}s": v for (law, T), v in hz_status.items()},
+                "verdict_unchanged_from_s": stable_from,
+                "residual_last_over_previous_window": shrink,
+            },
             readings=hz_readings,
             evidence=(NB1,),
             notes=(
-                "Convergence is slow (K1 + K2 ≈ 0.2 per joint): at 30 s the followers are "
-                "still visibly off the leader; the chosen 120 s shows the plateau of law (3)."
+                "Per-reading statuses are the tracking verdicts judged on the run truncated at "
+                "each horizon. The verdict at the chosen "
+                f"{HORIZON_EX1:g} s is reached from {stable_from['eq3']:g} s on for law (3) and "
+                f"from {stable_from['eq12']:g} s on for law (12). Over the last 10 % of "
+                f"{HORIZON_EX1:g} s the residual max|q_i - q0| is {shrink['eq3']:g} (law (3)) "
+                f"and {shrink['eq12']:g} (law (12)) times its value over the window before."
             ),
         )
     )
 
     # -- reading of the coupling term of eq. (3) ------------------------------------------
     sp3 = tracking_summary(batch[("eq3", "printed_coupling")])
+    g_paper = example1().network.graph
+    lost = [int(i) + 1 for i in np.flatnonzero((g_paper.pinning > 0) & (g_paper.in_degree == 0))]
     out.append(
         Claim(
             id="ex1-eq3-printed-coupling",
@@ -494,16 +625,19 @@ def claims() -> list[Claim]:
             ),
             evidence=(f"{TC}::test_printed_coupling_hides_leader_from_isolated_pinned_agent", NB1),
             notes=(
-                "As printed, the leader term is multiplied by the in-degree Σ_j a_ij. Agent 1 "
-                "is pinned (b_10 = 1) but has no neighbours, so it never sees q0: its position "
-                f"error stays at {sp3['residual_q_per_agent'][0]:g} rad (velocities still "
-                "match through q̇0). The proof's compact form (H ⊗ I_n)ξ is the correct law."
+                "As printed, the leader term is multiplied by the in-degree Σ_j a_ij, so a "
+                "pinned agent without neighbours never sees q0. Such agents in the printed "
+                f"graph (numbered 1..N): {lost}; their residual position errors "
+                f"{[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad, against "
+                f"{[s3['residual_q_per_agent'][i - 1] for i in lost]} rad with the compact form "
+                "(H ⊗ I_n)ξ of the proof, the form Theorem 1 is about."
             ),
         )
     )
 
     # -- reading of the adaptive law (9) -----------------------------------------------------
     s9 = tracking_summary(run_example1_printed_adaptation())
+    jump9 = example1(adaptation="printed").law.discontinuous
     out.append(
         Claim(
             id="ex1-eq9-printed-reading",
@@ -521,9 +655,10 @@ def claims() -> list[Claim]:
             ),
             evidence=(f"{TC}::test_printed_adaptation_is_smooth_linear_damping", NB1),
             notes=(
-                "Read literally, f̂∘sgn(M⁻¹η) = γ|M⁻¹η|∘sgn(M⁻¹η) = γM⁻¹η: the law becomes "
-                "smooth (simulated adaptively) but nothing estimates the disturbance bound any "
-                f"more; the residual error is {s9['residual_q_max']:g} rad "
+                "Read literally, f̂∘sgn(M⁻¹η) = γ|M⁻¹η|∘sgn(M⁻¹η) = γM⁻¹η; the implemented "
+                f"law's discontinuous flag is then {jump9} (a smooth law is simulated "
+                "adaptively) and nothing estimates the disturbance bound any more; "
+                f"the residual error is {s9['residual_q_max']:g} rad "
                 f"({s9['residual_relative_to_leader_amplitude']:g} of the leader's amplitude) "
                 f"against {s3['residual_q_max']:g} rad with the update law. The proof's step "
                 "(8)-(10) needs d f̂/dt = γW."
@@ -533,24 +668,35 @@ def claims() -> list[Claim]:
 
     # -- reading of the Kronecker gains -------------------------------------------------------
     sg = tracking_summary(batch[("eq3", "agent_block_gains")])
+    same_gain_verdict = _track_status(sg) == _track_status(s3)
     out.append(
         Claim(
             id="ex1-gain-reading",
             paper_ref="Sect. 4, Example 1, K1 = 0.08(diag(1.4, 0.76) ⊗ I4) etc.",
-            statement="Example 1's tracking does not depend on how diag(·,·) ⊗ I4 is read "
-            "(per joint, or per agent pair with the agent-major stacking).",
-            status=verdict(_track_status(sg) == _track_status(s3)),
+            statement="With K1, K2, β read as printed, diag(·,·) ⊗ I4 as per-joint gains shared "
+            "by all agents (the reading the library uses), law (3) makes all followers track the "
+            "leader; the agent-block reading is shown as a second reading.",
+            status=_track_status(s3),
             paper_value="diag(a, b) ⊗ I4",
             reproduced_value={
                 "per_joint": s3["residual_q_max"],
                 "agent_blocks": sg["residual_q_max"],
+                "same_verdict": same_gain_verdict,
             },
             readings=(
                 Reading("per joint (used)", s3["residual_q_max"], _track_status(s3)),
                 Reading("agent blocks", sg["residual_q_max"], _track_status(sg)),
             ),
             evidence=(NB1,),
-            notes="Both readings give the same qualitative result.",
+            notes=(
+                "The printed ⊗ I4 is ambiguous: with agent-major stacking it gives agents 1-2 / "
+                "3-4 different gains on both joints, with joint-major stacking per-joint gains "
+                "for all agents (lagproof.lmi.Gains.from_stacked_diagonals). The top-level "
+                "status is the tracking verdict under the per-joint reading the library uses. "
+                f"Residual max|q_i - q0|: {s3['residual_q_max']:g} rad (per joint, "
+                f"{_track_status(s3)}), {sg['residual_q_max']:g} rad (agent blocks, "
+                f"{_track_status(sg)}); same verdict under both readings: {same_gain_verdict}."
+            ),
         )
     )
 
@@ -601,7 +747,7 @@ def claims() -> list[Claim]:
     s2 = tracking_summary(r2)
     s2_long = tracking_summary(run_example2(horizon=LONG_HORIZON_EX2))
     ex2 = example2()
-    V = lyapunov_theorem2(
+    vt = lyapunov_theorem2_terms(
         r2,
         ex2.network,
         EXAMPLE2["P_scale"] * np.eye(ex2.network.N),
@@ -609,8 +755,13 @@ def claims() -> list[Claim]:
         EXAMPLE2["Gamma_scale"],
         EXAMPLE2["c1"],
     )
-    v_monotone = bool(np.max(np.diff(V)) <= 1e-6 * V[0])
-    late_rate = (V[-1] - V[r2.t.searchsorted(HORIZON_EX2 / 2)]) / (HORIZON_EX2 / 2)
+    V = vt.V
+    v_monotone = bool(np.max(np.diff(V)) <= V_INCREASE_TOL * V[0])
+    half = r2.t.searchsorted(HORIZON_EX2 / 2)
+    late_rate = (V[-1] - V[half]) / (HORIZON_EX2 / 2)
+    theta_share_end = _r(vt.parameter_share[-1])
+    theta_share_late = _r(vt.parameter_share[half:].mean())
+    long_over_short = _r(s2_long["residual_q_max"] / s2["residual_q_max"])
     out.append(
         Claim(
             id="ex2-eq14-tracking",
@@ -626,6 +777,9 @@ def claims() -> list[Claim]:
                 "V_end": _r(V[-1]),
                 "V_nonincreasing": v_monotone,
                 "V_rate_second_half": _r(late_rate),
+                "V_share_theta_tilde_end": theta_share_end,
+                "V_share_theta_tilde_second_half_mean": theta_share_late,
+                "residual_q_long_over_horizon": long_over_short,
             },
             evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
             notes=(
@@ -635,12 +789,14 @@ def claims() -> list[Claim]:
                 f"({s2['residual_relative_to_leader_amplitude']:g} of the leader's amplitude); "
                 "settling: "
                 + ", ".join(_settle_text(k, v) for k, v in s2["settling_times_worst"].items())
-                + f". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) decreases "
-                f"monotonically ({v_monotone}) from {_r(V[0]):g} to {_r(V[-1]):g}, in the second "
-                f"half only at {_r(late_rate):g} per s: the parameter error Θ̃ stores most of V and "
-                "the tracking error decays extremely slowly: in a run three times as long "
-                f"({_r(s2_long['horizon']):g} s) the residual is still "
-                f"{s2_long['residual_q_max']:g} rad / {s2_long['residual_dq_max']:g} rad/s "
+                + ". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) goes from "
+                f"{_r(V[0]):g} to {_r(V[-1]):g}; nonincreasing (steps ≤ {V_INCREASE_TOL:g} V(0)): "
+                f"{v_monotone}; mean rate in the second half {_r(late_rate):g} per s. The "
+                f"parameter-error term (c2/2)Θ̃ᵀΓ⁻¹Θ̃ holds a share {theta_share_end:g} of V at "
+                f"the end (mean {theta_share_late:g} over the second half). In a run three times "
+                f"as long ({_r(s2_long['horizon']):g} s) the residual is "
+                f"{s2_long['residual_q_max']:g} rad / {s2_long['residual_dq_max']:g} rad/s, "
+                f"{long_over_short:g} times the residual position error at {HORIZON_EX2:g} s "
                 "(settling: "
                 + ", ".join(_settle_text(k, v) for k, v in s2_long["settling_times_worst"].items())
                 + ")."
@@ -655,27 +811,44 @@ def claims() -> list[Claim]:
     derr_late = float(np.max(np.abs(r2.velocity_error[w])))
     aq, adq = _amplitudes(r2)
     rel_late = max(err_late / float(aq.min()), derr_late / float(adq.min()))
+    fig8_status = verdict(rel_late <= QUALITATIVE_REL, partial=rel_late > STRICT_REL)
+    lead2 = example2().leader
+    semi_q = np.abs(np.asarray(lead2.amp, float))
+    semi_dq = np.abs(np.asarray(lead2.amp, float) * np.asarray(lead2.freq, float))
+    # with equal scaling of the q and q̇ axes the orbit is a circle iff the semi-axes agree
+    circular = [bool(np.isclose(a, b, rtol=1e-9)) for a, b in zip(semi_q, semi_dq, strict=True)]
     out.append(
         Claim(
             id="fig8-phase-portraits",
             paper_ref="Sect. 4, Example 2, Fig. 8 (t in [2.25, 80] s; purple t in [67.5, 80] s)",
             statement="On t in [67.5, 80] s every follower's (q_ij, dq_ij) portrait lies on the "
             "leader's closed orbit.",
-            status=verdict(rel_late <= QUALITATIVE_REL, partial=rel_late > STRICT_REL),
+            status=fig8_status,
             paper_value="purple circular portraits for t in [67.5, 80] s",
             reproduced_value={
                 "max_q_error": _r(err_late),
                 "max_dq_error": _r(derr_late),
                 "relative_to_leader_amplitude": _r(rel_late),
+                "leader_semi_axes_q_rad": [_r(v) for v in semi_q],
+                "leader_semi_axes_dq_rad_s": [_r(v) for v in semi_dq],
+                "leader_orbit_circular": circular,
             },
             evidence=(NB2,),
             notes=(
-                "The leader's orbit is an ellipse (semi-axes 0.25 rad x 0.471 rad/s and "
-                "0.375 rad x 0.707 rad/s), not a circle; the followers lie on it within the "
-                "stated relative error, i.e. the figure is reproduced qualitatively."
+                "The leader's orbit in the (q_j, q̇_j) plane has semi-axes "
+                + ", ".join(
+                    f"{_r(a):g} rad x {_r(b):g} rad/s (joint {j + 1}, circle at equal axis "
+                    f"scaling: {c})"
+                    for j, (a, b, c) in enumerate(zip(semi_q, semi_dq, circular, strict=True))
+                )
+                + f". Largest follower deviation on [{lo:g}, {hi:g}] s: {_r(err_late):g} rad, "
+                f"{_r(derr_late):g} rad/s ({_r(rel_late):g} of the leader's amplitude; "
+                f"≤ {STRICT_REL:g} reproduces, ≤ {QUALITATIVE_REL:g} reproduces qualitatively): "
+                f"{fig8_status}."
             ),
         )
     )
+    out.append(_fhat0_claim(r3))
     out += _interval_claims()
     return out
 
