@@ -273,3 +273,39 @@ def test_adaptive_mode_converges_with_tolerance():
     b = run_example2(horizon=3.0)
     assert np.max(np.abs(a.q - b.q)) < 1e-4
     assert np.max(np.abs(a.q - b.q)) > 0  # two genuinely different integrations
+
+
+#: Law (3) closed loop vs the independent RHS: the engine holds τ over each sample (ZOH),
+#: the reference re-evaluates it at every RK4 stage, so they differ by O(h): measured
+#: 1.7e-3 rad / 4.2e-3 rad/s at h = 1 ms over 0.5 s; bound with a 2-3x margin.
+LAW3_ZOH_ATOL = 5e-3
+
+
+def test_law3_closed_loop_matches_independent_rhs():
+    """``simulate`` + ``Eq3Law`` against ``Law3Setup.rhs`` of lagproof.proofs.corroborate.
+
+    The reference is written separately (its own gains, disturbance, coupling and
+    state layout ``[q, q̇, f̂]``); with the per-joint gain reading it is the same
+    closed loop (compact coupling, d f̂/dt = γ|M⁻¹η|).  Both discretisations must
+    converge to the same trajectory: the gap halves when h halves.
+    """
+    from lagproof.proofs.corroborate import example1_setup, rk4
+
+    s = example1()
+    ref, x0 = example1_setup(reading="per-joint")
+    np.testing.assert_array_equal(x0[:, :2], s.initial.q)
+    horizon, n = 0.5, s.network.n
+    gaps = []
+    for h in (1e-3, 5e-4):
+        r = simulate(s.network, s.law, s.leader, s.initial, horizon, sample_period=h)
+        assert r.mode == "sampled"
+        t_ref, X = rk4(ref.rhs, x0, horizon, h)
+        np.testing.assert_allclose(r.t, t_ref, atol=1e-12)
+        gap = max(
+            np.max(np.abs(r.q - X[:, :, :n])),
+            np.max(np.abs(r.dq - X[:, :, n : 2 * n])),
+            np.max(np.abs(r.estimates - X[:, :, 2 * n :])),
+        )
+        gaps.append(gap)
+    assert gaps[0] < LAW3_ZOH_ATOL
+    assert 1.8 < gaps[0] / gaps[1] < 2.2  # first order in h: the same limit trajectory
