@@ -173,6 +173,21 @@ class InformationUse:
     model: str
     note: str = ""
 
+    @classmethod
+    def paper_pattern(cls, *, neighbour_velocities: bool, model: str, note: str) -> InformationUse:
+        """The pattern shared by every law of the paper: neighbours' positions, own
+        velocity, ``q0`` at pinned followers, ``q̇0`` and ``q̈0`` everywhere."""
+        return cls(
+            neighbour_positions=True,
+            neighbour_velocities=neighbour_velocities,
+            own_velocity=True,
+            leader_position="pinned followers only",
+            leader_velocity=True,
+            leader_acceleration=True,
+            model=model,
+            note=note,
+        )
+
 
 def _positive(name: str, value: object) -> np.ndarray:
     arr = np.array(value, dtype=float)
@@ -339,26 +354,16 @@ class _DisturbanceLaw(ControlLaw):
 
     @property
     def information_claimed(self) -> InformationUse:
-        return InformationUse(
-            neighbour_positions=True,
+        return InformationUse.paper_pattern(
             neighbour_velocities=False,
-            own_velocity=True,
-            leader_position="pinned followers only",
-            leader_velocity=True,
-            leader_acceleration=True,
             model="not stated (adaptive only in the disturbance bound f*)",
             note="Sect. 1/Remark 3: 'only positions measurement of the neighbors'.",
         )
 
     @property
     def information_needed(self) -> InformationUse:
-        return InformationUse(
-            neighbour_positions=True,
+        return InformationUse.paper_pattern(
             neighbour_velocities=False,
-            own_velocity=True,
-            leader_position="pinned followers only",
-            leader_velocity=True,
-            leader_acceleration=True,
             model="exact M_i, C_i, G_i (cancelled in τ_i and used in M_i⁻¹η_i)",
             note="Position-only claim holds: η_i uses neighbours' positions and own velocity; "
             "but the law needs the exact model of the follower, unlike eq. (14).",
@@ -547,26 +552,16 @@ class Eq14Law(ControlLaw):
 
     @property
     def information_claimed(self) -> InformationUse:
-        return InformationUse(
-            neighbour_positions=True,
+        return InformationUse.paper_pattern(
             neighbour_velocities=False,
-            own_velocity=True,
-            leader_position="pinned followers only",
-            leader_velocity=True,
-            leader_acceleration=True,
             model="regressor Y_i only (Θ_i adapted)",
             note="Sect. 3.2 stresses only that a subset of followers knows q0.",
         )
 
     @property
     def information_needed(self) -> InformationUse:
-        return InformationUse(
-            neighbour_positions=True,
+        return InformationUse.paper_pattern(
             neighbour_velocities=True,
-            own_velocity=True,
-            leader_position="pinned followers only",
-            leader_velocity=True,
-            leader_acceleration=True,
             model="regressor Y_i only (Θ_i adapted)",
             note="v̇*_i = q̈0 − c1 ė_i contains Σ_j a_ij (q̇_i − q̇_j): neighbours' velocities.",
         )

@@ -28,6 +28,7 @@ __all__ = [
     "save_figure",
     "tracking_columns",
     "write_csv",
+    "write_tracking_figure",
 ]
 
 #: One colour per follower (tab10), leader in black dashed.
@@ -219,3 +220,16 @@ def tracking_columns(
             header.append(f"{which}{i + 1}_{j + 1}")
             cols.append(x[:, i, j])
     return header, cols
+
+
+def write_tracking_figure(
+    result: SimulationResult, which: str, outdir: Path, stem: str, title: str
+) -> list[Path]:
+    """:func:`plot_tracking` saved as ``stem.png``/``stem.pdf`` plus its data ``stem.csv``.
+
+    The figure scripts of the paper's tracking plots (Figs. 2, 3, 6, 7) are this call.
+    """
+    paths = save_figure(plot_tracking(result, which, title=title), outdir, stem)
+    header, cols = tracking_columns(result, which)
+    paths.append(write_csv(Path(outdir) / f"{stem}.csv", header, cols))
+    return paths

@@ -281,6 +281,25 @@ def run_example1(
     )
 
 
+#: Output spacing (s) of the adaptive runs.
+ADAPTIVE_OUTPUT_DT = 0.01
+
+
+def _run_adaptive(s: ExampleSetup, horizon: float) -> SimulationResult:
+    """Adaptive DOP853 run at :data:`EX2_RTOL`/:data:`EX2_ATOL`, output every ADAPTIVE_OUTPUT_DT."""
+    return simulate(
+        s.network,
+        s.law,
+        s.leader,
+        s.initial,
+        horizon,
+        mode="adaptive",
+        rtol=EX2_RTOL,
+        atol=EX2_ATOL,
+        output_dt=ADAPTIVE_OUTPUT_DT,
+    )
+
+
 @lru_cache(maxsize=4)
 def run_example1_printed_adaptation(horizon: float = HORIZON_EX1) -> SimulationResult:
     """Example 1 under law (3) with eq. (9) read literally, ``f̂ = γ W`` (cached per process).
@@ -288,32 +307,10 @@ def run_example1_printed_adaptation(horizon: float = HORIZON_EX1) -> SimulationR
     Then ``f̂ ∘ sgn(M⁻¹η) = γ M⁻¹η`` and the whole law is smooth, so the run is
     adaptive (DOP853, :data:`EX2_RTOL`, :data:`EX2_ATOL`).
     """
-    s = example1("eq3", adaptation="printed")
-    return simulate(
-        s.network,
-        s.law,
-        s.leader,
-        s.initial,
-        horizon,
-        mode="adaptive",
-        rtol=EX2_RTOL,
-        atol=EX2_ATOL,
-        output_dt=0.01,
-    )
+    return _run_adaptive(example1("eq3", adaptation="printed"), horizon)
 
 
 @lru_cache(maxsize=8)
 def run_example2(horizon: float = HORIZON_EX2, c1: float | None = None) -> SimulationResult:
     """Simulate Example 2 adaptively (cached per process)."""
-    s = example2(c1)
-    return simulate(
-        s.network,
-        s.law,
-        s.leader,
-        s.initial,
-        horizon,
-        mode="adaptive",
-        rtol=EX2_RTOL,
-        atol=EX2_ATOL,
-        output_dt=0.01,
-    )
+    return _run_adaptive(example2(c1), horizon)

@@ -85,7 +85,7 @@ def test_lyapunov_theorem2_nonincreasing_on_example2():
     """Along law (14)+(15) the (c2-weighted) eq. (20) function must not increase."""
     r = run_example2(horizon=6.0)
     s = example2()
-    V = lyapunov_theorem2(
+    args = (
         r,
         s.network,
         EXAMPLE2["P_scale"] * np.eye(4),
@@ -93,16 +93,10 @@ def test_lyapunov_theorem2_nonincreasing_on_example2():
         EXAMPLE2["Gamma_scale"],
         EXAMPLE2["c1"],
     )
+    V = lyapunov_theorem2(*args)
     assert np.max(np.diff(V)) <= V_INCREASE_TOL * V[0]
     assert V[-1] < 0.8 * V[0]
-    terms = lyapunov_theorem2_terms(
-        r,
-        s.network,
-        EXAMPLE2["P_scale"] * np.eye(4),
-        EXAMPLE2["c2"],
-        EXAMPLE2["Gamma_scale"],
-        EXAMPLE2["c1"],
-    )
+    terms = lyapunov_theorem2_terms(*args)
     np.testing.assert_allclose(terms.V, V, rtol=1e-12)
     assert np.all((terms.parameter_share >= 0) & (terms.parameter_share <= 1))
     # Θ̃ term at t = 0 from the printed initial estimates, computed directly

@@ -126,6 +126,19 @@ def _spread(values: list[float]) -> float:
     return float(v.max() / v.min())
 
 
+def _family(prefix: str) -> list[tuple]:
+    """The base Example 1 variant and those whose name starts with ``prefix`` (``"K3="``…)."""
+    return [v for v in EX1_VARIANTS if v[0] == "base" or v[0].startswith(prefix)]
+
+
+def _residuals(batch: dict, prefix: str) -> dict[str, list[float]]:
+    """Residual ``max|q_i − q0|`` per law over :func:`_family` ``(prefix)``."""
+    return {
+        law: [tracking_summary(batch[(law, v[0])])["residual_q_max"] for v in _family(prefix)]
+        for law in ("eq3", "eq12")
+    }
+
+
 def _amplitudes(r: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
     """Leader amplitudes per joint (half peak-to-peak) of q0 and q̇0 over the run."""
     aq = 0.5 * (r.q0.max(axis=0) - r.q0.min(axis=0))
@@ -352,9 +365,7 @@ def claims() -> list[Claim]:
     # -- Remark 2: does law (3) remove the chattering of law (12)? ----------------------
     readings = []
     per_h = {}
-    for name, _k3, _c, _g, hold in EX1_VARIANTS:
-        if name != "base" and not name.startswith("h="):
-            continue
+    for name, _k3, _c, _g, hold in _family("h="):
         a, b = chattering_summary(batch[("eq3", name)]), chattering_summary(batch[("eq12", name)])
         h_ms = SAMPLE_PERIOD * hold * 1e3
         reduces = a["tv_per_s_mean"] < b["tv_per_s_mean"]
@@ -416,9 +427,7 @@ def claims() -> list[Claim]:
 
     # -- unspecified K3 -------------------------------------------------------------------
     k3_readings = []
-    for name, k3, _coupling, _reading, _hold in EX1_VARIANTS:
-        if not (name == "base" or name.startswith("K3=")):
-            continue
+    for name, k3, _coupling, _reading, _hold in _family("K3="):
         for law in ("eq3", "eq12"):
             st = tracking_summary(batch[(law, name)])
             ch = chattering_summary(batch[(law, name)])
@@ -429,26 +438,13 @@ def claims() -> list[Claim]:
                     status=_track_status(st),
                 )
             )
-    eq3_tv = [
-        chattering_summary(batch[("eq3", v[0])])["tv_per_s_mean"]
-        for v in EX1_VARIANTS
-        if v[0] == "base" or v[0].startswith("K3=")
-    ]
-    eq12_tv = [
-        chattering_summary(batch[("eq12", v[0])])["tv_per_s_mean"]
-        for v in EX1_VARIANTS
-        if v[0] == "base" or v[0].startswith("K3=")
-    ]
-    order_kept = max(eq3_tv) < min(eq12_tv)
-    k3s = [v[1] for v in EX1_VARIANTS if v[0] == "base" or v[0].startswith("K3=")]
-    k3_res = {
-        law: [
-            tracking_summary(batch[(law, v[0])])["residual_q_max"]
-            for v in EX1_VARIANTS
-            if v[0] == "base" or v[0].startswith("K3=")
-        ]
+    eq3_tv, eq12_tv = (
+        [chattering_summary(batch[(law, v[0])])["tv_per_s_mean"] for v in _family("K3=")]
         for law in ("eq3", "eq12")
-    }
+    )
+    order_kept = max(eq3_tv) < min(eq12_tv)
+    k3s = [v[1] for v in _family("K3=")]
+    k3_res = _residuals(batch, "K3=")
     slope3, slope12 = _loglog_slope(k3s, eq3_tv), _loglog_slope(k3s, eq12_tv)
     k3_verdicts = sorted({r.status for r in k3_readings})
     out.append(
@@ -487,9 +483,7 @@ def claims() -> list[Claim]:
 
     # -- unspecified sampling ---------------------------------------------------------------
     h_readings = []
-    for name, _k3, _c, _g, hold in EX1_VARIANTS:
-        if not (name == "base" or name.startswith("h=")):
-            continue
+    for name, _k3, _c, _g, hold in _family("h="):
         for law in ("eq3", "eq12"):
             st = tracking_summary(batch[(law, name)])
             h_readings.append(
@@ -501,17 +495,10 @@ def claims() -> list[Claim]:
                 )
             )
     h_order = all(v["eq3"]["tv_per_s_mean"] < v["eq12"]["tv_per_s_mean"] for v in per_h.values())
-    hs = [SAMPLE_PERIOD * v[4] for v in EX1_VARIANTS if v[0] == "base" or v[0].startswith("h=")]
+    hs = [SAMPLE_PERIOD * v[4] for v in _family("h=")]
     tv_h = {law: [v[law]["tv_per_s_mean"] for v in per_h.values()] for law in ("eq3", "eq12")}
     h_slope = {law: _r(_loglog_slope(hs, tv_h[law])) for law in tv_h}
-    res_h = {
-        law: [
-            tracking_summary(batch[(law, v[0])])["residual_q_max"]
-            for v in EX1_VARIANTS
-            if v[0] == "base" or v[0].startswith("h=")
-        ]
-        for law in ("eq3", "eq12")
-    }
+    res_h = _residuals(batch, "h=")
     h_verdicts = sorted({r.status for r in h_readings})
     out.append(
         Claim(

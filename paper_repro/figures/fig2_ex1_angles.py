@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lagproof.plotting_sim import plot_tracking, save_figure, tracking_columns, write_csv
+from lagproof.plotting_sim import write_tracking_figure
 from paper_repro.examples import run_example1_batch
 
 STEM = "fig2_ex1_angles"
@@ -18,8 +18,4 @@ STEM = "fig2_ex1_angles"
 def make(outdir: Path) -> list[Path]:
     """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
     r = run_example1_batch()[("eq3", "base")]
-    fig = plot_tracking(r, "q", title="Fig. 2: joint angles, law (3), Example 1")
-    paths = save_figure(fig, outdir, STEM)
-    header, cols = tracking_columns(r, "q")
-    paths.append(write_csv(Path(outdir) / f"{STEM}.csv", header, cols))
-    return paths
+    return write_tracking_figure(r, "q", outdir, STEM, "Fig. 2: joint angles, law (3), Example 1")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lagproof.plotting_sim import plot_tracking, save_figure, tracking_columns, write_csv
+from lagproof.plotting_sim import write_tracking_figure
 from paper_repro.examples import run_example2
 
 STEM = "fig6_ex2_angles"
@@ -18,8 +18,4 @@ STEM = "fig6_ex2_angles"
 def make(outdir: Path) -> list[Path]:
     """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
     r = run_example2()
-    fig = plot_tracking(r, "q", title="Fig. 6: joint angles, law (14), Example 2")
-    paths = save_figure(fig, outdir, STEM)
-    header, cols = tracking_columns(r, "q")
-    paths.append(write_csv(Path(outdir) / f"{STEM}.csv", header, cols))
-    return paths
+    return write_tracking_figure(r, "q", outdir, STEM, "Fig. 6: joint angles, law (14), Example 2")
