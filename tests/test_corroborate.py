@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 
 from lagproof.proofs.corroborate import (
+    bound_gaps,
     corroborate_example1,
     corroborate_example2,
     example1_setup,
+    example2_setup,
     halving_tolerance,
     lyapunov_check,
-    phi_matrix,
     rk4,
 )
 
@@ -56,8 +57,11 @@ def test_example1_pointwise_bound_corrected_vs_printed_phi():
     assert corroborate_example1("printed").gaps == ()
 
 
-def test_phi_matrix_matches_symbolic_abd():
-    """The numeric Φ equals the symbolic A, B, D of lagproof.proofs.theorem1 at a point."""
+def test_setup_phi_matches_symbolic_abd():
+    """Law3Setup.phi (lagproof.lmi.phi) equals the symbolic A, B, D of theorem1 at a point:
+    the lmi "derived"/"printed" forms are the corrected/printed first term of A."""
+    import dataclasses
+
     import sympy as sp
 
     from lagproof.proofs.theorem1 import theorem1_symbols
@@ -71,17 +75,22 @@ def test_phi_matrix_matches_symbolic_abd():
     sub.update({S.net.P[0, 0]: 2.0, S.net.P[0, 1]: 0.3, S.net.P[1, 1]: 1.0})
     for G, vals in ((S.K1, K1), (S.K2, K2), (S.beta, beta)):
         sub.update(dict(zip(G.diagonal(), vals.ravel(), strict=True)))
+    base, _ = example1_setup()
+    arm2 = base.arm.__class__(base.arm.arm, base.arm.params[:2])
+    setup = dataclasses.replace(
+        base, arm=arm2, H=H, P=P, K1=K1, K2=K2, K3=K1, beta=beta, fstar=np.ones((2, 2))
+    )
     for corrected in (True, False):
         A, B, D = (
             np.array(sp.Matrix(X).xreplace(sub), dtype=float) for X in S.abd(corrected=corrected)
         )
-        Phi = phi_matrix(H, P, K1, K2, beta, corrected=corrected)
+        Phi = setup.phi(corrected=corrected)
         m = 4
         np.testing.assert_allclose(Phi[:m, :m], (A + A.T) / 2, atol=1e-12)
         np.testing.assert_allclose(Phi[:m, m:], B / 2, atol=1e-12)
         np.testing.assert_allclose(Phi[m:, m:], (D + D.T) / 2, atol=1e-12)
-    with pytest.raises(ValueError, match="shape"):
-        phi_matrix(H, P, K1, K2, beta[:1], corrected=True)
+    with pytest.raises(ValueError, match="beta must have shape"):
+        dataclasses.replace(setup, beta=beta[:1])
 
 
 def test_example2_v4_corrected_vs_printed():
@@ -122,6 +131,52 @@ def test_bad_inputs_raise():
         example1_setup(reading="other")
     with pytest.raises(ValueError, match="robust"):
         example1_setup(robust="eq99")
+    with pytest.raises(ValueError, match="whole number of steps"):
+        rk4(lambda t, x: x, np.zeros(1), 1.0, 0.3)
+
+
+def test_setup_validation():
+    import dataclasses
+
+    setup, x0 = example1_setup()
+    with pytest.raises(ValueError, match="x must have shape"):
+        setup.rhs(0.0, x0[:, :-1])
+    with pytest.raises(ValueError, match="x must have shape"):
+        setup.rhs(0.0, x0[:3])
+    P = np.asarray(setup.P, dtype=float).copy()
+    P[0, 1] += 0.1
+    with pytest.raises(ValueError, match="P must be symmetric"):
+        dataclasses.replace(setup, P=P)
+    for g in (np.nan, np.inf, 0.0):
+        with pytest.raises(ValueError, match="gamma"):
+            dataclasses.replace(setup, gamma=g)
+    H3 = np.asarray(setup.H)[:3, :3]
+    with pytest.raises(ValueError, match="arm has 4 agents but H has 3"):
+        dataclasses.replace(
+            setup, H=H3, P=np.eye(3), **{k: np.ones((3, 2)) for k in ("K1", "K2", "K3", "beta")}
+        )
+    with pytest.raises(ValueError, match="H has non-finite"):
+        dataclasses.replace(setup, H=np.full((4, 4), np.nan))
+    s2, y0 = example2_setup()
+    with pytest.raises(ValueError, match="x must have shape"):
+        s2.rhs(0.0, y0[:, :-1])
+    with pytest.raises(ValueError, match="arm has 4 agents but H has 2"):
+        dataclasses.replace(s2, H=np.eye(2), P=np.eye(2))
+
+
+def test_nan_bound_gap_raises():
+    setup, x0 = example1_setup()
+    t = np.array([0.0, 0.01])
+    X = np.stack([x0, np.full_like(x0, np.nan)])
+    with pytest.raises(ValueError, match="non-finite"):
+        bound_gaps(setup, t, X, stride=1)
+
+
+def test_k3_is_the_simulation_choice():
+    from paper_repro.examples import K3_DEFAULT
+
+    setup, _ = example1_setup()
+    np.testing.assert_array_equal(setup.K3, K3_DEFAULT)
 
 
 def test_lyapunov_check_detects_increase():
