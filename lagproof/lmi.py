@@ -70,6 +70,8 @@ __all__ = [
     "phi_blocks",
     "phi_from_matrices",
     "phi_remark1",
+    "riccati_candidate",
+    "riccati_candidates",
     "stacking_permutation",
     "theorem2_threshold",
 ]
@@ -831,6 +833,7 @@ def maximise_margin_barrier(
     P0: np.ndarray | None = None,
     max_newton: int = 400,
     threads: int = 1,
+    stop_at: float | None = None,
 ) -> LMIResult:
     """Maximise ``t`` with ``Φ(P) ⪰ tI``, ``P ⪰ tI`` (and ``Q ⪰ tI``): structured barrier method.
 
@@ -855,6 +858,11 @@ def maximise_margin_barrier(
         Newton-step budget (status ``"optimal_inaccurate"`` when exhausted).
     threads : int
         OpenBLAS threads during the solve (:func:`blas_threads`).
+    stop_at : float, optional
+        Phase-I / feasibility mode: stop as soon as an iterate has ``t >= stop_at``
+        (status ``"stopped"``).  Every iterate is strictly feasible for
+        ``Φ(P) ≻ tI, P ≻ tI (, Q ≻ tI)``, so such a P is a candidate for an exact
+        certificate (:func:`lagproof.certify.certify_feasible`).  Default: no early stop.
 
     Returns
     -------
@@ -862,7 +870,7 @@ def maximise_margin_barrier(
         ``solver = "lagproof-barrier"``, ``extra = {"newton_steps", "gap_bound"}``.
     """
     with blas_threads(threads):
-        return _maximise_margin_barrier(H, gains, form, lyapunov, rtol, P0, max_newton)
+        return _maximise_margin_barrier(H, gains, form, lyapunov, rtol, P0, max_newton, stop_at)
 
 
 def _maximise_margin_barrier(
@@ -873,6 +881,7 @@ def _maximise_margin_barrier(
     rtol: float = 1e-7,
     P0: np.ndarray | None = None,
     max_newton: int = 400,
+    stop_at: float | None = None,
 ) -> LMIResult:
     """Body of :func:`maximise_margin_barrier`."""
     from scipy.linalg import cho_factor, cho_solve
@@ -939,6 +948,7 @@ def _maximise_margin_barrier(
     mu = 1.0
     steps = 0
     dec = np.inf
+    stopped = False
     final = False  # last centering: tight decrement so that the gap bound ν μ applies
     while True:
         # centering: Newton on f(p, t) = -t/mu + barrier
@@ -1003,18 +1013,22 @@ def _maximise_margin_barrier(
                     break
                 s *= 0.5
             P, t = P + s * dP, t + s * dt
+            if stopped := (stop_at is not None and t >= stop_at):
+                break
             if steps >= max_newton:
                 break
             if not final and dec / 2 < _CENTER_TOL and s == 1.0:
                 centred = True
                 break  # close enough to the central path for this mu
-        if final or steps >= max_newton:
+        if final or stopped or steps >= max_newton:
             break
         if nu * mu <= rtol * max(abs(t), 1e-12):
             final = True  # re-centre tightly at this mu before reporting
             continue
         mu /= _MU_FACTOR
     status = "optimal" if (final and centred) else "optimal_inaccurate"
+    if stopped:
+        status = "stopped"
     seconds = time.perf_counter() - t_start
     P = _sym(P)
     return LMIResult(
@@ -1037,3 +1051,158 @@ def _maximise_margin_barrier(
         # near the central path (Newton decrement λ² = dec) the gap is at most μ(ν + λ√ν)
         extra={"newton_steps": steps, "gap_bound": float(mu * (nu + np.sqrt(max(dec, 0) * nu)))},
     )
+
+
+# ------------------------------------------------ Riccati candidates (feasibility)
+def _riccati_data(
+    H: np.ndarray, gains: Gains, joint: int, form: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(A, C, F22, λ_min(F22))`` of joint ``joint``'s Schur complement, or None if unusable.
+
+    Block ``j`` of Φ is ``[[F11 + sym(P K H), F12 - P/2], [·, F22]]`` (derived form,
+    ``K = diag K1[:, j]``; ``F = Φ^(j)(0)``).  With ``W = F22⁻¹`` its Schur complement is
+    ``S(P) = C + AᵀP + PA - P (W/4) P``, ``A = (K H + W F12ᵀ)/2``, ``C = F11 - F12 W F12ᵀ``.
+    The printed form has ``sym(K P H)`` instead, which is the same when ``K`` is a
+    multiple of I (shared per-joint gains); otherwise None.
+    """
+    N = gains.N
+    k = gains.K1[:, joint]
+    if form == "printed" and not np.all(k == k[0]):
+        return None
+    F = phi_blocks(np.zeros((N, N)), H, gains, form)[joint]
+    F11, F12, F22 = F[:N, :N], F[:N, N:], F[N:, N:]
+    lam22 = float(np.linalg.eigvalsh(F22).min())
+    if not lam22 > 0:  # Φ's constant (2,2) block: no P can make Φ ≻ 0
+        return None
+    W = np.linalg.inv(F22)
+    A = 0.5 * (np.diag(k) @ H + W @ F12.T)
+    C = _sym(F11 - F12 @ W @ F12.T)
+    return A, C, F22, lam22
+
+
+def riccati_candidate(
+    H: Any, gains: Gains, joint: int, delta: float, form: str = "derived"
+) -> np.ndarray | None:
+    """The P making joint ``joint``'s Schur complement of Φ equal to ``δ I`` (a CARE).
+
+    The Theorem 1 block ``Φ^(j)(P) ≻ 0`` is equivalent to ``F22 ≻ 0`` and the Riccati
+    inequality ``S(P) = C + AᵀP + PA - P (F22⁻¹/4) P ≻ 0`` (see :func:`_riccati_data`).
+    The stabilising solution ``X`` of ``AᵀX + XA - X (F22⁻¹/4) X + C - δI = 0``
+    (``scipy.linalg.solve_continuous_are``) is the *maximal* solution of
+    ``S(X) ⪰ δI``: it makes this block positive with Schur margin ``δ`` and is as large
+    as possible, which helps ``P ≻ 0``.  The other blocks and the Lyapunov matrix are
+    not guaranteed; :func:`riccati_candidates` scores them.
+
+    Returns
+    -------
+    (N, N) ndarray or None
+        None when the CARE has no stabilising solution (``δ`` too large or the block
+        infeasible) or the form does not reduce to a Riccati inequality.
+    """
+    from scipy.linalg import solve_continuous_are
+
+    H = np.asarray(H, dtype=float)
+    if not 0 <= joint < gains.n:
+        raise ValueError(f"joint must be in 0..{gains.n - 1}, got {joint!r}")
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if H.shape != (gains.N, gains.N):
+        raise ValueError(f"H must have shape ({gains.N}, {gains.N}) to match the gains")
+    data = _riccati_data(H, gains, joint, form)
+    if data is None:
+        return None
+    A, C, F22, _ = data
+    N = gains.N
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # ill-conditioned pencils -> checked below
+            X = solve_continuous_are(A, np.eye(N), C - delta * np.eye(N), 4 * F22)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    X = _sym(X)
+    return X if np.all(np.isfinite(X)) else None
+
+
+def _float_margin(P: np.ndarray, H: np.ndarray, gains: Gains, form: str, lyapunov: str | None):
+    """min(λ_min Φ^(j)(P), λ_min P, λ_min Q) in floating point."""
+    vals = [np.linalg.eigvalsh(B).min() for B in phi_blocks(P, H, gains, form)]
+    vals.append(np.linalg.eigvalsh(P).min())
+    if lyapunov is not None:
+        vals.append(np.linalg.eigvalsh(_sym(lyapunov_matrix(P, H, lyapunov))).min())
+    return float(min(vals))
+
+
+def riccati_candidates(
+    H: Any,
+    gains: Gains,
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    ratio: float = 10.0,
+    refine: int = 3,
+    max_tries: int = 16,
+) -> Iterator[tuple[str, np.ndarray, float]]:
+    """Cheap structured candidates P for Theorem 1's LMI from per-joint Riccati equations.
+
+    For each joint ``j`` (lazily, in order), :func:`riccati_candidate` is solved for
+    ``δ = λ_min(F22) / ratio^k``, ``k = 1, 2, ...`` (the block margin cannot exceed
+    ``λ_min(F22)``) until the CARE first has a stabilising solution; the boundary is then
+    refined by ``refine`` geometric bisections (the block margin grows with ``δ``), and
+    smaller ``δ`` are tried while the float margin of the whole LMI (all blocks, P and
+    the Lyapunov matrix) improves.  Cost: about ``max_tries`` ``N × N`` CAREs per joint
+    (``O(N³)`` each, ~0.35 s at N = 128) -- no SDP solve.
+
+    Yields
+    ------
+    (label, P, float margin)
+        The best candidate of each joint (the margin may be negative).
+    """
+    H = np.asarray(H, dtype=float)
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if lyapunov is not None and lyapunov not in LYAPUNOV_FORMS:
+        raise ValueError(f"lyapunov must be None or one of {LYAPUNOV_FORMS}, got {lyapunov!r}")
+    if H.shape != (gains.N, gains.N):
+        raise ValueError(f"H must have shape ({gains.N}, {gains.N}) to match the gains")
+    if not ratio > 1:
+        raise ValueError(f"ratio must be > 1, got {ratio!r}")
+    for j in range(gains.n):
+        data = _riccati_data(H, gains, j, form)
+        if data is None:
+            continue
+        best: tuple[float, float, np.ndarray] | None = None  # (margin, delta, P)
+
+        def trial(delta: float, j: int = j) -> float | None:
+            nonlocal best
+            X = riccati_candidate(H, gains, j, delta, form)
+            if X is None:
+                return None
+            m = _float_margin(X, H, gains, form, lyapunov)
+            if best is None or m > best[0]:
+                best = (m, delta, X)
+            return m
+
+        hi = data[3]  # CARE unsolvable at δ = λ_min(F22)
+        lo = None
+        for k in range(1, max_tries + 1):
+            delta = data[3] / ratio**k
+            if trial(delta) is not None:
+                lo = delta
+                break
+            hi = delta
+        if lo is None:
+            continue
+        for _ in range(refine):  # the largest solvable δ gives the largest block margin
+            mid = float(np.sqrt(lo * hi))
+            if trial(mid) is None:
+                hi = mid
+            else:
+                lo = mid
+        delta = best[1]
+        for _ in range(max_tries):  # other blocks may prefer smaller δ
+            before = best[0]
+            delta /= ratio
+            m = trial(delta)
+            if m is None or m <= before:
+                break
+        m, delta, X = best
+        yield f"riccati(joint {j + 1}, delta={delta:.3g})", X, m
