@@ -48,6 +48,7 @@ __all__ = [
     "dot",
     "general_matrix",
     "kron",
+    "leader_symbols",
     "round6",
     "short_latex",
     "sign_cases",
@@ -521,6 +522,18 @@ class SymbolicNetwork:
     def ones_kron(self, x: sp.Matrix) -> sp.Matrix:
         """``1_N ⊗ x``."""
         return sp.Matrix.vstack(*[x] * int(self.N))
+
+
+def leader_symbols(net: SymbolicNetwork) -> dict[str, sp.Matrix]:
+    """Leader signals ``q0, q̇0, q̈0`` (n-vectors of symbols) and ``v0 = 1⊗q̇0``, ``v̇0 = 1⊗q̈0``."""
+    n = int(net.n)
+    out = {
+        name: sp.Matrix([sp.Symbol(f"{name}{k + 1}", real=True) for k in range(n)])
+        for name in ("q0", "dq0", "ddq0")
+    }
+    out["v0"] = net.ones_kron(out["dq0"])
+    out["dv0"] = net.ones_kron(out["ddq0"])
+    return out
 
 
 def identify_residual(decision: Decision, expr, *, rational: bool = False) -> bool:

@@ -31,6 +31,7 @@ from lagproof.proofs.core import (
     dot,
     general_matrix,
     identify_residual,
+    leader_symbols,
     sign_cases,
     sym_matrix,
     symbol_vector,
@@ -66,11 +67,8 @@ class Theorem1Symbols:
         self.ddxi = symbol_vector("ddxi", N, n, real=True)
         self.r = symbol_vector("r", N, n, real=True)
         self.dr = symbol_vector("dr", N, n, real=True)
-        self.q0 = sp.Matrix([sp.Symbol(f"q0{k + 1}", real=True) for k in range(n)])
-        self.dq0 = sp.Matrix([sp.Symbol(f"dq0{k + 1}", real=True) for k in range(n)])
-        self.ddq0 = sp.Matrix([sp.Symbol(f"ddq0{k + 1}", real=True) for k in range(n)])
-        self.v0 = net.ones_kron(self.dq0)
-        self.dv0 = net.ones_kron(self.ddq0)
+        for name, value in leader_symbols(net).items():
+            setattr(self, name, value)
         self.q = self.xi + net.ones_kron(self.q0)
         blocks = [sym_matrix(f"m{i + 1}_", n, real=True) for i in range(N)]
         self.M = block_diag(blocks)

@@ -35,6 +35,7 @@ from lagproof.proofs.core import (
     general_matrix,
     identify_residual,
     kron,
+    leader_symbols,
     round6,
     sym_matrix,
     symbol_vector,
@@ -73,11 +74,8 @@ class Theorem2Symbols:
         self.dxi = symbol_vector("dxi", N, n, real=True)
         self.z = symbol_vector("z", N, n, real=True)
         self.dz = symbol_vector("dz", N, n, real=True)
-        self.q0 = sp.Matrix([sp.Symbol(f"q0{k + 1}", real=True) for k in range(n)])
-        self.dq0 = sp.Matrix([sp.Symbol(f"dq0{k + 1}", real=True) for k in range(n)])
-        self.ddq0 = sp.Matrix([sp.Symbol(f"ddq0{k + 1}", real=True) for k in range(n)])
-        self.v0 = net.ones_kron(self.dq0)
-        self.dv0 = net.ones_kron(self.ddq0)
+        for name, value in leader_symbols(net).items():
+            setattr(self, name, value)
         Mb = [sym_matrix(f"m{i + 1}_", n, real=True) for i in range(N)]
         Mdb = [sym_matrix(f"md{i + 1}_", n, real=True) for i in range(N)]
         Sb = [_skew(f"s{i + 1}_", n) for i in range(N)]
