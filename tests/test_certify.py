@@ -15,6 +15,7 @@ from lagproof.certify import (
     Certificate,
     ExactProblem,
     certify,
+    certify_feasible,
     check_certificate,
     exact_lyapunov,
     exact_phi_blocks,
@@ -27,7 +28,14 @@ from lagproof.certify import (
     to_fraction,
 )
 from lagproof.graphs import random_leader_graph
-from lagproof.lmi import Gains, lyapunov_matrix, maximise_margin, phi, phi_block_permutation
+from lagproof.lmi import (
+    Gains,
+    lyapunov_matrix,
+    maximise_margin,
+    maximise_margin_barrier,
+    phi,
+    phi_block_permutation,
+)
 from paper_repro.checks.graphs_lmi import (
     example1_gains,
     example1_margins,
@@ -230,3 +238,113 @@ def test_bad_problem_input():
         prove_pd(_fm([[1]]), 0, "residual")
     with pytest.raises(ValueError, match="symmetric"):
         prove_pd(_fm([[1, 2], [0, 1]]))
+
+
+# ------------------------------------------------------------ certify_feasible
+def _bench_problem(N: int) -> ExactProblem:
+    """The graphs and gains of ``benchmarks/bench_lmi.py`` (small N only in tests)."""
+    H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
+    d = float(np.abs(H).sum(axis=1).max())
+    gains = Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
+    return ExactProblem.from_floats(H, gains, "derived", "PH")
+
+
+def _infeasible_problem() -> ExactProblem:
+    # large K1 + K2 against a small beta: sym(beta - (K1 + K2) H) is indefinite
+    g = Gains.shared(4, [2.0, 2.0], [0.1, 0.1], [0.5, 0.5])
+    return ExactProblem.from_floats(H_PRINTED, g, "derived", "PH")
+
+
+@pytest.mark.parametrize("N", [4, 8, 16])
+def test_certify_feasible_fast_path_recheckable(N):
+    prob = _bench_problem(N)
+    res = certify_feasible(prob, recheck=True)
+    assert res.status == "proven" and res.proven and res.checked is True
+    assert res.route in {a.route for a in res.attempts if a.proven}
+    assert check_certificate(res.certificate).valid  # independent of certify's blockwise proof
+    assert res.certificate.margin_lower_bound > 0 and res.certificate.P_lower_bound > 0
+    assert res.seconds["total"] >= res.seconds["certify"] >= 0
+    assert "proven via" in res.message
+
+
+def test_certify_feasible_each_route_alone():
+    prob = _bench_problem(16)
+    ric = certify_feasible(prob, routes=("riccati",))
+    assert ric.proven and ric.route.startswith("riccati")
+    bar = certify_feasible(prob, routes=("barrier",))
+    assert bar.proven and bar.route == "barrier(stop)"
+    for r in (ric, bar):
+        assert check_certificate(r.certificate).valid
+
+
+def test_certify_feasible_example1_per_agent_printed():
+    # printed Φ with per-agent gains: no Riccati reduction, the barrier route decides
+    prob = ExactProblem.from_floats(H_PRINTED, example1_gains("per-agent-alternating"), "printed")
+    only_riccati = certify_feasible(prob, routes=("riccati",))
+    assert only_riccati.status == "unknown" and only_riccati.certificate is None
+    assert only_riccati.attempts == ()
+    res = certify_feasible(prob)
+    assert res.proven and res.route.startswith("barrier")
+    assert check_certificate(res.certificate).valid
+
+
+def test_certify_feasible_unknown_is_not_a_false_verdict():
+    # N = 4 bench problem: the Riccati candidates do not certify, so without the barrier
+    # the answer must be "unknown" (it is feasible: the full route proves it)
+    prob = _bench_problem(4)
+    alone = certify_feasible(prob, routes=("riccati",))
+    full = certify_feasible(prob)
+    assert full.proven and check_certificate(full.certificate).valid
+    assert alone.status == "unknown" and not alone.proven
+    assert alone.certificate is None and alone.route is None
+    assert not any(a.proven for a in alone.attempts) and "unknown" in alone.message
+
+
+def test_certify_feasible_infeasible_refutes_every_P():
+    prob = _infeasible_problem()
+    res = certify_feasible(prob)
+    assert res.status == "infeasible" and res.certificate is None and not res.proven
+    assert res.solver_margin is not None and res.solver_margin <= 0
+    (ref,) = res.refutations
+    assert ref.value < 0 and "for every P" in ref.which
+    rng = np.random.default_rng(0)
+    for _ in range(3):  # the witness is P-independent: check it exactly at random P
+        X = rng.integers(-9, 10, (4, 4))
+        P = rationalise(X @ X.T / 7.0, 6)
+        assert _quad_exact(exact_phi_full(prob, P), ref.zeta) == ref.value
+
+
+def _quad_exact(M: fmpq_mat, z) -> Fraction:
+    v = _fm([[x] for x in z])
+    return to_fraction((v.transpose() * M * v)[0, 0])
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 5), st.integers(1, 2))
+def test_certify_feasible_never_false(seed, N, n):
+    rng = np.random.default_rng(seed)
+    H = random_leader_graph(N, seed, p=0.4).H
+    gains = Gains(*(np.round(rng.uniform(0.05, 2.5, (N, n)), 3) for _ in range(3)))
+    lyap = ("PH", "HP", None)[seed % 3]
+    prob = ExactProblem.from_floats(H, gains, "derived", lyap)
+    res = certify_feasible(prob)
+    ref = maximise_margin_barrier(H, gains, lyapunov=lyap)
+    if res.proven:
+        assert check_certificate(res.certificate).valid
+        assert ref.t > 0
+    elif res.status == "infeasible":
+        assert ref.t <= 0
+        (r,) = res.refutations
+        assert _quad_exact(exact_phi_full(prob, rationalise(ref.P, 6)), r.zeta) == r.value < 0
+    else:
+        assert res.certificate is None
+
+
+def test_certify_feasible_bad_input():
+    prob = _bench_problem(4)
+    with pytest.raises(ValueError, match="routes"):
+        certify_feasible(prob, routes=("sdp",))
+    with pytest.raises(ValueError, match="routes"):
+        certify_feasible(prob, routes=())
+    with pytest.raises(ValueError, match="decimals"):
+        certify_feasible(prob, decimals=0)

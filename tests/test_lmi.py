@@ -22,6 +22,8 @@ from lagproof.lmi import (
     phi_blocks,
     phi_from_matrices,
     phi_remark1,
+    riccati_candidate,
+    riccati_candidates,
     stacking_permutation,
     theorem2_threshold,
 )
@@ -307,3 +309,67 @@ def test_barrier_budget_exhausted_is_reported():
     assert res.status == "optimal_inaccurate"
     full = maximise_margin_barrier(H_PRINTED, gains)
     assert full.status == "optimal" and full.extra["newton_steps"] > 5
+
+
+def _bench_case(N: int):
+    """Graph and gains of ``benchmarks/bench_lmi.py`` (Φ's (r, r) blocks are positive)."""
+    H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
+    d = float(np.abs(H).sum(axis=1).max())
+    return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
+
+
+def test_riccati_candidate_sets_the_schur_complement():
+    # the CARE solution makes joint j's Schur complement of Φ^(j) exactly δ I
+    H, gains = _bench_case(6)
+    N = gains.N
+    for j in range(gains.n):
+        F0 = phi_blocks(np.zeros((N, N)), H, gains)[j]
+        lam22 = np.linalg.eigvalsh(F0[N:, N:]).min()
+        for delta in lam22 / 10.0 ** np.arange(2, 9):
+            X = riccati_candidate(H, gains, j, delta)
+            if X is None:
+                continue
+            B = phi_blocks(X, H, gains)[j]
+            S = B[:N, :N] - B[:N, N:] @ np.linalg.solve(B[N:, N:], B[N:, :N])
+            assert np.allclose(S, delta * np.eye(N), atol=1e-8 * max(1.0, np.abs(X).max()))
+            break
+        else:
+            pytest.fail(f"no stabilising CARE solution for joint {j}")
+
+
+def test_riccati_candidates_margin_is_the_float_margin():
+    H, gains = _bench_case(8)
+    cands = list(riccati_candidates(H, gains, lyapunov="PH"))
+    assert cands
+    for label, P, m in cands:
+        lam = min(np.linalg.eigvalsh(B).min() for B in phi_blocks(P, H, gains))
+        lam = min(lam, np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(lyapunov_matrix(P, H)).min())
+        assert m == pytest.approx(lam, rel=1e-9, abs=1e-12) and label.startswith("riccati")
+
+
+def test_riccati_bad_input_and_unusable_forms():
+    H, _, gains = _random_case(4, 5, 2)
+    with pytest.raises(ValueError, match="joint"):
+        riccati_candidate(H, gains, 2, 1e-3)
+    with pytest.raises(ValueError, match="ratio"):
+        list(riccati_candidates(H, gains, ratio=1.0))
+    with pytest.raises(ValueError, match="H must have shape"):
+        riccati_candidate(np.eye(3), gains, 0, 1e-3)
+    # printed form with per-agent gains is not a Riccati inequality in P
+    assert riccati_candidate(H, gains, 0, 1e-3, form="printed") is None
+    assert list(riccati_candidates(H, gains, form="printed")) == []
+
+
+def test_barrier_stop_at_is_a_phase_one():
+    H, gains = _bench_case(8)
+    full = maximise_margin_barrier(H, gains, lyapunov="PH")
+    assert full.t > 0
+    stop = 0.1 * full.t
+    res = maximise_margin_barrier(H, gains, lyapunov="PH", stop_at=stop)
+    assert res.status == "stopped" and stop <= res.t < full.t
+    assert res.extra["newton_steps"] < full.extra["newton_steps"]
+    # every iterate is strictly feasible with its t
+    assert res.lambda_min_phi > res.t and res.lambda_min_P > res.t and res.lambda_min_Q > res.t
+    # an unreachable stop level runs to the optimum as before
+    same = maximise_margin_barrier(H, gains, lyapunov="PH", stop_at=2 * full.t)
+    assert same.status == "optimal" and same.t == pytest.approx(full.t, rel=1e-12)
