@@ -147,10 +147,7 @@ def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str
     if not ok:
         verdict = "some step does not follow even after correction"
     else:
-        verdict = (
-            f"every displayed step that was decided follows, {fixed} of them only after the "
-            "correction shown"
-        )
+        verdict = f"every displayed step follows, {fixed} of them only after the correction shown"
         if assumed:
             verdict += (
                 "; the convergence conclusion ("
