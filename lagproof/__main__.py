@@ -1,10 +1,14 @@
 """Command line: certify Theorem 1's LMI for your own network.
 
-``python -m lagproof certify SCENARIO.toml [--out CERT.json]``
+``python -m lagproof certify SCENARIO.toml [--out CERT.json] [--feasibility]``
     Read a network, gains and options from TOML, maximise the LMI margin (Clarabel,
     SCS fallback), round P to rationals and prove Φ(P) ≻ 0, P ≻ 0 (and the Lyapunov
     matrix ≻ 0) exactly.  Exit 0 after writing the certificate; exit 1 with the
     refutation or the solver status otherwise; exit 2 on invalid input.
+    With ``--feasibility`` (or ``goal = "feasibility"`` in ``[lmi]``) no margin is
+    optimised: the fast route :func:`lagproof.certify.certify_feasible` (Riccati
+    candidates, then a phase-I barrier) looks for any P that the exact certifier
+    accepts -- seconds instead of minutes for large N.
 ``python -m lagproof certify --check CERT.json``
     Re-verify a stored certificate in exact arithmetic (no solver).  Exit 0 if valid.
 
@@ -28,6 +32,7 @@ Scenario format (every key is checked; unknown keys are errors)::
     lyapunov = "PH"          # "PH" (PH + HᵀP), "HP" (HP + PHᵀ) or "none"
     normalisation = "joint"  # see lagproof.lmi.maximise_margin
     structured = true
+    goal = "margin"          # or "feasibility" (fast route, any certified P)
     decimals = 8             # rounding of P before the exact proof
     P = [[...]]              # optional: certify this P instead of solving
 """
@@ -48,6 +53,7 @@ import numpy as np
 from lagproof.certify import (
     ExactProblem,
     certify,
+    certify_feasible,
     check_certificate,
     load_certificate,
     save_certificate,
@@ -56,13 +62,16 @@ from lagproof.certify import (
 from lagproof.graphs import LeaderGraph
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS, maximise_margin
 
-__all__ = ["Scenario", "load_scenario", "main"]
+__all__ = ["GOALS", "Scenario", "load_scenario", "main"]
+
+#: ``[lmi].goal``: maximise the margin, or only prove feasibility (fast route).
+GOALS = ("margin", "feasibility")
 
 _KEYS = {
     None: {"graph", "gains", "lmi", "name", "description"},
     "graph": {"N", "edges", "pinned", "adjacency", "pinning", "H"},
     "gains": {"n", "K1", "K2", "beta", "K3"},
-    "lmi": {"form", "lyapunov", "normalisation", "structured", "decimals", "P"},
+    "lmi": {"form", "lyapunov", "normalisation", "structured", "decimals", "P", "goal"},
 }
 
 
@@ -77,6 +86,7 @@ class Scenario:
     structured: bool
     decimals: int
     P: tuple[tuple[Fraction, ...], ...] | None
+    goal: str = "margin"
 
 
 def _err(where: str, msg: str) -> ValueError:
@@ -207,6 +217,9 @@ def load_scenario(path: Path | str) -> Scenario:
     structured = lmi.get("structured", True)
     if not isinstance(structured, bool):
         raise _err(where, "[lmi].structured must be true or false")
+    goal = lmi.get("goal", "margin")
+    if goal not in GOALS:
+        raise _err(where, f"[lmi].goal must be one of {GOALS}, got {goal!r}")
     decimals = lmi.get("decimals", 8)
     if isinstance(decimals, bool) or not isinstance(decimals, int) or not 1 <= decimals <= 30:
         raise _err(where, "[lmi].decimals must be an integer in 1..30")
@@ -226,20 +239,38 @@ def load_scenario(path: Path | str) -> Scenario:
         H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
     )
     name = data.get("name", path.stem)
-    return Scenario(str(name), graph, problem, norm, structured, decimals, P)
+    return Scenario(str(name), graph, problem, norm, structured, decimals, P, goal)
 
 
 def _fmt(x: Fraction) -> str:
     return f"{float(x):.6g}"
 
 
-def _cmd_certify(scenario_path: str, out: str | None) -> int:
+def _print_refutations(refutations: Sequence[Any]) -> None:
+    for r in refutations:
+        print(
+            f"  refutation of {r.which}: zeta^T M zeta = {r.value} "
+            f"(~{float(r.value):.6g}); zeta = [{', '.join(map(str, r.zeta))}]"
+        )
+
+
+def _cmd_certify(scenario_path: str, out: str | None, feasibility: bool = False) -> int:
     sc = load_scenario(scenario_path)
     prob = sc.problem
+    goal = "feasibility" if feasibility else sc.goal
     print(
         f"scenario {sc.name}: N = {prob.N}, n = {prob.n}, Φ {prob.form}, "
-        f"Lyapunov {prob.lyapunov or 'none'}"
+        f"Lyapunov {prob.lyapunov or 'none'}, goal {goal}"
     )
+    if sc.P is None and goal == "feasibility":
+        fres = certify_feasible(prob, decimals=sc.decimals)
+        for a in fres.attempts:
+            print(f"candidate {a.route}: float margin {a.float_margin:.6g}, {a.message}")
+        if not fres.proven:
+            print(f"NOT PROVEN: {fres.message}")
+            _print_refutations(fres.refutations)
+            return 1
+        return _write_certificate(fres.certificate, scenario_path, out)
     if sc.P is not None:
         P: Any = sc.P
         print("using the P given in [lmi].P")
@@ -270,13 +301,13 @@ def _cmd_certify(scenario_path: str, out: str | None) -> int:
     result = certify(prob, P, decimals=decimals)
     if not result.proven:
         print(f"NOT PROVEN: {result.message}")
-        for r in result.refutations:
-            print(
-                f"  refutation of {r.which}: zeta^T M zeta = {r.value} "
-                f"(~{float(r.value):.6g}); zeta = [{', '.join(map(str, r.zeta))}]"
-            )
+        _print_refutations(result.refutations)
         return 1
-    cert = result.certificate
+    return _write_certificate(result.certificate, scenario_path, out)
+
+
+def _write_certificate(cert: Any, scenario_path: str, out: str | None) -> int:
+    prob = cert.problem
     target = Path(out) if out else Path(scenario_path).with_suffix(".cert.json")
     save_certificate(cert, target)
     print(
@@ -311,13 +342,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     c.add_argument("scenario", nargs="?", help="scenario TOML file")
     c.add_argument("--out", help="certificate path (default: SCENARIO.cert.json)")
     c.add_argument("--check", metavar="CERT.json", help="re-verify a stored certificate")
+    c.add_argument(
+        "--feasibility",
+        action="store_true",
+        help="only prove feasibility (fast route, no margin optimisation)",
+    )
     args = parser.parse_args(argv)
     if (args.scenario is None) == (args.check is None):
         parser.error("give either SCENARIO.toml or --check CERT.json")
     try:
         if args.check:
             return _cmd_check(args.check)
-        return _cmd_certify(args.scenario, args.out)
+        return _cmd_certify(args.scenario, args.out, args.feasibility)
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -134,3 +134,35 @@ def test_usage_errors(tmp_path, capsys):
     bad.write_text("{}")
     assert main(["certify", "--check", str(bad)]) == 2
     assert "not a lagproof certificate" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("how", ["flag", "toml"])
+def test_feasibility_goal_certifies_and_checks(tmp_path, capsys, how):
+    text = (SCEN / "network16.toml").read_text(encoding="utf-8")
+    args = []
+    if how == "flag":
+        args = ["--feasibility"]
+    else:
+        assert "[lmi]\n" in text
+        text = text.replace("[lmi]\n", '[lmi]\ngoal = "feasibility"\n', 1)
+    path = _write(tmp_path, text)
+    out = tmp_path / "feas.json"
+    assert main(["certify", str(path), "--out", str(out), *args]) == 0
+    printed = capsys.readouterr().out
+    assert "goal feasibility" in printed and "PROVEN" in printed and "candidate " in printed
+    assert main(["certify", "--check", str(out)]) == 0
+    assert "valid" in capsys.readouterr().out
+
+
+def test_feasibility_infeasible_gains_refuted_for_every_P(tmp_path, capsys):
+    text = EXAMPLE.replace("{ scale = 0.08, values = [1.4, 0.76] }", "[2.0, 2.0]")
+    text = text.replace("{ scale = 2.5, values = [0.97, 1.2] }", "[0.5, 0.5]")
+    assert main(["certify", str(_write(tmp_path, text)), "--feasibility"]) == 1
+    out = capsys.readouterr().out
+    assert "NOT PROVEN: infeasible for every P" in out and "refutation of Phi" in out
+
+
+def test_bad_goal_names_the_key(tmp_path, capsys):
+    path = _write(tmp_path, EXAMPLE + '\n[lmi]\ngoal = "fast"\n')
+    assert main(["certify", str(path)]) == 2
+    assert "[lmi].goal" in capsys.readouterr().err
