@@ -6,7 +6,10 @@ per-joint gains shared by all agents, scaled by the largest row sum d of H:
 ``K1 = (0.45, 0.25)/d``, ``K2 = (0.47, 0.41)/d``, ``β = (2.4, 3.0)``.  Problem:
 maximise t with Φ(P) ⪰ tI, P ⪰ tI, PH + HᵀP ⪰ tI (derived Φ, "joint" normalisation).
 
-Methods: ``clarabel-full`` (one 2nN LMI), ``clarabel-blocks`` (n LMIs of size 2N),
+Methods: ``feasible`` (:func:`lagproof.certify.certify_feasible`: per-joint Riccati
+candidates, then a phase-I barrier; no margin optimisation -- "margin t" is then the float
+margin of the certified candidate, "solve" the candidate search), ``clarabel-full``
+(one 2nN LMI), ``clarabel-blocks`` (n LMIs of size 2N),
 ``scs-blocks`` (eps 1e-6), ``scs-fast`` (eps 1e-4; feasibility only, for the
 ``--cert-sizes``), ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`).
 For every returned P: the exact certificate (P rounded to 8 decimals, Φ's blocks proven
@@ -16,7 +19,11 @@ positive definite with a margin, P and Q too) and its independent re-check on th
 Usage::
 
     python benchmarks/bench_lmi.py [--sizes 4 8 16 32 64] [--cert-sizes 128]
+        [--feasible-sizes 4 8 16 32 64 128]
         [--full-max 16] [--clarabel-max 32] [--scs-max 64] [--barrier-max 64]
+
+``end-to-end`` = solve + certify + re-check (for ``feasible`` also building the exact
+problem).
 
 Sizes above a method's cap are skipped (Clarabel needs minutes at N = 64).  Timings are
 wall-clock on a shared 2-core machine and vary between runs.
@@ -29,7 +36,7 @@ import time
 
 import numpy as np
 
-from lagproof.certify import ExactProblem, certify, check_certificate
+from lagproof.certify import ExactProblem, certify, certify_feasible, check_certificate
 from lagproof.graphs import random_leader_graph
 from lagproof.lmi import Gains, maximise_margin, maximise_margin_barrier
 from lagproof.report import markdown_table
@@ -40,6 +47,21 @@ def problem(N: int) -> tuple[np.ndarray, Gains]:
     H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
     d = float(np.abs(H).sum(axis=1).max())
     return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
+
+
+def run_feasible(N: int, H: np.ndarray, gains: Gains) -> list:
+    """End-to-end exact feasibility certificate (:func:`certify_feasible`, re-checked)."""
+    t0 = time.perf_counter()
+    prob = ExactProblem.from_floats(H, gains, "derived", "PH")
+    res = certify_feasible(prob, recheck=True)
+    total = time.perf_counter() - t0
+    s = res.seconds
+    margin = next((a.float_margin for a in res.attempts if a.proven), None)
+    proof = res.certificate.method if res.proven else ""
+    status = f"{res.status}: {res.route}" if res.proven else res.status
+    solve = s["candidates"] + s["barrier"]
+    ok = bool(res.proven and res.checked)
+    return [N, "feasible", status, margin, None, solve, s["certify"], s["check"], ok, proof, total]
 
 
 def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> list:
@@ -73,7 +95,8 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
             t0 = time.perf_counter()
             proven = check_certificate(out.certificate).valid
             check_s = time.perf_counter() - t0
-    return [N, method, res.status, res.t, rel, res.seconds, cert_s, check_s, proven, how]
+    total = res.seconds + (cert_s or 0.0) + (check_s or 0.0)
+    return [N, method, res.status, res.t, rel, res.seconds, cert_s, check_s, proven, how, total]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -86,12 +109,24 @@ def main(argv: list[str] | None = None) -> None:
         default=[128],
         help="sizes where only SCS + the exact certificate are run",
     )
+    ap.add_argument(
+        "--feasible-sizes",
+        type=int,
+        nargs="*",
+        default=[4, 8, 16, 32, 64, 128],
+        help="sizes for the end-to-end exact feasibility route",
+    )
     ap.add_argument("--full-max", type=int, default=16)
     ap.add_argument("--clarabel-max", type=int, default=32)
     ap.add_argument("--scs-max", type=int, default=64)
     ap.add_argument("--barrier-max", type=int, default=64)
     args = ap.parse_args(argv)
     rows = []
+    for N in args.feasible_sizes:
+        H, gains = problem(N)
+        row = run_feasible(N, H, gains)
+        rows.append(row)
+        print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     for N in args.sizes:
         H, gains = problem(N)
         ref = None
@@ -130,6 +165,7 @@ HEAD = [
     "re-check [s]",
     "proven",
     "proof",
+    "end-to-end [s]",
 ]
 
 if __name__ == "__main__":
