@@ -17,6 +17,7 @@ from lagproof.controllers import (
     Eq14Law,
     GraphArrays,
 )
+from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
 from paper_repro.data import H_PRINTED
 from paper_repro.examples import example1, example2
@@ -152,6 +153,18 @@ def test_printed_graph_realises_printed_reading(seed, N):
     )
     # compact form = (H ⊗ I) ξ with ξ = q − 1 ⊗ q0
     np.testing.assert_allclose(g.consensus_error(q, q0), g.H @ (q - q0), atol=1e-12)
+
+
+def test_graph_arrays_reuse_leader_graph():
+    lg = LeaderGraph.from_H(H_PRINTED)
+    g = GraphArrays.from_leader_graph(lg)
+    assert g.leader_graph == lg
+    np.testing.assert_array_equal(g.H, lg.H)
+    np.testing.assert_array_equal(g.in_degree, lg.adjacency.sum(axis=1))
+    with pytest.raises(ValueError, match="LeaderGraph"):
+        GraphArrays.from_leader_graph(H_PRINTED)
+    # the printed reading of eq. (3) needs a graph without a spanning tree (agent 1 loses q0)
+    assert g.printed_eq3_graph().pinning[0] == 0
 
 
 def test_from_H_roundtrip_and_errors():
