@@ -15,6 +15,7 @@
 from lagproof.proofs.core import (
     FOLLOWS,
     FOLLOWS_AFTER_CORRECTION,
+    FOLLOWS_UNDER_ASSUMPTIONS,
     NOT_FOLLOWS,
     VERDICTS,
     Decision,
@@ -22,6 +23,7 @@ from lagproof.proofs.core import (
     decide_equal,
     decide_nonneg_cases,
     decide_psd_2x2,
+    decide_shape,
     decide_sos,
     step_verdict,
 )
@@ -35,17 +37,25 @@ from lagproof.proofs.corroborate import (
 )
 from lagproof.proofs.report import corroboration_markdown, step_markdown, steps_table_markdown
 from lagproof.proofs.theorem1 import theorem1_steps
-from lagproof.proofs.theorem2 import GainConditions, gain_conditions, theorem2_steps
+from lagproof.proofs.theorem2 import (
+    GainConditions,
+    RayleighBracket,
+    gain_conditions,
+    rayleigh_bracket,
+    theorem2_steps,
+)
 
 __all__ = [
     "FOLLOWS",
     "FOLLOWS_AFTER_CORRECTION",
+    "FOLLOWS_UNDER_ASSUMPTIONS",
     "NOT_FOLLOWS",
     "VERDICTS",
     "Corroboration",
     "Decision",
     "GainConditions",
     "LyapunovTrace",
+    "RayleighBracket",
     "StepCheck",
     "corroborate_example1",
     "corroborate_example2",
@@ -53,9 +63,11 @@ __all__ = [
     "decide_equal",
     "decide_nonneg_cases",
     "decide_psd_2x2",
+    "decide_shape",
     "decide_sos",
     "gain_conditions",
     "lyapunov_check",
+    "rayleigh_bracket",
     "rk4",
     "step_markdown",
     "step_verdict",
