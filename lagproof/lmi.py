@@ -90,6 +90,8 @@ _MU_FACTOR = 100.0
 _CENTER_TOL = 0.5
 #: Newton decrement² / 2 required at the final μ before the result is called "optimal".
 _FINAL_TOL = 1e-3
+#: Relative residual accepted for a CARE solution in :func:`riccati_candidate`.
+_CARE_RTOL = 1e-8
 
 
 def _positive_array(name: str, value: Any, shape: tuple[int, int] | None) -> np.ndarray:
@@ -1088,9 +1090,10 @@ def riccati_candidate(
     The Theorem 1 block ``Φ^(j)(P) ≻ 0`` is equivalent to ``F22 ≻ 0`` and the Riccati
     inequality ``S(P) = C + AᵀP + PA - P (F22⁻¹/4) P ≻ 0`` (see :func:`_riccati_data`).
     The stabilising solution ``X`` of ``AᵀX + XA - X (F22⁻¹/4) X + C - δI = 0``
-    (``scipy.linalg.solve_continuous_are``) is the *maximal* solution of
-    ``S(X) ⪰ δI``: it makes this block positive with Schur margin ``δ`` and is as large
-    as possible, which helps ``P ≻ 0``.  The other blocks and the Lyapunov matrix are
+    (``scipy.linalg.solve_continuous_are``; its residual and the stability of
+    ``A - (F22⁻¹/4) X`` are verified) is the *maximal* solution of ``S(X) ⪰ δI``: it
+    makes this block positive with Schur margin ``δ`` and is as large as possible,
+    which helps ``P ≻ 0``.  The other blocks and the Lyapunov matrix are
     not guaranteed; :func:`riccati_candidates` scores them.
 
     Returns
@@ -1120,7 +1123,18 @@ def riccati_candidate(
     except (np.linalg.LinAlgError, ValueError):
         return None
     X = _sym(X)
-    return X if np.all(np.isfinite(X)) else None
+    if not np.all(np.isfinite(X)):
+        return None
+    # scipy does not verify its answer: near the solvability boundary the Hamiltonian
+    # Schur method can return an inaccurate or non-stabilising X, so check both
+    G = np.linalg.inv(4 * F22)
+    res = A.T @ X + X @ A - X @ G @ X + C - delta * np.eye(N)
+    scale = max(np.abs(C).max(), np.abs(A.T @ X).max(), np.abs(X @ G @ X).max(), delta)
+    if np.abs(res).max() > _CARE_RTOL * scale:
+        return None
+    if np.linalg.eigvals(A - G @ X).real.max() >= 0:
+        return None
+    return X
 
 
 def _float_margin(P: np.ndarray, H: np.ndarray, gains: Gains, form: str, lyapunov: str | None):

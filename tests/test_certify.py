@@ -289,15 +289,15 @@ def test_certify_feasible_example1_per_agent_printed():
 
 
 def test_certify_feasible_unknown_is_not_a_false_verdict():
-    # N = 4 bench problem: the Riccati candidates do not certify, so without the barrier
-    # the answer must be "unknown" (it is feasible: the full route proves it)
-    prob = _bench_problem(4)
-    alone = certify_feasible(prob, routes=("riccati",))
+    # a feasible problem where the only allowed route is switched off (N > barrier_max_N):
+    # the answer must be "unknown", neither a certificate nor "infeasible"
+    prob = _bench_problem(8)
+    alone = certify_feasible(prob, routes=("barrier",), barrier_max_N=4)
+    assert alone.status == "unknown" and not alone.proven
+    assert alone.certificate is None and alone.route is None and alone.attempts == ()
+    assert alone.refutations == () and "unknown" in alone.message
     full = certify_feasible(prob)
     assert full.proven and check_certificate(full.certificate).valid
-    assert alone.status == "unknown" and not alone.proven
-    assert alone.certificate is None and alone.route is None
-    assert not any(a.proven for a in alone.attempts) and "unknown" in alone.message
 
 
 def test_certify_feasible_infeasible_refutes_every_P():
