@@ -702,8 +702,9 @@ def claims() -> list[Claim]:
                 "tau_i_depends_on_neighbour_dq": dq3,
             },
             evidence=(f"{TC}::test_eq3_uses_only_neighbour_positions",),
-            notes="Decided by perturbing a neighbour's q and q̇ in the implemented law. The law "
-            "does need the exact model M_i, C_i, G_i of the follower (it cancels them).",
+            notes="Decided by perturbing a neighbour's q and q̇ in the implemented law: τ_i "
+            f"changes with the neighbour's q: {q3}, with its q̇: {dq3}. Model the law needs "
+            f"(lagproof.controllers): {example1().law.information_needed.model}.",
         )
     )
     out.append(
@@ -723,9 +724,9 @@ def claims() -> list[Claim]:
                 Reading("listed signals + neighbours' velocities", True, verdict(q14)),
             ),
             evidence=(f"{TC}::test_eq14_needs_neighbour_velocities",),
-            notes="Y_i needs dv_i* = q̈0 - c1[Σ_j a_ij(q̇_i - q̇_j) + b_i0(q̇_i - q̇0)]: law (14) "
-            "needs the neighbours' velocities, unlike law (3) (the paper's contrast in the "
-            "abstract holds for law (3) only).",
+            notes="Y_i is evaluated at dv_i* = q̈0 - c1[Σ_j a_ij(q̇_i - q̇_j) + b_i0(q̇_i - q̇0)]. "
+            "Perturbing a neighbour's q̇ changes τ_i under law (14): "
+            f"{dq14}; under law (3): {dq3}.",
         )
     )
 
