@@ -311,30 +311,34 @@ def test_barrier_budget_exhausted_is_reported():
     assert full.status == "optimal" and full.extra["newton_steps"] > 5
 
 
-def _bench_case(N: int):
+def _bench_case(N: int, seed: int | None = None, degree: float = 2.0):
     """Graph and gains of ``benchmarks/bench_lmi.py`` (Φ's (r, r) blocks are positive)."""
-    H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
+    seed = N if seed is None else seed
+    H = random_leader_graph(N, seed, p=degree / N, n_pinned=max(1, N // 8)).H
     d = float(np.abs(H).sum(axis=1).max())
     return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
 
 
 def test_riccati_candidate_sets_the_schur_complement():
-    # the CARE solution makes joint j's Schur complement of Φ^(j) exactly δ I
-    H, gains = _bench_case(6)
+    # every returned CARE solution makes joint j's Schur complement of Φ^(j) exactly δ I
+    # and is stabilising (scipy alone returned wrong X near the solvability boundary for
+    # this graph: a non-positive-definite "solution" at delta ~ 0.06)
+    H, gains = _bench_case(8, seed=102, degree=3.0)
     N = gains.N
     for j in range(gains.n):
         F0 = phi_blocks(np.zeros((N, N)), H, gains)[j]
         lam22 = np.linalg.eigvalsh(F0[N:, N:]).min()
-        for delta in lam22 / 10.0 ** np.arange(2, 9):
+        solved = 0
+        for delta in lam22 / 10.0 ** np.arange(0.5, 9, 0.5):
             X = riccati_candidate(H, gains, j, delta)
             if X is None:
                 continue
+            solved += 1
             B = phi_blocks(X, H, gains)[j]
             S = B[:N, :N] - B[:N, N:] @ np.linalg.solve(B[N:, N:], B[N:, :N])
             assert np.allclose(S, delta * np.eye(N), atol=1e-8 * max(1.0, np.abs(X).max()))
-            break
-        else:
-            pytest.fail(f"no stabilising CARE solution for joint {j}")
+            assert np.linalg.eigvalsh(B).min() > 0  # the block itself is then positive
+        assert solved > 0, f"no stabilising CARE solution for joint {j}"
 
 
 def test_riccati_candidates_margin_is_the_float_margin():
