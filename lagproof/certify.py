@@ -22,6 +22,11 @@ Proving ``Φ - tI ≻ 0`` for a rational ``t ≥ 0`` proves ``Φ ≻ 0`` with ma
 ``λ_min(Φ) > t``.  When a given ``P`` fails, :func:`refute` returns a rational vector
 ``ζ`` with ``ζᵀ Φ ζ < 0`` (or ``= 0``, which still disproves ``Φ ≻ 0``), checked exactly.
 
+:func:`certify_feasible` is the fast end-to-end route to a certificate of
+*feasibility* (no margin optimisation): per-joint Riccati candidates for P
+(:func:`lagproof.lmi.riccati_candidates`), then a phase-I barrier; the exact
+certificate decides.
+
 With diagonal gains Φ is permutation-similar to ``n`` blocks of size ``2N``
 (:func:`lagproof.lmi.phi_blocks`), so certificates are computed blockwise;
 :func:`check_certificate` re-verifies independently from the full Kronecker-built Φ.
@@ -54,6 +59,8 @@ from lagproof.lmi import (
 )
 
 __all__ = [
+    "BARRIER_MAX_N",
+    "FEASIBILITY_ROUTES",
     "LDL_MAX_SIZE",
     "Certificate",
     "CertificateCheck",
@@ -776,7 +783,8 @@ def load_certificate(path: Path | str) -> Certificate:
 #: Routes of :func:`certify_feasible`, tried in this order.
 FEASIBILITY_ROUTES = ("riccati", "barrier")
 #: Largest N for which :func:`certify_feasible` runs the barrier fallback by default
-#: (one Newton step factors an N(N+1)/2 dense system: ~0.3 s at N = 64, ~20 s at 128).
+#: (one Newton step factors an N(N+1)/2 dense system: measured ~0.3 s at N = 64 and
+#: ~20 s with 8 GB resident at N = 128, where phase-I needs ~30 steps).
 BARRIER_MAX_N = 64
 
 
