@@ -14,7 +14,7 @@ from paper_repro.data import FIG8_WINDOWS
 from paper_repro.examples import run_example2
 
 STEM = "fig8_ex2_phase"
-DT = 0.04
+DT = None  # every stored sample (0.01 s): the early transient oscillates too fast for 0.04 s
 
 
 def make(outdir: Path) -> list[Path]:
