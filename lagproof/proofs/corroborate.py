@@ -446,15 +446,17 @@ def _per_agent_gain(spec: tuple[float, Sequence[float]], N: int, reading: str) -
     ``reading="agent-major"`` applies the printed Kronecker product literally to the
     agent-major stacked state (so the factors ``a_k`` index groups of agents);
     ``"per-joint"`` reads it as ``I_N ⊗ s diag(a)`` (the same gains for every agent).
+    The readings are those of :meth:`lagproof.lmi.Gains.from_stacked_diagonals`.
     """
+    from lagproof.lmi import Gains
+
+    stacking = {"agent-major": "agent-major", "per-joint": "joint-major"}.get(reading)
+    if stacking is None:
+        raise ValueError(f"reading must be 'agent-major' or 'per-joint', got {reading!r}")
     s, a = spec
     a = np.asarray(a, dtype=float)
-    n = a.size
-    if reading == "per-joint":
-        return np.tile(s * a, (N, 1))
-    if reading == "agent-major":
-        return (s * np.kron(a, np.ones(N))).reshape(N, n)
-    raise ValueError(f"reading must be 'agent-major' or 'per-joint', got {reading!r}")
+    diag = s * np.kron(a, np.ones(N))
+    return Gains.from_stacked_diagonals(N, a.size, diag, diag, diag, stacking=stacking).K1
 
 
 def _disturbance(spec: Mapping, N: int) -> tuple[Callable[[float], np.ndarray], np.ndarray]:
