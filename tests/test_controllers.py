@@ -59,6 +59,16 @@ def test_eq3_uses_only_neighbour_positions():
     assert info.neighbour_positions and not info.neighbour_velocities
 
 
+def test_leader_position_used_only_by_pinned_agents():
+    from paper_repro.checks.simulation import agents_using_leader
+
+    for law_name, s in (("eq3", example1()), ("eq14", example2())):
+        pinned = list(np.flatnonzero(np.asarray(s.network.graph.pinning) > 0))
+        assert agents_using_leader(law_name, "q0") == pinned
+        # the perturbation does reach every agent through the leader's velocity
+        assert agents_using_leader(law_name, "dq0") == list(range(s.network.N))
+
+
 def test_eq14_needs_neighbour_velocities():
     s = example2()
     assert _depends_on_neighbour(s, "q")

@@ -251,6 +251,31 @@ def _uses_neighbour(law_name: str, signal: str) -> bool:
     return bool(np.max(np.abs(tau_i(q2, dq2) - base)) > 1e-9)
 
 
+def agents_using_leader(law_name: str, signal: str = "q0") -> list[int]:
+    """Agents (0-based) whose τ_i changes when the leader's ``signal`` is perturbed.
+
+    ``signal`` is ``"q0"``, ``"dq0"`` or ``"ddq0"``; evaluated like :func:`_uses_neighbour`
+    at a random state (fixed seed) on Example 1's network (law (3)) or Example 2's (law (14)).
+    """
+    rng = np.random.default_rng(6)
+    s = example1() if law_name == "eq3" else example2()
+    net, law = s.network, s.law
+    N, n, d = net.N, net.n, net.d
+    q, dq = rng.normal(size=(N, n)), rng.normal(size=(N, n))
+    est = rng.normal(size=(N, law.n_estimates(n, d)))
+    base_signals = [rng.normal(size=n) for _ in range(3)]
+    terms = net.fast.terms(q, dq)
+
+    def tau(signals: list[np.ndarray]) -> np.ndarray:
+        return law.evaluate(0.0, q, dq, est, LeaderSignals(*signals), net.graph, terms, net.fast)[0]
+
+    k = ("q0", "dq0", "ddq0").index(signal)
+    moved = [x.copy() for x in base_signals]
+    moved[k] = moved[k] + 0.1
+    change = np.abs(tau(moved) - tau(base_signals)).max(axis=-1)
+    return [int(i) for i in np.flatnonzero(change > 1e-9)]
+
+
 def _interval_claims() -> list[Claim]:
     out = []
     for ex, key, ref, name in (
@@ -729,6 +754,29 @@ def claims() -> list[Claim]:
             f"{dq14}; under law (3): {dq3}.",
         )
     )
+
+    for law_name, label in (("eq3", "Law (3)"), ("eq14", "Law (14)")):
+        graph = (example1() if law_name == "eq3" else example2()).network.graph
+        pinned = [int(i) for i in np.flatnonzero(np.asarray(graph.pinning) > 0)]
+        using = {sig: agents_using_leader(law_name, sig) for sig in ("q0", "dq0", "ddq0")}
+        every = list(range(len(graph.pinning)))
+        out.append(
+            Claim(
+                id=f"remark3-{law_name}-leader-position-pinned-only",
+                paper_ref="Remark 3; Sect. 3.2 (before v_i*); Abstract",
+                statement=f"{label} needs the leader's position q0 only at the followers with "
+                "b_i0 > 0, while q̇0 and q̈0 are used by every follower.",
+                status=verdict(using["q0"] == pinned and using["dq0"] == every),
+                paper_value={"q0 at": "a subgroup (b_i0 > 0)", "dq0, ddq0 at": "every follower"},
+                reproduced_value={
+                    "pinned (b_i0 > 0)": [i + 1 for i in pinned],
+                    **{f"tau_i depends on {k}": [i + 1 for i in v] for k, v in using.items()},
+                },
+                evidence=(f"{TC}::test_leader_position_used_only_by_pinned_agents",),
+                notes="Decided by perturbing q0, q̇0, q̈0 in the implemented law (compact form "
+                "(H ⊗ I)ξ) at a random state; agents numbered 1..N.",
+            )
+        )
 
     # -- Example 2 ------------------------------------------------------------------------
     r2 = run_example2()
