@@ -53,6 +53,28 @@ def _as_square(name: str, a: Any) -> np.ndarray:
     return arr
 
 
+def _agent_id(arg: str, entry: Any, value: Any) -> int:
+    """An agent number from user input; non-integers (e.g. ``1.7``) are rejected, not truncated."""
+    if isinstance(value, bool):
+        raise ValueError(f"{arg} entry {entry!r}: agent id {value!r} is not an integer")
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating) and float(value).is_integer():
+        return int(value)
+    raise ValueError(f"{arg} entry {entry!r}: agent id {value!r} is not an integer")
+
+
+def _weight(arg: str, entry: Any, value: Any) -> float:
+    """A finite positive weight from user input (a zero weight would silently drop the arrow)."""
+    try:
+        w = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{arg} entry {entry!r}: weight {value!r} is not a number") from None
+    if not (np.isfinite(w) and w > 0):
+        raise ValueError(f"{arg} entry {entry!r}: weight {value!r} must be finite and positive")
+    return w
+
+
 def laplacian_matrix(adjacency: np.ndarray) -> np.ndarray:
     """Graph Laplacian ``L = diag(A 1) - A`` of Sect. 2 (``l_ii = sum_k a_ik``, ``l_ij = -a_ij``).
 
@@ -281,28 +303,55 @@ class LeaderGraph:
             paper's edge ``(j, i)`` and Fig. 1's arrow ``j -> i``.  ``j = 0`` pins ``i``.
         pinned : iterable of int or mapping int -> float
             Followers receiving the leader (weight 1, or the mapped weight).
+
+        Raises
+        ------
+        ValueError
+            Naming the bad entry: an agent id that is not an integer (``1.7`` is not
+            truncated to 1) or out of range, a self-loop, a weight that is not finite
+            and positive, the same arrow ``j -> i`` given twice, or the same agent pinned
+            twice (in ``pinned``, as an edge ``(0, i)``, or both) -- a second entry
+            would otherwise silently overwrite the first.
         """
-        if not isinstance(N, int | np.integer) or N < 1:
+        if isinstance(N, bool) or not isinstance(N, int | np.integer) or N < 1:
             raise ValueError(f"N must be a positive integer, got {N!r}")
         A = np.zeros((N, N))
         b = np.zeros(N)
+        # where each weight came from, so a second entry for the same slot is named
+        seen_pin: dict[int, str] = {}
+        seen_edge: dict[tuple[int, int], str] = {}
         items = pinned.items() if isinstance(pinned, Mapping) else ((p, 1.0) for p in pinned)
         for p, w in items:
-            if not 1 <= int(p) <= N:
+            p_id = _agent_id("pinned", p, p)
+            if not 1 <= p_id <= N:
                 raise ValueError(f"pinned agent {p!r} is not in 1..{N}")
-            b[int(p) - 1] = float(w)
+            if p_id in seen_pin:
+                raise ValueError(f"pinned agent {p!r} is given twice")
+            seen_pin[p_id] = f"pinned agent {p!r}"
+            b[p_id - 1] = _weight("pinned", p, w)
         for e in edges:
             if len(e) not in (2, 3):
                 raise ValueError(f"edges entries must be (j, i) or (j, i, w), got {e!r}")
-            j, i = int(e[0]), int(e[1])
-            w = float(e[2]) if len(e) == 3 else 1.0
+            j, i = _agent_id("edges", e, e[0]), _agent_id("edges", e, e[1])
+            w = _weight("edges", e, e[2]) if len(e) == 3 else 1.0
             if not (0 <= j <= N and 1 <= i <= N):
                 raise ValueError(f"edges entry {e!r}: sender must be in 0..{N}, receiver in 1..{N}")
             if i == j:
                 raise ValueError(f"edges entry {e!r} is a self-loop")
             if j == 0:
+                if i in seen_pin:
+                    raise ValueError(
+                        f"edges entry {e!r} pins agent {i}, which is already pinned by "
+                        f"{seen_pin[i]}"
+                    )
+                seen_pin[i] = f"edges entry {e!r}"
                 b[i - 1] = w
             else:
+                if (j, i) in seen_edge:
+                    raise ValueError(
+                        f"edges entry {e!r} duplicates {seen_edge[(j, i)]} (arrow {j} -> {i})"
+                    )
+                seen_edge[(j, i)] = f"edges entry {e!r}"
                 A[i - 1, j - 1] = w
         return cls(A, b)
 

@@ -150,3 +150,31 @@ def test_random_leader_graph_has_spanning_tree(seed):
     rep = g.report()
     assert rep.has_spanning_tree and rep.positive_stable
     assert random_leader_graph(20, seed, p=0.05, n_pinned=2, weighted=True) == g
+
+
+@pytest.mark.parametrize(
+    ("edges", "pinned", "match"),
+    [
+        ([(1.7, 2)], [1], r"edges entry \(1\.7, 2\): agent id 1\.7 is not an integer"),
+        ([(1, 2.5)], [1], r"agent id 2\.5 is not an integer"),
+        ([(True, 2)], [1], "agent id True is not an integer"),
+        ([(1, 2)], [1.7], r"pinned entry 1\.7: agent id 1\.7 is not an integer"),
+        ([(1, 2), (1, 2, 3.0)], [1], r"edges entry \(1, 2, 3\.0\) duplicates edges entry \(1, 2\)"),
+        ([(0, 1)], [1], r"edges entry \(0, 1\) pins agent 1, which is already pinned by pinned"),
+        ([(0, 1), (0, 1, 2.0)], [], r"edges entry \(0, 1, 2\.0\) pins agent 1, which is already"),
+        ([(1, 2)], [1, 1], "pinned agent 1 is given twice"),
+        ([(1, 2, 0.0)], [1], r"weight 0\.0 must be finite and positive"),
+        ([(1, 2, -1.0)], [1], r"weight -1\.0 must be finite and positive"),
+        ([(1, 2, "x")], [1], "weight 'x' is not a number"),
+        ([(1, 2)], {1: float("nan")}, "weight nan must be finite"),
+    ],
+)
+def test_from_edges_rejects_ambiguous_entries(edges, pinned, match):
+    with pytest.raises(ValueError, match=match):
+        LeaderGraph.from_edges(2, edges, pinned=pinned)
+
+
+def test_from_edges_integral_floats_accepted():
+    # 2.0 is an exact agent id (e.g. from a TOML/JSON float); only non-integers are rejected
+    g = LeaderGraph.from_edges(2, [(1.0, 2.0)], pinned=[np.int64(1)])
+    assert g == LeaderGraph.from_edges(2, [(1, 2)], pinned=[1])
