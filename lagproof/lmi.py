@@ -73,6 +73,7 @@ __all__ = [
     "riccati_candidate",
     "riccati_candidates",
     "stacking_permutation",
+    "subspace_margin",
     "theorem2_threshold",
 ]
 
@@ -1154,6 +1155,7 @@ def riccati_candidates(
     ratio: float = 10.0,
     refine: int = 3,
     max_tries: int = 16,
+    span: bool = True,
 ) -> Iterator[tuple[str, np.ndarray, float]]:
     """Cheap structured candidates P for Theorem 1's LMI from per-joint Riccati equations.
 
@@ -1165,10 +1167,14 @@ def riccati_candidates(
     the Lyapunov matrix) improves.  Cost: about ``max_tries`` ``N × N`` CAREs per joint
     (``O(N³)`` each, ~0.35 s at N = 128) -- no SDP solve.
 
+    With ``span`` a last candidate is the best P in ``span{X_1, ..., X_n, I}`` of the
+    joints' candidates (:func:`subspace_margin`).
+
     Yields
     ------
     (label, P, float margin)
-        The best candidate of each joint (the margin may be negative).
+        The best candidate of each joint, then the span candidate (margins may be
+        negative).
     """
     H = np.asarray(H, dtype=float)
     if form not in FORMS:
@@ -1179,6 +1185,7 @@ def riccati_candidates(
         raise ValueError(f"H must have shape ({gains.N}, {gains.N}) to match the gains")
     if not ratio > 1:
         raise ValueError(f"ratio must be > 1, got {ratio!r}")
+    found: list[np.ndarray] = []
     for j in range(gains.n):
         data = _riccati_data(H, gains, j, form)
         if data is None:
@@ -1219,4 +1226,118 @@ def riccati_candidates(
             if m is None or m <= before:
                 break
         m, delta, X = best
+        found.append(X)
         yield f"riccati(joint {j + 1}, delta={delta:.3g})", X, m
+    if span and found:
+        # one joint's maximal solution may violate another joint's block (per-agent
+        # gains): the best P in span{X_1, ..., X_n, I} is a small SDP (n + 2 unknowns)
+        P, _t = subspace_margin(H, gains, [*found, np.eye(gains.N)], form, lyapunov)
+        yield (
+            f"riccati-span({len(found)} joints + I)",
+            P,
+            _float_margin(P, H, gains, form, lyapunov),
+        )
+
+
+def subspace_margin(
+    H: Any,
+    gains: Gains,
+    basis: Sequence[np.ndarray],
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    rtol: float = 1e-4,
+    max_newton: int = 200,
+) -> tuple[np.ndarray, float]:
+    """Maximise the joint margin ``t`` over ``P = Σ_i c_i X_i`` for a few given ``X_i``.
+
+    The same problem as :func:`maximise_margin_barrier` restricted to a subspace:
+    ``Φ(P) ⪰ tI``, ``P ⪰ tI`` (and ``Q ⪰ tI``) with ``len(basis) + 1`` unknowns, solved
+    by a dense barrier method (each Newton step: one Cholesky per block and
+    ``len(basis)`` products -- milliseconds at N = 128).  The barrier gap bound
+    ``ν μ`` is driven below ``rtol |t|``.
+
+    Returns
+    -------
+    P : (N, N) ndarray
+        ``Σ c_i X_i`` at the best ``c`` found.
+    t : float
+        Its margin (the minimum eigenvalue over all blocks, in floating point).
+    """
+    H = np.asarray(H, dtype=float)
+    N = gains.N
+    if H.shape != (N, N):
+        raise ValueError(f"H must have shape ({N}, {N}) to match the gains, got {H.shape}")
+    X = [_sym(np.asarray(b, dtype=float)) for b in basis]
+    if not X or any(b.shape != (N, N) for b in X):
+        raise ValueError(f"basis must be a non-empty list of ({N}, {N}) matrices")
+    blocks = _margin_blocks(H, gains, form, lyapunov)
+
+    def lin(terms: list[tuple[np.ndarray, np.ndarray]], P: np.ndarray) -> np.ndarray:
+        out = sum(A @ P @ B.T for A, B in terms)
+        return out + out.T
+
+    F = [C for C, _ in blocks]
+    L = [[lin(terms, b) for b in X] for _, terms in blocks]  # L[k][i] = block k of X_i
+    m = len(X)
+    nu = sum(C.shape[0] for C in F)
+
+    def mats(c: np.ndarray, t: float) -> list[np.ndarray]:
+        return [
+            Fk + sum(ci * Lki for ci, Lki in zip(c, Lk, strict=True)) - t * np.eye(Fk.shape[0])
+            for Fk, Lk in zip(F, L, strict=True)
+        ]
+
+    def chol(Ms: list[np.ndarray]) -> list[np.ndarray] | None:
+        try:
+            return [np.linalg.cholesky(M) for M in Ms]
+        except np.linalg.LinAlgError:
+            return None
+
+    def margin(c: np.ndarray) -> float:
+        return float(min(np.linalg.eigvalsh(M).min() for M in mats(c, 0.0)))
+
+    def f(Ls: list[np.ndarray], t: float, mu: float) -> float:  # barrier objective
+        return -t / mu - 2 * sum(np.log(np.diag(M)).sum() for M in Ls)
+
+    # start: the best single basis element (scaled), t strictly below its margin
+    c = max((np.eye(m)[i] for i in range(m)), key=margin)
+    t = margin(c)
+    t -= max(1.0, abs(t))
+    mu, steps = 1.0, 0
+    while steps < max_newton:
+        for _ in range(50):
+            Ls = chol(mats(c, t))
+            g = np.zeros(m + 1)
+            Hs = np.zeros((m + 1, m + 1))
+            g[m] = -1.0 / mu
+            for Lk_chol, Lk in zip(Ls, L, strict=True):
+                Minv = np.linalg.inv(Lk_chol)
+                Minv = Minv.T @ Minv
+                Y = [Minv @ Li for Li in Lk] + [-Minv]  # derivative of M w.r.t. (c, t)
+                for i in range(m + 1):
+                    g[i] -= np.trace(Y[i])
+                    for k in range(i, m + 1):
+                        Hs[i, k] += np.sum(Y[i] * Y[k].T)
+            Hs = np.triu(Hs) + np.triu(Hs, 1).T
+            steps += 1
+            try:
+                dx = -np.linalg.solve(Hs, g)
+            except np.linalg.LinAlgError:
+                dx = -np.linalg.lstsq(Hs, g, rcond=None)[0]
+            dec = float(-g @ dx)
+            if dec / 2 < 1e-6:
+                break
+            f0, s = f(Ls, t, mu), 1.0
+            while s > 1e-12:
+                Ln = chol(mats(c + s * dx[:m], t + s * dx[m]))
+                if Ln is not None and f(Ln, t + s * dx[m], mu) <= f0 - 0.25 * s * dec:
+                    break
+                s *= 0.5
+            c, t = c + s * dx[:m], t + s * dx[m]
+            if (dec / 2 < _CENTER_TOL and s == 1.0) or steps >= max_newton:
+                break
+        if nu * mu <= rtol * max(abs(t), 1e-12):
+            break
+        mu /= _MU_FACTOR
+    P = _sym(sum(ci * b for ci, b in zip(c, X, strict=True)))
+    return P, margin(c)

@@ -348,3 +348,14 @@ def test_certify_feasible_bad_input():
         certify_feasible(prob, routes=())
     with pytest.raises(ValueError, match="decimals"):
         certify_feasible(prob, decimals=0)
+
+
+def test_certify_feasible_per_agent_gains_via_span():
+    base = _bench_problem(8)
+    rng = np.random.default_rng(2)
+    g = base.gains()
+    gains = Gains(*(np.round(x * rng.uniform(0.7, 1.3, x.shape), 4) for x in (g.K1, g.K2, g.beta)))
+    prob = ExactProblem.from_floats(base.H_float(), gains, "derived", "PH")
+    res = certify_feasible(prob, routes=("riccati",))
+    assert res.proven and res.route.startswith("riccati-span")
+    assert check_certificate(res.certificate).valid

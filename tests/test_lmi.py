@@ -25,9 +25,17 @@ from lagproof.lmi import (
     riccati_candidate,
     riccati_candidates,
     stacking_permutation,
+    subspace_margin,
     theorem2_threshold,
 )
-from paper_repro.checks.graphs_lmi import example1_gains, example1_readings
+from paper_repro.checks.graphs_lmi import (
+    commuting_counterexample,
+    exact_form_comparison,
+    example1_form_comparisons,
+    example1_gains,
+    example1_readings,
+    vdot2_closed_loop,
+)
 from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
 
 #: Float tolerance for algebraic identities between matrices of size <= 64.
@@ -48,18 +56,6 @@ def _random_case(seed: int, N: int, n: int, shared: bool = False):
     return g.H, P, gains
 
 
-def _vdot2_closed_loop(P, H, gains, xi, r):
-    """V̇2 of eq. (10) computed directly from the closed loop of law (3) (K3 = 0, f = 0)."""
-    n = gains.n
-    Hn, Pn = np.kron(H, np.eye(n)), np.kron(P, np.eye(n))
-    K1, K2, b = gains.matrix("K1"), gains.matrix("K2"), gains.matrix("beta")
-    dxi = r - K1 @ Hn @ xi  # r = ξ̇ + K1(H⊗I)ξ
-    eta = K2 @ Hn @ xi + r
-    ddxi = -b @ eta  # law (3): ξ̈ = -β η (+ K3 and disturbance terms)
-    deta = (K1 + K2) @ Hn @ dxi + ddxi
-    return xi @ Pn @ dxi + eta @ deta
-
-
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 10_000), st.integers(1, 5), st.integers(1, 3))
 def test_derived_phi_is_the_vdot2_quadratic_form(seed, N, n):
@@ -68,7 +64,7 @@ def test_derived_phi_is_the_vdot2_quadratic_form(seed, N, n):
     xi, r = rng.standard_normal(N * n), rng.standard_normal(N * n)
     F = phi(P, H, gains, "derived")
     zeta = np.concatenate([xi, r])
-    lhs = _vdot2_closed_loop(P, H, gains, xi, r)
+    lhs = vdot2_closed_loop(P, H, gains, xi, r)
     assert lhs == pytest.approx(-zeta @ F @ zeta, rel=1e-9, abs=1e-9)
     assert np.allclose(F, F.T, atol=0)
 
@@ -110,20 +106,40 @@ def _sympy_ops():
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.integers(0, 10_000), st.integers(1, 5), st.integers(1, 3))
-def test_printed_equals_derived_iff_gains_shared(seed, N, n):
-    H, P, shared = _random_case(seed, N, n, shared=True)
-    assert np.allclose(phi(P, H, shared, "printed"), phi(P, H, shared, "derived"), atol=ATOL)
-    _, _, per_agent = _random_case(seed, N, n)
+@given(st.integers(0, 10_000), st.integers(1, 5), st.integers(1, 3), st.booleans())
+def test_printed_equals_derived_iff_symmetric_part_zero(seed, N, n, identity_H):
+    # Φ_printed - Φ_derived = [[S, 0], [0, 0]], S = sym((K1(P⊗I) - (P⊗I)K1)(H⊗I)); so the
+    # forms differ iff S != 0.  H = I makes S = 0 for any per-agent K1 and non-diagonal P.
+    H, P, per_agent = _random_case(seed, N, n)
+    if identity_H:
+        H = np.eye(N)
     diff = phi(P, H, per_agent, "printed") - phi(P, H, per_agent, "derived")
-    # only A's first term differs: sym(K1 (P⊗I)(H⊗I) - (P⊗I) K1 (H⊗I))
     K1, Hn, Pn = per_agent.matrix("K1"), np.kron(H, np.eye(n)), np.kron(P, np.eye(n))
-    X = K1 @ Pn @ Hn - Pn @ K1 @ Hn
+    X = (K1 @ Pn - Pn @ K1) @ Hn
+    S = (X + X.T) / 2
     expected = np.zeros_like(diff)
-    expected[: N * n, : N * n] = (X + X.T) / 2
+    expected[: N * n, : N * n] = S
     assert np.allclose(diff, expected, atol=ATOL)
-    if N > 1:  # generic per-agent gains do not commute with P⊗I
-        assert np.abs(X).max() > 1e-6
+    assert (np.abs(S).max() > 1e-8) == (np.abs(diff).max() > 1e-8)
+    # shared per-joint gains commute with P⊗I: S = 0 and the forms agree
+    _, _, shared = _random_case(seed, N, n, shared=True)
+    assert np.allclose(phi(P, H, shared, "printed"), phi(P, H, shared, "derived"), atol=ATOL)
+
+
+def test_printed_vs_derived_exact_and_commuting_not_necessary():
+    cex = commuting_counterexample()
+    # K1 does not commute with P⊗I, yet the symmetric part and hence Δ vanish exactly
+    assert cex.commutator_max > 0 and cex.sym_part_fro == 0 and cex.max_abs_diff == 0
+    assert cex.diff_is_sym_part
+    comps = {c.label: c for c in example1_form_comparisons()}
+    assert all(c.diff_is_sym_part for c in comps.values())
+    for c in comps.values():
+        assert (c.sym_part_fro > 0) == (c.max_abs_diff > 0)
+    assert comps["per-joint"].max_abs_diff == 0 and comps["per-agent-pairs"].max_abs_diff > 0
+    # a generic H and per-agent K1 give S != 0 (the condition is not vacuous)
+    H, P, gains = _random_case(5, 3, 2)
+    generic = exact_form_comparison(P, H, gains)
+    assert generic.sym_part_fro > 0 and generic.max_abs_diff > 0
 
 
 def test_remark1_is_printed_form_with_scalar_gains():
@@ -286,13 +302,43 @@ def test_barrier_matches_clarabel_random_per_agent_gains():
         assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL, abs=1e-10)
 
 
-def test_blas_threads_restores():
-    import ctypes  # noqa: F401  (the context manager uses it; make sure it imports)
+def _openblas_thread_getters():
+    """Read the OpenBLAS thread counts directly (threadpoolctl is not installed)."""
+    import ctypes
+    import re
+    import sys
+    from pathlib import Path
 
-    with blas_threads(1) as pools:
-        assert pools >= 0
-    with blas_threads(1) as again:
-        assert again == pools
+    if not sys.platform.startswith("linux"):
+        pytest.skip("blas_threads reads /proc/self/maps (Linux only)")
+    getters = []
+    maps = Path("/proc/self/maps").read_text()
+    for path in sorted(set(re.findall(r"(/\S*openblas\S*\.so\S*)", maps))):
+        lib = ctypes.CDLL(path)
+        for name in (
+            "scipy_openblas_get_num_threads64_",
+            "openblas_get_num_threads64_",
+            "scipy_openblas_get_num_threads",
+            "openblas_get_num_threads",
+        ):
+            if hasattr(lib, name):
+                getters.append(getattr(lib, name))
+                break
+    return getters
+
+
+def test_blas_threads_restores():
+    getters = _openblas_thread_getters()
+    assert getters, "numpy/scipy should have loaded OpenBLAS"
+    before = [g() for g in getters]
+    with blas_threads(2) as outer:
+        assert outer == len(getters)
+        assert [g() for g in getters] == [2] * len(getters)
+        with blas_threads(1):
+            assert [g() for g in getters] == [1] * len(getters)
+        # the inner context restores the outer setting, not a default
+        assert [g() for g in getters] == [2] * len(getters)
+    assert [g() for g in getters] == before
 
 
 def test_barrier_bad_input():
@@ -377,3 +423,39 @@ def test_barrier_stop_at_is_a_phase_one():
     # an unreachable stop level runs to the optimum as before
     same = maximise_margin_barrier(H, gains, lyapunov="PH", stop_at=2 * full.t)
     assert same.status == "optimal" and same.t == pytest.approx(full.t, rel=1e-12)
+
+
+def test_subspace_margin_recovers_the_optimum_in_its_span():
+    H, gains = _bench_case(8)
+    opt = maximise_margin_barrier(H, gains, lyapunov="PH")
+    rng = np.random.default_rng(1)
+    X = rng.standard_normal((8, 8))
+    # the optimum lies in span{P*, I, X Xᵀ}: the subspace margin must reach it
+    P, t = subspace_margin(H, gains, [np.eye(8), X @ X.T, opt.P], lyapunov="PH")
+    assert t == pytest.approx(opt.t, rel=1e-3)
+    assert t <= opt.t * (1 + 1e-9)  # never above the true optimum
+    lam = min(np.linalg.eigvalsh(B).min() for B in phi_blocks(P, H, gains))
+    lam = min(lam, np.linalg.eigvalsh(P).min(), np.linalg.eigvalsh(lyapunov_matrix(P, H)).min())
+    assert t == pytest.approx(lam, rel=1e-9)
+    with pytest.raises(ValueError, match="basis"):
+        subspace_margin(H, gains, [])
+    with pytest.raises(ValueError, match="basis"):
+        subspace_margin(H, gains, [np.eye(3)])
+
+
+def test_riccati_span_candidate_for_per_agent_gains():
+    # per-agent gains: each joint's maximal Riccati solution violates the other joint's
+    # block, while their span (with I) contains a feasible P
+    H, shared = _bench_case(8)
+    rng = np.random.default_rng(0)
+    gains = Gains(
+        *(
+            np.round(g * rng.uniform(0.7, 1.3, g.shape), 4)
+            for g in (shared.K1, shared.K2, shared.beta)
+        )
+    )
+    cands = list(riccati_candidates(H, gains, lyapunov="PH"))
+    labels = [c[0] for c in cands]
+    assert labels[-1].startswith("riccati-span") and len(cands) == gains.n + 1
+    assert cands[-1][2] > 0 and cands[-1][2] >= max(c[2] for c in cands[:-1])
+    assert len(list(riccati_candidates(H, gains, span=False))) == gains.n
