@@ -44,6 +44,10 @@ from paper_repro.checks.graphs_lmi import (
 )
 from paper_repro.data import EXAMPLE1, H_PRINTED
 
+#: Float slack when comparing a proven (exact) lower bound with a float eigenvalue of the
+#: same rational matrix (eigvalsh round-off on matrices of norm O(1)).
+CERT_ATOL = 1e-12
+
 
 def _fm(rows) -> fmpq_mat:
     return fmpq_mat(
@@ -150,7 +154,11 @@ def test_example1_best_margin_certified():
     margins = example1_margins()
     assert all(v["proven"] for v in margins.values())
     for v in margins.values():
-        assert 0 < v["margin_lower_bound"] <= v["t_solver"] * (1 + 1e-6)
+        # guaranteed: each proven bound lies below the true smallest eigenvalue at the
+        # certified (rounded) P -- not below the solver's t, which is min over Φ, P and Q
+        assert 0 < v["margin_lower_bound"] <= v["lambda_min_phi"] + CERT_ATOL
+        assert 0 < v["P_lower_bound"] <= v["lambda_min_P"] + CERT_ATOL
+        assert 0 < v["Q_lower_bound"] <= v["lambda_min_Q"] + CERT_ATOL
 
 
 def test_certificate_round_trip_and_tamper(tmp_path):

@@ -328,16 +328,22 @@ def _openblas_thread_getters():
 
 
 def test_blas_threads_restores():
+    import os
+
     getters = _openblas_thread_getters()
     assert getters, "numpy/scipy should have loaded OpenBLAS"
     before = [g() for g in getters]
     with blas_threads(2) as outer:
         assert outer == len(getters)
-        assert [g() for g in getters] == [2] * len(getters)
+        # a pool may cap the request (SCS's bundled OpenBLAS stays at 1 here)
+        mid = [g() for g in getters]
+        assert all(1 <= v <= 2 for v in mid)
+        if (os.cpu_count() or 1) > 1:
+            assert any(v == 2 for v in mid), "restoring 1 -> 1 would prove nothing"
         with blas_threads(1):
             assert [g() for g in getters] == [1] * len(getters)
         # the inner context restores the outer setting, not a default
-        assert [g() for g in getters] == [2] * len(getters)
+        assert [g() for g in getters] == mid
     assert [g() for g in getters] == before
 
 

@@ -8,23 +8,32 @@ number of printed digits.
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from fractions import Fraction
 from functools import cache
 
 import numpy as np
+from flint import fmpq, fmpq_mat
 from scipy.linalg import solve_continuous_lyapunov
 
+# private helpers of lagproof.certify (exact rational matrices); imported once here
 from lagproof.certify import (
     ExactProblem,
+    _diag,
+    _fmpq_mat,
+    _kron_eye,
+    _to_float_array,
     certify,
     exact_lyapunov,
     exact_phi_blocks,
     exact_phi_full,
     prove_pd,
+    rationalise,
     refute,
     to_fraction,
 )
-from lagproof.graphs import LeaderGraph
+from lagproof.graphs import LeaderGraph, laplacian_matrix
 from lagproof.lmi import (
     Gains,
     lyapunov_matrix,
@@ -37,12 +46,26 @@ from lagproof.lmi import (
 from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
 from paper_repro.ledger import Claim, Reading, verdict
 
-__all__ = ["LAYOUTS", "claims", "example1_gains", "example1_readings", "reading_tolerance"]
+__all__ = [
+    "LAYOUTS",
+    "VDOT_RTOL",
+    "FormComparison",
+    "VdotCheck",
+    "claims",
+    "commuting_counterexample",
+    "exact_form_comparison",
+    "example1_form_comparisons",
+    "example1_gains",
+    "example1_readings",
+    "reading_tolerance",
+    "vdot2_closed_loop",
+    "vdot2_quadratic_form_check",
+]
 
 NB = "notebooks/02_lmi_feasibility.ipynb"
 T_GRAPH = "tests/test_graphs.py::test_printed_H_reconstruction"
 T_STABLE = "tests/test_graphs.py::test_H_positive_stable_iff_spanning_tree"
-T_FORMS = "tests/test_lmi.py::test_printed_equals_derived_iff_gains_shared"
+T_FORMS = "tests/test_lmi.py::test_printed_equals_derived_iff_symmetric_part_zero"
 T_VDOT = "tests/test_lmi.py::test_derived_phi_is_the_vdot2_quadratic_form"
 T_SYMPY = "tests/test_lmi.py::test_derived_phi_exact_identity_sympy"
 T_REM1 = "tests/test_lmi.py::test_remark1_is_printed_form_with_scalar_gains"
@@ -107,6 +130,175 @@ def reading_tolerance(gains: Gains, H: np.ndarray, b_factor: float = 0.5) -> flo
     return 5e-5 + dP * (gains.K1.max() * np.linalg.norm(H, 2) + b_factor)
 
 
+# ----------------------------------------------- Φ printed vs derived (Sect. 3.1)
+#: Relative tolerance for ``V̇2(ζ) = -ζᵀΦζ`` at random ζ: both sides are sums of O(10²)
+#: float products of O(1) entries, so agreement to ~1e-14 is expected; 1e-9 leaves room
+#: for larger N, n while a wrong form misses by O(1e-3) relative or more.  (The exact
+#: identity is checked symbolically in tests/test_lmi.py.)
+VDOT_RTOL = 1e-9
+
+
+def vdot2_closed_loop(P, H, gains: Gains, xi: np.ndarray, r: np.ndarray) -> float:
+    """V̇2 of eq. (10) evaluated directly from the closed-loop error dynamics of law (3).
+
+    With ``K3 = 0`` and no disturbance, ``V2 = ½ξᵀ(P⊗I)ξ + ½ηᵀη`` and ``r = ξ̇ +
+    K1(H⊗I)ξ``, ``η = K2(H⊗I)ξ + r``, ``ξ̈ = -βη`` (law (3)); so
+    ``V̇2 = ξᵀ(P⊗I)ξ̇ + ηᵀη̇`` with ``η̇ = (K1 + K2)(H⊗I)ξ̇ + ξ̈``.  No Kronecker
+    commutation is used, so this is an independent route to Φ.
+
+    Parameters
+    ----------
+    P : (N, N) array
+    H : (N, N) array
+    gains : Gains
+    xi, r : (N n,) arrays
+        ζ = [ξ; r], agent-major.
+    """
+    n = gains.n
+    Hn, Pn = np.kron(H, np.eye(n)), np.kron(P, np.eye(n))
+    K1, K2, b = gains.matrix("K1"), gains.matrix("K2"), gains.matrix("beta")
+    dxi = r - K1 @ Hn @ xi
+    eta = K2 @ Hn @ xi + r
+    ddxi = -b @ eta
+    deta = (K1 + K2) @ Hn @ dxi + ddxi
+    return float(xi @ Pn @ dxi + eta @ deta)
+
+
+@dataclass(frozen=True)
+class VdotCheck:
+    """Whether ``V̇2(ζ) = -ζᵀΦζ`` at seeded random ζ (eq. (10)).
+
+    Attributes
+    ----------
+    form : str
+        The Φ compared (``"derived"`` or ``"printed"``).
+    samples : int
+    max_rel_err : float
+        ``max |V̇2 + ζᵀΦζ| / max(1, |V̇2|, |ζᵀΦζ|)`` over the samples.
+    holds : bool
+        ``max_rel_err <= VDOT_RTOL``.
+    """
+
+    form: str
+    samples: int
+    max_rel_err: float
+    holds: bool
+
+
+def vdot2_quadratic_form_check(
+    P, H, gains: Gains, form: str = "derived", seed: int = 0, samples: int = 8
+) -> VdotCheck:
+    """Compare :func:`vdot2_closed_loop` with ``-ζᵀΦζ`` at ``samples`` seeded random ζ."""
+    if samples < 1:
+        raise ValueError(f"samples must be >= 1, got {samples}")
+    H = np.asarray(H, dtype=float)
+    F = phi(P, H, gains, form)
+    m = gains.N * gains.n
+    rng = np.random.default_rng(seed)
+    err = 0.0
+    for _ in range(samples):
+        z = rng.standard_normal(2 * m)
+        lhs = vdot2_closed_loop(P, H, gains, z[:m], z[m:])
+        rhs = -float(z @ F @ z)
+        err = max(err, abs(lhs - rhs) / max(1.0, abs(lhs), abs(rhs)))
+    return VdotCheck(form, samples, err, err <= VDOT_RTOL)
+
+
+@dataclass(frozen=True)
+class FormComparison:
+    """Printed versus derived Φ of Sect. 3.1 for one (P, H, gains), decided exactly.
+
+    Attributes
+    ----------
+    label : str
+    shared_per_joint : bool
+        All agents share each joint's gains.
+    K1_joint1 : tuple of float
+        Joint-1 entry of K1 per agent.
+    max_abs_diff : Fraction
+        Exact ``max |Φ_printed - Φ_derived|``.
+    sym_part_fro : float
+        Frobenius norm of ``S = sym((K1(P⊗I) - (P⊗I)K1)(H⊗I))`` (exact sum of squares,
+        then one square root).
+    commutator_max : Fraction
+        Exact ``max |K1(P⊗I) - (P⊗I)K1|``.
+    diff_is_sym_part : bool
+        ``Φ_printed - Φ_derived == [[S, 0], [0, 0]]`` exactly (so the forms agree iff
+        ``S = 0``; commuting is sufficient, not necessary).
+    """
+
+    label: str
+    shared_per_joint: bool
+    K1_joint1: tuple[float, ...]
+    max_abs_diff: Fraction
+    sym_part_fro: float
+    commutator_max: Fraction
+    diff_is_sym_part: bool
+
+
+def _frac_entries(M: fmpq_mat) -> list[Fraction]:
+    return [Fraction(int(x.p), int(x.q)) for row in M.tolist() for x in row]
+
+
+def exact_form_comparison(P, H, gains: Gains, label: str = "") -> FormComparison:
+    """Decide exactly where Φ_printed and Φ_derived (Sect. 3.1, eq. (10)) differ.
+
+    The two differ only in A's first term, ``K1((PH)⊗I) = K1(P⊗I)(H⊗I)`` printed versus
+    ``(P⊗I)K1(H⊗I)`` from V̇1 (eq. (6)); after symmetrisation the difference is
+    ``S = sym((K1(P⊗I) - (P⊗I)K1)(H⊗I))`` in the (ξ, ξ) block.
+    """
+    pp = ExactProblem.from_floats(H, gains, "printed", lyapunov=None)
+    pd = ExactProblem.from_floats(H, gains, "derived", lyapunov=None)
+    R = tuple(tuple(to_fraction(x) for x in row) for row in np.asarray(P).tolist())
+    D = exact_phi_full(pp, R) - exact_phi_full(pd, R)
+    n, m = pp.n, pp.N * pp.n
+    K1 = _diag([x for row in pp.K1 for x in row])
+    Pn, Hn = _kron_eye(R, n), _kron_eye(pp.H, n)
+    C = K1 * Pn - Pn * K1
+    X = C * Hn
+    S = (X + X.transpose()) * fmpq(1, 2)
+    Z = fmpq_mat(m, m)
+    expected = fmpq_mat(
+        [list(a) + list(b) for a, b in zip(S.tolist(), Z.tolist(), strict=True)]
+        + [[fmpq(0)] * (2 * m) for _ in range(m)]
+    )
+    s_entries = _frac_entries(S)
+    return FormComparison(
+        label=label,
+        shared_per_joint=bool(gains.shared_per_joint),
+        K1_joint1=tuple(float(x) for x in gains.K1[:, 0]),
+        max_abs_diff=max(abs(x) for x in _frac_entries(D)),
+        sym_part_fro=math.sqrt(float(sum(x * x for x in s_entries))),
+        commutator_max=max(abs(x) for x in _frac_entries(C)),
+        diff_is_sym_part=bool(expected == D),
+    )
+
+
+@cache
+def example1_form_comparisons() -> tuple[FormComparison, ...]:
+    """:func:`exact_form_comparison` at Example 1's printed P and H for every gain layout."""
+    return tuple(
+        exact_form_comparison(EXAMPLE1["P"], H_PRINTED, example1_gains(k), k) for k in LAYOUTS
+    )
+
+
+@cache
+def commuting_counterexample() -> FormComparison:
+    """``H = I``, per-agent K1, non-diagonal P: K1 does not commute with P⊗I, yet Φs agree.
+
+    With ``H = I`` the difference ``K1(P⊗I) - (P⊗I)K1`` is antisymmetric (K1 diagonal,
+    P symmetric), so its symmetric part vanishes: commuting is not necessary.
+    """
+    N, n = 3, 2
+    gains = Gains(
+        np.array([[1.0, 0.5], [2.0, 0.25], [3.0, 1.5]]),
+        np.full((N, n), 0.5),
+        np.full((N, n), 2.0),
+    )
+    P = np.array([[2.0, 1.0, 0.0], [1.0, 2.0, 1.0], [0.0, 1.0, 2.0]])
+    return exact_form_comparison(P, np.eye(N), gains, "H = I, per-agent K1, tridiagonal P")
+
+
 SYMMETRISATIONS = ("as-printed", "B-not-halved", "unsymmetrised-eig")
 
 
@@ -115,8 +307,6 @@ def _variant_exact(problem: ExactProblem, P, variant: str):
     F = exact_phi_full(problem, P)
     if variant == "as-printed":
         return F
-    from flint import fmpq_mat
-
     rows = F.tolist()
     m = len(rows) // 2
     return fmpq_mat(
@@ -211,8 +401,6 @@ def example1_readings() -> tuple[Reading, ...]:
 
 
 def _lam_exact_float(M) -> float:
-    from lagproof.certify import _to_float_array
-
     return float(np.linalg.eigvalsh(_to_float_array(M)).min())
 
 
@@ -225,22 +413,94 @@ def example1_margins() -> dict[str, dict]:
         res = maximise_margin(H_PRINTED, gains, form="derived", lyapunov="PH")
         prob = ExactProblem.from_floats(H_PRINTED, gains, "derived", "PH")
         cert = certify(prob, res.P, decimals=8)
+        c = cert.certificate if cert.proven else None
+        Pr = None if c is None else np.array([[float(x) for x in r] for r in c.P])
         out[layout] = {
             "t_solver": res.t,
             "solver": res.solver,
+            "fallback": res.fallback,
             "proven": cert.proven,
-            "margin_lower_bound": (
-                float(cert.certificate.margin_lower_bound) if cert.proven else None
-            ),
+            "margin_lower_bound": None if c is None else float(c.margin_lower_bound),
+            "P_lower_bound": None if c is None else float(c.P_lower_bound),
+            "Q_lower_bound": None if c is None else float(c.Q_lower_bound),
+            # float spectra at the certified (rounded, rational) P: what the bounds bound
+            "lambda_min_phi": None
+            if Pr is None
+            else float(np.linalg.eigvalsh(phi(Pr, H_PRINTED, gains, "derived")).min()),
+            "lambda_min_P": None if Pr is None else float(np.linalg.eigvalsh(Pr).min()),
+            "lambda_min_Q": None
+            if Pr is None
+            else float(np.linalg.eigvalsh(lyapunov_matrix(Pr, H_PRINTED, "PH")).min()),
         }
     return out
 
 
+@cache
+def example1_unit_normalisation() -> dict:
+    """Margin LMI with ``P ⪰ I`` (per-joint gains): float solver evidence that it fails."""
+    res = maximise_margin(
+        H_PRINTED, example1_gains("per-joint"), form="derived", lyapunov="PH", normalisation="unit"
+    )
+    return {"status": res.status, "feasible": res.feasible, "t": res.t, "solver": res.solver}
+
+
+#: The two places the paper states the arrow convention, as (sender, receiver) maps.
+#: Sect. 2: "the edge (i, j) ... denotes that agent j can obtain information from agent
+#: i" and "a_ij > 0 if (j, i) in E"; Sect. 4: "An arrow from node i to node j indicates
+#: that agent j can obtain position information from agent i".
+def SECT2_EDGE_OF_A(i: int, j: int) -> tuple[int, int]:
+    """Sect. 2: ``a_ij > 0`` iff ``(j, i)`` is an edge."""
+    return (j, i)
+
+
+def SECT2_EDGE_RECEIVER(u: int, v: int) -> int:
+    """Sect. 2: edge ``(u, v)`` means agent ``v`` obtains information from ``u``."""
+    return v
+
+
+def SECT4_ARROW_RECEIVER(u: int, v: int) -> int:
+    """Sect. 4: an arrow ``u -> v`` means agent ``v`` obtains position information from ``u``."""
+    return v
+
+
+def _edges_from_printed_H(H) -> tuple[bool, set[tuple[int, int, Fraction]]]:
+    """Independent exact reading of the printed H: is it L + B, and its arrows (j, i, w).
+
+    Row ``i`` of ``L + B`` is the receiving agent (``l_ij = -a_ij``), so an off-diagonal
+    ``h_ij < 0`` is an arrow ``j -> i``; the row sum is ``b_i0`` (arrow ``0 -> i``).
+    """
+    R = [[to_fraction(x) for x in row] for row in np.asarray(H).tolist()]
+    N = len(R)
+    off = [(i, j) for i in range(N) for j in range(N) if i != j]
+    is_LB = all(R[i][j] <= 0 for i, j in off) and all(sum(r) >= 0 for r in R)
+    arrows = {(j + 1, i + 1, -R[i][j]) for i, j in off if R[i][j] != 0}
+    arrows |= {(0, i + 1, sum(R[i])) for i in range(N) if sum(R[i]) != 0}
+    return is_LB, arrows
+
+
 def _graph_claims() -> list[Claim]:
-    g = LeaderGraph.from_H(H_PRINTED)
-    rep = g.report()
-    same = bool(np.array_equal(g.H, H_PRINTED))
-    arrows = [(j, i) for j, i, _ in g.edges()]
+    is_LB, arrows_H = _edges_from_printed_H(H_PRINTED)
+    try:
+        g = LeaderGraph.from_H(H_PRINTED)
+    except ValueError as exc:  # not of the form L + B, or no spanning tree
+        g, why = None, str(exc)
+    if g is None:
+        rep, edges_ok, H_ok, conv_ok = None, False, False, False
+    else:
+        rep = g.report()
+        edges_ok = {(j, i, to_fraction(w)) for j, i, w in g.edges()} == arrows_H
+        # H recomputed from the reconstructed weights through the Laplacian definition
+        H_ok = bool(np.array_equal(laplacian_matrix(g.adjacency) + np.diag(g.pinning), H_PRINTED))
+        # each a_ij > 0 read through Sect. 2's edge definition and Sect. 4's arrow
+        # definition must name the same receiver i (the row of L, as lagproof uses)
+        conv_ok = all(
+            SECT2_EDGE_RECEIVER(*SECT2_EDGE_OF_A(i, j)) == i
+            and SECT4_ARROW_RECEIVER(*SECT2_EDGE_OF_A(i, j)) == i
+            for i, j in np.argwhere(g.adjacency > 0).tolist()
+        )
+        why = rep.message
+    tree = rep is not None and rep.has_spanning_tree
+    arrows = [(j, i) for j, i, _ in sorted(arrows_H)]
     return [
         Claim(
             id="fig1-graph-from-h",
@@ -249,37 +509,58 @@ def _graph_claims() -> list[Claim]:
                 "The printed H is L + B of a directed graph with non-negative weights whose "
                 "leader-augmented graph has a spanning tree rooted at the leader (Fig. 1)."
             ),
-            status=verdict(same and rep.has_spanning_tree),
+            status=verdict(is_LB and tree and edges_ok and H_ok and conv_ok),
             paper_value="H = [[1,0,0,0],[0,2,0,-1],[0,-1,1,0],[-1,0,-1,2]]",
             reproduced_value={
+                "H is L + B (exact signs)": is_LB,
                 "arrows_j_to_i": arrows,
-                "pinned": list(rep.pinned),
-                "unreachable": list(rep.unreachable),
+                "reconstructed edges = edges read off H exactly": edges_ok,
+                "L + B of the reconstruction = printed H": H_ok,
+                "Sect. 2 and Sect. 4 arrow conventions agree": conv_ok,
+                "spanning tree rooted at the leader": tree,
+                "pinned": [] if rep is None else list(rep.pinned),
+                "unreachable": None if rep is None else list(rep.unreachable),
             },
             evidence=(T_GRAPH, NB),
             notes=(
-                "Reconstructed with a_ij = -h_ij, b_i0 = row sum: the leader pins agents "
-                f"{list(rep.pinned)}; agent 2 receives from 4, agent 3 from 2, agent 4 from 1 "
-                "and 3 (arrow j -> i = agent i obtains information from j, consistent with "
-                "Sect. 2's definition a_ij > 0 iff (j, i) in E and with the Fig. 1 caption)."
+                "Arrows read off the printed H independently (exact rationals: h_ij < 0 is "
+                "j -> i, row sum = b_i0) and compared with LeaderGraph.from_H: "
+                f"{arrows}. {why}. Sect. 2 (edge (i, j): j obtains from i; a_ij > 0 iff "
+                "(j, i) in E) and Sect. 4 (arrow i -> j: j obtains from i) name the same "
+                f"receiver for every arrow: {conv_ok}. Fig. 1 itself is an image not in the "
+                "text, so the drawn arrows are not compared; figures/fig1_topology.png draws "
+                "this reconstruction."
             ),
         ),
         Claim(
             id="sect2-h-positive-stable",
             paper_ref="Sect. 2 (spanning tree => H positive stable), Example 1's H",
             statement="With a spanning tree rooted at the leader, H = L + B is positive stable.",
-            status=verdict(rep.positive_stable and rep.has_spanning_tree),
+            status=(
+                "not_checkable"
+                if rep is None
+                else verdict(rep.positive_stable and rep.has_spanning_tree)
+            ),
             paper_value="positive stable",
-            reproduced_value={
-                "eigenvalues": [[_sig(z.real), _sig(z.imag)] for z in rep.eigenvalues],
-                "leading_minors": [str(m) for m in rep.minors],
-            },
+            reproduced_value=(
+                None
+                if rep is None
+                else {
+                    "eigenvalues": [[_sig(z.real), _sig(z.imag)] for z in rep.eigenvalues],
+                    "leading_minors": [str(m) for m in rep.minors],
+                }
+            ),
             evidence=(T_STABLE, NB),
             notes=(
-                "Decided exactly: H is a Z-matrix with all leading principal minors positive "
-                f"({[str(m) for m in rep.minors]}), hence a nonsingular M-matrix; min Re eig = "
-                f"{_sig(rep.min_real_part)}. The hypothesis test checks 'positive stable iff "
-                "spanning tree' on random graphs."
+                f"Not decided: {why}"
+                if rep is None
+                else (
+                    f"Decided exactly: H is a Z-matrix with leading principal minors "
+                    f"{[str(m) for m in rep.minors]} (all positive: {rep.positive_stable}), "
+                    "i.e. a nonsingular M-matrix iff all are positive; min Re eig = "
+                    f"{_sig(rep.min_real_part)}. The hypothesis test checks 'positive stable "
+                    "iff spanning tree' on random graphs."
+                )
             ),
         ),
     ]
@@ -291,12 +572,29 @@ def _lyapunov_claims() -> list[Claim]:
     P = solve_continuous_lyapunov(H, np.eye(4))
     prob_hp = ExactProblem.from_floats(H, example1_gains(), "derived", "HP")
     Pr = [[Fraction(round(x * 10**6), 10**6) for x in row] for row in (P + P.T) / 2]
-    from lagproof.certify import _fmpq_mat
-
     p_ok = prove_pd(_fmpq_mat(Pr), 0, "ldl").proven
     q_ok = prove_pd(exact_lyapunov(prob_hp, Pr), 0, "ldl").proven
     # a P > 0 with HP + PH^T > 0 but PH + H^T P not > 0 (what eq. (19) needs)
     cex = lyapunov_counterexample()
+    solvable = bool(p_ok and q_ok)
+    if not solvable:
+        # the rounded Lyapunov solution failed its exact check: inconclusive, not a refutation
+        status = "not_checkable"
+        found = "the exact check of the rounded solution of HP + PH^T = I failed (inconclusive)"
+    elif not cex["refuted"]:
+        # a seeded search that finds nothing proves nothing about the other form
+        status = "partially_reproduced"
+        found = (
+            f"the seeded search ({LYAP_SEARCH_TRIES} candidates) found no P > 0 with "
+            "HP + PH^T > 0 and PH + H^T P not > 0: inconclusive, the two forms were not "
+            "shown to differ"
+        )
+    else:
+        status = verdict(True, corrected=True)
+        found = (
+            "the exact counterexample P > 0 satisfies HP + PH^T > 0 while "
+            f"zeta^T (PH + H^T P) zeta = {cex['value']} < 0"
+        )
     return [
         Claim(
             id="sect2-lyapunov-form",
@@ -306,36 +604,38 @@ def _lyapunov_claims() -> list[Claim]:
                 "proofs use xi^T((PH) ⊗ I)xi = (1/2) xi^T((PH + H^T P) ⊗ I) xi, so the "
                 "Lyapunov matrix they need is Q = PH + H^T P."
             ),
-            status=verdict(p_ok and q_ok and cex["refuted"], corrected=True),
+            status=status,
             paper_value="HP + PH^T = Q > 0",
             reproduced_value={
-                "HP+PH^T=I solvable with P>0 (exact)": bool(p_ok and q_ok),
+                "HP+PH^T=I solvable with P>0 (exact)": solvable,
                 "counterexample_P": cex["P"],
                 "lambda_min(HP+PH^T)": cex["lam_hp"],
                 "lambda_min(PH+H^T P)": cex["lam_ph"],
             },
             evidence=(T_LYAP, NB),
             notes=(
-                "Both Lyapunov inequalities are solvable (H and H^T are positive stable), but "
-                "they are different conditions: the exact counterexample P > 0 satisfies "
-                "HP + PH^T > 0 while zeta^T (PH + H^T P) zeta = "
-                f"{cex['value']} < 0. Correction: state Q = PH + H^T P (equivalently a "
-                "Lyapunov equation for H^T). For Example 2's P = 0.23 I the two coincide."
+                "HP + PH^T = I with P > 0 (rounded to 6 decimals, exact LDL^T): "
+                f"{'proven' if solvable else 'not proven'}. Whether it is the condition the "
+                f"proofs need: {found}. Correction: state Q = PH + H^T P (equivalently a "
+                "Lyapunov equation for H^T). For scalar P (Example 2's 0.23 I) the two "
+                "coincide."
             ),
         )
     ]
 
 
+#: Candidates tried by :func:`lyapunov_counterexample` before giving up (inconclusive).
+LYAP_SEARCH_TRIES = 1000
+
+
 @cache
 def lyapunov_counterexample() -> dict:
     """Seeded search for P > 0 with HP + PHᵀ ≻ 0 but PH + HᵀP ⊁ 0 (exact, printed H)."""
-    from lagproof.certify import _fmpq_mat
-
     H = H_PRINTED
     prob_hp = ExactProblem.from_floats(H, example1_gains(), "derived", "HP")
     prob_ph = ExactProblem.from_floats(H, example1_gains(), "derived", "PH")
     rng = np.random.default_rng(0)
-    for _ in range(1000):
+    for _ in range(LYAP_SEARCH_TRIES):
         v = rng.standard_normal((4, 1))
         P = solve_continuous_lyapunov(H, v @ v.T + 0.01 * np.eye(4))
         Pr = [[Fraction(round(x * 1000), 1000) for x in row] for row in (P + P.T) / 2]
@@ -367,28 +667,32 @@ def lyapunov_counterexample() -> dict:
 
 def _phi_claims() -> list[Claim]:
     P = EXAMPLE1["P"]
-    shared = example1_gains("per-joint")
-    literal = example1_gains("per-agent-pairs")
-    d_shared = float(
-        np.abs(phi(P, H_PRINTED, shared, "printed") - phi(P, H_PRINTED, shared, "derived")).max()
-    )
-    d_lit = float(
-        np.abs(phi(P, H_PRINTED, literal, "printed") - phi(P, H_PRINTED, literal, "derived")).max()
-    )
-    m = 2 * EXAMPLE1["N"] * EXAMPLE1["n"] // 2
-    Fa, Fb = phi(P, H_PRINTED, literal, "derived"), phi(P, H_PRINTED, literal, "printed")
-    bd_same = bool(
-        np.allclose(Fa[:m, m:], Fb[:m, m:], atol=1e-14)
-        and np.allclose(Fa[m:, m:], Fb[m:, m:], atol=1e-14)
-    )
-    agree_shared = d_shared < 1e-14
-    differ_literal = d_lit > 1e-6
+    comps = {c.label: c for c in example1_form_comparisons()}
+    cex = commuting_counterexample()
+    # Φ_printed - Φ_derived is exactly [[S, 0], [0, 0]] in every case, so "Φs agree" is
+    # decided by S = 0; the counterexample shows S = 0 without K1 commuting with P⊗I
+    diff_is_S = all(c.diff_is_sym_part for c in (*comps.values(), cex))
+    cex_shows = cex.commutator_max > 0 and cex.max_abs_diff == 0
+    agree_shared = comps["per-joint"].max_abs_diff == 0
+    differ_literal = comps["per-agent-pairs"].max_abs_diff > 0
+    # which Φ is V̇2's quadratic form (eq. (10)), from the closed-loop dynamics of law (3)
+    vdot = {
+        (k, form): vdot2_quadratic_form_check(P, H_PRINTED, example1_gains(k), form)
+        for k in LAYOUTS
+        for form in ("derived", "printed")
+    }
+    derived_is_vdot = all(v.holds for (_, f), v in vdot.items() if f == "derived")
+    printed_fails = [k for (k, f), v in vdot.items() if f == "printed" and not v.holds]
     k, b = 0.3, 2.0
     rem = float(
         np.abs(
             phi_remark1(P, H_PRINTED, k, b, 2)
             - phi(P, H_PRINTED, Gains.shared(4, [k, k], [k, k], [b, b]), "printed")
         ).max()
+    )
+    comm = ", ".join(
+        f"{c.label}: ||S||_F = {_sig(c.sym_part_fro, 4)}, max|Δ| = {_sig(float(c.max_abs_diff), 4)}"
+        for c in comps.values()
     )
     return [
         Claim(
@@ -398,20 +702,38 @@ def _phi_claims() -> list[Claim]:
                 "The printed A, B, D give the quadratic form of V̇2 in eq. (10): "
                 "V̇2 = -zeta^T Φ zeta - K3 eta^T(eta∘eta∘sgn eta)."
             ),
-            status=verdict(agree_shared and differ_literal and bd_same, corrected=True),
+            status=verdict(
+                derived_is_vdot and diff_is_S and cex_shows and agree_shared and differ_literal,
+                corrected=True,
+            ),
             paper_value="A = K1[(PH)⊗I_n] + ...",
             reproduced_value={
-                "max|Φ_printed - Φ_derived| (shared per-joint gains)": _sig(d_shared),
-                "max|Φ_printed - Φ_derived| (per-agent gains, Example 1 literal)": _sig(d_lit),
-                "B and D blocks identical": bd_same,
+                "V̇2 = -ζᵀΦ_derived ζ at 8 seeded ζ, every layout": derived_is_vdot,
+                "layouts where V̇2 != -ζᵀΦ_printed ζ": printed_fails,
+                "exact max|Φ_printed - Φ_derived| per layout": {
+                    c.label: str(c.max_abs_diff) for c in comps.values()
+                },
+                "||S||_F per layout": {c.label: _sig(c.sym_part_fro, 6) for c in comps.values()},
+                "Φ_printed - Φ_derived = [[S, 0], [0, 0]] exactly": diff_is_S,
+                "counterexample (H = I): max|[K1, P⊗I]|, max|Δ|": [
+                    str(cex.commutator_max),
+                    str(cex.max_abs_diff),
+                ],
             },
             evidence=(T_FORMS, T_VDOT, T_SYMPY, NB),
             notes=(
-                "Only A's first term is wrong in general: V̇1 (eq. (6)) is "
-                "-xi^T (P⊗I) K1 (H⊗I) xi, printed as -xi^T K1((PH)⊗I) xi. They agree iff "
-                "K1 commutes with P⊗I (e.g. identical gains across agents, K1 = I_N ⊗ diag(k1), "
-                "or diagonal P). B and D are exactly right. Also, with any diagonal gains Φ "
-                "splits by a permutation into n blocks of size 2N sharing P."
+                "V̇2 evaluated from the closed-loop error dynamics of law (3) (K3 = 0, f = 0) "
+                "at 8 seeded random ζ agrees with -ζᵀΦζ for the derived Φ under every layout "
+                f"(relative tolerance {VDOT_RTOL:g}: {derived_is_vdot}); the printed Φ misses "
+                f"it for {printed_fails or 'no layout'}. Only A's first term differs: V̇1 "
+                "(eq. (6)) gives (P⊗I)K1(H⊗I), printed K1((PH)⊗I). Exactly, "
+                "Φ_printed - Φ_derived = [[S, 0], [0, 0]] with S = sym((K1(P⊗I) - (P⊗I)K1)"
+                f"(H⊗I)) ({diff_is_S}), so the forms agree iff S = 0. Commuting K1 with P⊗I "
+                "(shared per-joint gains, or diagonal P) is sufficient, not necessary: for "
+                f"{cex.label} the commutator has max entry {cex.commutator_max} but "
+                f"max|Δ| = {cex.max_abs_diff}. Example 1 at the printed P: {comm}. B and D "
+                "are exactly right. With any diagonal gains Φ splits by a permutation into n "
+                "blocks of size 2N sharing P."
             ),
         ),
         Claim(
@@ -420,9 +742,12 @@ def _phi_claims() -> list[Claim]:
             statement="Remark 1's A, B, D are Sect. 3.1's with scalar gains.",
             status=verdict(rem < 1e-12),
             paper_value="A = k(PH)⊗I + 2k^3(H^T H^2)⊗I + k^2 β (H^T H)⊗I, ...",
-            reproduced_value={"max|Φ_remark1 - Φ_sect3.1|": _sig(rem)},
+            reproduced_value={"max|Φ_remark1 - Φ_sect3.1| < 1e-12": rem < 1e-12},
             evidence=(T_REM1,),
-            notes="Scalar gains commute with everything, so Remark 1 is also the derived Φ.",
+            notes=(
+                "Float comparison at Example 1's P with k = 0.3, β = 2 (round-off only). "
+                "Scalar gains commute with everything, so Remark 1 is also the derived Φ."
+            ),
         ),
     ]
 
@@ -435,12 +760,13 @@ def _example1_claims() -> list[Claim]:
     intended = next(r for r in readings if r.name == "per-joint | H | Phi derived | as-printed")
     repro = [r.name for r in readings if r.status == "reproduced"]
     joint1 = next(r for r in readings if r.name.startswith("per-joint | H | joint 1 block"))
+    joint2 = next(r for r in readings if r.name.startswith("per-joint | H | joint 2 block"))
+    tol_joint = reading_tolerance(example1_gains("per-joint"), H_PRINTED)
+    j1_dist = abs(joint1.value["lambda_min"] - target)
     nearest = min(readings, key=lambda r: abs(r.value["lambda_min"] - target))
     # P, HP + PH^T, PH + H^T P for the printed P (exact)
     prob = ExactProblem.from_floats(H_PRINTED, example1_gains(), "derived", "PH")
     Pex = [[to_fraction(x) for x in row] for row in P]
-    from lagproof.certify import _fmpq_mat
-
     p_ok = prove_pd(_fmpq_mat(Pex), 0, "ldl").proven
     qs = {}
     for which in ("HP", "PH"):
@@ -451,6 +777,20 @@ def _example1_claims() -> list[Claim]:
         )
     margins = example1_margins()
     all_proven = all(v["proven"] for v in margins.values())
+    solvers = sorted(
+        {v["solver"] + (f" ({v['fallback']})" if v["fallback"] else "") for v in margins.values()}
+    )
+    unit = example1_unit_normalisation()
+    unit_text = (
+        f"with P ⪰ I instead, the solver ({unit['solver']}, status {unit['status']}) reports "
+        f"max t = {_sig(unit['t'], 3) if unit['t'] is not None else None}, i.e. "
+        + ("feasible" if unit["feasible"] else "no P ⪰ I with Φ(P) ≻ 0")
+        + " (float solver evidence only, not an exact infeasibility proof)"
+    )
+    lyap_text = "; ".join(
+        f"{name} ≻ 0 {'proven' if ok else 'NOT proven'}"
+        for name, ok in (("P", p_ok), ("HP + PH^T", qs["HP"][0]), ("PH + H^T P", qs["PH"][0]))
+    )
     return [
         Claim(
             id="ex1-lambda-min-phi",
@@ -479,8 +819,12 @@ def _example1_claims() -> list[Claim]:
                 f"{nearest.value['lambda_min']}. Tolerance = 5e-5 + N·5e-5·(||K1|| ||H|| + "
                 f"1/2) = {_sig(reading_tolerance(example1_gains(), H_PRINTED), 3)} (per-joint) "
                 "from the 4-digit P. With per-joint gains, the joint-1 block alone gives "
-                f"{joint1.value['lambda_min']} (just outside) while the joint-2 block is "
-                "negative: checking one joint only would have hidden the failure."
+                f"{joint1.value['lambda_min']} ({joint1.value['printed_P']}; "
+                f"|λ - 0.0061| = {_sig(j1_dist, 3)} "
+                f"{'<=' if j1_dist <= tol_joint else '>'} tolerance "
+                f"{_sig(tol_joint, 3)}) while the joint-2 block gives "
+                f"{joint2.value['lambda_min']} ({joint2.value['printed_P']}); the full Φ is "
+                "decided by the worse block."
             ),
         ),
         Claim(
@@ -495,7 +839,7 @@ def _example1_claims() -> list[Claim]:
                 "lambda_min(PH+H^T P)": qs["PH"][1],
             },
             evidence=(T_PRINTED_P, NB),
-            notes="All three proven exactly (LDL^T pivots of the printed decimals).",
+            notes=f"Exact LDL^T pivots of the printed decimals: {lyap_text}.",
         ),
         Claim(
             id="ex1-phi-feasible-best-margin",
@@ -514,12 +858,14 @@ def _example1_claims() -> list[Claim]:
             },
             evidence=(T_MARGIN, NB),
             notes=(
-                "Maximum of t with Φ(P) ⪰ tI, P ⪰ tI, PH + H^T P ⪰ tI (Clarabel, derived Φ), "
-                "the returned P rounded to 8 decimals and certified exactly (LDL^T pivots "
-                "of Φ - t I). Normalisation 'joint': Φ is affine but not homogeneous in P "
-                "(the ½η^Tη part of V2 has a fixed weight), so no scale of P is imposed; "
-                "P ⪰ I is infeasible for these gains. Feasibility holds under every reading "
-                "although the printed P fails under the per-joint reading."
+                "Maximum of t with Φ(P) ⪰ tI, P ⪰ tI, PH + H^T P ⪰ tI (derived Φ; solver: "
+                f"{', '.join(solvers)}), the returned P rounded to 8 decimals and certified "
+                "exactly (LDL^T pivots of Φ - t I); certified under "
+                f"{[k for k, v in margins.items() if v['proven']]}, not under "
+                f"{[k for k, v in margins.items() if not v['proven']] or 'none'}. "
+                "Normalisation 'joint': Φ is affine but not homogeneous in P (the ½η^Tη part "
+                f"of V2 has a fixed weight), so no scale of P is imposed; {unit_text}. "
+                "Margins rounded to 4 significant digits (solver accuracy)."
             ),
         ),
     ]
@@ -544,9 +890,22 @@ def _example2_claims() -> list[Claim]:
                 )
             )
     main = theorem2_threshold(P, H, eps, "PH", c1, c2)
-    best, _ = minimise_threshold(H, eps, scale=s)
+    best, best_lmi = minimise_threshold(H, eps, scale=s)
     scaled = theorem2_threshold(P / 10, H, eps).threshold
-    homog = abs(scaled - main.threshold / 10) < 1e-12
+    # Theorem 2's c1 exists iff the bound is finite for some P > 0, i.e. some P > 0 has
+    # Q = PH + H^T P > 0: decided exactly at the paper's P = 0.23 I (could fail if H + H^T
+    # were indefinite) and at the threshold-minimising P (rounded to 8 decimals)
+    prob = ExactProblem.from_floats(H, example1_gains(), "derived", "PH")
+    P_ex = [[to_fraction(s) if i == j else Fraction(0) for j in range(4)] for i in range(4)]
+    paper_P_ok = prove_pd(_fmpq_mat(P_ex), 0, "ldl").proven
+    paper_Q_ok = prove_pd(exact_lyapunov(prob, P_ex), 0, "ldl").proven
+    B_ex = [list(r) for r in rationalise(best_lmi.P, 8)]
+    best_ok = (
+        prove_pd(_fmpq_mat(B_ex), 0, "ldl").proven
+        and prove_pd(exact_lyapunov(prob, B_ex), 0, "ldl").proven
+    )
+    # does the paper's P minimise the bound at its own scale? (float: SDP optimum)
+    paper_minimal = main.threshold <= best.threshold * (1 + 1e-6)
     return [
         Claim(
             id="ex2-c1-threshold",
@@ -585,19 +944,31 @@ def _example2_claims() -> list[Claim]:
                 "There exists an appropriate c1 > 0 (c1 > λN(P²)/(ε λ1(Q))) for the algorithm "
                 "to track."
             ),
-            status=verdict(homog and best.threshold <= main.threshold + 1e-9),
+            status=verdict(paper_P_ok and paper_Q_ok),
             paper_value="c1 > λN(P²)/(ε λ1(Q))",
             reproduced_value={
-                "threshold(P/10) / threshold(P)": _sig(scaled / main.threshold),
+                "P = 0.23 I and PH + H^T P ≻ 0 (exact): finite threshold": bool(
+                    paper_P_ok and paper_Q_ok
+                ),
+                "threshold-minimising P ≻ 0, Q ≻ 0 (exact)": bool(best_ok),
+                "threshold(P/10) / threshold(P)": _sig(scaled / main.threshold, 4),
                 "min threshold at λN(P) = 0.23": _sig(best.threshold, 4),
+                "paper's P minimises the threshold at its scale": bool(paper_minimal),
             },
             evidence=(T_EX2, NB),
             notes=(
-                "The bound is homogeneous of degree one in P (λN((sP)²) = s² λN(P²), "
-                "λ1(sQ) = s λ1(Q)), so any c1 > 0 (and any c2 > ε/2 with ε free) satisfies "
-                "it for P small enough: the condition is no restriction on c1. At the "
-                "paper's scale λN(P) = 0.23 the best P (SDP: max λ1(PH + H^T P), 0 ⪯ P ⪯ "
-                f"0.23 I) gives {_sig(best.threshold, 4)} instead of 0.2846."
+                "Decided: a P > 0 with Q = PH + H^T P > 0 exists (exact LDL^T at P = 0.23 I: "
+                f"P {'proven' if paper_P_ok else 'NOT proven'}, Q "
+                f"{'proven' if paper_Q_ok else 'NOT proven'}), so the threshold is finite and "
+                "an appropriate c1 exists. The bound is homogeneous of degree one in P "
+                "(λN((sP)²) = s² λN(P²), λ1(sQ) = s λ1(Q); computed ratio at P/10: "
+                f"{_sig(scaled / main.threshold, 4)}), so any c1 > 0 (and any c2 > ε/2 with ε "
+                "free) satisfies it for P small enough: the condition is no restriction on "
+                "c1. At the paper's scale λN(P) = 0.23 the best P (SDP: max λ1(PH + H^T P), "
+                f"0 ⪯ P ⪯ 0.23 I, solver {best_lmi.solver}) gives {_sig(best.threshold, 4)} "
+                f"versus {_sig(main.threshold, 4)} for 0.23 I"
+                + ("" if paper_minimal else ": the paper's P is not the minimiser")
+                + "."
             ),
         ),
     ]
