@@ -178,3 +178,36 @@ def test_from_edges_integral_floats_accepted():
     # 2.0 is an exact agent id (e.g. from a TOML/JSON float); only non-integers are rejected
     g = LeaderGraph.from_edges(2, [(1.0, 2.0)], pinned=[np.int64(1)])
     assert g == LeaderGraph.from_edges(2, [(1, 2)], pinned=[1])
+
+
+# ------------------------------------------- ledger deciders of Sect. 2 / Fig. 1
+def test_fig1_edges_read_off_H_independently():
+    from paper_repro.checks.graphs_lmi import _edges_from_printed_H
+
+    is_LB, arrows = _edges_from_printed_H(H_PRINTED)
+    assert is_LB
+    g = LeaderGraph.from_H(H_PRINTED)
+    assert {(j, i, w) for j, i, w in g.edges()} == arrows
+    # the decider can fail: a positive off-diagonal entry or a negative row sum is not L + B
+    assert not _edges_from_printed_H([[1, 1], [0, 1]])[0]
+    assert not _edges_from_printed_H([[1, -2], [0, 1]])[0]
+    # and a different H gives a different arrow set (agent 3 <- 1 instead of 3 <- 2)
+    H2 = np.array(H_PRINTED, dtype=float)
+    H2[2, 1], H2[2, 0] = 0.0, -1.0
+    assert _edges_from_printed_H(H2)[1] != arrows
+
+
+def test_sect2_lyapunov_inconclusive_search_is_not_a_refutation(monkeypatch):
+    from paper_repro.checks import graphs_lmi as chk
+
+    chk.lyapunov_counterexample.cache_clear()
+    monkeypatch.setattr(chk, "LYAP_SEARCH_TRIES", 0)
+    try:
+        (claim,) = chk._lyapunov_claims()
+        assert claim.status == "partially_reproduced"
+        assert "inconclusive" in claim.notes
+    finally:
+        chk.lyapunov_counterexample.cache_clear()
+    monkeypatch.undo()
+    (claim,) = chk._lyapunov_claims()
+    assert claim.status == "reproduced_with_correction"

@@ -66,6 +66,11 @@ NB = "notebooks/02_lmi_feasibility.ipynb"
 T_GRAPH = "tests/test_graphs.py::test_printed_H_reconstruction"
 T_STABLE = "tests/test_graphs.py::test_H_positive_stable_iff_spanning_tree"
 T_FORMS = "tests/test_lmi.py::test_printed_equals_derived_iff_symmetric_part_zero"
+T_FORMS_EXACT = "tests/test_lmi.py::test_printed_vs_derived_exact_and_commuting_not_necessary"
+T_FIG1 = "tests/test_graphs.py::test_fig1_edges_read_off_H_independently"
+T_LYAP_INCONCLUSIVE = (
+    "tests/test_graphs.py::test_sect2_lyapunov_inconclusive_search_is_not_a_refutation"
+)
 T_VDOT = "tests/test_lmi.py::test_derived_phi_is_the_vdot2_quadratic_form"
 T_SYMPY = "tests/test_lmi.py::test_derived_phi_exact_identity_sympy"
 T_REM1 = "tests/test_lmi.py::test_remark1_is_printed_form_with_scalar_gains"
@@ -521,7 +526,7 @@ def _graph_claims() -> list[Claim]:
                 "pinned": [] if rep is None else list(rep.pinned),
                 "unreachable": None if rep is None else list(rep.unreachable),
             },
-            evidence=(T_GRAPH, NB),
+            evidence=(T_GRAPH, T_FIG1, NB),
             notes=(
                 "Arrows read off the printed H independently (exact rationals: h_ij < 0 is "
                 "j -> i, row sum = b_i0) and compared with LeaderGraph.from_H: "
@@ -612,7 +617,7 @@ def _lyapunov_claims() -> list[Claim]:
                 "lambda_min(HP+PH^T)": cex["lam_hp"],
                 "lambda_min(PH+H^T P)": cex["lam_ph"],
             },
-            evidence=(T_LYAP, NB),
+            evidence=(T_LYAP, T_LYAP_INCONCLUSIVE, NB),
             notes=(
                 "HP + PH^T = I with P > 0 (rounded to 6 decimals, exact LDL^T): "
                 f"{'proven' if solvable else 'not proven'}. Whether it is the condition the "
@@ -720,7 +725,7 @@ def _phi_claims() -> list[Claim]:
                     str(cex.max_abs_diff),
                 ],
             },
-            evidence=(T_FORMS, T_VDOT, T_SYMPY, NB),
+            evidence=(T_FORMS, T_FORMS_EXACT, T_VDOT, T_SYMPY, NB),
             notes=(
                 "V̇2 evaluated from the closed-loop error dynamics of law (3) (K3 = 0, f = 0) "
                 "at 8 seeded random ζ agrees with -ζᵀΦζ for the derived Φ under every layout "
