@@ -1000,6 +1000,11 @@ def _certify_feasible(
             "proven", out.certificate, P, route, tuple(attempts), (), None, secs, checked
         )
 
+    def fine_enough(margin: float) -> int | None:
+        """Decimals (``>= decimals``) at which rounding cannot destroy a float margin."""
+        ok = (d for d in range(decimals, 16) if _rounding_slack(H, gains, d) <= margin / 2)
+        return next(ok, None)
+
     slack = _rounding_slack(H, gains, decimals)
     warm = None
     if "riccati" in routes:
@@ -1008,11 +1013,7 @@ def _certify_feasible(
             secs["candidates"] += time.perf_counter() - t0
             if warm is None or margin > warm[1]:
                 warm = (P, margin)
-            # round finely enough that rounding cannot destroy the float margin
-            d = next(
-                (d for d in range(decimals, 16) if _rounding_slack(H, gains, d) <= margin / 2),
-                None,
-            )
+            d = fine_enough(margin)
             if d is not None and attempt(label, P, margin, secs["candidates"], d):
                 return done(label)
             t0 = time.perf_counter()
@@ -1032,11 +1033,8 @@ def _certify_feasible(
             res = maximise_margin_barrier(H, gains, form, lyap, P0=res.P)
             secs["barrier"] += time.perf_counter() - t0
         solver_margin = res.t
-        if (
-            res.t is not None
-            and res.t > 0
-            and attempt("barrier(optimal)", res.P, res.t, res.seconds, decimals)
-        ):
+        d = None if res.t is None else fine_enough(res.t)
+        if d is not None and attempt("barrier(optimal)", res.P, res.t, res.seconds, d):
             return done("barrier(optimal)")
         if last is None or (res.t is not None and res.t <= 0):
             # nothing certifiable: record the exact refutations of the solver's best P
