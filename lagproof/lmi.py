@@ -37,6 +37,15 @@ so ``Π₂ Φ Π₂ᵀ = blockdiag(Φ^(1), ..., Φ^(n))`` with ``Φ^(j)`` the sa
 ``n = 1`` with the ``N × N`` diagonal gains of joint ``j`` (:func:`phi_blocks`); the
 permutation ``Π₂ = blockdiag(Π, Π)`` followed by the regrouping of the ``(ξ, r)``
 halves is :func:`phi_block_permutation`.  Φ ≻ 0 iff every 2N × 2N block is.
+
+Riccati candidates
+------------------
+Each block's ``(r, r)`` part ``sym(β - (K1+K2)H)`` does not involve P, so by a Schur
+complement block ``j`` is positive iff that part is and a Riccati inequality
+``C + AᵀP + PA - P G P ≻ 0`` holds (:func:`riccati_candidate`).  Its maximal solution,
+one CARE per joint, and the best P in the span of those (:func:`subspace_margin`)
+are cheap candidates for an exact feasibility certificate
+(:func:`lagproof.certify.certify_feasible`) -- no SDP solve.
 """
 
 from __future__ import annotations
