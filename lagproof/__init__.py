@@ -11,7 +11,15 @@ The names below are the stable public API; everything else is reachable through
 its module.
 """
 
-from lagproof.certify import Certificate, CertificationResult, certify, check_certificate, refute
+from lagproof.certify import (
+    Certificate,
+    CertificationResult,
+    FeasibilityResult,
+    certify,
+    certify_feasible,
+    check_certificate,
+    refute,
+)
 from lagproof.controllers import Eq3Gains, Eq3Law, Eq11Law, Eq12Law, Eq14Gains, Eq14Law
 from lagproof.dynamics import ArmParameters, NumericArm, PlanarArm, Regressor
 from lagproof.graphs import GraphReport, LeaderGraph, random_leader_graph
@@ -58,6 +66,7 @@ __all__ = [
     "Eq12Law",
     "Eq14Gains",
     "Eq14Law",
+    "FeasibilityResult",
     "FunctionLeader",
     "Gains",
     "GraphReport",
@@ -77,6 +86,7 @@ __all__ = [
     "__version__",
     "alternative_coriolis",
     "certify",
+    "certify_feasible",
     "chattering_index",
     "check_certificate",
     "check_positive_definite",
