@@ -9,8 +9,24 @@
     optimised: the fast route :func:`lagproof.certify.certify_feasible` (Riccati
     candidates, then a phase-I barrier) looks for any P that the exact certifier
     accepts -- seconds instead of minutes for large N.
-``python -m lagproof certify --check CERT.json``
-    Re-verify a stored certificate in exact arithmetic (no solver).  Exit 0 if valid.
+``python -m lagproof certify --check CERT.json [--scenario SCENARIO.toml]``
+    Re-verify a stored certificate in exact arithmetic (no solver).  With
+    ``--scenario`` (use it in CI) the certificate's stored problem -- H, gains, N, n,
+    the Φ form and which Lyapunov condition -- must equal the scenario's exactly;
+    otherwise any self-consistent certificate of some other problem would pass.
+    A certificate without a Lyapunov condition reports "Q not required"; if the
+    scenario requires one, the problems differ and the check fails.
+
+Exit status (for CI gates)::
+
+    0  proven (certificate written) / certificate valid
+    1  not proven, refuted, or certificate invalid / of a different problem
+    2  bad input: unreadable, malformed or invalid scenario, certificate or arguments
+    3  internal error while computing (a bug: please report; never a verdict)
+
+Numbers are exact: scenario TOML floats are read as decimals (``0.1176`` is
+1176/10000, ``1e-13`` is 10⁻¹³), gains ``scale * values`` and ``H = L + B`` are built
+in rational arithmetic from the weights as written.
 
 Scenario format (every key is checked; unknown keys are errors)::
 
@@ -44,6 +60,7 @@ import sys
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -51,6 +68,7 @@ from typing import Any
 import numpy as np
 
 from lagproof.certify import (
+    Certificate,
     ExactProblem,
     certify,
     certify_feasible,
@@ -103,12 +121,13 @@ def _check_keys(table: dict, section: str | None, where: str) -> None:
 
 
 def _number(x: Any, key: str) -> Fraction:
-    if isinstance(x, bool) or not isinstance(x, int | float | str):
+    """Exact rational from a TOML number (Decimal: every typed digit kept) or string."""
+    if isinstance(x, bool) or not isinstance(x, int | float | Decimal | str):
         raise ValueError(f"{key}: expected a number, got {x!r}")
     try:
         return to_fraction(x)
-    except (ValueError, ZeroDivisionError) as exc:
-        raise ValueError(f"{key}: not a number ({x!r})") from exc
+    except (ValueError, ZeroDivisionError, OverflowError) as exc:
+        raise ValueError(f"{key}: not a finite number ({x!r})") from exc
 
 
 def _matrix(x: Any, key: str) -> list[list[Fraction]]:
@@ -128,7 +147,7 @@ def _gain(x: Any, key: str, N: int, n: int) -> list[list[Fraction]]:
         scale = _number(x.get("scale", 1), f"{key}.scale")
         x = x["values"]
         key = f"{key}.values"
-    if isinstance(x, int | float | str) and not isinstance(x, bool):
+    if isinstance(x, int | float | Decimal | str) and not isinstance(x, bool):
         rows = [[_number(x, key)] * n for _ in range(N)]
     elif isinstance(x, list) and x and all(not isinstance(v, list) for v in x):
         if len(x) != n:
@@ -145,29 +164,102 @@ def _gain(x: Any, key: str, N: int, n: int) -> list[list[Fraction]]:
     return out
 
 
-def _graph(t: dict, where: str) -> LeaderGraph:
+def _vector(x: Any, key: str, N: int) -> list[Fraction]:
+    if not isinstance(x, list) or any(isinstance(v, list | dict) for v in x):
+        raise ValueError(f"{key}: expected a list of {N} numbers, got {x!r}")
+    if len(x) != N:
+        raise ValueError(f"{key}: expected {N} values (one per follower), got {len(x)}")
+    return [_number(v, f"{key}[{i}]") for i, v in enumerate(x)]
+
+
+def _agent(x: Any) -> Any:
+    """An agent id as given (ints pass; a typed 1.7 reaches from_edges as 1.7, not 1)."""
+    return float(x) if isinstance(x, Decimal) else x
+
+
+def _exact_H(A: list[list[Fraction]], b: list[Fraction]) -> list[list[Fraction]]:
+    """``H = L + B`` exactly (a_ij > 0: agent i receives from j; eq. of Sect. 2)."""
+    N = len(b)
+    return [
+        [
+            (sum(A[i][k] for k in range(N) if k != i) + b[i]) if i == j else -A[i][j]
+            for j in range(N)
+        ]
+        for i in range(N)
+    ]
+
+
+def _graph(t: dict, where: str) -> tuple[LeaderGraph, list[list[Fraction]]]:
+    """The validated graph and its exact ``H`` (built from the rational weights)."""
     _check_keys(t, "graph", where)
     kinds = [k for k in ("edges", "adjacency", "H") if k in t]
     if len(kinds) != 1:
         raise _err(where, "[graph] needs exactly one of 'edges', 'adjacency', 'H'")
     try:
         if kinds[0] == "H":
-            return LeaderGraph.from_H(np.array(_matrix(t["H"], "[graph].H"), dtype=float))
+            H = _matrix(t["H"], "[graph].H")
+            return LeaderGraph.from_H(np.array(H, dtype=float)), H
         if kinds[0] == "adjacency":
             if "pinning" not in t:
                 raise ValueError("[graph].pinning is required with adjacency")
-            A = np.array(_matrix(t["adjacency"], "[graph].adjacency"), dtype=float)
-            b = np.array([float(_number(v, "[graph].pinning")) for v in t["pinning"]])
-            return LeaderGraph.from_adjacency(A, b)
-        if "N" not in t or isinstance(t["N"], bool) or not isinstance(t["N"], int):
-            raise ValueError("[graph].N must be an integer (required with edges)")
+            A = _matrix(t["adjacency"], "[graph].adjacency")
+            if any(len(r) != len(A) for r in A):
+                raise ValueError(f"[graph].adjacency must be square, got {len(A)} rows")
+            b = _vector(t["pinning"], "[graph].pinning", len(A))
+            g = LeaderGraph.from_adjacency(np.array(A, dtype=float), np.array(b, dtype=float))
+            return g, _exact_H(A, b)
+        N = t.get("N")
+        if isinstance(N, bool) or not isinstance(N, int) or N < 1:
+            raise ValueError("[graph].N must be a positive integer (required with edges)")
         edges = t["edges"]
-        if not isinstance(edges, list) or not all(isinstance(e, list) for e in edges):
+        if not isinstance(edges, list):
             raise ValueError("[graph].edges must be a list of [sender, receiver(, weight)]")
+        exact_edges = []
+        for k, e in enumerate(edges):
+            if not isinstance(e, list) or len(e) not in (2, 3):
+                raise ValueError(
+                    f"[graph].edges[{k}]: edges entries must be [sender, receiver(, weight)], "
+                    f"got {e!r}"
+                )
+            if any(isinstance(v, list | dict) for v in e[:2]):
+                raise ValueError(f"[graph].edges[{k}]: agent ids must be integers, got {e!r}")
+            w = _number(e[2], f"[graph].edges[{k}] weight") if len(e) == 3 else Fraction(1)
+            exact_edges.append((_agent(e[0]), _agent(e[1]), w))
         pinned = t.get("pinned", [])
         if isinstance(pinned, dict):
-            pinned = {int(k): float(_number(v, f"[graph].pinned.{k}")) for k, v in pinned.items()}
-        return LeaderGraph.from_edges(t["N"], [tuple(e) for e in edges], pinned)
+            pins = {}
+            for k, v in pinned.items():
+                try:
+                    agent = int(k)
+                except ValueError:
+                    raise ValueError(f"[graph].pinned: key {k!r} is not an agent number") from None
+                pins[agent] = _number(v, f"[graph].pinned.{k}")
+        elif isinstance(pinned, list):
+            if any(isinstance(p, list | dict) for p in pinned):
+                raise ValueError(f"[graph].pinned entries must be agent numbers, got {pinned!r}")
+            pins = {_agent(p): Fraction(1) for p in pinned}
+            if len(pins) != len(pinned):  # let from_edges name the duplicate
+                pins = None
+        else:
+            raise ValueError(
+                f"[graph].pinned must be a list of agents or a table agent = weight, got {pinned!r}"
+            )
+        g = LeaderGraph.from_edges(
+            N,
+            [(j, i, float(w)) for j, i, w in exact_edges],
+            pinned if pins is None else {p: float(w) for p, w in pins.items()},
+        )
+        # from_edges validated ids, ranges, duplicates and weights; rebuild A, b exactly
+        A = [[Fraction(0)] * N for _ in range(N)]
+        b = [Fraction(0)] * N
+        for p, w in (pins or {}).items():
+            b[int(p) - 1] = w
+        for j, i, w in exact_edges:
+            if int(j) == 0:
+                b[int(i) - 1] = w
+            else:
+                A[int(i) - 1][int(j) - 1] = w
+        return g, _exact_H(A, b)
     except ValueError as exc:
         raise _err(where, f"[graph]: {exc}") from exc
 
@@ -177,16 +269,21 @@ def load_scenario(path: Path | str) -> Scenario:
     path = Path(path)
     where = path.name
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        # Decimal floats: every typed digit is kept (to_fraction(Decimal) is exact)
+        data = tomllib.loads(path.read_text(encoding="utf-8"), parse_float=Decimal)
     except FileNotFoundError as exc:
         raise _err(where, "file not found") from exc
+    except UnicodeDecodeError as exc:
+        raise _err(where, f"not UTF-8 text ({exc})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise _err(where, f"invalid TOML ({exc})") from exc
     _check_keys(data, None, where)
     for sec in ("graph", "gains"):
         if not isinstance(data.get(sec), dict):
             raise _err(where, f"missing section [{sec}]")
-    graph = _graph(data["graph"], where)
+    graph, H = _graph(data["graph"], where)
+    if not np.allclose(np.array(H, dtype=float), graph.H, rtol=1e-12, atol=1e-12):
+        raise RuntimeError("exact H disagrees with LeaderGraph.H (convention mismatch)")
     g = data["gains"]
     _check_keys(g, "gains", where)
     n = g.get("n")
@@ -201,6 +298,9 @@ def load_scenario(path: Path | str) -> Scenario:
             _gain(g["K3"], "[gains].K3", graph.N, n)  # validated; K3 does not enter Φ
     except ValueError as exc:
         raise _err(where, str(exc)) from exc
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise _err(where, f"top-level {key} must be a string")
     lmi = data.get("lmi", {})
     if not isinstance(lmi, dict):
         raise _err(where, "[lmi] must be a table")
@@ -234,7 +334,6 @@ def load_scenario(path: Path | str) -> Scenario:
         if any(Pm[i][j] != Pm[j][i] for i in range(graph.N) for j in range(i)):
             raise _err(where, "[lmi].P must be symmetric")
         P = tuple(tuple(r) for r in Pm)
-    H = [[to_fraction(x) for x in row] for row in graph.H]
     problem = ExactProblem(
         H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
     )
@@ -254,8 +353,7 @@ def _print_refutations(refutations: Sequence[Any]) -> None:
         )
 
 
-def _cmd_certify(scenario_path: str, out: str | None, feasibility: bool = False) -> int:
-    sc = load_scenario(scenario_path)
+def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility: bool) -> int:
     prob = sc.problem
     goal = "feasibility" if feasibility else sc.goal
     print(
@@ -306,12 +404,13 @@ def _cmd_certify(scenario_path: str, out: str | None, feasibility: bool = False)
     return _write_certificate(result.certificate, scenario_path, out)
 
 
-def _write_certificate(cert: Any, scenario_path: str, out: str | None) -> int:
+def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -> int:
     prob = cert.problem
     target = Path(out) if out else Path(scenario_path).with_suffix(".cert.json")
     save_certificate(cert, target)
+    rel = ">" if cert.method == "ldl" else ">="
     print(
-        f"PROVEN: lambda_min(Phi) > {_fmt(cert.margin_lower_bound)}, "
+        f"PROVEN: lambda_min(Phi) {rel} {_fmt(cert.margin_lower_bound)}, "
         f"lambda_min(P) > {_fmt(cert.P_lower_bound)}"
         + (f", lambda_min(Q) > {_fmt(cert.Q_lower_bound)}" if prob.lyapunov else "")
         + f" [{cert.method}]"
@@ -320,28 +419,52 @@ def _write_certificate(cert: Any, scenario_path: str, out: str | None) -> int:
     return 0
 
 
-def _cmd_check(path: str) -> int:
-    cert = load_certificate(path)
-    chk = check_certificate(cert)
+def _ok(flag: bool | None, absent: str) -> str:
+    return absent if flag is None else str(flag)
+
+
+def _cmd_check(path: str, cert: Certificate, sc: Scenario | None) -> int:
+    chk = check_certificate(cert, expected=None if sc is None else sc.problem)
+    rel = ">" if cert.method == "ldl" else ">="
     print(
-        f"{path}: {chk.message} (Phi {chk.phi_ok}, P {chk.P_ok}, Q {chk.Q_ok}; "
-        f"{chk.method}); claimed lambda_min(Phi) > {_fmt(cert.margin_lower_bound)}"
+        f"{path}: {chk.message} (Phi {chk.phi_ok}, P {chk.P_ok}, "
+        f"Q {_ok(chk.Q_ok, 'not required')}, "
+        f"smallest_pivot {_ok(chk.pivot_ok, 'not claimed')}; {chk.method}); "
+        f"claimed lambda_min(Phi) {rel} {_fmt(cert.margin_lower_bound)}"
     )
+    if sc is None:
+        print(
+            "note: not compared with a scenario; use --scenario SCENARIO.toml to tie the "
+            "certificate to your network and gains"
+        )
+    else:
+        print(f"problem {'matches' if chk.problem_ok else 'DIFFERS FROM'} scenario {sc.name}")
     return 0 if chk.valid else 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``python -m lagproof``; returns the exit status."""
+    """Entry point of ``python -m lagproof``; returns the exit status (0, 1, 2 or 3)."""
     parser = argparse.ArgumentParser(
         prog="python -m lagproof",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    c = sub.add_parser("certify", help="certify Theorem 1's LMI for a scenario")
+    c = sub.add_parser(
+        "certify",
+        help="certify Theorem 1's LMI for a scenario",
+        description="exit status: 0 proven / valid, 1 not proven / refuted / invalid, "
+        "2 bad input, 3 internal error",
+    )
     c.add_argument("scenario", nargs="?", help="scenario TOML file")
     c.add_argument("--out", help="certificate path (default: SCENARIO.cert.json)")
     c.add_argument("--check", metavar="CERT.json", help="re-verify a stored certificate")
+    c.add_argument(
+        "--scenario",
+        dest="against",
+        metavar="SCENARIO.toml",
+        help="with --check: the certificate's problem must equal this scenario's exactly",
+    )
     c.add_argument(
         "--feasibility",
         action="store_true",
@@ -349,14 +472,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     if (args.scenario is None) == (args.check is None):
-        parser.error("give either SCENARIO.toml or --check CERT.json")
+        parser.error("give either SCENARIO.toml or --check CERT.json [--scenario SCENARIO.toml]")
+    if args.against is not None and args.check is None:
+        parser.error("--scenario is only used with --check (certify takes SCENARIO.toml)")
+    # 1. parse: any failure here is bad input (exit 2), never "not proven" (exit 1)
     try:
         if args.check:
-            return _cmd_check(args.check)
-        return _cmd_certify(args.scenario, args.out, args.feasibility)
+            cert = load_certificate(args.check)
+            sc = None if args.against is None else load_scenario(args.against)
+        else:
+            sc = load_scenario(args.scenario)
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Exception as exc:  # malformed input that slipped past validation
+        print(f"error: bad input ({type(exc).__name__}: {exc})", file=sys.stderr)
+        return 2
+    # 2. decide: a crash is reported as such (exit 3), never as a verdict
+    try:
+        if args.check:
+            return _cmd_check(args.check, cert, sc)
+        return _cmd_certify(sc, args.scenario, args.out, args.feasibility)
+    except (ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

@@ -39,6 +39,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -77,6 +78,7 @@ __all__ = [
     "exact_phi_blocks",
     "exact_phi_full",
     "load_certificate",
+    "problem_differences",
     "prove_pd",
     "rationalise",
     "refute",
@@ -90,43 +92,80 @@ __all__ = [
 LDL_MAX_SIZE = 160
 #: Default number of decimals P is rounded to before certification.
 P_DECIMALS = 8
-#: Denominator bound when converting a float to the short decimal it was typed as.
-MAX_DENOMINATOR = 10**12
-
 Rational = Fraction
+#: Human-readable Lyapunov matrices (for certificate claims).
+_LYAP_TEXT = {"PH": "PH + H^T P", "HP": "HP + PH^T"}
 RMatrix = tuple[tuple[Fraction, ...], ...]
 
 
 def to_fraction(x: Any) -> Fraction:
-    """Exact rational from an int, Fraction, fmpq, string (``"0.112"``, ``"14/125"``) or float.
+    """Exact rational from an int, Fraction, Decimal, fmpq, string or float.
 
-    A float is read as the shortest decimal that round-trips (what the user typed),
-    then reduced with ``limit_denominator(10**12)`` so that products of typed decimals
-    such as ``0.08 * 1.4 = 0.11200000000000002`` come back as ``14/125``.
+    Conversion rule (never lossy for exact inputs, never maps a nonzero value to 0):
+
+    * ``int``, ``Fraction``, ``fmpq``: exactly.
+    * ``decimal.Decimal`` (how scenario TOML files are read, ``parse_float=Decimal``) and
+      strings such as ``"0.112"``, ``"1e-13"``, ``"14/125"``: exactly, every digit kept.
+    * ``float`` (Python callers): exactly the shortest decimal that round-trips,
+      ``Fraction(repr(x))`` -- what was typed (``0.112`` gives ``14/125``,
+      ``0.123456789012345`` every digit, ``1e-13`` gives ``1/10**13``).  There is no
+      denominator bound, so nothing is snapped (a nonzero float is never read as 0) and
+      ``float(to_fraction(x)) == x`` always.  A float *product* is read as the float it
+      is: ``0.08 * 1.4`` is ``0.11199999999999999``, not ``14/125``; pass exact inputs
+      (``Fraction``, ``Decimal``, strings) to keep exact data exact.
+
+    Raises
+    ------
+    ValueError
+        For booleans, non-finite values and anything that is not a number.
     """
     if isinstance(x, Fraction):
         return x
-    if isinstance(x, bool):
+    if isinstance(x, bool) or x is None:
         raise ValueError(f"not a number: {x!r}")
     if isinstance(x, int | np.integer):
         return Fraction(int(x))
     if isinstance(x, fmpq):
         return Fraction(int(x.p), int(x.q))
+    if isinstance(x, Decimal):
+        if not x.is_finite():
+            raise ValueError(f"non-finite value {x!r}")
+        return Fraction(x)
     if isinstance(x, str):
-        return Fraction(x.strip())
+        try:
+            return Fraction(x.strip())
+        except (ValueError, ZeroDivisionError) as exc:
+            raise ValueError(f"not a number: {x!r}") from exc
+    if not isinstance(x, float | np.floating):
+        raise ValueError(f"not a number: {x!r} ({type(x).__name__})")
     xf = float(x)
     if not math.isfinite(xf):
         raise ValueError(f"non-finite value {x!r}")
-    return Fraction(repr(xf)).limit_denominator(MAX_DENOMINATOR)
+    return Fraction(repr(xf))
 
 
 def _rmatrix(name: str, M: Any, shape: tuple[int, int] | None = None) -> RMatrix:
-    rows = [list(r) for r in (M.tolist() if hasattr(M, "tolist") else M)]
-    if not rows or any(len(r) != len(rows[0]) for r in rows):
+    """Validate a rectangular matrix of numbers and convert it with :func:`to_fraction`."""
+    if hasattr(M, "tolist"):
+        M = M.tolist()
+    if (
+        not isinstance(M, list | tuple)
+        or not M
+        or not all(isinstance(r, list | tuple) and r for r in M)
+    ):
+        raise ValueError(f"{name} must be a non-empty matrix (list of rows), got {M!r}")
+    rows = [list(r) for r in M]
+    if any(len(r) != len(rows[0]) for r in rows):
         raise ValueError(f"{name} must be a non-empty rectangular matrix")
     if shape is not None and (len(rows), len(rows[0])) != shape:
         raise ValueError(f"{name} has shape {(len(rows), len(rows[0]))}, expected {shape}")
-    return tuple(tuple(to_fraction(x) for x in r) for r in rows)
+    out = []
+    for i, r in enumerate(rows):
+        try:
+            out.append(tuple(to_fraction(x) for x in r))
+        except ValueError as exc:
+            raise ValueError(f"{name}[{i}]: {exc}") from exc
+    return tuple(out)
 
 
 def rationalise(P: Any, decimals: int = P_DECIMALS) -> RMatrix:
@@ -227,7 +266,8 @@ class ExactProblem:
     def from_floats(
         cls, H: Any, gains: Gains, form: str = "derived", lyapunov: str | None = "PH"
     ) -> ExactProblem:
-        """Rationalise float data with :func:`to_fraction` (typed decimals come back exactly)."""
+        """Rationalise float data with :func:`to_fraction` (each rational converts back to
+        exactly the given float; see there for the rule)."""
         return cls(
             _rmatrix("H", H),
             _rmatrix("K1", gains.K1),
@@ -262,10 +302,17 @@ class ExactProblem:
 
     @classmethod
     def from_json(cls, d: dict) -> ExactProblem:
+        """Inverse of :meth:`to_json`; errors name the offending key (``problem.K1[0]``)."""
+        if not isinstance(d, dict):
+            raise ValueError(f"problem must be an object, got {d!r}")
         for key in ("H", "K1", "K2", "beta", "form"):
             if key not in d:
                 raise ValueError(f"problem: missing key {key!r}")
-        return cls(d["H"], d["K1"], d["K2"], d["beta"], d["form"], d.get("lyapunov"))
+        for key in ("form", "lyapunov"):
+            if key in d and d[key] is not None and not isinstance(d[key], str):
+                raise ValueError(f"problem.{key} must be a string, got {d[key]!r}")
+        mats = {k: _rmatrix(f"problem.{k}", d[k]) for k in ("H", "K1", "K2", "beta")}
+        return cls(**mats, form=d["form"], lyapunov=d.get("lyapunov"))
 
 
 def _check_P(problem: ExactProblem, P: Any) -> RMatrix:
@@ -553,10 +600,30 @@ class Certificate:
     method: str
     seconds: float = field(default=0.0, compare=False)
 
+    @property
+    def claim(self) -> str:
+        """What the certificate proves, with the relation each route actually proves.
+
+        The LDLᵀ route proves ``M - b·I ≻ 0``, i.e. ``λ_min(M) > b``; the residual route
+        proves ``λ_min(M) ≥ b`` (``b = s - ||E||_F`` bound), so it is stated with ``>=``.
+        P and Q use the LDLᵀ route up to :data:`LDL_MAX_SIZE`.
+        """
+        rel = ">" if self.method == "ldl" else ">="
+        rel_pq = ">" if self.problem.N <= LDL_MAX_SIZE or self.method == "ldl" else ">="
+        q = (
+            f"lambda_min(Q) {rel_pq} Q_lower_bound, Q = {_LYAP_TEXT[self.problem.lyapunov]}"
+            if self.problem.lyapunov is not None
+            else "Q not required"
+        )
+        return (
+            f"lambda_min(Phi(P)) {rel} margin_lower_bound >= 0, "
+            f"lambda_min(P) {rel_pq} P_lower_bound > 0, {q} (exact)"
+        )
+
     def to_json(self) -> dict:
         return {
             "format": "lagproof-certificate-1",
-            "claim": "Phi(P) - margin*I > 0, P - P_margin*I > 0, Q - Q_margin*I > 0 (exact)",
+            "claim": self.claim,
             "problem": self.problem.to_json(),
             "P": [[str(x) for x in r] for r in self.P],
             "margin_lower_bound": str(self.margin_lower_bound),
@@ -568,6 +635,13 @@ class Certificate:
 
     @classmethod
     def from_json(cls, d: dict) -> Certificate:
+        """Inverse of :meth:`to_json`; every value is type-checked, errors name the key.
+
+        Numbers must be exact strings (``"p/q"``) or integers, as written by
+        :meth:`to_json`; floats are rejected so that a stored claim is never rounded.
+        """
+        if not isinstance(d, dict):
+            raise ValueError("certificate must be a JSON object")
         for key in (
             "problem",
             "P",
@@ -578,15 +652,35 @@ class Certificate:
         ):
             if key not in d:
                 raise ValueError(f"certificate: missing key {key!r}")
-        sp = d.get("smallest_pivot")
+
+        def number(key: str, optional: bool = False) -> Fraction | None:
+            v = d.get(key)
+            if v is None and optional:
+                return None
+            if isinstance(v, bool) or not isinstance(v, str | int):
+                raise ValueError(f"certificate: {key} must be an exact rational string, got {v!r}")
+            try:
+                return to_fraction(v)
+            except ValueError as exc:
+                raise ValueError(f"certificate: {key}: {exc}") from exc
+
+        if d["method"] not in ("ldl", "residual"):
+            raise ValueError(
+                f"certificate: method must be 'ldl' or 'residual', got {d['method']!r}"
+            )
+        P = d["P"]
+        if isinstance(P, list) and any(
+            isinstance(x, float) for r in P if isinstance(r, list) for x in r
+        ):
+            raise ValueError("certificate: P entries must be exact rational strings")
         return cls(
             problem=ExactProblem.from_json(d["problem"]),
-            P=_rmatrix("P", d["P"]),
-            margin_lower_bound=to_fraction(d["margin_lower_bound"]),
-            smallest_pivot=None if sp is None else to_fraction(sp),
-            P_lower_bound=to_fraction(d["P_lower_bound"]),
-            Q_lower_bound=to_fraction(d["Q_lower_bound"]),
-            method=str(d["method"]),
+            P=_rmatrix("certificate: P", P),
+            margin_lower_bound=number("margin_lower_bound"),
+            smallest_pivot=number("smallest_pivot", optional=True),
+            P_lower_bound=number("P_lower_bound"),
+            Q_lower_bound=number("Q_lower_bound"),
+            method=d["method"],
         )
 
 
@@ -628,6 +722,17 @@ def _prove_with_margin(
     return None, proofs
 
 
+def _prove_or_refute(M: fmpq_mat, which: str, method: str, refs: list) -> PDProof | None:
+    """Prove ``M ≻ 0`` with a margin near its float λ_min, or append a refutation to ``refs``."""
+    lam = float(np.linalg.eigvalsh(_to_float_array(M)).min())
+    proof, _ = _prove_with_margin([M], lam, method)
+    if proof is None:
+        r = refute(M, which)
+        if r is not None:
+            refs.append(r)
+    return proof
+
+
 def certify(
     problem: ExactProblem, P: Any, method: str = "auto", decimals: int | None = None
 ) -> CertificationResult:
@@ -650,23 +755,11 @@ def certify(
     blocks = exact_phi_blocks(problem, R)
     lam = min(float(np.linalg.eigvalsh(_to_float_array(B)).min()) for B in blocks)
     refs: list[Refutation] = []
-    # P and Q
-    Pm = _fmpq_mat(R)
-    lamP = float(np.linalg.eigvalsh(_to_float_array(Pm)).min())
-    pp, _ = _prove_with_margin([Pm], lamP, "ldl" if problem.N <= LDL_MAX_SIZE else method)
-    if pp is None:
-        r = refute(Pm, "P")
-        if r is not None:
-            refs.append(r)
+    N_method = "ldl" if problem.N <= LDL_MAX_SIZE else method
+    pp = _prove_or_refute(_fmpq_mat(R), "P", N_method, refs)
     qp = None
     if problem.lyapunov is not None:
-        Qm = exact_lyapunov(problem, R)
-        lamQ = float(np.linalg.eigvalsh(_to_float_array(Qm)).min())
-        qp, _ = _prove_with_margin([Qm], lamQ, "ldl" if problem.N <= LDL_MAX_SIZE else method)
-        if qp is None:
-            r = refute(Qm, "Q")
-            if r is not None:
-                refs.append(r)
+        qp = _prove_or_refute(exact_lyapunov(problem, R), "Q", N_method, refs)
     best, proofs = _prove_with_margin(blocks, lam, method)
     if best is None:
         for j, B in enumerate(blocks):
@@ -691,8 +784,9 @@ def certify(
         method=best.method,
         seconds=time.perf_counter() - t0,
     )
+    rel = ">" if best.method == "ldl" else ">="
     return CertificationResult(
-        True, cert, (), lam, f"proven: lambda_min(Phi) > {float(best.lower_bound):.6g}"
+        True, cert, (), lam, f"proven: lambda_min(Phi) {rel} {float(best.lower_bound):.6g}"
     )
 
 
@@ -707,28 +801,89 @@ def _lift(r: Refutation, j: int, N: int, n: int) -> Refutation:
 
 @dataclass(frozen=True)
 class CertificateCheck:
-    """Result of :func:`check_certificate`: each exact inequality and an overall verdict."""
+    """Result of :func:`check_certificate`: each exact inequality and an overall verdict.
+
+    Attributes
+    ----------
+    valid : bool
+        Every claimed inequality was re-proven (and, if given, the problem matches).
+    phi_ok, P_ok : bool
+    Q_ok : bool or None
+        ``None`` when the certificate's problem requires no Lyapunov condition
+        (reported as "Q not required", never as a pass).
+    pivot_ok : bool or None
+        The claimed ``smallest_pivot`` equals the exactly recomputed one (``None`` when
+        no pivot is claimed).
+    problem_ok : bool or None
+        The certificate's problem equals the expected one (``None``: not compared).
+    method : str
+    message : str
+    """
 
     valid: bool
     phi_ok: bool
     P_ok: bool
-    Q_ok: bool
+    Q_ok: bool | None
     method: str
     message: str
+    pivot_ok: bool | None = None
+    problem_ok: bool | None = None
 
 
-def check_certificate(cert: Certificate, method: str = "auto") -> CertificateCheck:
+def problem_differences(stored: ExactProblem, expected: ExactProblem) -> list[str]:
+    """Fields in which two exact problems differ (``[]``: identical, exactly)."""
+    diffs = [
+        name
+        for name, a, b in (
+            ("N", stored.N, expected.N),
+            ("n", stored.n, expected.n),
+            ("H", stored.H, expected.H),
+            ("K1", stored.K1, expected.K1),
+            ("K2", stored.K2, expected.K2),
+            ("beta", stored.beta, expected.beta),
+            ("form", stored.form, expected.form),
+            ("lyapunov", stored.lyapunov, expected.lyapunov),
+        )
+        if a != b
+    ]
+    return diffs
+
+
+def _smallest_block_pivot(problem: ExactProblem, P: RMatrix, margin: Fraction) -> Fraction | None:
+    """Smallest LDLᵀ pivot of ``Φ^(j)(P) - margin·I`` over the joint blocks (as certify)."""
+    pivots = [_prove_ldl(B, margin).smallest_pivot for B in exact_phi_blocks(problem, P)]
+    return None if any(p is None for p in pivots) else min(pivots)
+
+
+def check_certificate(
+    cert: Certificate, method: str = "auto", expected: ExactProblem | None = None
+) -> CertificateCheck:
     """Re-verify a certificate from its exact data, independently of :func:`certify`.
 
     Φ is rebuilt *in full* with Kronecker products (not from the joint blocks), and
     ``Φ - margin·I``, ``P - P_margin·I`` and ``Q - Q_margin·I`` are proven positive
-    definite exactly (no solver involved).
+    definite exactly (no solver involved).  A claimed ``smallest_pivot`` is recomputed
+    exactly from the joint blocks and must be equal.  With ``expected`` the stored
+    problem must equal it exactly (H, gains, N, n, Φ form and Lyapunov condition), so a
+    self-consistent certificate of some *other* problem fails.
     """
+    prob = cert.problem
+    problem_ok = None
+    diffs: list[str] = []
+    if expected is not None:
+        diffs = problem_differences(prob, expected)
+        problem_ok = not diffs
     if cert.margin_lower_bound < 0 or cert.P_lower_bound <= 0:
         return CertificateCheck(
-            False, False, False, False, method, "certificate claims a non-positive margin"
+            False,
+            False,
+            False,
+            False,
+            method,
+            "INVALID: certificate claims a non-positive margin",
+            None,
+            problem_ok,
         )
-    prob = cert.problem
     F = exact_phi_full(prob, cert.P)
     use = method
     if method == "auto":
@@ -737,19 +892,27 @@ def check_certificate(cert: Certificate, method: str = "auto") -> CertificateChe
         use = "ldl"
     phi_ok = _holds(F, cert.margin_lower_bound, use)
     P_ok = _holds(_fmpq_mat(cert.P), cert.P_lower_bound, "ldl")
-    Q_ok = True
+    Q_ok = None
     if prob.lyapunov is not None:
         Q_ok = cert.Q_lower_bound > 0 and _holds(
             exact_lyapunov(prob, cert.P), cert.Q_lower_bound, "ldl"
         )
-    valid = phi_ok and P_ok and Q_ok
-    msg = (
-        "valid"
-        if valid
-        else "INVALID: "
-        + ", ".join(n for n, ok in (("Phi", phi_ok), ("P", P_ok), ("Q", Q_ok)) if not ok)
+    pivot_ok = None
+    if cert.smallest_pivot is not None:
+        pivot_ok = _smallest_block_pivot(prob, cert.P, cert.margin_lower_bound) == (
+            cert.smallest_pivot
+        )
+    checks = (
+        ("problem differs from the scenario: " + ", ".join(diffs), problem_ok),
+        ("Phi", phi_ok),
+        ("P", P_ok),
+        ("Q", Q_ok),
+        ("smallest_pivot", pivot_ok),
     )
-    return CertificateCheck(valid, phi_ok, P_ok, Q_ok, use, msg)
+    failed = [name for name, ok in checks if ok is False]
+    valid = not failed
+    msg = "valid" if valid else "INVALID: " + "; ".join(failed)
+    return CertificateCheck(valid, phi_ok, P_ok, Q_ok, use, msg, pivot_ok, problem_ok)
 
 
 def _holds(M: fmpq_mat, t: Fraction, method: str) -> bool:
@@ -950,110 +1113,99 @@ def certify_feasible(
     -------
     FeasibilityResult
     """
-    with blas_threads(threads):
-        return _certify_feasible(problem, routes, decimals, barrier_max_N, recheck)
-
-
-def _certify_feasible(
-    problem: ExactProblem,
-    routes: Sequence[str],
-    decimals: int,
-    barrier_max_N: int,
-    recheck: bool,
-) -> FeasibilityResult:
-    """Body of :func:`certify_feasible`."""
     bad = [r for r in routes if r not in FEASIBILITY_ROUTES]
     if bad or not routes:
         raise ValueError(f"routes must be a non-empty subset of {FEASIBILITY_ROUTES}, got {routes}")
     if isinstance(decimals, bool) or not isinstance(decimals, int) or not 1 <= decimals <= 30:
         raise ValueError(f"decimals must be an integer in 1..30, got {decimals!r}")
-    t_all = time.perf_counter()
-    H, gains = problem.H_float(), problem.gains()
-    form, lyap = problem.form, problem.lyapunov
-    secs = {"candidates": 0.0, "barrier": 0.0, "certify": 0.0, "check": 0.0}
-    attempts: list[FeasibilityAttempt] = []
-    last: tuple[np.ndarray, CertificationResult] | None = None
+    with blas_threads(threads):
+        t_all = time.perf_counter()
+        H, gains = problem.H_float(), problem.gains()
+        form, lyap = problem.form, problem.lyapunov
+        secs = {"candidates": 0.0, "barrier": 0.0, "certify": 0.0, "check": 0.0}
+        attempts: list[FeasibilityAttempt] = []
+        last: tuple[np.ndarray, CertificationResult] | None = None
 
-    def attempt(route: str, P: np.ndarray, margin: float, solve_s: float, d: int) -> bool:
-        nonlocal last
-        t0 = time.perf_counter()
-        out = certify(problem, P, decimals=d)
-        dt = time.perf_counter() - t0
-        secs["certify"] += dt
-        attempts.append(FeasibilityAttempt(route, margin, out.proven, solve_s, dt, out.message))
-        last = (P, out)
-        return out.proven
-
-    def done(route: str) -> FeasibilityResult:
-        P, out = last
-        checked = None
-        if recheck:
+        def attempt(route: str, P: np.ndarray, margin: float, solve_s: float, d: int) -> bool:
+            nonlocal last
             t0 = time.perf_counter()
-            checked = check_certificate(out.certificate).valid
-            secs["check"] = time.perf_counter() - t0
-        secs["total"] = time.perf_counter() - t_all
-        if checked is False:  # never happens unless certify and the re-check disagree
+            out = certify(problem, P, decimals=d)
+            dt = time.perf_counter() - t0
+            secs["certify"] += dt
+            attempts.append(FeasibilityAttempt(route, margin, out.proven, solve_s, dt, out.message))
+            last = (P, out)
+            return out.proven
+
+        def done(route: str) -> FeasibilityResult:
+            P, out = last
+            checked = None
+            if recheck:
+                t0 = time.perf_counter()
+                checked = check_certificate(out.certificate).valid
+                secs["check"] = time.perf_counter() - t0
+            secs["total"] = time.perf_counter() - t_all
+            if checked is False:  # never happens unless certify and the re-check disagree
+                return FeasibilityResult(
+                    "unknown", None, P, None, tuple(attempts), (), None, secs, checked
+                )
             return FeasibilityResult(
-                "unknown", None, P, None, tuple(attempts), (), None, secs, checked
+                "proven", out.certificate, P, route, tuple(attempts), (), None, secs, checked
             )
-        return FeasibilityResult(
-            "proven", out.certificate, P, route, tuple(attempts), (), None, secs, checked
-        )
 
-    def fine_enough(margin: float) -> int | None:
-        """Decimals (``>= decimals``) at which rounding cannot destroy a float margin."""
-        ok = (d for d in range(decimals, 16) if _rounding_slack(H, gains, d) <= margin / 2)
-        return next(ok, None)
+        def fine_enough(margin: float) -> int | None:
+            """Decimals (``>= decimals``) at which rounding cannot destroy a float margin."""
+            ok = (d for d in range(decimals, 16) if _rounding_slack(H, gains, d) <= margin / 2)
+            return next(ok, None)
 
-    slack = _rounding_slack(H, gains, decimals)
-    warm = None
-    if "riccati" in routes:
-        t0 = time.perf_counter()
-        for label, P, margin in riccati_candidates(H, gains, form, lyap):
+        slack = _rounding_slack(H, gains, decimals)
+        warm = None
+        if "riccati" in routes:
+            t0 = time.perf_counter()
+            for label, P, margin in riccati_candidates(H, gains, form, lyap):
+                secs["candidates"] += time.perf_counter() - t0
+                if warm is None or margin > warm[1]:
+                    warm = (P, margin)
+                d = fine_enough(margin)
+                if d is not None and attempt(label, P, margin, secs["candidates"], d):
+                    return done(label)
+                t0 = time.perf_counter()
             secs["candidates"] += time.perf_counter() - t0
-            if warm is None or margin > warm[1]:
-                warm = (P, margin)
-            d = fine_enough(margin)
-            if d is not None and attempt(label, P, margin, secs["candidates"], d):
-                return done(label)
+            warm = None if warm is None else warm[0]
+        solver_margin = None
+        if "barrier" in routes and barrier_max_N >= problem.N:
             t0 = time.perf_counter()
-        secs["candidates"] += time.perf_counter() - t0
-        warm = None if warm is None else warm[0]
-    solver_margin = None
-    if "barrier" in routes and barrier_max_N >= problem.N:
-        t0 = time.perf_counter()
-        res = maximise_margin_barrier(H, gains, form, lyap, P0=warm, stop_at=2 * slack)
-        secs["barrier"] += time.perf_counter() - t0
-        if res.status == "stopped" and attempt(
-            "barrier(stop)", res.P, res.t, res.seconds, decimals
-        ):
-            return done("barrier(stop)")
-        if res.status == "stopped":  # rounding was not enough: go to the optimum
-            t0 = time.perf_counter()
-            res = maximise_margin_barrier(H, gains, form, lyap, P0=res.P)
+            res = maximise_margin_barrier(H, gains, form, lyap, P0=warm, stop_at=2 * slack)
             secs["barrier"] += time.perf_counter() - t0
-        solver_margin = res.t
-        d = None if res.t is None else fine_enough(res.t)
-        if d is not None and attempt("barrier(optimal)", res.P, res.t, res.seconds, d):
-            return done("barrier(optimal)")
-        if last is None or (res.t is not None and res.t <= 0):
-            # nothing certifiable: record the exact refutations of the solver's best P
-            attempt("barrier(optimal)", res.P, res.t, res.seconds, decimals)
-    refs: tuple[Refutation, ...] = ()
-    status = "unknown"
-    every = _p_independent_refutation(problem)
-    if every is not None:
-        status, refs = "infeasible", (every,)
-    elif last is not None:
-        refs = last[1].refutations
-    secs["total"] = time.perf_counter() - t_all
-    return FeasibilityResult(
-        status,
-        None,
-        None if last is None else last[0],
-        None,
-        tuple(attempts),
-        refs,
-        solver_margin,
-        secs,
-    )
+            if res.status == "stopped" and attempt(
+                "barrier(stop)", res.P, res.t, res.seconds, decimals
+            ):
+                return done("barrier(stop)")
+            if res.status == "stopped":  # rounding was not enough: go to the optimum
+                t0 = time.perf_counter()
+                res = maximise_margin_barrier(H, gains, form, lyap, P0=res.P)
+                secs["barrier"] += time.perf_counter() - t0
+            solver_margin = res.t
+            d = None if res.t is None else fine_enough(res.t)
+            if d is not None and attempt("barrier(optimal)", res.P, res.t, res.seconds, d):
+                return done("barrier(optimal)")
+            if last is None or (res.t is not None and res.t <= 0):
+                # nothing certifiable: record the exact refutations of the solver's best P
+                attempt("barrier(optimal)", res.P, res.t, res.seconds, decimals)
+        refs: tuple[Refutation, ...] = ()
+        status = "unknown"
+        every = _p_independent_refutation(problem)
+        if every is not None:
+            status, refs = "infeasible", (every,)
+        elif last is not None:
+            refs = last[1].refutations
+        secs["total"] = time.perf_counter() - t_all
+        return FeasibilityResult(
+            status,
+            None,
+            None if last is None else last[0],
+            None,
+            tuple(attempts),
+            refs,
+            solver_margin,
+            secs,
+        )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from decimal import Decimal
 from fractions import Fraction
 
 import numpy as np
@@ -221,15 +222,46 @@ def test_lyapunov_forms_counterexample():
 
 
 def test_to_fraction_and_rationalise():
-    assert to_fraction(0.08 * 1.4) == Fraction(14, 125)
+    assert to_fraction(0.112) == Fraction(14, 125)  # the short reading round-trips
+    # 0.08 * 1.4 is the float 0.11199999999999999, not 0.112: kept as that decimal
+    assert to_fraction(0.08 * 1.4) == Fraction("0.11199999999999999") != Fraction(14, 125)
     assert to_fraction("14/125") == Fraction(14, 125)
+    assert to_fraction(Decimal("0.123456789012345678901")) == Fraction("0.123456789012345678901")
     assert to_fraction(fmpq(1, 3)) == Fraction(1, 3)
     R = rationalise(np.array([[1.0, 0.123456789], [0.1234567891, 2.0]]), 4)
     assert R[0][1] == R[1][0] == Fraction(1235, 10000)
-    with pytest.raises(ValueError):
-        to_fraction(float("nan"))
+    for bad in (float("nan"), Decimal("inf"), Decimal("NaN"), None, [1], "heavy", True):
+        with pytest.raises(ValueError):
+            to_fraction(bad)
     with pytest.raises(ValueError, match="P must be square"):
         rationalise(np.ones((2, 3)))
+
+
+def test_to_fraction_small_and_long_floats_exact():
+    # regression: limit_denominator(10**12) mapped 1e-13 to 0 and rounded long decimals
+    assert to_fraction(1e-13) == Fraction(1, 10**13)
+    assert to_fraction(-1e-13) == -Fraction(1, 10**13)
+    assert to_fraction(0.123456789012345) == Fraction("0.123456789012345")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False))
+def test_to_fraction_round_trips_and_keeps_sign(x):
+    r = to_fraction(x)
+    assert float(r) == x  # never lossy
+    assert (r > 0) == (x > 0) and (r < 0) == (x < 0)  # never maps a nonzero value to 0
+
+
+def test_tiny_H_entry_and_tiny_gain_kept():
+    H = H_PRINTED.astype(float).copy()
+    H[0, 1] = -1e-13
+    g = example1_gains()
+    prob = ExactProblem.from_floats(H, g)
+    assert prob.H[0][1] == -Fraction(1, 10**13)
+    K1 = g.K1.copy()
+    K1[0, 0] = 1e-13
+    tiny = ExactProblem.from_floats(H_PRINTED, Gains(K1, g.K2, g.beta))
+    assert tiny.K1[0][0] == Fraction(1, 10**13)
 
 
 def test_bad_problem_input():
