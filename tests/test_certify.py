@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from decimal import Decimal
 from fractions import Fraction
 
@@ -9,7 +10,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from flint import fmpq, fmpq_mat
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lagproof.certify import (
@@ -45,6 +46,16 @@ from paper_repro.checks.graphs_lmi import (
 )
 from paper_repro.data import EXAMPLE1, H_PRINTED
 
+#: Hypothesis settings for every property test here: no deadline and no speed health
+#: check (timing depends on machine load, e.g. a benchmark running alongside), fixed
+#: examples and no shared example database (concurrent runs must not interact).
+HYP = {
+    "deadline": None,
+    "derandomize": True,
+    "database": None,
+    "suppress_health_check": [HealthCheck.too_slow],
+}
+
 #: Float slack when comparing a proven (exact) lower bound with a float eigenvalue of the
 #: same rational matrix (eigvalsh round-off on matrices of norm O(1)).
 CERT_ATOL = 1e-12
@@ -67,7 +78,7 @@ small_int_matrix = st.integers(1, 5).flatmap(
 )
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, **HYP)
 @given(small_int_matrix, st.sampled_from([0, 1, 3]))
 def test_ldl_decision_matches_sympy(X, shift_diag):
     M = X @ X.T - 2 * np.eye(len(X)) + shift_diag * np.eye(len(X))  # sometimes PD
@@ -84,7 +95,7 @@ def test_ldl_decision_matches_sympy(X, shift_diag):
         assert value <= 0 and any(x != 0 for x in ref.zeta)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=30, **HYP)
 @given(st.integers(0, 10_000), st.integers(2, 12))
 def test_residual_bound_is_a_true_lower_bound(seed, n):
     rng = np.random.default_rng(seed)
@@ -173,6 +184,24 @@ def test_certificate_round_trip_and_tamper(tmp_path):
     path = save_certificate(cert, tmp_path / "c.json")
     again = load_certificate(path)
     assert again == cert and check_certificate(again).valid
+    assert "lambda_min(Phi(P)) > margin_lower_bound" in cert.to_json()["claim"]  # ldl: strict
+    chk = check_certificate(cert, expected=prob)
+    assert chk.valid and chk.pivot_ok is True and chk.problem_ok is True and chk.Q_ok is True
+    # a wrong smallest_pivot claim is caught by the exact recomputation
+    wrong = dataclasses.replace(cert, smallest_pivot=cert.smallest_pivot * 2)
+    chk = check_certificate(wrong)
+    assert not chk.valid and chk.pivot_ok is False and "smallest_pivot" in chk.message
+    # the same certificate against another problem (other gains) fails
+    other = _problem("per-agent-pairs")
+    chk = check_certificate(cert, expected=other)
+    assert not chk.valid and chk.problem_ok is False and "K1" in chk.message
+    # a certificate of the problem without the Lyapunov condition: Q is "not required"
+    # (None, never True) and it does not certify the problem that requires it
+    no_q = dataclasses.replace(cert, problem=dataclasses.replace(prob, lyapunov=None))
+    chk = check_certificate(no_q)
+    assert chk.valid and chk.Q_ok is None
+    chk = check_certificate(no_q, expected=prob)
+    assert not chk.valid and "lyapunov" in chk.message
     # a margin larger than the truth must be rejected
     lam = np.linalg.eigvalsh(phi(np.array(cert.P, dtype=float), H_PRINTED, example1_gains())).min()
     bad = Certificate(
@@ -207,6 +236,9 @@ def test_residual_route_certificate():
     prob = ExactProblem.from_floats(H, gains, "derived", "PH")
     out = certify(prob, res.P, decimals=8, method="residual")
     assert out.proven and out.certificate.method == "residual"
+    # the residual route proves lambda_min >= bound: the claim and message say ">="
+    assert "lambda_min(Phi(P)) >= margin_lower_bound" in out.certificate.to_json()["claim"]
+    assert "lambda_min(Phi) >= " in out.message
     assert check_certificate(out.certificate, method="residual").valid
     assert check_certificate(out.certificate, method="ldl").valid
 
@@ -244,7 +276,7 @@ def test_to_fraction_small_and_long_floats_exact():
     assert to_fraction(0.123456789012345) == Fraction("0.123456789012345")
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, **HYP)
 @given(st.floats(allow_nan=False, allow_infinity=False))
 def test_to_fraction_round_trips_and_keeps_sign(x):
     r = to_fraction(x)
@@ -303,7 +335,7 @@ def test_certify_feasible_fast_path_recheckable(N):
     assert res.route in {a.route for a in res.attempts if a.proven}
     assert check_certificate(res.certificate).valid  # independent of certify's blockwise proof
     assert res.certificate.margin_lower_bound > 0 and res.certificate.P_lower_bound > 0
-    assert res.seconds["total"] >= res.seconds["certify"] >= 0
+    assert set(res.seconds) == {"candidates", "barrier", "certify", "check", "total"}
     assert "proven via" in res.message
 
 
@@ -359,7 +391,7 @@ def _quad_exact(M: fmpq_mat, z) -> Fraction:
     return to_fraction((v.transpose() * M * v)[0, 0])
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=12, **HYP)
 @given(st.integers(0, 10_000), st.integers(2, 5), st.integers(1, 2))
 def test_certify_feasible_never_false(seed, N, n):
     rng = np.random.default_rng(seed)

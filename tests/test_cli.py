@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from fractions import Fraction
 from pathlib import Path
 
 import pytest
 
 from lagproof.__main__ import load_scenario, main
 from paper_repro import ROOT
+from paper_repro.data import H_PRINTED
 
 SCEN = ROOT / "scenarios"
 
@@ -49,8 +51,10 @@ def test_example1_certify_and_check(tmp_path, capsys):
     assert "INVALID" in capsys.readouterr().out
 
 
-def test_printed_P_scenario_is_refuted(capsys):
-    assert main(["certify", str(SCEN / "example1_printed_P.toml")]) == 1
+def test_printed_P_scenario_is_refuted(tmp_path, capsys):
+    out = tmp_path / "never.json"
+    assert main(["certify", str(SCEN / "example1_printed_P.toml"), "--out", str(out)]) == 1
+    assert not out.exists()
     text = capsys.readouterr().out
     assert "NOT PROVEN" in text and "refutation of Phi" in text
 
@@ -166,3 +170,168 @@ def test_bad_goal_names_the_key(tmp_path, capsys):
     path = _write(tmp_path, EXAMPLE + '\n[lmi]\ngoal = "fast"\n')
     assert main(["certify", str(path)]) == 2
     assert "[lmi].goal" in capsys.readouterr().err
+
+
+# ------------------------------------------------ exact input, malformed input, exit codes
+def test_scenario_numbers_are_exact(tmp_path):
+    text = EXAMPLE.replace("[0.98, 0.86]", "[0.123456789012345, 1e-13]")
+    text = text.replace("[4, 2]", "[4, 2, 0.1]")
+    sc = load_scenario(_write(tmp_path, text))
+    expected = (Fraction("0.12") * Fraction("0.123456789012345"), Fraction("0.12e-13"))
+    assert sc.problem.K2[0] == expected
+    assert sc.problem.K1[0] == (Fraction(14, 125), Fraction(76, 1250))  # 0.08 * [1.4, 0.76]
+    # H = L + B built exactly from the weights: agent 2 receives from the leader and agent 4
+    H = sc.problem.H
+    assert H[1][1] == Fraction(11, 10) and H[1][3] == Fraction(-1, 10)
+    assert sum(H[1]) == 1  # row sums of L vanish, leaving the pinning weight
+
+
+def test_tiny_H_entry_kept_exactly(tmp_path):
+    text = (SCEN / "example1_printed_P.toml").read_text(encoding="utf-8")
+    text = text.replace("[[1, 0, 0, 0]", "[[1, -1e-13, 0, 0]")
+    sc = load_scenario(_write(tmp_path, text))
+    assert sc.problem.H[0][1] == Fraction(-1, 10**13)
+
+
+def test_adjacency_scenario_matches_edges(tmp_path):
+    adj = EXAMPLE.replace(
+        "edges = [[0, 1], [0, 2], [4, 2], [2, 3], [1, 4], [3, 4]]",
+        "adjacency = [[0, 0, 0, 0], [0, 0, 0, 1], [0, 1, 0, 0], [1, 0, 1, 0]]\n"
+        "pinning = [1, 1, 0, 0]",
+    ).replace("N = 4\n", "")
+    a = load_scenario(_write(tmp_path, adj)).problem
+    b = load_scenario(SCEN / "example1.toml").problem
+    printed = tuple(tuple(Fraction(int(x)) for x in r) for r in H_PRINTED)
+    assert a.H == b.H == printed
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            lambda s: s.replace(
+                "edges = [[0, 1], [0, 2], [4, 2], [2, 3], [1, 4], [3, 4]]",
+                "adjacency = [[0, 0, 0, 0], [0, 0, 0, 1], [0, 1, 0, 0], [1, 0, 1, 0]]\npinning = 5",
+            ),
+            "[graph].pinning: expected a list",
+        ),
+        (lambda s: s.replace("N = 4", 'N = 4\npinned = {"x" = 1}'), "[graph].pinned: key 'x'"),
+        (lambda s: s.replace("N = 4", "N = 4\npinned = 3"), "[graph].pinned must be"),
+        (lambda s: s.replace("[4, 2]", '[4, 2, "heavy"]'), "[graph].edges[2] weight"),
+        (lambda s: s.replace("[4, 2]", "4"), "[graph].edges[2]"),
+        (lambda s: s.replace("[0.98, 0.86]", "[0.98, nan]"), "[gains].K2.values[1]"),
+        (lambda s: s.replace("[0.98, 0.86]", "[0.98, inf]"), "[gains].K2.values[1]"),
+        (lambda s: s.replace("[0.98, 0.86]", "[0.98, [1]]"), "[gains].K2"),
+        (lambda s: s.replace("scale = 0.12", 'scale = "x"'), "[gains].K2.scale"),
+        (lambda s: "name = 5\n" + s, "name must be a string"),
+    ],
+)
+def test_malformed_scenarios_exit_2_naming_the_key(tmp_path, capsys, edit, message):
+    path = _write(tmp_path, edit(EXAMPLE))
+    assert main(["certify", str(path), "--out", str(tmp_path / "c.json")]) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def example1_cert(tmp_path_factory) -> Path:
+    """A certificate of scenarios/example1.toml, written once to a private directory."""
+    out = tmp_path_factory.mktemp("cert") / "example1.json"
+    assert main(["certify", str(SCEN / "example1.toml"), "--out", str(out)]) == 0
+    return out
+
+
+def _tampered(tmp_path: Path, cert: Path, **changes) -> Path:
+    data = json.loads(cert.read_text())
+    for key, value in changes.items():
+        if key.startswith("problem."):
+            data["problem"][key.removeprefix("problem.")] = value
+        else:
+            data[key] = value
+    path = tmp_path / "tampered.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"P": 5}, "P must be a non-empty matrix"),
+        ({"P": [[1, 2], "x"]}, "P must be a non-empty matrix"),
+        ({"P": [[0.5, 0], [0, 0.5]]}, "P entries must be exact"),
+        ({"margin_lower_bound": None}, "margin_lower_bound"),
+        ({"margin_lower_bound": [1]}, "margin_lower_bound"),
+        ({"Q_lower_bound": "abc"}, "Q_lower_bound"),
+        ({"smallest_pivot": {}}, "smallest_pivot"),
+        ({"method": 3}, "method"),
+        ({"problem": 5}, "problem must be an object"),
+        ({"problem.K1": "x"}, "problem.K1"),
+        ({"problem.H": [["1", "heavy"]]}, "problem.H[0]"),
+        ({"problem.form": 1}, "problem.form"),
+    ],
+)
+def test_malformed_certificates_exit_2_naming_the_key(
+    tmp_path, capsys, example1_cert, changes, message
+):
+    path = _tampered(tmp_path, example1_cert, **changes)
+    assert main(["certify", "--check", str(path)]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_check_against_scenario(tmp_path, capsys, example1_cert):
+    cert = str(example1_cert)
+    assert main(["certify", "--check", cert, "--scenario", str(SCEN / "example1.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "valid" in out and "problem matches scenario example1" in out
+    assert "smallest_pivot True" in out and "Q True" in out
+    # a valid certificate of another problem (other gains) must not pass the gate
+    other = _write(tmp_path, EXAMPLE.replace("[0.98, 0.86]", "[0.98, 0.87]"))
+    assert main(["certify", "--check", cert, "--scenario", str(other)]) == 1
+    out = capsys.readouterr().out
+    assert "INVALID: problem differs from the scenario: K2" in out and "DIFFERS" in out
+    # a different Lyapunov condition is a different problem
+    hp = _write(tmp_path, (SCEN / "example1.toml").read_text().replace('"PH"', '"HP"'))
+    assert main(["certify", "--check", cert, "--scenario", str(hp)]) == 1
+    assert "lyapunov" in capsys.readouterr().out
+    # without a scenario the output says it was not compared
+    assert main(["certify", "--check", cert]) == 0
+    assert "not compared with a scenario" in capsys.readouterr().out
+
+
+def test_check_lyapunov_null_is_not_a_pass(tmp_path, capsys, example1_cert):
+    path = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None})
+    assert main(["certify", "--check", str(path)]) == 0  # self-consistent, Φ and P only
+    out = capsys.readouterr().out
+    assert "Q not required" in out and "Q True" not in out
+    # the scenario requires PH + H^T P > 0: the certificate does not certify it
+    assert main(["certify", "--check", str(path), "--scenario", str(SCEN / "example1.toml")]) == 1
+    assert "problem differs from the scenario: lyapunov" in capsys.readouterr().out
+
+
+def test_check_wrong_smallest_pivot_fails(tmp_path, capsys, example1_cert):
+    path = _tampered(tmp_path, example1_cert, smallest_pivot="1/1000000000000")
+    assert main(["certify", "--check", str(path)]) == 1
+    assert "INVALID: smallest_pivot" in capsys.readouterr().out
+
+
+def test_internal_error_exit_3_not_a_verdict(tmp_path, capsys, example1_cert, monkeypatch):
+    import lagproof.__main__ as cli
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("simulated bug")
+
+    monkeypatch.setattr(cli, "check_certificate", boom)
+    assert main(["certify", "--check", str(example1_cert)]) == 3
+    assert "internal error: RuntimeError: simulated bug" in capsys.readouterr().err
+
+
+def test_help_documents_exit_codes(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    text = capsys.readouterr().out
+    for line in ("0  proven", "1  not proven", "2  bad input", "3  internal error"):
+        assert line in text
+    assert "--scenario" in text
+    with pytest.raises(SystemExit) as exc:
+        main(["certify", str(SCEN / "example1.toml"), "--scenario", "x.toml"])
+    assert exc.value.code == 2
