@@ -105,7 +105,9 @@ def example1_gains(layout: str = "per-joint") -> Gains:
 
     def diagonal(spec: tuple) -> np.ndarray:
         scale, v = spec
-        v = scale * np.array(v)
+        # the typed product (0.08 * 1.4 = 0.112), rounded to float once, so that
+        # lagproof.certify.to_fraction reads it back exactly as 14/125
+        v = np.array([float(Fraction(str(scale)) * Fraction(str(x))) for x in v])
         return np.kron(v, np.ones(N)) if kron == "diag⊗I4" else np.kron(np.ones(N), v)
 
     return Gains.from_stacked_diagonals(
