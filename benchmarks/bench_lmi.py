@@ -33,10 +33,17 @@ from __future__ import annotations
 
 import argparse
 import time
+from fractions import Fraction
 
 import numpy as np
 
-from lagproof.certify import ExactProblem, certify, certify_feasible, check_certificate
+from lagproof.certify import (
+    ExactProblem,
+    certify,
+    certify_feasible,
+    check_certificate,
+    to_fraction,
+)
 from lagproof.graphs import random_leader_graph
 from lagproof.lmi import Gains, maximise_margin, maximise_margin_barrier
 from lagproof.report import markdown_table
@@ -49,10 +56,26 @@ def problem(N: int) -> tuple[np.ndarray, Gains]:
     return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
 
 
+def exact_problem(H: np.ndarray) -> ExactProblem:
+    """The benchmark's problem in exact rationals: ``(0.45, 0.25)/d`` etc. as fractions.
+
+    ``to_fraction`` reads a float such as ``0.47 / 12`` as its 17-digit decimal (no
+    snapping), which made the exact LDLᵀ ~9x slower at N = 64; the intended gains are
+    the short fractions, so they are built exactly here (``H`` and ``d`` are integers).
+    """
+    N = len(H)
+    d = to_fraction(float(np.abs(H).sum(axis=1).max()))
+    per_joint = lambda *v: [[Fraction(x) / d for x in v]] * N  # noqa: E731
+    beta = [[Fraction("2.4"), Fraction(3)]] * N
+    return ExactProblem(
+        H.tolist(), per_joint("0.45", "0.25"), per_joint("0.47", "0.41"), beta, "derived", "PH"
+    )
+
+
 def run_feasible(N: int, H: np.ndarray, gains: Gains) -> list:
     """End-to-end exact feasibility certificate (:func:`certify_feasible`, re-checked)."""
     t0 = time.perf_counter()
-    prob = ExactProblem.from_floats(H, gains, "derived", "PH")
+    prob = exact_problem(H)
     res = certify_feasible(prob, recheck=True)
     total = time.perf_counter() - t0
     s = res.seconds
@@ -85,7 +108,7 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
     proven = False
     how = ""
     if res.P is not None:
-        prob = ExactProblem.from_floats(H, gains, "derived", "PH")
+        prob = exact_problem(H)
         t0 = time.perf_counter()
         out = certify(prob, res.P, decimals=8)
         cert_s = time.perf_counter() - t0
