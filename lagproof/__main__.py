@@ -68,6 +68,7 @@ from typing import Any
 import numpy as np
 
 from lagproof.certify import (
+    LDL_MAX_SIZE,
     Certificate,
     ExactProblem,
     certify,
@@ -409,10 +410,11 @@ def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -
     target = Path(out) if out else Path(scenario_path).with_suffix(".cert.json")
     save_certificate(cert, target)
     rel = ">" if cert.method == "ldl" else ">="
+    rel_pq = ">" if prob.N <= LDL_MAX_SIZE or cert.method == "ldl" else ">="  # as in claim
     print(
         f"PROVEN: lambda_min(Phi) {rel} {_fmt(cert.margin_lower_bound)}, "
-        f"lambda_min(P) > {_fmt(cert.P_lower_bound)}"
-        + (f", lambda_min(Q) > {_fmt(cert.Q_lower_bound)}" if prob.lyapunov else "")
+        f"lambda_min(P) {rel_pq} {_fmt(cert.P_lower_bound)}"
+        + (f", lambda_min(Q) {rel_pq} {_fmt(cert.Q_lower_bound)}" if prob.lyapunov else "")
         + f" [{cert.method}]"
     )
     print(f"certificate written to {target}")

@@ -18,9 +18,11 @@ rounded to rationals, ``Φ(P)`` is rebuilt in exact rational arithmetic
     exact integer square root.  This proves a margin lower bound in O(n³) *machine*
     operations.
 
-Proving ``Φ - tI ≻ 0`` for a rational ``t ≥ 0`` proves ``Φ ≻ 0`` with margin
-``λ_min(Φ) > t``.  When a given ``P`` fails, :func:`refute` returns a rational vector
-``ζ`` with ``ζᵀ Φ ζ < 0`` (or ``= 0``, which still disproves ``Φ ≻ 0``), checked exactly.
+Proving ``Φ - tI ≻ 0`` for a rational ``t ≥ 0`` (``"ldl"``) proves ``Φ ≻ 0`` with
+margin ``λ_min(Φ) > t``; the ``"residual"`` route proves ``λ_min(Φ) ≥ t`` with ``t > 0``,
+and certificates state the relation their route proves.  When a given ``P`` fails,
+:func:`refute` returns a rational vector ``ζ`` with ``ζᵀ Φ ζ < 0`` (or ``= 0``, which
+still disproves ``Φ ≻ 0``), checked exactly.
 
 :func:`certify_feasible` is the fast end-to-end route to a certificate of
 *feasibility* (no margin optimisation): per-joint Riccati candidates for P
@@ -581,7 +583,8 @@ class Certificate:
     margin_lower_bound : Fraction
         Proven ``λ_min(Φ(P)) > margin_lower_bound ≥ 0`` (minimum over the n blocks).
     smallest_pivot : Fraction or None
-        Smallest LDLᵀ pivot of ``Φ(P) - margin·I`` over the blocks (``"ldl"`` route).
+        Smallest LDLᵀ pivot of ``Φ^(j)(P) - margin·I`` over the joint blocks (``"ldl"``
+        route); :func:`check_certificate` recomputes it exactly and requires equality.
     P_lower_bound, Q_lower_bound : Fraction
         Proven lower bounds on ``λ_min(P)`` and ``λ_min(Q)`` (``Q_lower_bound`` is 0
         and unused when ``problem.lyapunov`` is None).
