@@ -44,9 +44,7 @@ def numeric_times(K: int = 1000, repeats: int = 200) -> dict[str, float]:
 
     rng = np.random.default_rng(0)
     arm = planar_arm(2)
-    plist = [
-        ArmParameters.uniform_rods(1 + rng.random(2), 1 + rng.random(2)) for _ in range(K)
-    ]
+    plist = [ArmParameters.uniform_rods(1 + rng.random(2), 1 + rng.random(2)) for _ in range(K)]
     num = arm.numeric(plist)
     q, dq, xi, dxi = rng.normal(size=(4, K, 2))
     calls = {
