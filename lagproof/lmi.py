@@ -888,14 +888,14 @@ def maximise_margin_barrier(
 def _maximise_margin_barrier(
     H: Any,
     gains: Gains,
-    form: str = "derived",
-    lyapunov: str | None = "PH",
-    rtol: float = 1e-7,
-    P0: np.ndarray | None = None,
-    max_newton: int = 400,
-    stop_at: float | None = None,
+    form: str,
+    lyapunov: str | None,
+    rtol: float,
+    P0: np.ndarray | None,
+    max_newton: int,
+    stop_at: float | None,
 ) -> LMIResult:
-    """Body of :func:`maximise_margin_barrier`."""
+    """Body of :func:`maximise_margin_barrier` (defaults live only in the public wrapper)."""
     from scipy.linalg import cho_factor, cho_solve
 
     if form not in FORMS:
