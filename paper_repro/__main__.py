@@ -1,14 +1,35 @@
-"""Command line: ``python -m paper_repro [claims [--json] [--only MOD ...] | figN ...]``.
+"""Command line of the reproduction.
 
-Without arguments: regenerate every figure and write ``figures/claims.json`` and
-``figures/CLAIMS.md``.
+Usage::
+
+    python -m paper_repro [--outdir DIR]                   # every figure and the ledger
+    python -m paper_repro fig1 fig8 [claims] [--outdir DIR]
+    python -m paper_repro claims [--json] [--only MODULE ...] [--outdir DIR]
+    python -m paper_repro check [TARGET ...] [--only MODULE ...] [--against DIR]
+
+``check`` rebuilds into a temporary folder and compares with the committed
+``figures/`` (see :mod:`paper_repro.check`).  Exit codes: 0 done (``check``: identical),
+1 (``check``: differences, listed), 2 usage error.
+
+Outputs are staged: each run writes into a fresh hidden folder
+``<outdir>/.paper_repro-staging-*`` and then renames a figure's files (PNG, PDF,
+data) into place together, after all of them were written, so an interrupted or
+failed run leaves the previous files; the staging folder is removed in every case,
+also on SIGTERM.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
+import shutil
+import signal
 import sys
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 
 import matplotlib
 
@@ -16,49 +37,305 @@ matplotlib.use("Agg")
 
 from paper_repro import FIGURES
 from paper_repro.figures import figure_modules
-from paper_repro.ledger import collect_claims, ledger_dict, write_ledger
+from paper_repro.ledger import check_module_names, collect_claims, ledger_dict, write_ledger
+
+__all__ = ["COMMANDS", "STAGING_PREFIX", "build", "main", "staging_folder", "terminate_cleanly"]
+
+#: Prefix of the per-run staging folders (also in ``.gitignore``).
+STAGING_PREFIX = ".paper_repro-staging-"
+#: Prefix of the temporary folder ``check`` rebuilds into.
+CHECK_PREFIX = "paper_repro-check-"
 
 
-def main(argv: list[str] | None = None) -> int:
+# --------------------------------------------------------------------------- staging
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the clean-up
+    raise SystemExit(128 + signum)
+
+
+@contextlib.contextmanager
+def terminate_cleanly() -> Iterator[None]:
+    """Turn SIGTERM into ``SystemExit(143)`` while the block runs, so ``finally`` runs.
+
+    Further SIGTERMs are ignored while the clean-up runs; the previous handler is
+    restored afterwards.  Nested uses keep the outermost handler.  Outside the main
+    thread (where handlers cannot be set) this does nothing.
+
+    Yields
+    ------
+    None
+    """
+    previous = None
+    try:
+        if signal.getsignal(signal.SIGTERM) is not _on_sigterm:  # nested: already armed
+            previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: cannot install handlers
+        pass
+    if previous is None:
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@contextlib.contextmanager
+def staging_folder(outdir: Path) -> Iterator[Path]:
+    """A fresh hidden folder inside ``outdir`` (same file system: renames are atomic).
+
+    Parameters
+    ----------
+    outdir : Path
+        The output folder (created if missing).
+
+    Yields
+    ------
+    Path
+        The staging folder; removed with everything in it when the block exits.
+    """
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=outdir))
+    try:
+        yield stage
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _publish(stage: Path, written: Sequence[Path], outdir: Path) -> list[Path]:
+    """Rename the files written into ``stage`` onto ``outdir``, after checking all exist."""
+    files = sorted(p.name for p in stage.iterdir() if p.is_file() and not p.name.startswith("."))
+    reported = sorted(Path(p).name for p in written)
+    if any(Path(p).resolve().parent != stage.resolve() for p in written) or files != reported:
+        raise RuntimeError(f"a figure script reported {reported} but wrote {files} into its folder")
+    out = []
+    for name in files:
+        os.replace(stage / name, outdir / name)
+        out.append(outdir / name)
+    return out
+
+
+def build(
+    outdir: Path,
+    figures: Sequence[str],
+    claims: bool,
+    only: Sequence[str] | None = None,
+    *,
+    echo: Callable[[str], None] | None = print,
+    progress: bool = True,
+) -> list[Path]:
+    """Make the named figures and (when ``claims``) the ledger in ``outdir``, staged.
+
+    Parameters
+    ----------
+    outdir : Path
+        Output folder (created if missing).
+    figures : sequence of str
+        Figure command names (``"fig1"``...), in the order to make them.
+    claims : bool
+        Also write ``claims.json`` and ``CLAIMS.md``.
+    only : sequence of str, optional
+        Check modules for the ledger (default: all).
+    echo : callable or None
+        Called with one line per file written and a final summary; ``None``: silent.
+    progress : bool
+        Show progress bars (on stderr).
+
+    Returns
+    -------
+    list of Path
+        The files written, in ``outdir``.
+    """
+    from tqdm.auto import tqdm
+
+    outdir = Path(outdir)
     figs = figure_modules()
-    parser = argparse.ArgumentParser(prog="python -m paper_repro", description=__doc__)
+    written: list[Path] = []
+    with terminate_cleanly(), staging_folder(outdir) as stage:
+        for name in tqdm(figures, desc="figures", unit="fig", disable=not (figures and progress)):
+            sub = stage / name
+            sub.mkdir()
+            paths = _publish(sub, figs[name].make(sub), outdir)
+            written += paths
+            if echo:
+                for p in paths:
+                    tqdm.write(f"wrote {_shown(p)}")
+        if claims:
+            result = collect_claims(only, progress=progress)
+            sub = stage / "ledger"
+            sub.mkdir()
+            paths = _publish(sub, write_ledger(result, sub), outdir)
+            written += paths
+            if echo:
+                for p in paths:
+                    echo(f"wrote {_shown(p)}")
+                n_bad = sum(c.status in ("refuted", "not_reproduced") for c in result)
+                echo(
+                    f"{len(result)} claims; {n_bad} refuted or not reproduced "
+                    f"(see {_shown(outdir / 'CLAIMS.md')})"
+                )
+    return written
+
+
+def _shown(path: Path) -> str:
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+# --------------------------------------------------------------------------- arguments
+
+
+def _add_common(parser: argparse.ArgumentParser, figs: Sequence[str]) -> None:
     parser.add_argument(
         "targets",
         nargs="*",
-        help=f"'claims' or figure names ({', '.join(figs) or 'none yet'}); default: everything",
+        metavar="TARGET",
+        help=f"'claims' or figure names ({', '.join(figs)}); default: everything",
     )
-    parser.add_argument("--json", action="store_true", help="with 'claims': print JSON to stdout")
-    parser.add_argument("--only", nargs="+", metavar="MODULE", help="with 'claims': check modules")
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        metavar="MODULE",
+        help=f"with 'claims' alone: run these check modules ({', '.join(check_module_names())})",
+    )
 
+
+def _resolve_targets(
+    parser: argparse.ArgumentParser, args: argparse.Namespace, figs: Sequence[str]
+) -> tuple[list[str], bool, bool]:
+    """Validate targets and options; return (figures, claims wanted, everything wanted)."""
     targets = args.targets or ["all"]
     unknown = [t for t in targets if t not in figs and t not in ("claims", "all")]
     if unknown:
-        parser.error(f"unknown target(s) {unknown}; choose from claims, {', '.join(figs)}")
+        parser.error(
+            f"unknown target(s) {', '.join(unknown)}; choose from claims, {', '.join(figs)}"
+        )
+    everything = "all" in targets
+    names = list(figs) if everything else [f for f in figs if f in targets]
+    want_claims = everything or "claims" in targets
+    used = [opt for opt in ("--json", "--only") if getattr(args, opt[2:], None)]
+    if used and (names or not want_claims):
+        parser.error(
+            f"{' and '.join(used)} apply to the target 'claims' alone, "
+            f"not with figure targets (got: {' '.join(targets)})"
+        )
+    if args.only:
+        valid = check_module_names()
+        bad = [m for m in args.only if m not in valid]
+        if bad:
+            parser.error(
+                f"unknown check module(s) {', '.join(bad)}; choose from {', '.join(valid)}"
+            )
+    return names, want_claims, everything
 
-    if targets == ["claims"]:
-        claims = collect_claims(args.only, progress=not args.json)
-        if args.json:
-            json.dump(ledger_dict(claims), sys.stdout, indent=2)
-            sys.stdout.write("\n")
-        else:
-            for path in write_ledger(claims, FIGURES):
-                print(f"wrote {path.relative_to(FIGURES.parent)}")
+
+def _make(argv: Sequence[str]) -> int:
+    """The default command: make figures and/or the ledger (or print it with --json)."""
+    figs = list(figure_modules())
+    parser = argparse.ArgumentParser(
+        prog="python -m paper_repro",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="commands: " + ", ".join(f"{k} ({v[1]})" for k, v in COMMANDS.items()),
+    )
+    _add_common(parser, figs)
+    parser.add_argument("--json", action="store_true", help="with 'claims' alone: JSON on stdout")
+    parser.add_argument(
+        "--outdir", type=Path, default=FIGURES, help="output folder (default: figures/)"
+    )
+    args = parser.parse_args(argv)
+    names, want_claims, _ = _resolve_targets(parser, args, figs)
+    if args.json:
+        with terminate_cleanly():
+            result = collect_claims(args.only, progress=False)
+        json.dump(ledger_dict(result), sys.stdout, indent=2)
+        sys.stdout.write("\n")
         return 0
-
-    names = list(figs) if "all" in targets else [t for t in targets if t in figs]
-    from tqdm.auto import tqdm
-
-    for name in tqdm(names, desc="figures", unit="fig"):
-        for path in figs[name].make(FIGURES):
-            tqdm.write(f"wrote {path.relative_to(FIGURES.parent)}")
-    if "all" in targets or "claims" in targets:
-        claims = collect_claims(args.only, progress=True)
-        for path in write_ledger(claims, FIGURES):
-            print(f"wrote {path.relative_to(FIGURES.parent)}")
-        n_bad = sum(c.status in ("refuted", "not_reproduced") for c in claims)
-        print(f"{len(claims)} claims; {n_bad} refuted or not reproduced (see figures/CLAIMS.md)")
+    build(args.outdir, names, want_claims, args.only)
     return 0
+
+
+def _check(argv: Sequence[str]) -> int:
+    """``check``: rebuild into a temporary folder and compare with the committed outputs."""
+    from paper_repro.check import compare_outputs
+
+    figs = list(figure_modules())
+    parser = argparse.ArgumentParser(
+        prog="python -m paper_repro check",
+        description=(
+            "Rebuild the figures' data and the ledger into a temporary folder and compare "
+            "them with the committed ones. CSV/NPZ data and CLAIMS.md must be identical, "
+            "claims.json claim by claim except its machine-specific 'environment' block; "
+            "PNG/PDF must exist (their bytes depend on the machine's rasteriser and fonts). "
+            "Exit 0 identical, 1 differences (listed), 2 usage error."
+        ),
+    )
+    _add_common(parser, figs)
+    parser.add_argument(
+        "--against",
+        type=Path,
+        default=FIGURES,
+        help="the committed folder to compare with (default: figures/)",
+    )
+    args = parser.parse_args(argv)
+    names, want_claims, everything = _resolve_targets(parser, args, figs)
+    if not args.against.is_dir():
+        parser.error(f"--against: {args.against} is not a folder")
+    with terminate_cleanly():
+        tmp = Path(tempfile.mkdtemp(prefix=CHECK_PREFIX))
+        try:
+            written = build(tmp, names, want_claims, args.only, echo=None)
+            diffs = compare_outputs(
+                args.against,
+                tmp,
+                names=[p.name for p in written],
+                complete=everything,
+                ledger_subset=args.only is not None,
+            )
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    what = f"{len(names)} figure(s)" + (" and the ledger" if want_claims else "")
+    print(f"check: rebuilt {what} ({len(written)} files); compared with {_shown(args.against)}")
+    if not diffs:
+        n_img = sum(p.suffix.lower() in (".png", ".pdf") for p in written)
+        note = " (claims.json without its environment block)" if want_claims else ""
+        print(f"identical: {len(written) - n_img} data files{note}; {n_img} PNG/PDF present")
+        return 0
+    for d in diffs:
+        print(d)
+    print(f"{len(diffs)} file(s) differ")
+    return 1
+
+
+#: Subcommands: name -> (handler taking the remaining arguments, one-line help).
+#: Anything else on the command line is the default command's targets.
+COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
+    "check": (_check, "rebuild into a temporary folder and compare with figures/"),
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code (usage errors exit 2 through :class:`SystemExit`).
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in COMMANDS:
+        return COMMANDS[argv[0]][0](argv[1:])
+    return _make(argv)
 
 
 if __name__ == "__main__":

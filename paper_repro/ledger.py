@@ -8,6 +8,9 @@ module obtains it from a computation (usually through :func:`verdict`).
 The ledger is serialised as ``{"claims": [...], "environment": {...}}``
 (``python -m paper_repro claims --json``) and written to
 ``figures/claims.json`` and ``figures/CLAIMS.md`` by ``python -m paper_repro``.
+The ``environment`` block (Python, package versions, git commit) describes the
+machine that computed the ledger; :func:`diff_ledgers` ignores it when
+``python -m paper_repro check`` compares a rebuilt ledger with the committed one.
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ import json
 import pkgutil
 import platform
 import re
-from collections.abc import Iterable, Sequence
+import subprocess
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -26,11 +30,15 @@ from typing import Any
 from lagproof._atomic import atomic_write_text
 
 __all__ = [
+    "MACHINE_SPECIFIC_KEYS",
     "STATUSES",
     "Claim",
     "Reading",
+    "check_module_names",
     "collect_claims",
+    "diff_ledgers",
     "environment",
+    "git_commit",
     "ledger_dict",
     "ledger_markdown",
     "verdict",
@@ -67,7 +75,22 @@ def _jsonable(value: Any) -> Any:
 
 @dataclass(frozen=True)
 class Reading:
-    """One reading of an ambiguous claim: a name, the computed value, its status."""
+    """One reading of an ambiguous claim: a name, the computed value, its status.
+
+    Parameters
+    ----------
+    name : str
+        Short name of the reading (e.g. ``"mismatched-kronecker"``).
+    value : Any
+        The value computed under this reading (made JSON-friendly on output).
+    status : str
+        One of :data:`STATUSES`, computed for this reading.
+
+    Raises
+    ------
+    ValueError
+        If ``status`` is not one of :data:`STATUSES`.
+    """
 
     name: str
     value: Any
@@ -101,6 +124,12 @@ class Claim:
         Test node ids (``tests/test_x.py::test_y``) and notebook paths.
     notes : str
         Residuals, corrections, assumptions.
+
+    Raises
+    ------
+    ValueError
+        If ``id`` is not a slug, ``status`` is not in :data:`STATUSES`, or
+        ``paper_ref`` or ``statement`` is empty.
     """
 
     id: str
@@ -124,6 +153,14 @@ class Claim:
         object.__setattr__(self, "evidence", tuple(self.evidence))
 
     def to_dict(self) -> dict[str, Any]:
+        """The claim as a JSON-serialisable dictionary (numpy/sympy values converted).
+
+        Returns
+        -------
+        dict
+            Keys ``id``, ``paper_ref``, ``statement``, ``status``, ``paper_value``,
+            ``reproduced_value``, ``readings`` (list of dicts), ``evidence``, ``notes``.
+        """
         d = asdict(self)
         d["readings"] = [asdict(r) for r in self.readings]
         d["evidence"] = list(self.evidence)
@@ -142,6 +179,13 @@ def verdict(holds: bool, *, corrected: bool = False, partial: bool = False) -> s
         The claim was checked in a corrected form (misprint fixed).
     partial : bool
         Only part of the claim could be confirmed.
+
+    Returns
+    -------
+    str
+        ``"reproduced"``, ``"reproduced_with_correction"`` or
+        ``"partially_reproduced"`` when ``holds``; otherwise ``"refuted"``
+        (``"not_reproduced"`` when ``partial``).
     """
     holds = bool(holds)
     if not holds:
@@ -161,8 +205,34 @@ def _check_modules() -> list[str]:
     )
 
 
+def check_module_names() -> list[str]:
+    """Short names of the check modules, as accepted by ``--only``.
+
+    Returns
+    -------
+    list of str
+        Sorted module names under :mod:`paper_repro.checks` (e.g. ``"dynamics"``),
+        without the package prefix; modules starting with ``_`` are not checks.
+    """
+    return [n.rsplit(".", 1)[1] for n in _check_modules()]
+
+
 def collect_claims(only: Iterable[str] | None = None, progress: bool = False) -> list[Claim]:
     """Run every check module (or the ones named in ``only``) and gather their claims.
+
+    Parameters
+    ----------
+    only : iterable of str, optional
+        Short names of the check modules to run (see :func:`check_module_names`);
+        ``None`` runs all of them.
+    progress : bool
+        Show a progress bar (on stderr) while the modules run.
+
+    Returns
+    -------
+    list of Claim
+        The claims in module order (modules sorted by name), each module's in the
+        order its ``claims()`` returns them.
 
     Raises
     ------
@@ -172,9 +242,12 @@ def collect_claims(only: Iterable[str] | None = None, progress: bool = False) ->
     names = _check_modules()
     if only is not None:
         wanted = set(only)
-        unknown = wanted - {n.rsplit(".", 1)[1] for n in names}
+        have = check_module_names()
+        unknown = wanted - set(have)
         if unknown:
-            raise ValueError(f"unknown check module(s): {sorted(unknown)}; have {names}")
+            raise ValueError(
+                f"unknown check module(s) {sorted(unknown)}; choose from {', '.join(have)}"
+            )
         names = [n for n in names if n.rsplit(".", 1)[1] in wanted]
     iterator: Iterable[str] = names
     if progress:
@@ -206,20 +279,139 @@ _DISTRIBUTIONS = (
 )
 
 
+#: Top-level ledger keys that describe the machine, not the results: ignored by
+#: :func:`diff_ledgers` (and hence by ``python -m paper_repro check``).
+MACHINE_SPECIFIC_KEYS = ("environment",)
+
+
+def git_commit(root: Path | None = None) -> str:
+    """The commit checked out in ``root``, or ``"unknown"``; never raises.
+
+    Parameters
+    ----------
+    root : Path, optional
+        A folder inside the work tree; default: the repository root
+        (:data:`paper_repro.ROOT`).
+
+    Returns
+    -------
+    str
+        The output of ``git rev-parse HEAD`` (40 hex digits), or ``"unknown"`` when
+        git is missing, ``root`` is not in a git work tree, or git fails or hangs.
+    """
+    if root is None:
+        from paper_repro import ROOT
+
+        root = ROOT
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):  # no git, no such folder, timeout
+        return "unknown"
+    commit = out.stdout.strip()
+    return commit if out.returncode == 0 and re.fullmatch(r"[0-9a-f]{40,64}", commit) else "unknown"
+
+
 def environment() -> dict[str, str]:
-    """Versions of Python and of the packages the computations depend on."""
+    """Versions of Python and of the packages the computations depend on, and the commit.
+
+    Returns
+    -------
+    dict of str to str
+        ``"python"``; the installed version (or ``"not installed"``) of
+        ``lagproof`` and of each key dependency: sympy, numpy, scipy, cvxpy,
+        clarabel, scs, matplotlib, networkx, python-flint; ``"platform"``; and
+        ``"git_commit"`` (see :func:`git_commit`).
+    """
     env = {"python": platform.python_version()}
     for dist in _DISTRIBUTIONS:
         try:
             env[dist] = metadata.version(dist)
         except metadata.PackageNotFoundError:
             env[dist] = "not installed"
+    env["platform"] = platform.platform()
+    env["git_commit"] = git_commit()
     return env
 
 
 def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
-    """The ledger as a JSON-serialisable dictionary."""
+    """The ledger as a JSON-serialisable dictionary.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The claims, in the order they are to appear.
+
+    Returns
+    -------
+    dict
+        ``{"claims": [claim.to_dict(), ...], "environment": environment()}``.
+    """
     return {"claims": [c.to_dict() for c in claims], "environment": environment()}
+
+
+def diff_ledgers(
+    expected: Mapping[str, Any], actual: Mapping[str, Any], *, subset: bool = False
+) -> list[str]:
+    """Differences between two ledgers (as loaded from ``claims.json``), claim by claim.
+
+    The keys in :data:`MACHINE_SPECIFIC_KEYS` (the ``environment`` block) are not
+    compared.  Values are compared exactly as stored in JSON (no tolerance: the
+    pipeline is deterministic on one machine, and the ledger stores what it printed).
+
+    Parameters
+    ----------
+    expected : mapping
+        The reference ledger (the committed ``figures/claims.json``).
+    actual : mapping
+        The rebuilt ledger.
+    subset : bool
+        ``actual`` comes from some check modules only (``--only``): claims of
+        ``expected`` that ``actual`` lacks, and the claims' order, are not reported.
+
+    Returns
+    -------
+    list of str
+        One line per difference, e.g. ``"claim thm1-eq6-line1: status, notes differ"``,
+        ``"claim x: not in the committed ledger"``; empty when the ledgers agree.
+    """
+    out: list[str] = []
+    keys = (set(expected) | set(actual)) - set(MACHINE_SPECIFIC_KEYS)
+    for key in sorted(keys - {"claims"}):
+        if expected.get(key) != actual.get(key):
+            out.append(f"top-level key {key!r} differs")
+
+    def by_id(ledger: Mapping[str, Any], which: str) -> dict[str, Mapping[str, Any]]:
+        claims = ledger.get("claims")
+        if not isinstance(claims, list) or not all(
+            isinstance(c, Mapping) and "id" in c for c in claims
+        ):
+            out.append(f"{which} ledger: 'claims' is not a list of claims with ids")
+            return {}
+        return {str(c["id"]): c for c in claims}
+
+    exp, act = by_id(expected, "committed"), by_id(actual, "rebuilt")
+    for cid, claim in act.items():
+        if cid not in exp:
+            out.append(f"claim {cid}: not in the committed ledger")
+            continue
+        fields = sorted(k for k in set(claim) | set(exp[cid]) if claim.get(k) != exp[cid].get(k))
+        if fields:
+            out.append(f"claim {cid}: {', '.join(fields)} differ")
+    if not subset:
+        out += [
+            f"claim {cid}: in the committed ledger, not produced" for cid in exp if cid not in act
+        ]
+        common = [cid for cid in act if cid in exp]
+        if common != [cid for cid in exp if cid in act]:
+            out.append("claims are in a different order")
+    return out
 
 
 def _cell(value: Any, width: int = 60) -> str:
@@ -231,7 +423,19 @@ def _cell(value: Any, width: int = 60) -> str:
 
 
 def ledger_markdown(claims: Sequence[Claim]) -> str:
-    """A readable Markdown table of the ledger, with a status summary and an errata list."""
+    """A readable Markdown table of the ledger, with a status summary and an errata list.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The claims, in the order of the table.
+
+    Returns
+    -------
+    str
+        The Markdown text of ``CLAIMS.md`` (no machine-specific content, so it is
+        compared byte for byte by ``python -m paper_repro check``).
+    """
     counts = {s: sum(c.status == s for c in claims) for s in STATUSES}
     lines = [
         "# Claims ledger",
@@ -272,7 +476,21 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
 
 
 def write_ledger(claims: Sequence[Claim], outdir: Path) -> tuple[Path, Path]:
-    """Write ``claims.json`` and ``CLAIMS.md`` into ``outdir`` atomically."""
+    """Write ``claims.json`` and ``CLAIMS.md`` into ``outdir`` atomically.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The claims to write.
+    outdir : Path
+        The folder (created if missing).
+
+    Returns
+    -------
+    tuple of Path
+        The paths of ``claims.json`` and ``CLAIMS.md``.
+    """
+    outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     j = atomic_write_text(outdir / "claims.json", json.dumps(ledger_dict(claims), indent=2) + "\n")
     m = atomic_write_text(outdir / "CLAIMS.md", ledger_markdown(claims))
