@@ -75,6 +75,7 @@ def test_scenario_models_agree():
     assert b.P is not None and a.P is None
 
 
+@pytest.mark.slow
 def test_larger_scenario_subprocess(tmp_path):
     out = tmp_path / "n16.json"
     proc = subprocess.run(

@@ -31,6 +31,7 @@ def test_rk4_is_fourth_order():
     assert RK4_RATIO_RANGE[0] < errs[0] / errs[1] < RK4_RATIO_RANGE[1]
 
 
+@pytest.mark.slow
 def test_example1_v2_corrected_vs_printed_coupling():
     good = corroborate_example1("compact")
     bad = corroborate_example1("printed")
@@ -41,6 +42,7 @@ def test_example1_v2_corrected_vs_printed_coupling():
     assert bad.final_errors[0] > bad.initial_errors[0] > good.final_errors[0]
 
 
+@pytest.mark.slow
 def test_example1_law12_v2_nonincreasing():
     c = corroborate_example1("compact", robust="eq12")
     tr = c.trace("V2")
@@ -48,6 +50,7 @@ def test_example1_law12_v2_nonincreasing():
     assert "law (12)" in c.law
 
 
+@pytest.mark.slow
 def test_example1_pointwise_bound_corrected_vs_printed_phi():
     for robust in ("eq3", "eq12"):
         c = corroborate_example1("compact", robust=robust)

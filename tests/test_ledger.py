@@ -31,6 +31,7 @@ def dynamics_ledger():
     return json.loads(out.stdout)
 
 
+@pytest.mark.slow
 def test_cli_json_shape(dynamics_ledger):
     assert set(dynamics_ledger) == {"claims", "environment"}
     assert dynamics_ledger["environment"]["sympy"]
@@ -51,6 +52,7 @@ def test_cli_json_shape(dynamics_ledger):
         assert c["evidence"], f"{c['id']} has no evidence"
 
 
+@pytest.mark.slow
 def test_evidence_points_at_existing_tests_and_notebooks(dynamics_ledger):
     for c in dynamics_ledger["claims"]:
         for ev in c["evidence"]:

@@ -1,5 +1,6 @@
 """The paper's dynamics statements: eq. (22), Θ, Example 2's regressor (checks.dynamics)."""
 
+import pytest
 import sympy as sp
 
 from lagproof.models import planar_arm
@@ -7,6 +8,7 @@ from paper_repro.checks import dynamics as dyn
 from paper_repro.data import PRINTED_THETA
 
 
+@pytest.mark.slow
 def test_theta_matches_paper():
     reg = planar_arm(2).regressor()
     printed = [sp.sympify(e, locals=dyn.printed_symbols()) for e in PRINTED_THETA]

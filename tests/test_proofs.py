@@ -106,12 +106,14 @@ def _check_consistency(steps):
             assert d is None or d.method, s.id
 
 
+@pytest.mark.slow
 def test_theorem1_step_verdicts():
     steps = theorem1_steps(2, 2)
     assert {s.id: s.verdict for s in steps} == EXPECTED_T1
     _check_consistency(steps)
 
 
+@pytest.mark.slow
 def test_theorem2_step_verdicts():
     steps = theorem2_steps(2, 2, 2)
     assert {s.id: s.verdict for s in steps} == EXPECTED_T2
@@ -194,6 +196,7 @@ def test_errata_residuals_identified():
         assert not s.printed.holds, s.id
 
 
+@pytest.mark.slow
 def test_key_errata_other_sizes():
     """The errata do not depend on the symbolic size: N = 3 agents with n = 1 joint."""
     S = t1.theorem1_symbols(3, 1)

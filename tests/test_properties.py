@@ -61,6 +61,7 @@ def test_positive_definite_symbolic():
         inertia_determinant_condition(planar_arm(3))
 
 
+@pytest.mark.slow
 def test_property1_examples():
     arm = planar_arm(2)
     rng = np.random.default_rng(11)

@@ -1,0 +1,37 @@
+"""Repository-wide pytest configuration: the notebooks that belong to the slow set.
+
+A notebook cannot be marked cell by cell (later cells use what earlier ones
+computed), so a slow notebook is marked ``slow`` as a whole.  ``pytest -m "not slow"``
+(the fast loop, see the README) then skips it; the default run executes everything.
+This file sits at the repository root so that it applies however pytest is invoked
+(``pytest --nbval notebooks`` does not load ``tests/conftest.py``).
+"""
+
+import pytest
+
+#: Notebooks marked ``slow`` (paths relative to the repository root), with why.
+SLOW_NOTEBOOKS = {
+    "notebooks/03_theorem1_proof.ipynb": "decides every proof step of Theorem 1 (~10 s)",
+    "notebooks/04_theorem2_proof.ipynb": "decides every proof step of Theorem 2 (~10 s)",
+    "notebooks/05_example1_simulation.ipynb": "reruns Example 1's simulations (~40 s)",
+    "notebooks/06_example2_simulation.ipynb": "reruns Example 2's simulations (~15 s)",
+}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Add the ``slow`` marker to every cell of the notebooks in :data:`SLOW_NOTEBOOKS`.
+
+    Parameters
+    ----------
+    config : pytest.Config
+        The session's configuration (for the repository root).
+    items : list of pytest.Item
+        The collected items; modified in place.
+    """
+    for item in items:
+        try:
+            rel = item.path.resolve().relative_to(config.rootpath.resolve()).as_posix()
+        except ValueError:  # outside the repository
+            continue
+        if rel in SLOW_NOTEBOOKS:
+            item.add_marker(pytest.mark.slow)

@@ -1,0 +1,153 @@
+"""Smoke tests for the fast loop (``pytest -m "not slow"``): every module is imported and
+every figure script runs end to end, on short simulations instead of the paper's horizons.
+
+The figure scripts' real runs are exercised by ``python -m paper_repro check`` (in CI).
+"""
+
+import ast
+import importlib
+import importlib.util
+import pkgutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lagproof
+import paper_repro
+from paper_repro import ROOT
+from paper_repro.figures import figure_modules
+
+
+def _all_modules() -> list[str]:
+    names = []
+    for pkg in (lagproof, paper_repro):
+        names.append(pkg.__name__)
+        names += [m.name for m in pkgutil.walk_packages(pkg.__path__, prefix=f"{pkg.__name__}.")]
+    return sorted(names)
+
+
+MODULES = _all_modules()
+
+
+def test_module_walk_sees_the_known_modules():
+    for name in (
+        "lagproof.dynamics",
+        "lagproof.proofs.theorem1",
+        "paper_repro.checks.dynamics",
+        "paper_repro.figures.fig8_ex2_phase",
+        "paper_repro.__main__",
+    ):
+        assert name in MODULES
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_every_module_imports(name):
+    mod = importlib.import_module(name)
+    assert mod.__doc__, f"{name} has no module docstring"
+    for public in getattr(mod, "__all__", ()):
+        assert hasattr(mod, public), f"{name}.__all__ names {public!r}, which does not exist"
+
+
+#: lagproof modules that still import paper_repro (inside functions), against the layout
+#: rule; they are being rewritten on other branches.  Strict xfail: remove an entry once
+#: its module is fixed, and the set once empty.
+IMPORTS_PAPER_REPRO = {"lagproof.proofs.corroborate", "lagproof.proofs.theorem2"}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            n,
+            marks=pytest.mark.xfail(strict=True, reason="imports paper_repro (layout violation)"),
+        )
+        if n in IMPORTS_PAPER_REPRO
+        else n
+        for n in MODULES
+        if n.startswith("lagproof")
+    ],
+)
+def test_lagproof_never_imports_paper_repro(name):
+    """The general library must not depend on the paper (imports read from the source)."""
+    tree = ast.parse(Path(importlib.import_module(name).__file__).read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            targets = [node.module or ""]
+        else:
+            continue
+        bad = [t for t in targets if t.split(".")[0] == "paper_repro"]
+        assert not bad, f"{name} imports {bad} (line {node.lineno})"
+
+
+# --------------------------------------------------------------------------- figures
+
+#: Horizon (s) of the stand-in runs: long enough for every plotted window below.
+TINY_HORIZON = 3.0
+
+
+@pytest.fixture(scope="module")
+def tiny_runs():
+    """Stand-ins for the simulation runners the figure scripts call (short horizons)."""
+    from paper_repro import examples
+
+    ex1 = examples.run_example1_batch(horizon=1.0)
+    ex2 = examples.run_example2(horizon=TINY_HORIZON)
+    return {
+        "run_example1_batch": lambda: ex1,
+        "run_example2": lambda: ex2,
+        # Fig. 8's windows scaled into the short run (the real ones start at 2.25 s, end at 80 s)
+        "FIG8_WINDOWS": {"full": (0.5, TINY_HORIZON), "late": (2.0, TINY_HORIZON)},
+    }
+
+
+@pytest.mark.parametrize("name", list(figure_modules()))
+def test_figure_script_smoke(name, tiny_runs, tmp_path, monkeypatch):
+    mod = figure_modules()[name]
+    runners = {k for k in vars(mod) if k.startswith("run_")}
+    assert runners <= set(tiny_runs), f"{name} calls {runners - set(tiny_runs)}: add a stand-in"
+    for attr, value in tiny_runs.items():
+        if hasattr(mod, attr):
+            monkeypatch.setattr(mod, attr, value)
+    out = tmp_path / "deep" / "folder"  # any folder, created on demand
+    paths = mod.make(out)
+    assert sorted(p.name for p in paths) == sorted(p.name for p in out.iterdir())
+    suffixes = {p.suffix for p in paths}
+    assert {".png", ".pdf"} <= suffixes and suffixes & {".csv", ".npz"}, suffixes
+    for p in paths:
+        assert p.name.startswith(name + "_"), p.name
+        data = p.read_bytes()
+        if p.suffix == ".png":
+            assert data.startswith(b"\x89PNG")
+        elif p.suffix == ".pdf":
+            assert data.startswith(b"%PDF")
+        elif p.suffix == ".csv":
+            lines = data.decode().splitlines()
+            widths = {len(line.split(",")) for line in lines[1:]}
+            assert len(lines) > 1 and len(widths) == 1, p.name
+            if not p.name.endswith("_H.csv"):  # H.csv is a bare matrix, the others have a header
+                assert widths == {len(lines[0].split(","))}, p.name
+                assert np.isfinite(np.loadtxt(p, delimiter=",", skiprows=1)).all(), p.name
+
+
+# --------------------------------------------------------------------------- small modules
+
+
+def test_report_rendering():
+    from lagproof.report import fmt, markdown_table
+
+    assert fmt(np.float64(1 / 3), 3) == "0.333" and fmt(True) == "True" and fmt("x") == "x"
+    table = markdown_table(["a", "b"], [[1.23456789, "p|q"]], digits=3)
+    assert table == "| a | b |\n|---|---|\n| 1.23 | p\\|q |\n"
+
+
+def test_slow_notebooks_list_names_existing_notebooks():
+    # loaded by path: tests/conftest.py is also a module called "conftest"
+    spec = importlib.util.spec_from_file_location("_root_conftest", ROOT / "conftest.py")
+    root_conftest = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(root_conftest)
+    assert root_conftest.SLOW_NOTEBOOKS
+    for rel in root_conftest.SLOW_NOTEBOOKS:
+        assert (ROOT / rel).is_file(), rel
