@@ -151,6 +151,20 @@ def christoffel_C(M: sp.Matrix, q: Sequence[sp.Symbol], dq: Sequence[sp.Symbol])
 
     ``C_kj = Σ_i c_ijk q̇_i`` with ``c_ijk = ½(∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k)``;
     this is the factorisation for which ``Ṁ − 2C`` is skew-symmetric (Property 2).
+
+    Parameters
+    ----------
+    M : sympy Matrix, shape (n, n)
+        Symmetric inertia matrix in the joint angles ``q``.
+    q : sequence of Symbol
+        Joint angles ``q_1..q_n``.
+    dq : sequence of Symbol
+        Joint velocities ``q̇_1..q̇_n``.
+
+    Returns
+    -------
+    sympy Matrix, shape (n, n)
+        ``C(q, q̇)`` of eq. (1), each entry expanded.
     """
     n = len(q)
     dM = [M.diff(qi) for qi in q]
@@ -229,6 +243,24 @@ class PlanarArm:
 
     Build with :func:`lagproof.models.planar_arm`.  ``M``, ``C``, ``G`` are sympy
     matrices in :attr:`q`, :attr:`dq` and the symbols of :attr:`parameters`.
+
+    Parameters
+    ----------
+    n : int
+        Number of links (``n >= 1``).
+
+    Attributes
+    ----------
+    q, dq : tuple of Symbol
+        Joint angles ``q1..qn`` and velocities ``dq1..dqn`` (real symbols).
+    parameters : dict of str to Symbol
+        Physical parameters ``m_k``, ``l_k``, ``lc_k``, ``J_k`` (mass, length,
+        centre-of-mass distance, inertia of link ``k``) and gravity ``g``, positive.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not a positive integer.
     """
 
     n: int
@@ -483,12 +515,26 @@ class NumericArm:
     Every method accepts arrays whose last axis has length ``n``; leading axes
     broadcast against the agent axis (length ``K``, or none for one parameter set).
 
+    Parameters
+    ----------
+    arm : PlanarArm
+        The symbolic arm whose lambdified ``M``, ``C``, ``G`` are evaluated.
+    params : ArmParameters or sequence of ArmParameters
+        One parameter set (no agent axis) or one per agent (agent axis of length
+        ``K``), each with ``arm.n`` links.
+
     Attributes
     ----------
     theta : ndarray, shape (K, d) or (d,)
         Grouped parameters of each agent.
     g : ndarray, shape (K,) or ()
         Gravity of each agent.
+
+    Raises
+    ------
+    ValueError
+        If ``params`` is empty, holds something other than :class:`ArmParameters`,
+        or a parameter set has a different number of links than ``arm``.
     """
 
     def __init__(self, arm: PlanarArm, params: ArmParameters | Sequence[ArmParameters]):

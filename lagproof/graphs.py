@@ -82,13 +82,31 @@ def laplacian_matrix(adjacency: np.ndarray) -> np.ndarray:
     ----------
     adjacency : (N, N) array
         ``a_ij > 0`` when agent ``i`` receives from agent ``j``; zero diagonal.
+
+    Returns
+    -------
+    ndarray, shape (N, N)
+        The Laplacian ``L`` (zero row sums).
     """
     A = _as_square("adjacency", adjacency)
     return np.diag(A.sum(axis=1)) - A
 
 
 def pinned_laplacian(adjacency: np.ndarray, pinning: np.ndarray) -> np.ndarray:
-    """``H = L + B`` with ``B = diag(b_10, ..., b_N0)`` (Sect. 2)."""
+    """``H = L + B`` with ``B = diag(b_10, ..., b_N0)`` (Sect. 2).
+
+    Parameters
+    ----------
+    adjacency : (N, N) array
+        Follower adjacency, as for :func:`laplacian_matrix`.
+    pinning : (N,) array
+        Leader weights ``b_i0 >= 0`` (``> 0`` when agent ``i`` receives from the leader).
+
+    Returns
+    -------
+    ndarray, shape (N, N)
+        ``H = L + diag(pinning)``.
+    """
     b = np.asarray(pinning, dtype=float)
     return laplacian_matrix(adjacency) + np.diag(b)
 
@@ -99,6 +117,18 @@ def unreachable_agents(adjacency: np.ndarray, pinning: np.ndarray) -> tuple[int,
     Breadth-first search from the leader: the leader reaches every pinned agent
     (``b_i0 > 0``), and agent ``j`` reaches agent ``i`` when ``a_ij > 0``.  The empty
     tuple means the leader-augmented graph has a spanning tree rooted at the leader.
+
+    Parameters
+    ----------
+    adjacency : (N, N) array
+        Follower adjacency (``a_ij > 0``: ``i`` receives from ``j``).
+    pinning : (N,) array
+        Leader weights ``b_i0``.
+
+    Returns
+    -------
+    tuple of int
+        The unreachable followers in increasing order, numbered ``1..N``.
     """
     A = np.asarray(adjacency, dtype=float)
     b = np.asarray(pinning, dtype=float)
@@ -122,6 +152,16 @@ def leading_principal_minors(M: np.ndarray) -> tuple[Fraction, ...]:
     Entries are converted with ``Fraction(repr(x))`` -- the shortest decimal that
     round-trips, i.e. the printed value -- and the minors come from fraction-free
     elimination (python-flint ``fmpz_mat.fflu``), so the signs are exact.
+
+    Parameters
+    ----------
+    M : (n, n) array
+        The matrix; each float is read as its shortest round-tripping decimal.
+
+    Returns
+    -------
+    tuple of Fraction
+        The ``n`` leading principal minors ``det M[:k, :k]``, ``k = 1..n``, exactly.
     """
     from flint import fmpz_mat
 
@@ -445,6 +485,29 @@ def random_leader_graph(
     earlier one, the first from the leader) is overlaid with Erdos-Renyi arrows of
     probability ``p`` and ``n_pinned - 1`` extra pinned agents.  Weights are 1, or
     uniform in ``[0.5, 1.5]`` (rounded to 2 decimals) when ``weighted``.
+
+    Parameters
+    ----------
+    N : int
+        Number of followers (``>= 1``).
+    seed : int
+        Seed of ``numpy.random.default_rng``: the same seed gives the same graph.
+    p : float
+        Probability of each extra arrow, in ``[0, 1]``.
+    n_pinned : int
+        Number of followers that receive from the leader (at least one).
+    weighted : bool
+        Draw the weights instead of using 1.
+
+    Returns
+    -------
+    LeaderGraph
+        A graph whose leader reaches every follower.
+
+    Raises
+    ------
+    ValueError
+        If ``N < 1`` or ``p`` is outside ``[0, 1]``.
     """
     if N < 1:
         raise ValueError(f"N must be >= 1, got {N}")

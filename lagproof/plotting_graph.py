@@ -25,7 +25,19 @@ __all__ = ["draw_leader_graph", "graph_layout", "save_figure_reproducibly"]
 
 
 def graph_layout(graph: LeaderGraph) -> dict[int, tuple[float, float]]:
-    """Positions of nodes ``0..N``: rows by BFS depth from the leader, sorted by label."""
+    """Positions of nodes ``0..N``: rows by BFS depth from the leader, sorted by label.
+
+    Parameters
+    ----------
+    graph : LeaderGraph
+        The graph (node 0 is the leader).
+
+    Returns
+    -------
+    dict of int to (float, float)
+        ``(x, y)`` of every node the leader reaches: ``y = -depth``, nodes of one
+        depth centred on ``x = 0`` one unit apart.
+    """
     depth = {0: 0}
     queue = deque([0])
     out_edges: dict[int, list[int]] = {k: [] for k in range(graph.N + 1)}
@@ -51,6 +63,18 @@ def draw_leader_graph(graph: LeaderGraph, title: str | None = None) -> plt.Figur
     """Draw ``graph``: leader as a black square, followers as circles, information arrows.
 
     Edge labels show weights when some weight differs from 1.
+
+    Parameters
+    ----------
+    graph : LeaderGraph
+        The graph to draw (the layout of :func:`graph_layout`).
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved, not closed).
     """
     pos = graph_layout(graph)
     fig, ax = plt.subplots(figsize=(4.6, 3.8))
@@ -107,7 +131,22 @@ def draw_leader_graph(graph: LeaderGraph, title: str | None = None) -> plt.Figur
 
 
 def save_figure_reproducibly(fig: plt.Figure, outdir: Path, stem: str) -> list[Path]:
-    """Save ``fig`` as PNG and PDF without timestamps/software tags (byte-identical reruns)."""
+    """Save ``fig`` as PNG and PDF without timestamps/software tags (byte-identical reruns).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure; closed afterwards.
+    outdir : Path
+        Output folder (created if missing).
+    stem : str
+        File name without suffix.
+
+    Returns
+    -------
+    list of Path
+        ``outdir/stem.png`` and ``outdir/stem.pdf``, each written atomically.
+    """
     paths = []
     for ext, meta in (
         ("png", {"Software": None}),

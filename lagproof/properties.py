@@ -71,6 +71,16 @@ def alternative_coriolis(arm: PlanarArm) -> sp.Matrix:
 
     ``C′_kj = Σ_i ∂M_kj/∂q_i q̇_i − ½ Σ_i ∂M_ij/∂q_k q̇_i``; it gives the same
     Coriolis torque, so Property 2 distinguishes factorisations, not torques.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        The symbolic arm.
+
+    Returns
+    -------
+    sympy Matrix, shape (n, n)
+        ``C′(q, q̇)``, each entry expanded.
     """
     q, dq, M = arm.q, arm.dq, arm.M
     n = arm.n
@@ -90,8 +100,16 @@ def check_property2(arm: PlanarArm, C: sp.Matrix | None = None) -> PropertyResul
     Parameters
     ----------
     arm : PlanarArm
+        The symbolic arm (its ``M``, ``q``, ``q̇``).
     C : sympy.Matrix, optional
         The factorisation to test (default: the arm's Christoffel ``C``).
+
+    Returns
+    -------
+    PropertyResult
+        ``holds`` iff every entry of ``sym(Ṁ − 2C)`` is identically zero (a proof,
+        :func:`lagproof.symbolic.trig_is_zero`); ``evidence`` holds the factored
+        symmetric part and whether ``C q̇`` equals the Christoffel torque.
     """
     C = arm.C if C is None else C
     N = _Mdot(arm.M, arm.q, arm.dq) - 2 * C
@@ -113,7 +131,19 @@ def check_property2(arm: PlanarArm, C: sp.Matrix | None = None) -> PropertyResul
 
 
 def check_property3(arm: PlanarArm) -> PropertyResult:
-    """Property 3: ``Y Θ − (M ξ̇ + C ξ + G)`` reduces to zero for free ``ξ, ξ̇``."""
+    """Property 3: ``Y Θ − (M ξ̇ + C ξ + G)`` reduces to zero for free ``ξ, ξ̇``.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        The symbolic arm.
+
+    Returns
+    -------
+    PropertyResult
+        ``holds`` iff every entry of the difference is identically zero (a proof);
+        ``evidence`` holds ``d = dim Θ`` and the grouped parameters ``Θ``.
+    """
     reg = arm.regressor()
     lhs = reg.Y * reg.theta
     rhs = arm.M * sp.Matrix(reg.dxi) + christoffel_C(arm.M, arm.q, arm.dq) * sp.Matrix(reg.xi)
@@ -134,6 +164,11 @@ def check_property3(arm: PlanarArm) -> PropertyResult:
 def inertia_determinant_condition(arm: PlanarArm) -> tuple[sp.Expr, sp.Expr]:
     """For ``n = 2``: ``det M`` in the grouped parameters and its worst case over ``q``.
 
+    Parameters
+    ----------
+    arm : PlanarArm
+        A two-link arm.
+
     Returns
     -------
     det : sympy expression
@@ -141,6 +176,11 @@ def inertia_determinant_condition(arm: PlanarArm) -> tuple[sp.Expr, sp.Expr]:
     condition : sympy expression
         ``min_q det M`` (attained at ``cos q2 = ±1``); ``M(q) ≻ 0 ∀q`` iff
         ``condition > 0`` and ``M_22 > 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``arm.n != 2``.
     """
     if arm.n != 2:
         raise ValueError(f"the closed-form determinant condition is for n = 2, got n = {arm.n}")
@@ -167,6 +207,25 @@ def check_positive_definite(arm: PlanarArm, params: ArmParameters | None = None)
     With physical parameters substituted, ``min_q det M`` expands to a polynomial
     with positive coefficients only, which proves positivity for every positive
     mass, length and inertia.  With ``params``, the condition is also evaluated.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        A two-link arm.
+    params : ArmParameters, optional
+        Physical parameters at which to evaluate ``min_q det M`` and ``M_22``.
+
+    Returns
+    -------
+    PropertyResult
+        ``holds`` iff all coefficients of ``min_q det M`` in the physical parameters
+        are positive (and, with ``params``, both values are positive); ``evidence``
+        holds ``det M``, the condition, its physical form and the values.
+
+    Raises
+    ------
+    ValueError
+        If ``arm.n != 2``.
     """
     det, cond = inertia_determinant_condition(arm)
     reg = arm.regressor()
@@ -224,6 +283,26 @@ def check_property1(arm: PlanarArm, params: ArmParameters) -> PropertyResult:
     together with the Frobenius bound ``sup λmax(Gram)^{1/2}`` with
     ``Gram_ij = tr(C_iᵀ C_j)`` and ``C = Σ q̇_i C_i`` (an upper bound at each
     grid point).  These two are sampled, not proven.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        A two-link arm whose ``M`` is affine in ``cos q2``.
+    params : ArmParameters
+        The manipulator's physical parameters.
+
+    Returns
+    -------
+    PropertyResult
+        ``holds`` when the lower inertia bound and ``λmin(M)`` are positive and the
+        other constants finite; ``evidence`` holds ``k_m``, ``k_mbar`` (and its
+        lower bound), ``inf λmin(M)``, the sampled ``k_c`` and the Frobenius bound;
+        ``rigorous`` is ``False`` because ``k_c`` is sampled.
+
+    Raises
+    ------
+    ValueError
+        If ``arm.n != 2`` or ``M`` is not affine in ``cos q2``.
     """
     if arm.n != 2:
         raise ValueError(f"check_property1 has the closed-form route for n = 2 only, got {arm.n}")

@@ -62,7 +62,21 @@ def trig_canonical(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> sp.Expr:
 
 
 def trig_is_zero(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> bool:
-    """Decide exactly whether ``expr`` is identically zero (see module docstring)."""
+    """Decide exactly whether ``expr`` is identically zero (see module docstring).
+
+    Parameters
+    ----------
+    expr : sympy expression
+        As for :func:`trig_canonical`.
+    angles : sequence of Symbol
+        The angle symbols ``q_1..q_n``.
+
+    Returns
+    -------
+    bool
+        ``True`` iff the canonical remainder is the zero polynomial: a proof that
+        ``expr`` vanishes for all angles, not a numerical test.
+    """
     return trig_canonical(expr, angles) == 0
 
 
@@ -70,7 +84,18 @@ def trig_is_zero(expr: sp.Expr, angles: Sequence[sp.Symbol]) -> bool:
 class EntryComparison:
     """One entry of a printed matrix compared with the derived one.
 
-    ``residual`` is ``derived − printed`` in canonical form; ``equal`` is exact.
+    Attributes
+    ----------
+    row, col : int
+        Position of the entry (0-based).
+    printed : sympy expression
+        The printed entry.
+    derived : sympy expression
+        The derived entry.
+    residual : sympy expression
+        ``derived − printed`` in canonical form (factored).
+    equal : bool
+        Whether the residual is exactly zero.
     """
 
     row: int
@@ -85,6 +110,20 @@ def compare_matrices(
     derived: sp.Matrix, printed: sp.Matrix, angles: Sequence[sp.Symbol]
 ) -> list[EntryComparison]:
     """Compare two matrices entry by entry with the exact trigonometric zero test.
+
+    Parameters
+    ----------
+    derived : sympy Matrix
+        The matrix derived by the library.
+    printed : sympy Matrix
+        The matrix as printed (same shape).
+    angles : sequence of Symbol
+        The angle symbols, as for :func:`trig_canonical`.
+
+    Returns
+    -------
+    list of EntryComparison
+        One comparison per entry, in row-major order.
 
     Raises
     ------

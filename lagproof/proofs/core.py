@@ -125,6 +125,26 @@ class StepCheck:
         The smallest correction making the step follow ("" when it follows).
     notes : str
         Residual in words, assumptions, consequences.
+    extra : mapping
+        Further computed facts about the step (e.g. whether it holds in a special
+        case), reported with it.
+    residual_form : str
+        LaTeX of a structured expression the printed residual was compared with.
+    residual_identified : bool or None
+        Whether the printed residual equals ``residual_form`` identically (checked
+        with :func:`identify_residual`); ``None`` when no form was given.
+    unchecked : str
+        Hypotheses the step rests on that no decider checked ("" when none); a
+        non-empty value gives the verdict :data:`FOLLOWS_UNDER_ASSUMPTIONS`.
+    scope : str
+        What the decision was made on (default :data:`NETWORK_SCOPE`: the symbolic
+        network of the caller's size).
+
+    Raises
+    ------
+    ValueError
+        If ``id``, ``paper_ref``, ``statement`` or ``scope`` is empty, or
+        ``corrected`` is given without a ``correction`` text.
     """
 
     id: str
@@ -178,11 +198,22 @@ class StepCheck:
 def step_verdict(printed: Decision, corrected: Decision | None, unchecked: str = "") -> str:
     """Verdict of a step from the decision on the printed line and on its correction.
 
-    Returns ``"follows"`` when the printed line was proved, ``"follows after
-    correction"`` when only the corrected line was proved, ``"follows under
-    unchecked assumptions"`` when the proved line (printed or corrected) also rests
-    on hypotheses ``unchecked`` that no decider checked, and ``"does not follow"``
-    otherwise.
+    Parameters
+    ----------
+    printed : Decision
+        The decision on the line as printed.
+    corrected : Decision or None
+        The decision on the corrected line, if one was tried.
+    unchecked : str
+        Hypotheses the step also rests on that no decider checked ("" when none).
+
+    Returns
+    -------
+    str
+        :data:`FOLLOWS` when the printed line was proved,
+        :data:`FOLLOWS_AFTER_CORRECTION` when only the corrected line was proved,
+        :data:`FOLLOWS_UNDER_ASSUMPTIONS` when the proved line (printed or corrected)
+        also rests on ``unchecked`` hypotheses, and :data:`NOT_FOLLOWS` otherwise.
     """
     proved = printed.holds or (corrected is not None and corrected.holds)
     if not proved:
@@ -193,7 +224,21 @@ def step_verdict(printed: Decision, corrected: Decision | None, unchecked: str =
 
 
 def short_latex(expr: sp.Expr, max_len: int = _MAX_LATEX) -> str:
-    """LaTeX of ``expr``, summarised by its number of terms when longer than ``max_len``."""
+    """LaTeX of ``expr``, summarised by its number of terms when longer than ``max_len``.
+
+    Parameters
+    ----------
+    expr : sympy expression or Matrix
+        The expression (a matrix is summarised by its first nonzero entry and the
+        number of nonzero entries).
+    max_len : int
+        Longest LaTeX kept verbatim.
+
+    Returns
+    -------
+    str
+        The LaTeX, or a ``\\text{...}`` summary; ``"0"`` for a zero matrix.
+    """
     if isinstance(expr, sp.MatrixBase):
         nonzero = [(k, e) for k, e in enumerate(expr) if e != 0]
         if not nonzero:
@@ -212,12 +257,34 @@ def short_latex(expr: sp.Expr, max_len: int = _MAX_LATEX) -> str:
 
 
 def dot(u: sp.Matrix, v: sp.Matrix) -> sp.Expr:
-    """Scalar ``uᵀv`` of two column vectors."""
+    """Scalar ``uᵀv`` of two column vectors.
+
+    Parameters
+    ----------
+    u, v : sympy Matrix, shape (m, 1)
+        Column vectors of the same length.
+
+    Returns
+    -------
+    sympy expression
+        ``Σ_k u_k v_k``.
+    """
     return (u.T * v)[0, 0]
 
 
 def round6(x: float) -> float:
-    """``x`` rounded to 6 significant digits (via :func:`lagproof.report.fmt`), for the ledger."""
+    """``x`` rounded to 6 significant digits (via :func:`lagproof.report.fmt`), for the ledger.
+
+    Parameters
+    ----------
+    x : float
+        The value.
+
+    Returns
+    -------
+    float
+        ``x`` to 6 significant digits (identical on every machine).
+    """
     from lagproof.report import fmt
 
     return float(fmt(float(x), 6))
@@ -250,7 +317,20 @@ def decide_shape(expr, expected: tuple[int, int], what: str) -> Decision:
 
 
 def kron(A: sp.Matrix, B: sp.Matrix) -> sp.Matrix:
-    """Kronecker product of two sympy matrices (the paper's ``⊗``)."""
+    """Kronecker product of two sympy matrices (the paper's ``⊗``).
+
+    Parameters
+    ----------
+    A : sympy Matrix, shape (p, q)
+        Left factor.
+    B : sympy Matrix, shape (r, s)
+        Right factor.
+
+    Returns
+    -------
+    sympy Matrix, shape (p r, q s)
+        ``A ⊗ B`` (block ``(i, j)`` is ``A[i, j] B``), explicit.
+    """
     rows = []
     for i in range(A.rows):
         rows.append([A[i, j] * B for j in range(A.cols)])
@@ -267,6 +347,11 @@ def ddt(expr, pairs: Mapping[sp.Symbol, sp.Expr]):
     pairs : mapping symbol -> expression
         Each time-varying symbol and its time derivative (e.g. ``xi1 -> dxi1``
         or ``xi1 -> (closed-loop right-hand side)``).
+
+    Returns
+    -------
+    sympy expression or Matrix
+        ``Σ_s ∂expr/∂s · ṡ`` (entrywise for a matrix), same shape as ``expr``.
     """
     if isinstance(expr, sp.MatrixBase):
         return expr.applyfunc(lambda e: ddt(e, pairs))
@@ -397,11 +482,23 @@ def decide_sos(
     Parameters
     ----------
     gap : sympy expression
+        The quantity claimed nonnegative.
     squares : sequence of (c_k, e_k)
         Weights ``c_k`` (must be provably nonnegative: numbers >= 0 or products of
         positive symbols) and expressions ``e_k``.
     rational : bool
         Compare with ``cancel`` (weights such as ``1/epsilon``).
+
+    Returns
+    -------
+    Decision
+        ``holds`` when ``gap`` equals the certificate identically; the residual is
+        ``gap - Σ c_k e_k²``.
+
+    Raises
+    ------
+    ValueError
+        If a weight is not provably nonnegative.
     """
     for c, _ in squares:
         c = sp.sympify(c)
@@ -418,6 +515,22 @@ def decide_psd_2x2(S: sp.Matrix) -> Decision:
     Only used on matrices whose determinant vanishes identically (``Q - λ_min(Q) I``)
     and whose trace is a sum of nonnegative terms, i.e. the Rayleigh bound
     ``x^T Q x >= λ_min(Q) ||x||^2`` for 2x2 ``Q``.
+
+    Parameters
+    ----------
+    S : sympy Matrix, shape (2, 2)
+        A symmetric symbolic matrix.
+
+    Returns
+    -------
+    Decision
+        ``holds`` when ``det S`` simplifies to 0 and ``tr S`` is provably
+        nonnegative; the residual is the simplified determinant.
+
+    Raises
+    ------
+    ValueError
+        If ``S`` is not a symmetric 2x2 matrix.
     """
     if S.shape != (2, 2) or sp.expand(S[0, 1] - S[1, 0]) != 0:
         raise ValueError("S must be a symmetric 2x2 matrix")
@@ -428,24 +541,78 @@ def decide_psd_2x2(S: sp.Matrix) -> Decision:
 
 
 def sign_cases(k: int) -> Iterable[tuple[int, ...]]:
-    """All sign patterns in {-1, 0, 1}^k (the values of ``sgn`` on k components)."""
+    """All sign patterns in {-1, 0, 1}^k (the values of ``sgn`` on k components).
+
+    Parameters
+    ----------
+    k : int
+        Number of components.
+
+    Returns
+    -------
+    iterable of tuple of int
+        The ``3**k`` patterns, in lexicographic order.
+    """
     return itertools.product((-1, 0, 1), repeat=k)
 
 
 def symbol_vector(name: str, N: int, n: int, **assumptions) -> sp.Matrix:
-    """Stacked ``nN`` vector of symbols ``name{i}{k}`` (agent ``i``, component ``k``, 1-based)."""
+    """Stacked ``nN`` vector of symbols ``name{i}{k}`` (agent ``i``, component ``k``, 1-based).
+
+    Parameters
+    ----------
+    name : str
+        Symbol name prefix.
+    N : int
+        Number of agents.
+    n : int
+        Components per agent.
+    **assumptions
+        Sympy assumptions of every symbol (e.g. ``real=True``).
+
+    Returns
+    -------
+    sympy Matrix, shape (nN, 1)
+        Agent-major stack: agent 1's ``n`` components first.
+    """
     return sp.Matrix(
         [sp.Symbol(f"{name}{i + 1}{k + 1}", **assumptions) for i in range(N) for k in range(n)]
     )
 
 
 def block_diag(blocks: Sequence[sp.Matrix]) -> sp.Matrix:
-    """Block-diagonal matrix ``diag(M_1, ..., M_N)`` (the paper's stacked ``M``, ``C``, ``Y``)."""
+    """Block-diagonal matrix ``diag(M_1, ..., M_N)`` (the paper's stacked ``M``, ``C``, ``Y``).
+
+    Parameters
+    ----------
+    blocks : sequence of sympy Matrix
+        The diagonal blocks, in order.
+
+    Returns
+    -------
+    sympy Matrix
+        The block-diagonal matrix.
+    """
     return sp.diag(*blocks)
 
 
 def sym_matrix(name: str, k: int, **assumptions) -> sp.Matrix:
-    """Symmetric ``k x k`` matrix of symbols ``name{i}{j}`` with ``i <= j``."""
+    """Symmetric ``k x k`` matrix of symbols ``name{i}{j}`` with ``i <= j``.
+
+    Parameters
+    ----------
+    name : str
+        Symbol name prefix.
+    k : int
+        Size.
+    **assumptions
+        Sympy assumptions of every symbol.
+
+    Returns
+    -------
+    sympy Matrix, shape (k, k)
+        Entry ``(i, j)`` and ``(j, i)`` share the symbol ``name{min}{max}`` (1-based).
+    """
     entries = {}
     for i in range(k):
         for j in range(i, k):
@@ -454,12 +621,40 @@ def sym_matrix(name: str, k: int, **assumptions) -> sp.Matrix:
 
 
 def general_matrix(name: str, rows: int, cols: int) -> sp.Matrix:
-    """General ``rows x cols`` matrix of real symbols ``name{i}{j}``."""
+    """General ``rows x cols`` matrix of real symbols ``name{i}{j}``.
+
+    Parameters
+    ----------
+    name : str
+        Symbol name prefix.
+    rows, cols : int
+        Shape.
+
+    Returns
+    -------
+    sympy Matrix, shape (rows, cols)
+        Entry ``(i, j)`` is the real symbol ``name{i+1}{j+1}``.
+    """
     return sp.Matrix(rows, cols, lambda i, j: sp.Symbol(f"{name}{i + 1}{j + 1}", real=True))
 
 
 def diag_gain(name: str, N: int, n: int) -> sp.Matrix:
-    """Block-diagonal positive diagonal gain ``diag(K_1, ..., K_N)``, ``K_i = diag(k_i1..k_in)``."""
+    """Block-diagonal positive diagonal gain ``diag(K_1, ..., K_N)``, ``K_i = diag(k_i1..k_in)``.
+
+    Parameters
+    ----------
+    name : str
+        Symbol name prefix (the gain's name, e.g. ``"k1"``).
+    N : int
+        Number of agents.
+    n : int
+        Joints per agent.
+
+    Returns
+    -------
+    sympy Matrix, shape (nN, nN)
+        Diagonal, with the positive symbols ``name{i}{k}`` in agent-major order.
+    """
     return sp.diag(
         *[sp.Symbol(f"{name}{i + 1}{k + 1}", positive=True) for i in range(N) for k in range(n)]
     )
@@ -525,7 +720,19 @@ class SymbolicNetwork:
 
 
 def leader_symbols(net: SymbolicNetwork) -> dict[str, sp.Matrix]:
-    """Leader signals ``q0, q̇0, q̈0`` (n-vectors of symbols) and ``v0 = 1⊗q̇0``, ``v̇0 = 1⊗q̈0``."""
+    """Leader signals ``q0, q̇0, q̈0`` (n-vectors of symbols) and ``v0 = 1⊗q̇0``, ``v̇0 = 1⊗q̈0``.
+
+    Parameters
+    ----------
+    net : SymbolicNetwork
+        The network (for ``N`` and ``n``).
+
+    Returns
+    -------
+    dict of str to sympy Matrix
+        Keys ``"q0"``, ``"dq0"``, ``"ddq0"`` (``n x 1``, real symbols) and ``"v0"``,
+        ``"dv0"`` (``nN x 1``, stacked copies).
+    """
     n = int(net.n)
     out = {
         name: sp.Matrix([sp.Symbol(f"{name}{k + 1}", real=True) for k in range(n)])
@@ -541,6 +748,20 @@ def identify_residual(decision: Decision, expr, *, rational: bool = False) -> bo
 
     Used to display a residual in structured form (e.g. ``(c_2 - 1)\\tilde\\Theta^TY^Tz``)
     only after checking it is the residual.
+
+    Parameters
+    ----------
+    decision : Decision
+        The decision whose residual is identified.
+    expr : sympy expression or Matrix
+        The structured form (a scalar never matches a matrix residual).
+    rational : bool
+        Compare with ``cancel``, as in :func:`decide_equal`.
+
+    Returns
+    -------
+    bool
+        Whether ``decision.residual - expr`` is identically zero.
     """
     res = decision.residual
     if isinstance(res, sp.MatrixBase) and not isinstance(expr, sp.MatrixBase):

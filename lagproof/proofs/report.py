@@ -40,7 +40,20 @@ def _cell(text: str) -> str:
 
 
 def step_markdown(step: StepCheck) -> str:
-    """One step as Markdown: paper's line, derived line, verdict, residual, correction."""
+    """One step as Markdown: paper's line, derived line, verdict, residual, correction.
+
+    Parameters
+    ----------
+    step : StepCheck
+        A decided step.
+
+    Returns
+    -------
+    str
+        A heading and a bullet list: the paper's and the derived line (LaTeX), the
+        verdict and its method, the printed line's residual when it fails, the
+        correction when it fixes the step, unchecked assumptions, scope and notes.
+    """
     verdict = _BADGE.get(step.verdict, f"**{step.verdict}**")
     lines = [
         f"#### `{step.id}` — {step.paper_ref}",
@@ -66,7 +79,19 @@ def step_markdown(step: StepCheck) -> str:
 
 
 def steps_table_markdown(steps: Sequence[StepCheck]) -> str:
-    """Summary table ``id | paper ref | verdict | correction``."""
+    """Summary table ``id | paper ref | verdict | correction``.
+
+    Parameters
+    ----------
+    steps : sequence of StepCheck
+        Decided steps (e.g. from :func:`~lagproof.proofs.theorem1.theorem1_steps`).
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per step; the correction is shown only when the
+        printed line fails and the corrected one follows.
+    """
     rows = ["| step | paper ref | verdict | correction |", "|---|---|---|---|"]
     for s in steps:
         shown = not s.printed.holds and s.corrected is not None and s.corrected.holds
@@ -76,7 +101,18 @@ def steps_table_markdown(steps: Sequence[StepCheck]) -> str:
 
 
 def verdict_counts(steps: Sequence[StepCheck]) -> dict[str, int]:
-    """Number of steps per verdict."""
+    """Number of steps per verdict.
+
+    Parameters
+    ----------
+    steps : sequence of StepCheck
+        Decided steps (e.g. from :func:`~lagproof.proofs.theorem1.theorem1_steps`).
+
+    Returns
+    -------
+    dict of str to int
+        Verdict -> count, sorted by verdict; verdicts with no step are absent.
+    """
     out: dict[str, int] = {}
     for s in steps:
         out[s.verdict] = out.get(s.verdict, 0) + 1
@@ -89,10 +125,21 @@ def corroboration_markdown(results: Sequence, digits: int = 3) -> str:
     Parameters
     ----------
     results : sequence of Corroboration
+        The corroborated closed loops, each with its Lyapunov traces.
     digits : int
         Significant digits shown (few, so that notebook outputs are identical across
         machines even for the discontinuous law (3), whose trajectories are sensitive
         to rounding at the sign switches).
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per (closed loop, Lyapunov function).
+
+    Raises
+    ------
+    ValueError
+        If ``digits < 1``.
     """
     if digits < 1:
         raise ValueError(f"digits must be >= 1, got {digits}")
@@ -115,7 +162,20 @@ def corroboration_markdown(results: Sequence, digits: int = 3) -> str:
 
 
 def errors_markdown(result, digits: int = 3) -> str:
-    """Per-agent tracking errors ``‖q_i − q0‖`` at ``t = 0`` and ``t = T`` as a table."""
+    """Per-agent tracking errors ``‖q_i − q0‖`` at ``t = 0`` and ``t = T`` as a table.
+
+    Parameters
+    ----------
+    result : Corroboration
+        Anything with ``initial_errors`` and ``final_errors`` (one value per agent).
+    digits : int
+        Significant digits shown.
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per agent (numbered from 1).
+    """
     rows = ["| agent | at t = 0 | at t = T |", "|---|---|---|"]
     for i, (e0, e1) in enumerate(zip(result.initial_errors, result.final_errors, strict=True)):
         rows.append(f"| {i + 1} | {e0:.{digits}g} | {e1:.{digits}g} |")
@@ -128,6 +188,23 @@ def theorem_survives(steps: Sequence[StepCheck], prefix: str) -> bool:
     "Proved" includes "follows after correction" and "follows under unchecked
     assumptions" (see :func:`survival_markdown` for how the latter is reported).
     The remarks (ids ``rem…``) are excluded by choosing ``prefix="thm1"``/``"thm2"``.
+
+    Parameters
+    ----------
+    steps : sequence of StepCheck
+        Decided steps (e.g. from :func:`~lagproof.proofs.theorem1.theorem1_steps`).
+    prefix : str
+        Step id prefix selecting the theorem's steps.
+
+    Returns
+    -------
+    bool
+        Whether every selected step has a "proved" verdict.
+
+    Raises
+    ------
+    ValueError
+        If no step id starts with ``prefix``.
     """
     chosen = [s for s in steps if s.id.startswith(prefix)]
     if not chosen:
@@ -136,7 +213,23 @@ def theorem_survives(steps: Sequence[StepCheck], prefix: str) -> bool:
 
 
 def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str:
-    """One-paragraph verdict on a theorem from its decided steps."""
+    """One-paragraph verdict on a theorem from its decided steps.
+
+    Parameters
+    ----------
+    steps : sequence of StepCheck
+        Decided steps (e.g. from :func:`~lagproof.proofs.theorem1.theorem1_steps`).
+    prefix : str
+        Step id prefix selecting the theorem's steps (``"thm1"``, ``"thm2"``).
+    name : str
+        The theorem's name as shown (e.g. ``"Theorem 1"``).
+
+    Returns
+    -------
+    str
+        Markdown: the counts by verdict and whether (and under which unchecked
+        hypotheses) the corrected theorem survives.
+    """
     counts = verdict_counts([s for s in steps if s.id.startswith(prefix)])
     ok = theorem_survives(steps, prefix)
     fixed = counts.get(FOLLOWS_AFTER_CORRECTION, 0)
@@ -161,7 +254,20 @@ def survival_markdown(steps: Sequence[StepCheck], prefix: str, name: str) -> str
 
 
 def gaps_markdown(results: Sequence, digits: int = 3) -> str:
-    """Table of the pointwise bound gaps of (10) (:class:`~.corroborate.BoundGap`)."""
+    """Table of the pointwise bound gaps of (10) (:class:`~.corroborate.BoundGap`).
+
+    Parameters
+    ----------
+    results : sequence of Corroboration
+        Closed loops whose ``gaps`` hold the bound gaps along the trajectory.
+    digits : int
+        Significant digits shown.
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per (closed loop, Φ reading).
+    """
     rows = ["| law | Φ | min gap | max gap | bound holds |", "|---|---|---|---|---|"]
     for c in results:
         for gp in c.gaps:
