@@ -1,7 +1,9 @@
 """Repository-wide pytest configuration: the notebooks that belong to the slow set.
 
 A notebook cannot be marked cell by cell (later cells use what earlier ones
-computed), so a slow notebook is marked ``slow`` as a whole.  ``pytest -m "not slow"``
+computed), so a slow notebook is marked ``slow`` as a whole.  Each notebook reruns
+a computation of several seconds (plus a kernel start), so today all are in the
+slow set; the library code they call is exercised by the fast tests.  ``pytest -m "not slow"``
 (the fast loop, see the README) then skips it; the default run executes everything.
 This file sits at the repository root so that it applies however pytest is invoked
 (``pytest --nbval notebooks`` does not load ``tests/conftest.py``).
@@ -11,6 +13,8 @@ import pytest
 
 #: Notebooks marked ``slow`` (paths relative to the repository root), with why.
 SLOW_NOTEBOOKS = {
+    "notebooks/01_dynamics_and_properties.ipynb": "derives the dynamics for n = 1..3 (~10 s)",
+    "notebooks/02_lmi_feasibility.ipynb": "solves and certifies the LMIs (~10 s)",
     "notebooks/03_theorem1_proof.ipynb": "decides every proof step of Theorem 1 (~10 s)",
     "notebooks/04_theorem2_proof.ipynb": "decides every proof step of Theorem 2 (~10 s)",
     "notebooks/05_example1_simulation.ipynb": "reruns Example 1's simulations (~40 s)",

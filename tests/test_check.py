@@ -391,3 +391,8 @@ def test_ci_runs_the_readme_test_command_verbatim():
     ci = [ln for ln in (ROOT / ".ci" / "run").read_text().splitlines() if ln.startswith("python")]
     assert ci == [second]
     assert "-m paper_repro check &&" in second and second.endswith("pytest --nbval tests notebooks")
+
+
+def test_staging_folders_are_gitignored():
+    patterns = (ROOT / ".gitignore").read_text().splitlines()
+    assert f"{cli.STAGING_PREFIX}*/" in patterns
