@@ -22,16 +22,30 @@ def test_eq22_matches_derivation():
 
 
 def test_regressor_misprints():
+    """Both misprints of the printed Y_i (excerpt ex2-regressor) reach the check.
+
+    (1,2): the printed v̇*_{i2} q̇_{i12} should be v*_{i2} q̇_{i12} (a spurious
+    derivative; data.py used to store it corrected); (2,2): the printed
+    v*_{i1} cos q_{i2} should be v̇*_{i1} cos q_{i2} (a missing derivative).
+    """
     comps = dyn.regressor_comparisons()
     wrong = [(c.row, c.col) for c in comps if not c.equal]
-    assert wrong == [(1, 1)]
-    reg = planar_arm(2).regressor()
-    bad = next(c for c in comps if not c.equal)
-    assert sp.expand(bad.residual - (reg.dxi[0] - reg.xi[0]) * sp.cos(planar_arm(2).q[1])) == 0
+    assert wrong == [(0, 1), (1, 1)]
+    arm = planar_arm(2)
+    reg = arm.regressor()
+    (v1, v2), (dv1, dv2), (dq1, dq2), q2 = reg.xi, reg.dxi, arm.dq, arm.q[1]
+    res = {(c.row, c.col): c.residual for c in comps if not c.equal}
+    assert sp.expand(res[0, 1] - (dv2 - v2) * (dq1 + dq2) * sp.sin(q2)) == 0
+    assert sp.expand(res[1, 1] - (dv1 - v1) * sp.cos(q2)) == 0
     ids = {c.id: c for c in dyn.claims()}
+    assert ids["dyn-ex2-regressor-y12"].status == "refuted"
+    assert "spurious time derivative" in ids["dyn-ex2-regressor-y12"].notes
+    assert "v2*(dq1 + dq2)" in ids["dyn-ex2-regressor-y12"].notes
     assert ids["dyn-ex2-regressor-y22"].status == "refuted"
+    assert "missing time derivative" in ids["dyn-ex2-regressor-y22"].notes
     assert "dv1*cos(q2)" in ids["dyn-ex2-regressor-y22"].notes
     assert ids["dyn-ex2-regressor"].status == "reproduced_with_correction"
+    assert ids["dyn-ex2-regressor"].reproduced_value == "8 of 10 entries agree"
 
 
 def test_inertia_assumption():

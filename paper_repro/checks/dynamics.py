@@ -25,6 +25,7 @@ from lagproof.symbolic import EntryComparison, compare_matrices
 from paper_repro.data import (
     EXAMPLE1,
     EXAMPLE2,
+    PRINTED_ASSUMPTIONS,
     PRINTED_EQ22,
     PRINTED_REGRESSOR_EX2,
     PRINTED_THETA,
@@ -91,22 +92,23 @@ def _show(e: sp.Expr) -> str:
 
 
 def _diagnose(c: EntryComparison) -> str:
-    """Name the smallest correction when the residual is a missing time derivative."""
-    reg = planar_arm(2).regressor()
+    """Name the smallest correction when the residual is a missing or spurious time derivative."""
+    arm = planar_arm(2)
+    reg = arm.regressor()
     for v, dv in zip(reg.xi, reg.dxi, strict=True):
-        # does replacing one occurrence of v by dv in the printed entry fix it?
-        for term in sp.Add.make_args(sp.expand(c.printed)):
-            if term.has(v):
-                fixed = sp.expand(c.printed - term + term.subs(v, dv))
+        for old, new, kind in ((v, dv, "missing"), (dv, v, "spurious")):
+            # does replacing old by new in one printed product (e.g. v̇2·q̇12) fix it?
+            for term in sp.preorder_traversal(c.printed):
+                if not (isinstance(term, sp.Mul) and old in term.args):
+                    continue
+                repl = term.xreplace({old: new})
+                fixed = sp.expand(c.printed.xreplace({term: repl}))
                 if (
                     sp.expand(fixed - c.derived) == 0
-                    or compare_matrices(
-                        sp.Matrix([c.derived]), sp.Matrix([fixed]), planar_arm(2).q
-                    )[0].equal
+                    or compare_matrices(sp.Matrix([c.derived]), sp.Matrix([fixed]), arm.q)[0].equal
                 ):
                     return (
-                        f"missing time derivative: the term {_show(term)} should read "
-                        f"{_show(term.subs(v, dv))}"
+                        f"{kind} time derivative: the term {_show(term)} should read {_show(repl)}"
                     )
     return "no single-symbol correction found"
 
@@ -117,12 +119,13 @@ def _theta_claim() -> Claim:
     printed = [_parse(e) for e in PRINTED_THETA]
     same = [sp.expand(d - p) == 0 for d, p in zip(reg.theta, printed, strict=True)]
     holds = len(printed) == reg.d and all(same)
-    # and under the paper's assumptions lc = l/2, J = m lc^2 / 3
+    # and under the paper's printed assumptions lc = l/2, J = m lc^2 / 3 (J first: it has lc)
     P = arm.parameters
-    assume = {P[f"lc{k}"]: P[f"l{k}"] / 2 for k in (1, 2)}
-    assume.update({P[f"J{k}"]: P[f"m{k}"] * (P[f"l{k}"] / 2) ** 2 / 3 for k in (1, 2)})
+    assume_J = {P[k]: _parse(v) for k, v in PRINTED_ASSUMPTIONS.items() if k.startswith("J")}
+    assume_lc = {P[k]: _parse(v) for k, v in PRINTED_ASSUMPTIONS.items() if k.startswith("lc")}
     same_assumed = all(
-        sp.expand((d - p).subs(assume)) == 0 for d, p in zip(reg.theta, printed, strict=True)
+        sp.expand((d - p).subs(assume_J).subs(assume_lc)) == 0
+        for d, p in zip(reg.theta, printed, strict=True)
     )
     return Claim(
         id="dyn-ex1-theta",
@@ -311,9 +314,12 @@ def _property1_claims() -> list[Claim]:
 
 def _inertia_assumption_claim() -> Claim:
     # moment of inertia of a uniform rod of mass m and length l about its centre
-    x, m, l = sp.symbols("x m l", positive=True)
+    x, m, l, lc = sp.symbols("x m l lc", positive=True)
     J_rod = sp.integrate(m / l * x**2, (x, -l / 2, l / 2))
-    paper = m * (l / 2) ** 2 / 3  # J = (1/3) m lc², lc = l/2
+    # the printed J_i1 = (1/3) m_i1 lc_i1² and lc_i1 = l_i1 / 2 (paper_repro.data)
+    local = {"m1": m, "l1": l, "lc1": lc}
+    paper_J = sp.sympify(PRINTED_ASSUMPTIONS["J1"], locals=local)
+    paper = paper_J.subs(lc, sp.sympify(PRINTED_ASSUMPTIONS["lc1"], locals=local))
     holds = sp.simplify(J_rod - paper) == 0
     return Claim(
         id="dyn-ex1-inertia-assumption",
@@ -321,7 +327,7 @@ def _inertia_assumption_claim() -> Claim:
         statement="J = m lc²/3 with lc = l/2 is the inertia of a uniform link about its centre of "
         "mass, as Θ1 and Θ3 (m lc² + J) require.",
         status=verdict(holds),
-        paper_value="m*lc**2/3",
+        paper_value=sp.sstr(paper_J),
         reproduced_value=sp.sstr(J_rod),
         evidence=("tests/test_paper_dynamics.py::test_inertia_assumption", NB),
         notes="∫ (m/l) x² dx over [−l/2, l/2] = m l²/12 = m lc²/3.",
