@@ -17,7 +17,7 @@ import json
 import pkgutil
 import platform
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -31,6 +31,7 @@ __all__ = [
     "Reading",
     "collect_claims",
     "environment",
+    "errata_rows",
     "ledger_dict",
     "ledger_markdown",
     "verdict",
@@ -230,6 +231,40 @@ def _cell(value: Any, width: int = 60) -> str:
     return text if len(text) <= width else text[: width - 1] + "…"
 
 
+def errata_rows(claims: Sequence[Claim | Mapping[str, Any]]) -> list[dict[str, str]]:
+    """The rows of the errata table (``CLAIMS.md`` and the report site share them).
+
+    Parameters
+    ----------
+    claims : sequence of Claim or mapping
+        Claims, or their dictionaries as in ``claims.json``.
+
+    Returns
+    -------
+    list of dict
+        In ledger order, one row per claim whose status is neither ``reproduced`` nor
+        ``not_checkable``: ``id``, ``paper_ref``, ``status`` and ``correction`` (the claim's
+        notes — residual and proven correction — or its statement when it has none).
+    """
+    rows = []
+    for c in claims:
+        d = c if isinstance(c, Mapping) else {k: getattr(c, k) for k in _ERRATA_FIELDS}
+        if d["status"] in ("reproduced", "not_checkable"):
+            continue
+        rows.append(
+            {
+                "id": d["id"],
+                "paper_ref": d["paper_ref"],
+                "status": d["status"],
+                "correction": d.get("notes") or d["statement"],
+            }
+        )
+    return rows
+
+
+_ERRATA_FIELDS = ("id", "paper_ref", "status", "notes", "statement")
+
+
 def ledger_markdown(claims: Sequence[Claim]) -> str:
     """A readable Markdown table of the ledger, with a status summary and an errata list."""
     counts = {s: sum(c.status == s for c in claims) for s in STATUSES}
@@ -251,7 +286,7 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
             f"| `{c.id}` | {_cell(c.paper_ref, 40)} | {c.status} | {_cell(c.paper_value)} "
             f"| {_cell(c.reproduced_value)} | {_cell(c.statement, 90)} |"
         )
-    errata = [c for c in claims if c.status not in ("reproduced", "not_checkable")]
+    errata = errata_rows(claims)
     if errata:
         lines += [
             "",
@@ -263,10 +298,10 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
             "| id | paper ref | status | residual / correction |",
             "|---|---|---|---|",
         ]
-        for c in errata:
+        for row in errata:
             lines.append(
-                f"| `{c.id}` | {_cell(c.paper_ref, 60)} | {c.status} "
-                f"| {_cell(c.notes or c.statement, 400)} |"
+                f"| `{row['id']}` | {_cell(row['paper_ref'], 60)} | {row['status']} "
+                f"| {_cell(row['correction'], 400)} |"
             )
     return "\n".join(lines) + "\n"
 
