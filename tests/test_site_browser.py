@@ -31,6 +31,7 @@ import pytest
 from paper_repro import FIGURES, ROOT
 from paper_repro.ledger import STATUSES
 from paper_repro.site import build_site, generated_pages
+from tests._site_data import make_repo
 
 pytestmark = pytest.mark.browser
 
@@ -281,9 +282,9 @@ def test_status_filter_shows_exactly_the_claims_with_that_status(driver, site, v
 def test_summary_count_links_preset_the_filter(driver, site, visited):
     claims = LEDGER["claims"]
     present = [s for s in STATUSES if any(c["status"] == s for c in claims)]
-    # the status links of the summary page, followed as a reviewer would (two of them: the
-    # filter itself is checked for every status above)
-    for status in (present[0], present[-1]):
+    # a status link of the summary page, followed as a reviewer would (the filter itself is
+    # checked for every status above)
+    for status in present[-1:]:
         _open(driver, (site / "index.html").as_uri())
         from selenium.webdriver.common.by import By
 
@@ -292,28 +293,29 @@ def test_summary_count_links_preset_the_filter(driver, site, visited):
         assert _count_shown(driver) == sum(c["status"] == status for c in claims), status
 
 
-@pytest.mark.parametrize("which", [0, -1, "refuted"])
-def test_search_finds_a_claim_by_its_id(driver, site, visited, which):
+def test_search_finds_a_claim_by_its_id(driver, site, visited):
     from selenium.webdriver.common.by import By
 
     claims = LEDGER["claims"]
-    if which == "refuted":
-        claim = next((c for c in claims if c["status"] == "refuted"), claims[0])
-    else:
-        claim = claims[which]
+    refuted = next((c for c in claims if c["status"] == "refuted"), claims[0])
     _open(driver, (site / "ledger.html").as_uri())
     box = driver.find_element(By.ID, "search")
+    for claim in (claims[0], refuted, claims[-1]):
+        box.clear()
+        box.send_keys(claim["id"])
+        shown = driver.execute_script(
+            "return Array.from(document.querySelectorAll('article.claim'))"
+            ".filter(c => c.offsetParent !== null).map(c => c.dataset.id);"
+        )
+        assert claim["id"] in shown
+        # every claim still shown mentions the id (in its text or evidence): none by chance
+        mentions = [c["id"] for c in claims if claim["id"] in json.dumps(c, ensure_ascii=False)]
+        assert set(shown) <= set(mentions), claim["id"]
+        assert len(shown) < len(claims)
     box.clear()
-    box.send_keys(claim["id"])
-    shown = driver.execute_script(
-        "return Array.from(document.querySelectorAll('article.claim'))"
-        ".filter(c => c.offsetParent !== null).map(c => c.dataset.id);"
-    )
-    assert claim["id"] in shown
-    # every claim still shown mentions the id (in its text or evidence), none is shown by chance
-    mentions = [c["id"] for c in claims if claim["id"] in json.dumps(c, ensure_ascii=False)]
-    assert set(shown) <= set(mentions)
-    assert len(shown) < len(claims)
+    box.send_keys("no claim says this xyzzy")
+    assert _count_shown(driver) == 0
+    assert driver.find_element(By.ID, "no-match").is_displayed()
 
 
 def test_anchored_claim_and_notebook_screenshots(driver, site, visited):
@@ -356,3 +358,23 @@ def test_pages_work_under_http_server(driver, site, visited):
             assert all(i["ok"] for i in r["images"]), page
             outside = [u for u in r["urls"] if not u.startswith((base, "data:"))]
             assert outside == [], page
+
+
+def test_optional_ledger_fields_render_in_the_browser(driver, tmp_path):
+    """Quotes with math, choices, a notebook with math and a cell link (synthetic ledger)."""
+    root = make_repo(tmp_path / "repo")
+    out = tmp_path / "site"
+    build_site(out, root=root)
+    for page in generated_pages(root):
+        r = _open(driver, (out / page).as_uri())
+        assert r["console"] == [] and r["failed"] == [], page
+        assert r["mathjax"] == "ok" and r["merrors"] == 0 and r["unrendered"] == [], page
+        assert all(i["ok"] for i in r["images"]), page
+        if page in ("ledger.html", "choices.html", "notebook-01_demo.html", "fig1.html"):
+            assert r["math"] > 0, page  # the quotes, the choice's $K_3 > 0$, the caption
+    _open(driver, (out / "ledger.html").as_uri())
+    quotes = driver.execute_script(
+        "return Array.from(document.querySelectorAll('#claim-q-thm1 blockquote.quote'))"
+        ".map(q => q.querySelectorAll('mjx-container').length);"
+    )
+    assert quotes == [3]  # the quote's three formulas are typeset

@@ -675,16 +675,16 @@ def _items_view(items: Iterable[Any], prefix: str) -> list[dict[str, Any]]:
                 (k for k in ("title", "sentence", "quote", "choice", "text") if item.get(k)), None
             )
             title = str(item[title_key]) if title_key else ""
-            fields = []
+            fields = []  # (key, HTML): text as text (math typeset), structures as JSON
             for k, v in item.items():
                 if k in ("id", title_key):
                     continue
                 if isinstance(v, str):
-                    fields.append((k, html.escape(v), isinstance(v, str)))
+                    fields.append((k, html.escape(v)))
                 elif isinstance(v, list) and all(isinstance(x, str) for x in v):
-                    fields.append((k, "<br>".join(html.escape(x) for x in v), True))
+                    fields.append((k, "<br>".join(html.escape(x) for x in v)))
                 else:
-                    fields.append((k, _value_html(v), False))
+                    fields.append((k, _value_html(v)))
             out.append({"anchor": f"{prefix}-{_slug(ident)}", "id": ident, "title": title,
                         "fields": fields})  # fmt: skip
         else:
