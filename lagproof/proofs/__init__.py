@@ -7,6 +7,11 @@
   Theorem 1 (eqs. (3)-(10)) and of Remarks 1-2.
 * :mod:`lagproof.proofs.theorem2` -- every displayed step of the proof of
   Theorem 2 (eqs. (14)-(21)) and its gain conditions.
+* :mod:`lagproof.proofs.blockalgebra` -- exact normal forms in the free algebra of
+  block matrices (transposes, Kronecker rules, commuting diagonal gains).
+* :mod:`lagproof.proofs.general` -- every step above decided for all N and n (block
+  algebra or per-component scalar lemmas), its ``scope``, the cross-check against the
+  instance verdicts and the numeric corroboration at N = 64.
 * :mod:`lagproof.proofs.corroborate` -- fixed-step RK4 closed loops and the
   corrected Lyapunov functions along them.
 * :mod:`lagproof.proofs.report` -- Markdown/LaTeX renderings for notebooks.
@@ -35,6 +40,15 @@ from lagproof.proofs.corroborate import (
     lyapunov_check,
     rk4,
 )
+from lagproof.proofs.general import (
+    SCOPE_KINDS,
+    CrossCheck,
+    GeneralStep,
+    NumericResult,
+    corroborate_numeric,
+    cross_check,
+    general_steps,
+)
 from lagproof.proofs.report import corroboration_markdown, step_markdown, steps_table_markdown
 from lagproof.proofs.theorem1 import theorem1_steps
 from lagproof.proofs.theorem2 import (
@@ -50,22 +64,29 @@ __all__ = [
     "FOLLOWS_AFTER_CORRECTION",
     "FOLLOWS_UNDER_ASSUMPTIONS",
     "NOT_FOLLOWS",
+    "SCOPE_KINDS",
     "VERDICTS",
     "Corroboration",
+    "CrossCheck",
     "Decision",
     "GainConditions",
+    "GeneralStep",
     "LyapunovTrace",
+    "NumericResult",
     "RayleighBracket",
     "StepCheck",
     "corroborate_example1",
     "corroborate_example2",
+    "corroborate_numeric",
     "corroboration_markdown",
+    "cross_check",
     "decide_equal",
     "decide_nonneg_cases",
     "decide_psd_2x2",
     "decide_shape",
     "decide_sos",
     "gain_conditions",
+    "general_steps",
     "lyapunov_check",
     "rayleigh_bracket",
     "rk4",

@@ -125,6 +125,10 @@ class StepCheck:
         The smallest correction making the step follow ("" when it follows).
     notes : str
         Residual in words, assumptions, consequences.
+    general_scope : dict or None
+        Scope of the decision for *all* N and n: ``{"kind": "general" | "instances" |
+        "numeric", "detail": ...}``, set by :func:`lagproof.proofs.general.attach_scopes`
+        (``scope`` above names the instance the step was decided on).
     """
 
     id: str
@@ -141,6 +145,7 @@ class StepCheck:
     residual_identified: bool | None = None
     unchecked: str = ""
     scope: str = NETWORK_SCOPE
+    general_scope: Mapping[str, str] | None = None
 
     def __post_init__(self) -> None:
         if not self.id or not self.paper_ref or not self.statement:

@@ -948,4 +948,6 @@ def theorem1_steps(N: int = 2, n: int = 2) -> tuple[StepCheck, ...]:
         *step_remark1(S),
         *step_remark2(S),
     ]
-    return tuple(steps)
+    from lagproof.proofs.general import attach_scopes  # lazy: general imports this module
+
+    return attach_scopes(steps, f"N = {N}, n = {n}")

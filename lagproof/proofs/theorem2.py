@@ -893,4 +893,6 @@ def theorem2_steps(N: int = 2, n: int = 2, d: int = 2) -> tuple[StepCheck, ...]:
         step_gain_conditions(S),
         step_conclusion(S),
     ]
-    return tuple(steps)
+    from lagproof.proofs.general import attach_scopes  # lazy: general imports this module
+
+    return attach_scopes(steps, f"N = {N}, n = {n}, d = {d}")
