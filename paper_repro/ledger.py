@@ -17,7 +17,7 @@ import json
 import pkgutil
 import platform
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -26,6 +26,7 @@ from typing import Any
 from lagproof._atomic import atomic_write_text
 
 __all__ = [
+    "SCOPE_KINDS",
     "STATUSES",
     "Claim",
     "Reading",
@@ -36,6 +37,9 @@ __all__ = [
     "verdict",
     "write_ledger",
 ]
+
+#: Kinds of :attr:`Claim.scope`: decided for all sizes, on instances only, numerically.
+SCOPE_KINDS = ("general", "instances", "numeric")
 
 #: The statuses a claim can have, from best to worst for the paper.
 STATUSES = (
@@ -101,6 +105,10 @@ class Claim:
         Test node ids (``tests/test_x.py::test_y``) and notebook paths.
     notes : str
         Residuals, corrections, assumptions.
+    scope : dict or None
+        For claims about proof steps: for which sizes the claim was decided,
+        ``{"kind": "general" | "instances" | "numeric", "detail": "..."}`` (see
+        :mod:`lagproof.proofs.general`); serialised only when set.
     """
 
     id: str
@@ -112,6 +120,7 @@ class Claim:
     readings: Sequence[Reading] = field(default_factory=tuple)
     evidence: Sequence[str] = field(default_factory=tuple)
     notes: str = ""
+    scope: Mapping[str, str] | None = None
 
     def __post_init__(self) -> None:
         if not _SLUG.match(self.id):
@@ -122,11 +131,24 @@ class Claim:
             raise ValueError(f"claim {self.id!r}: paper_ref and statement are required")
         object.__setattr__(self, "readings", tuple(self.readings))
         object.__setattr__(self, "evidence", tuple(self.evidence))
+        if self.scope is not None:
+            sc = self.scope
+            if not isinstance(sc, Mapping) or set(sc) != {"kind", "detail"}:
+                raise ValueError(f"claim {self.id!r}: scope must be a dict with keys kind, detail")
+            if sc["kind"] not in SCOPE_KINDS:
+                raise ValueError(
+                    f"claim {self.id!r}: scope kind {sc['kind']!r} not in {SCOPE_KINDS}"
+                )
+            if not isinstance(sc["detail"], str) or not sc["detail"].strip():
+                raise ValueError(f"claim {self.id!r}: scope detail must be a non-empty string")
+            object.__setattr__(self, "scope", {"kind": sc["kind"], "detail": sc["detail"]})
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["readings"] = [asdict(r) for r in self.readings]
         d["evidence"] = list(self.evidence)
+        if self.scope is None:
+            del d["scope"]  # only proof-step claims carry a scope
         return _jsonable(d)
 
 

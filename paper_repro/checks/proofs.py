@@ -103,7 +103,21 @@ def _step_claim(step: StepCheck, evidence: tuple[str, ...]) -> Claim:
         reproduced_value=step.derived_line,
         evidence=evidence,
         notes=_notes(step),
+        scope=_scope(step),
     )
+
+
+def _scope(step: StepCheck) -> dict | None:
+    """The step's scope for all N, n (from lagproof.proofs.general.attach_scopes)."""
+    return dict(step.general_scope) if step.general_scope is not None else None
+
+
+def _numeric_scope(example: str, what: str) -> dict:
+    """Scope of a trajectory corroboration: numeric, on one example's data (N = 4, n = 2)."""
+    return {
+        "kind": "numeric",
+        "detail": f"RK4 trajectories of {example} (N = 4 agents, n = 2 joints): {what}",
+    }
 
 
 def _gain_claim_extra(step: StepCheck) -> Claim:
@@ -130,6 +144,7 @@ def _gain_claim_extra(step: StepCheck) -> Claim:
         },
         evidence=base.evidence,
         notes=base.notes,
+        scope=base.scope,
     )
 
 
@@ -174,6 +189,7 @@ def _corroboration_claims() -> list[Claim]:
             },
             readings=gap_readings,
             evidence=(T_GAP, NB1),
+            scope=_numeric_scope("Example 1", "the pointwise bound of (10) along the closed loop"),
             notes=(
                 "dV2/dt is evaluated exactly from the closed-loop vector field (RK4 samples, "
                 f"every 5th step, T = {c1.t_end:g} s) on Example 1 with the gains read "
@@ -206,6 +222,7 @@ def _corroboration_claims() -> list[Claim]:
                 reading("printed coupling", tr1p),
             ),
             evidence=(T_NUM1, NB1),
+            scope=_numeric_scope("Example 1", "V2 non-increasing"),
             notes=(
                 f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
                 f"read agent-major, K3 = {K3_DEFAULT:g} I as in the simulations "
@@ -235,6 +252,7 @@ def _corroboration_claims() -> list[Claim]:
                 reading(f"printed V4 (c2 = {EXAMPLE2['c2']})", trp),
             ),
             evidence=(T_NUM2, NB2),
+            scope=_numeric_scope("Example 2", "V4 non-increasing"),
             notes=(
                 f"Fixed-step RK4, T = {c2.t_end:g} s, h = {c2.h:g} s, Example 2 data. The "
                 "corrected V4 (parameter term weighted by c2, law (15) unchanged) decreases at "
