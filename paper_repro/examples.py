@@ -4,12 +4,14 @@ Choices for what the paper leaves open (their influence is measured in
 :mod:`paper_repro.checks.simulation`):
 
 * ``K3`` (Example 1 prints none): :data:`K3_DEFAULT` per joint, all agents.
-* Gains ``K1 = 0.08 (diag(1.4, 0.76) ⊗ I4)`` etc. are read as per-joint gains
-  shared by all agents (``gain_reading="per_joint"``, the joint-major stacking);
-  the literal Kronecker order with agent-major stacking (agents 1-2 get 1.4,
-  agents 3-4 get 0.76, on both joints) is available as
-  ``gain_reading="agent_blocks"``.  Both go through
-  :meth:`lagproof.lmi.Gains.from_stacked_diagonals`, the LMI module's reading.
+* Gains ``K1 = 0.08 (diag(1.4, 0.76) ⊗ I4)`` etc.: the one reading of these
+  printed products for the whole project is :func:`example1_gains`, with the
+  names of :data:`GAIN_READINGS` and the default :data:`GAIN_READING_DEFAULT`
+  (``"per-joint"``: every agent gets ``0.08 diag(1.4, 0.76)``).  The simulations,
+  the LMI checks and the Lyapunov corroboration all use it; a caller that needs
+  another reading passes its name (the LMI checks go through all of them, the
+  pointwise bound of eq. (10) uses ``"per-agent-pairs"``, see
+  :mod:`paper_repro.corroboration`).
 * Horizons: :data:`HORIZON_EX1` and :data:`HORIZON_EX2` (Fig. 8 prints 80 s).
 * Sampling of the discontinuous laws: ZOH at :data:`SAMPLE_PERIOD`, one RK4
   step per sample.
@@ -21,6 +23,7 @@ Results are cached per process (figures and ledger share one run).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 from functools import lru_cache
 from typing import Literal
 
@@ -54,14 +57,18 @@ __all__ = [
     "EX2_ATOL",
     "EX2_RTOL",
     "FINE_WINDOW",
-    "GAIN_READING_STACKING",
+    "GAIN_READINGS",
+    "GAIN_READING_DEFAULT",
+    "GainReading",
     "HORIZON_EX1",
     "HORIZON_EX2",
     "K3_DEFAULT",
     "SAMPLE_PERIOD",
     "ExampleSetup",
     "example1",
+    "example1_gains",
     "example2",
+    "example2_H_P",
     "paper_graph",
     "run_example1",
     "run_example1_batch",
@@ -105,34 +112,87 @@ def _plant(example: dict):
     return planar_arm(example["n"]).numeric(params)
 
 
-#: Gain readings of ``diag(a, b) ⊗ I_N`` → stacking of ``q`` that makes them the printed matrix.
-#: ``kron([a, b], ones(N))`` is "joint 1 / joint 2 for every agent" in the joint-major
-#: stacking and "agents 1..N/2 / the rest" in the agent-major stacking; the unstacking
-#: is :meth:`lagproof.lmi.Gains.from_stacked_diagonals` (one implementation for both).
-GAIN_READING_STACKING = {"per_joint": "joint-major", "agent_blocks": "agent-major"}
+#: The readings of Example 1's printed gains ``s (diag(a_1, ..., a_n) ⊗ I_N)``, by name:
+#: ``(kron, stacking)`` = which Kronecker order builds the ``nN`` diagonal and in which
+#: stacking of the state it is read (unstacked by
+#: :meth:`lagproof.lmi.Gains.from_stacked_diagonals`).
+GAIN_READINGS = {
+    # joint k gets s a_k for every agent: the printed diag ⊗ I_N read in the joint-major
+    # stacking (= I_N ⊗ diag in the paper's agent-major stacking)
+    "per-joint": ("diag⊗I", "joint-major"),
+    # the printed Kronecker product taken literally in the paper's agent-major stacking:
+    # for Example 1 agents 1-2 get s a_1, agents 3-4 get s a_2 (on both joints)
+    "per-agent-pairs": ("diag⊗I", "agent-major"),
+    # I_N ⊗ diag (the paper's K1 = diag(K_11, ..., K_1N), K_1i = s diag(a)) combined with
+    # I_n ⊗ H and I_n ⊗ P (joint-major) instead of H ⊗ I_n, P ⊗ I_n: mixed Kronecker
+    # orders; for Example 1 agents 1, 3 get s a_1 and agents 2, 4 get s a_2
+    "per-agent-alternating": ("I⊗diag", "joint-major"),
+}
+#: Type of a gain-reading name (the keys of :data:`GAIN_READINGS`).
+GainReading = Literal["per-joint", "per-agent-pairs", "per-agent-alternating"]
+#: The project's reading of Example 1's gains: per-joint gains shared by all agents.  It
+#: is the physically natural one (one gain per joint, the same controller design on every
+#: arm, as in Example 2 where every agent shares c1 and Γ) and the one under which the
+#: printed and the derived Φ of Theorem 1 coincide (so it does not depend on the
+#: erratum thm1-eq10-line3); the other readings are checked explicitly where they matter.
+GAIN_READING_DEFAULT = "per-joint"
 
 
-def _gains(example: dict, reading: str) -> Gains:
-    """Per-agent, per-joint ``K1, K2, β`` (N, n) of ``scale · (diag(·) ⊗ I_N)``."""
-    stacking = GAIN_READING_STACKING.get(reading)
-    if stacking is None:
-        raise ValueError(f"gain_reading must be 'per_joint' or 'agent_blocks', got {reading!r}")
-    N, n = example["N"], example["n"]
+def example1_gains(gain_reading: GainReading = GAIN_READING_DEFAULT) -> Gains:
+    """Example 1's ``K1``, ``K2``, ``β`` (Sect. 4) under one of :data:`GAIN_READINGS`.
+
+    Each printed diagonal entry is the typed product (``0.08 · 1.4 = 0.112``) computed
+    exactly and rounded to float once, so that :func:`lagproof.certify.to_fraction`
+    reads it back as the intended short fraction (``14/125``).
+
+    Parameters
+    ----------
+    gain_reading : {"per-joint", "per-agent-pairs", "per-agent-alternating"}
+        How ``s (diag(a_1, a_2) ⊗ I4)`` is read (see :data:`GAIN_READINGS`).
+
+    Returns
+    -------
+    Gains
+        Per-agent, per-joint diagonals of shape (N, n).
+
+    Raises
+    ------
+    ValueError
+        Unknown ``gain_reading``.
+    """
+    if gain_reading not in GAIN_READINGS:
+        raise ValueError(f"gain_reading must be one of {list(GAIN_READINGS)}, got {gain_reading!r}")
+    kron, stacking = GAIN_READINGS[gain_reading]
+    ex = EXAMPLE1
+    N, n = ex["N"], ex["n"]
 
     def diagonal(name: str) -> np.ndarray:
-        scale, diag = example[name]
-        return scale * np.kron(np.asarray(diag, float), np.ones(N))
+        scale, factors = ex[name]
+        v = np.array([float(Fraction(str(scale)) * Fraction(str(x))) for x in factors])
+        return np.kron(v, np.ones(N)) if kron == "diag⊗I" else np.kron(np.ones(N), v)
 
     return Gains.from_stacked_diagonals(
         N, n, diagonal("K1"), diagonal("K2"), diagonal("beta"), stacking=stacking
     )
 
 
+def example2_H_P() -> tuple[np.ndarray, np.ndarray]:
+    """``H`` (printed, shared with Example 1) and ``P = 0.23 I`` of Example 2 (Sect. 4).
+
+    Returns
+    -------
+    H, P : ndarray (4, 4)
+        Fresh copies (callers may modify them).
+    """
+    ex = EXAMPLE2
+    return np.array(H_PRINTED, dtype=float), ex["P_scale"] * np.eye(ex["N"])
+
+
 def example1(
     law: Literal["eq3", "eq12"] = "eq3",
     K3: float = K3_DEFAULT,
     coupling: Literal["compact", "printed"] = "compact",
-    gain_reading: Literal["per_joint", "agent_blocks"] = "per_joint",
+    gain_reading: GainReading = GAIN_READING_DEFAULT,
     adaptation: Literal["rate", "printed"] = "rate",
 ) -> ExampleSetup:
     """Example 1 (Sect. 4): four two-link arms, law (3) (or (12)), disturbance ``f_i``.
@@ -144,14 +204,14 @@ def example1(
         The unspecified gain (positive).
     coupling : {"compact", "printed"}
         Reading of the coupling sum of eq. (3) (see :mod:`lagproof.controllers`).
-    gain_reading : {"per_joint", "agent_blocks"}
-        Reading of ``diag(·, ·) ⊗ I4``.
+    gain_reading : {"per-joint", "per-agent-pairs", "per-agent-alternating"}
+        Reading of ``diag(·, ·) ⊗ I4`` (:func:`example1_gains`).
     adaptation : {"rate", "printed"}
         Reading of eq. (9) (see :class:`~lagproof.controllers.Eq3Gains`).
     """
     ex = EXAMPLE1
     N, n = ex["N"], ex["n"]
-    g = _gains(ex, gain_reading)
+    g = example1_gains(gain_reading)
     gains = Eq3Gains(
         K1=g.K1,
         K2=g.K2,
@@ -198,13 +258,13 @@ def example2(c1: float | None = None) -> ExampleSetup:
 #: Example 1 variants simulated together in one stacked network per law:
 #: (name, K3, coupling, gain reading, sampling period in units of SAMPLE_PERIOD).
 EX1_VARIANTS = (
-    ("base", K3_DEFAULT, "compact", "per_joint", 1),
-    ("K3=0.1", 0.1, "compact", "per_joint", 1),
-    ("K3=2", 2.0, "compact", "per_joint", 1),
-    ("printed_coupling", K3_DEFAULT, "printed", "per_joint", 1),
-    ("agent_block_gains", K3_DEFAULT, "compact", "agent_blocks", 1),
-    ("h=2ms", K3_DEFAULT, "compact", "per_joint", 2),
-    ("h=5ms", K3_DEFAULT, "compact", "per_joint", 5),
+    ("base", K3_DEFAULT, "compact", GAIN_READING_DEFAULT, 1),
+    ("K3=0.1", 0.1, "compact", GAIN_READING_DEFAULT, 1),
+    ("K3=2", 2.0, "compact", GAIN_READING_DEFAULT, 1),
+    ("printed_coupling", K3_DEFAULT, "printed", GAIN_READING_DEFAULT, 1),
+    ("agent_block_gains", K3_DEFAULT, "compact", "per-agent-pairs", 1),
+    ("h=2ms", K3_DEFAULT, "compact", GAIN_READING_DEFAULT, 2),
+    ("h=5ms", K3_DEFAULT, "compact", GAIN_READING_DEFAULT, 5),
 )
 #: Output spacing of the states (the torque is also kept at full rate over FINE_WINDOW).
 EX1_RECORD_EVERY = 10
@@ -270,7 +330,7 @@ def run_example1(
     law: Literal["eq3", "eq12"] = "eq3",
     K3: float = K3_DEFAULT,
     coupling: Literal["compact", "printed"] = "compact",
-    gain_reading: Literal["per_joint", "agent_blocks"] = "per_joint",
+    gain_reading: GainReading = GAIN_READING_DEFAULT,
     horizon: float = HORIZON_EX1,
     sample_period: float = SAMPLE_PERIOD,
 ) -> SimulationResult:
