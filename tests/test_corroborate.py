@@ -1,18 +1,24 @@
-"""Tests of the numerical Lyapunov corroboration (lagproof.proofs.corroborate)."""
+"""Tests of the numerical Lyapunov corroboration (lagproof.proofs.corroborate) and of the
+paper's Examples 1 and 2 as its closed loops (paper_repro.corroboration)."""
 
 import numpy as np
 import pytest
 
 from lagproof.proofs.corroborate import (
     bound_gaps,
-    corroborate_example1,
-    corroborate_example2,
-    example1_setup,
-    example2_setup,
+    corroborate_law3,
     halving_tolerance,
     lyapunov_check,
     rk4,
 )
+from paper_repro.corroboration import (
+    BOUND_GAIN_READING,
+    corroborate_example1,
+    corroborate_example2,
+    example1_setup,
+    example2_setup,
+)
+from paper_repro.examples import GAIN_READING_DEFAULT, example1_gains
 
 #: RK4 is fourth order: halving h divides the error by ~16; accept 12..20 for rounding.
 RK4_RATIO_RANGE = (12.0, 20.0)
@@ -50,11 +56,34 @@ def test_example1_law12_v2_nonincreasing():
 
 def test_example1_pointwise_bound_corrected_vs_printed_phi():
     for robust in ("eq3", "eq12"):
-        c = corroborate_example1("compact", robust=robust)
+        c = corroborate_example1("compact", robust=robust, gain_reading=BOUND_GAIN_READING)
         corrected, printed = c.gaps
         assert corrected.name == "Φ corrected" and corrected.holds and corrected.min_gap > 0
         assert printed.name == "Φ printed" and not printed.holds and printed.min_gap < 0
+        # with the default per-joint gains K1 commutes with P⊗I: the two Φ give one bound
+        d = corroborate_example1("compact", robust=robust)
+        assert d.gaps[0].holds and d.gaps[0].min_gap == d.gaps[1].min_gap
     assert corroborate_example1("printed").gaps == ()
+
+
+def test_example1_setup_uses_the_one_gain_reading():
+    """example1_setup reads the gains through paper_repro.examples.example1_gains."""
+    for reading in (GAIN_READING_DEFAULT, BOUND_GAIN_READING):
+        setup, _ = example1_setup(gain_reading=reading)
+        g = example1_gains(reading)
+        for name in ("K1", "K2", "beta"):
+            np.testing.assert_array_equal(getattr(setup, name), getattr(g, name))
+    assert example1_gains(GAIN_READING_DEFAULT).shared_per_joint
+    assert not example1_gains(BOUND_GAIN_READING).shared_per_joint
+
+
+def test_corroborate_law3_labels_and_gaps():
+    """The generic corroboration names the law it ran and omits the bound for the printed
+    coupling (the proof's bound is about the compact closed loop)."""
+    setup, x0 = example1_setup(coupling="printed", robust="eq12")
+    c = corroborate_law3(setup, x0, 0.1, 0.05, example="demo")
+    assert c.example == "demo" and c.law.startswith("law (12), printed coupling")
+    assert c.gaps == () and c.t_end == 0.1 and len(c.final_errors) == 4
 
 
 def test_setup_phi_matches_symbolic_abd():
@@ -127,8 +156,8 @@ def test_bad_inputs_raise():
         halving_tolerance(np.zeros(3), np.zeros(4))
     with pytest.raises(ValueError, match="coupling"):
         example1_setup(coupling="other")
-    with pytest.raises(ValueError, match="reading"):
-        example1_setup(reading="other")
+    with pytest.raises(ValueError, match="gain_reading"):
+        example1_setup(gain_reading="other")
     with pytest.raises(ValueError, match="robust"):
         example1_setup(robust="eq99")
     with pytest.raises(ValueError, match="whole number of steps"):

@@ -31,6 +31,13 @@ from lagproof.proofs.core import (
     step_verdict,
 )
 from paper_repro.data import EXAMPLE2, H_PRINTED
+from paper_repro.examples import example2_H_P
+
+
+def _t2_steps():
+    """The Theorem 2 steps as the ledger decides them (with Example 2's H and P)."""
+    return theorem2_steps(2, 2, 2, example=example2_H_P())
+
 
 F, FC, NF, FU = FOLLOWS, FOLLOWS_AFTER_CORRECTION, NOT_FOLLOWS, FOLLOWS_UNDER_ASSUMPTIONS
 
@@ -113,7 +120,7 @@ def test_theorem1_step_verdicts():
 
 
 def test_theorem2_step_verdicts():
-    steps = theorem2_steps(2, 2, 2)
+    steps = _t2_steps()
     assert {s.id: s.verdict for s in steps} == EXPECTED_T2
     _check_consistency(steps)
 
@@ -151,7 +158,7 @@ def test_eq8_printed_decided_on_all_cases():
 
 
 def test_conclusions_rest_on_named_assumptions():
-    steps = {s.id: s for s in (*theorem1_steps(2, 2), *theorem2_steps(2, 2, 2))}
+    steps = {s.id: s for s in (*theorem1_steps(2, 2), *_t2_steps())}
     for sid in ("thm1-conclusion", "thm2-conclusion"):
         s = steps[sid]
         assert s.verdict == FU and "Barbalat" in s.unchecked, sid
@@ -163,9 +170,23 @@ def test_conclusions_rest_on_named_assumptions():
 def test_eq21_line8_connected_to_example():
     from lagproof.proofs.theorem2 import rayleigh_bracket
 
-    step = next(s for s in theorem2_steps(2, 2, 2) if s.id == "thm2-eq21-line8")
+    step = next(s for s in _t2_steps() if s.id == "thm2-eq21-line8")
     assert step.printed.holds and "exact example bracket" in step.printed.method
     assert "spectral theorem" in step.notes and "proved symbolically" not in step.notes
+    assert "example's numbers" in step.scope and "For the example's H and P" in step.notes
+    # the library function is general: without an example the line is decided symbolically
+    # only, and neither its method nor its scope claims an example
+    bare = next(s for s in theorem2_steps(2, 2, 2) if s.id == "thm2-eq21-line8")
+    assert bare.printed.holds and "example" not in bare.printed.method
+    assert "example" not in bare.scope and "For the example's" not in bare.notes
+    for bad, match in (
+        ((H_PRINTED,), "pair"),
+        ((H_PRINTED, np.eye(3)), "shape of H"),
+        ((H_PRINTED[:2], np.eye(4)), "H must be a square"),
+        ((H_PRINTED, np.full((4, 4), np.nan)), "P has non-finite"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            theorem2_steps(2, 2, 2, example=bad)
     E = EXAMPLE2
     P = E["P_scale"] * np.eye(E["N"])
     br = rayleigh_bracket(H_PRINTED, P)
@@ -186,7 +207,7 @@ def test_eq21_line8_connected_to_example():
 
 def test_errata_residuals_identified():
     """Every structured residual shown for an erratum was checked to be the residual."""
-    steps = [*theorem1_steps(2, 2), *theorem2_steps(2, 2, 2)]
+    steps = [*theorem1_steps(2, 2), *_t2_steps()]
     shown = [s for s in steps if s.residual_form]
     assert len(shown) >= 12
     for s in shown:
@@ -212,7 +233,7 @@ def test_eq6_holds_for_agent_uniform_gains():
 
 
 def test_eq21_line4_holds_for_c2_one():
-    step = next(s for s in theorem2_steps(2, 2, 2) if s.id == "thm2-eq21-line4")
+    step = next(s for s in _t2_steps() if s.id == "thm2-eq21-line4")
     assert step.extra["holds_with_c2_equal_1"] is True
 
 
@@ -297,7 +318,7 @@ def test_example2_gain_conditions():
 
 
 def test_c1_condition_vacuous():
-    step = next(s for s in theorem2_steps(2, 2, 2) if s.id == "thm2-gain-conditions")
+    step = next(s for s in _t2_steps() if s.id == "thm2-gain-conditions")
     assert step.extra["c1_condition_vacuous"] is True
 
 
@@ -361,7 +382,7 @@ def test_law14_v4_identity_on_random_graphs(seed):
     import dataclasses
 
     from lagproof.lmi import lyapunov_matrix
-    from lagproof.proofs.corroborate import example2_setup
+    from paper_repro.corroboration import example2_setup
 
     rng = np.random.default_rng(seed)
     base, x0 = example2_setup()
@@ -398,7 +419,7 @@ def test_ledger_notes_state_the_scope_per_step():
     """Only steps decided on the symbolic network say so; the others name what they used."""
     from paper_repro.checks.proofs import _notes
 
-    steps = (*theorem1_steps(2, 2), *theorem2_steps(2, 2, 2))
+    steps = (*theorem1_steps(2, 2), *_t2_steps())
     for s in steps:
         note = _notes(s)
         if s.scope == NETWORK_SCOPE:
@@ -411,7 +432,7 @@ def test_ledger_notes_state_the_scope_per_step():
 
 
 def test_overdot_notes():
-    steps = {s.id: s for s in (*theorem1_steps(2, 2), *theorem2_steps(2, 2, 2))}
+    steps = {s.id: s for s in (*theorem1_steps(2, 2), *_t2_steps())}
     for sid in ("thm1-eq8-line2", "thm1-eq9-law", "thm2-eq16-line1"):
         assert "may be a lost overdot" in steps[sid].notes, sid
         assert steps[sid].verdict == FC, sid
@@ -420,7 +441,7 @@ def test_overdot_notes():
 def test_survival_and_tables():
     from lagproof.proofs.report import survival_markdown, theorem_survives, verdict_counts
 
-    s1, s2 = theorem1_steps(2, 2), theorem2_steps(2, 2, 2)
+    s1, s2 = theorem1_steps(2, 2), _t2_steps()
     assert theorem_survives(s1, "thm1") and theorem_survives(s2, "thm2")
     # the conclusions rest on unchecked hypotheses, and the summary says so
     assert "not checked" in survival_markdown(s1, "thm1", "Theorem 1")

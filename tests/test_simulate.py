@@ -289,10 +289,11 @@ def test_law3_closed_loop_matches_independent_rhs():
     closed loop (compact coupling, d f̂/dt = γ|M⁻¹η|).  Both discretisations must
     converge to the same trajectory: the gap halves when h halves.
     """
-    from lagproof.proofs.corroborate import example1_setup, rk4
+    from lagproof.proofs.corroborate import rk4
+    from paper_repro.corroboration import example1_setup
 
     s = example1()
-    ref, x0 = example1_setup(reading="per-joint")
+    ref, x0 = example1_setup(gain_reading="per-joint")
     np.testing.assert_array_equal(x0[:, :2], s.initial.q)
     horizon, n = 0.5, s.network.n
     gaps = []

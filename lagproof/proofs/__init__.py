@@ -8,7 +8,7 @@
 * :mod:`lagproof.proofs.theorem2` -- every displayed step of the proof of
   Theorem 2 (eqs. (14)-(21)) and its gain conditions.
 * :mod:`lagproof.proofs.corroborate` -- fixed-step RK4 closed loops and the
-  corrected Lyapunov functions along them.
+  corrected Lyapunov functions along them (closed loops passed in as parameters).
 * :mod:`lagproof.proofs.report` -- Markdown/LaTeX renderings for notebooks.
 """
 
@@ -29,9 +29,11 @@ from lagproof.proofs.core import (
 )
 from lagproof.proofs.corroborate import (
     Corroboration,
+    Law3Setup,
+    Law14Setup,
     LyapunovTrace,
-    corroborate_example1,
-    corroborate_example2,
+    corroborate_law3,
+    corroborate_law14,
     lyapunov_check,
     rk4,
 )
@@ -54,11 +56,13 @@ __all__ = [
     "Corroboration",
     "Decision",
     "GainConditions",
+    "Law3Setup",
+    "Law14Setup",
     "LyapunovTrace",
     "RayleighBracket",
     "StepCheck",
-    "corroborate_example1",
-    "corroborate_example2",
+    "corroborate_law3",
+    "corroborate_law14",
     "corroboration_markdown",
     "decide_equal",
     "decide_nonneg_cases",

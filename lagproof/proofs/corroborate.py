@@ -17,13 +17,17 @@ trajectory:
 A function is *non-increasing within integration error* when its largest
 one-step increase is below the tolerance ``tol`` of :class:`LyapunovTrace`
 (see :func:`lyapunov_check`).
+
+The functions here take the closed loop as a parameter (:class:`Law3Setup`,
+:class:`Law14Setup`, :func:`corroborate_law3`, :func:`corroborate_law14`); the
+set-ups of the paper's Examples 1 and 2 are built outside the library, by
+``paper_repro.corroboration``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -38,10 +42,8 @@ __all__ = [
     "Law14Setup",
     "LyapunovTrace",
     "bound_gaps",
-    "corroborate_example1",
-    "corroborate_example2",
-    "example1_setup",
-    "example2_setup",
+    "corroborate_law3",
+    "corroborate_law14",
     "halving_tolerance",
     "lyapunov_check",
     "rk4",
@@ -440,106 +442,6 @@ def lyapunov_check(name: str, V: np.ndarray, tol: float) -> LyapunovTrace:
     return LyapunovTrace(name, _r6(V[0]), _r6(V[-1]), _r6(inc), _r6(tol), bool(inc <= tol))
 
 
-def _per_agent_gain(spec: tuple[float, Sequence[float]], N: int, reading: str) -> np.ndarray:
-    """Diagonals (N, n) of a printed gain ``s (diag(a_1..a_n) ⊗ I_N)``.
-
-    ``reading="agent-major"`` applies the printed Kronecker product literally to the
-    agent-major stacked state (so the factors ``a_k`` index groups of agents);
-    ``"per-joint"`` reads it as ``I_N ⊗ s diag(a)`` (the same gains for every agent).
-    The readings are those of :meth:`lagproof.lmi.Gains.from_stacked_diagonals`.
-    """
-    from lagproof.lmi import Gains
-
-    stacking = {"agent-major": "agent-major", "per-joint": "joint-major"}.get(reading)
-    if stacking is None:
-        raise ValueError(f"reading must be 'agent-major' or 'per-joint', got {reading!r}")
-    s, a = spec
-    a = np.asarray(a, dtype=float)
-    diag = s * np.kron(a, np.ones(N))
-    return Gains.from_stacked_diagonals(N, a.size, diag, diag, diag, stacking=stacking).K1
-
-
-def _disturbance(spec: Mapping, N: int) -> tuple[Callable[[float], np.ndarray], np.ndarray]:
-    scale = float(spec["scale"])
-    amp = np.asarray(spec["amp"], dtype=float)
-    freq = np.asarray(spec["freq"], dtype=float)
-    ph = np.asarray(spec["phase_per_agent"], dtype=float)
-    shift = np.where(np.array(spec["kind"]) == "cos", np.pi / 2, 0.0)
-    i = np.arange(1, N + 1)[:, None]
-
-    def f(t: float) -> np.ndarray:
-        return scale * amp * np.sin(freq * t + ph * i + shift)
-
-    return f, np.tile(scale * np.abs(amp), (N, 1))
-
-
-def example1_setup(
-    *,
-    coupling: str = "compact",
-    reading: str = "agent-major",
-    K3: float | None = None,
-    robust: str = "eq3",
-) -> tuple[Law3Setup, np.ndarray]:
-    """Law (3) on Example 1 (printed gains, P, disturbance, initial state).
-
-    ``K3`` is not given by the paper (``paper_repro.data.UNSPECIFIED``); it does not
-    enter Φ.  The default (``None``) is the simulation's choice
-    ``paper_repro.examples.K3_DEFAULT`` on every joint of every agent.  Returns the
-    setup and the initial state (N, 3n).
-    """
-    from lagproof.dynamics import ArmParameters
-    from lagproof.leaders import SinusoidLeader
-    from lagproof.models import planar_arm
-    from paper_repro.data import EXAMPLE1, H_PRINTED, example_arm_parameters
-    from paper_repro.examples import K3_DEFAULT
-
-    if K3 is None:
-        K3 = K3_DEFAULT
-    E = EXAMPLE1
-    N, n = E["N"], E["n"]
-    arm = planar_arm(n).numeric([ArmParameters.from_dict(d) for d in example_arm_parameters(E)])
-    f, fstar = _disturbance(E["disturbance"], N)
-    setup = Law3Setup(
-        arm=arm,
-        leader=SinusoidLeader.from_spec(E["leader"]),
-        H=H_PRINTED,
-        P=E["P"],
-        K1=_per_agent_gain(E["K1"], N, reading),
-        K2=_per_agent_gain(E["K2"], N, reading),
-        K3=np.full((N, n), K3),
-        beta=_per_agent_gain(E["beta"], N, reading),
-        gamma=E["gamma"],
-        fstar=fstar,
-        disturbance=f,
-        coupling=coupling,
-        robust=robust,
-    )
-    return setup, np.asarray(E["x0"], dtype=float).reshape(N, 3 * n)
-
-
-def example2_setup(*, c2: float | None = None) -> tuple[Law14Setup, np.ndarray]:
-    """Law (14)+(15) on Example 2 (printed P, c1, c2, Γ, initial state)."""
-    from lagproof.dynamics import ArmParameters
-    from lagproof.leaders import SinusoidLeader
-    from lagproof.models import planar_arm
-    from paper_repro.data import EXAMPLE2, H_PRINTED, example_arm_parameters
-
-    E = EXAMPLE2
-    N, n = E["N"], E["n"]
-    arm = planar_arm(n).numeric([ArmParameters.from_dict(d) for d in example_arm_parameters(E)])
-    setup = Law14Setup(
-        arm=arm,
-        leader=SinusoidLeader.from_spec(E["leader"]),
-        H=H_PRINTED,
-        P=E["P_scale"] * np.eye(N),
-        c1=E["c1"],
-        c2=E["c2"] if c2 is None else c2,
-        Gamma=E["Gamma_scale"],
-    )
-    d = arm.d
-    return setup, np.asarray(E["x0"], dtype=float).reshape(N, 2 * n + d)
-
-
 def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_end: float, h: float):
     """RK4 trajectory of law (3); returns ``(t, X, V2)``."""
     t, X = rk4(setup.rhs, x0, t_end, h)
@@ -621,25 +523,38 @@ def _errors(setup, t, X) -> tuple[tuple[float, ...], tuple[float, ...]]:
     return tuple(_r6(v) for v in e[0]), tuple(_r6(v) for v in e[1])
 
 
-@lru_cache(maxsize=8)
-def corroborate_example1(
-    coupling: str = "compact", t_end: float = 10.0, h: float = 1e-2, robust: str = "eq3"
+def corroborate_law3(
+    setup: Law3Setup, x0: np.ndarray, t_end: float, h: float, *, example: str = ""
 ) -> Corroboration:
-    """V2 of (7) along law (3) (or (12)) on Example 1.
+    """V2 of eq. (7) along law (3) (or (12)) for one closed loop, with the bound of (10).
 
-    ``coupling`` and ``robust`` as in :class:`Law3Setup`; the tolerance comes from
-    step halving (:func:`halving_tolerance`).
+    Parameters
+    ----------
+    setup : Law3Setup
+        The closed loop (its ``coupling`` and ``robust`` name the law).
+    x0 : ndarray (N, 3n)
+        Initial state ``[q, q̇, f̂]``.
+    t_end, h : float
+        Horizon and RK4 step; the tolerance comes from a second run at ``h/2``
+        (:func:`halving_tolerance`).
+    example : str
+        Label stored in the result.
+
+    Returns
+    -------
+    Corroboration
+        One trace ``"V2"``; the pointwise bound gaps (:func:`bound_gaps`) for the
+        compact coupling only.
     """
-    setup, x0 = example1_setup(coupling=coupling, robust=robust)
     t, X, V = simulate_law3(setup, x0, t_end, h)
     _, _, V2 = simulate_law3(setup, x0, t_end, h / 2)
     tr = lyapunov_check("V2", V, halving_tolerance(V, V2))
     e0, e1 = _errors(setup, t, X)
-    law = "law (3)" if robust == "eq3" else "law (12)"
-    gaps = bound_gaps(setup, t, X) if coupling == "compact" else ()
+    law = "law (3)" if setup.robust == "eq3" else "law (12)"
+    gaps = bound_gaps(setup, t, X) if setup.coupling == "compact" else ()
     return Corroboration(
-        "Example 1",
-        f"{law}, {coupling} coupling, dfhat/dt = gamma W",
+        example,
+        f"{law}, {setup.coupling} coupling, dfhat/dt = gamma W",
         t_end,
         h,
         (tr,),
@@ -649,10 +564,26 @@ def corroborate_example1(
     )
 
 
-@lru_cache(maxsize=8)
-def corroborate_example2(t_end: float = 2.0, h: float = 4e-3) -> Corroboration:
-    """V4 of (20), corrected (Θ̃ weighted by c2) and as printed, along law (14)+(15)."""
-    setup, x0 = example2_setup()
+def corroborate_law14(
+    setup: Law14Setup, x0: np.ndarray, t_end: float, h: float, *, example: str = ""
+) -> Corroboration:
+    """V4 of eq. (20), corrected (Θ̃ weighted by c2) and as printed, along law (14)+(15).
+
+    Parameters
+    ----------
+    setup : Law14Setup
+    x0 : ndarray (N, 2n + d)
+        Initial state ``[q, q̇, Θ̂]``.
+    t_end, h : float
+        Horizon and RK4 step (tolerance from a second run at ``h/2``).
+    example : str
+        Label stored in the result.
+
+    Returns
+    -------
+    Corroboration
+        Traces ``"V4 corrected"`` and ``"V4 printed"``.
+    """
     t, X, Vc, Vp = simulate_law14(setup, x0, t_end, h)
     _, _, Vc2, Vp2 = simulate_law14(setup, x0, t_end, h / 2)
     traces = (
@@ -660,4 +591,4 @@ def corroborate_example2(t_end: float = 2.0, h: float = 4e-3) -> Corroboration:
         lyapunov_check("V4 printed", Vp, halving_tolerance(Vp, Vp2)),
     )
     e0, e1 = _errors(setup, t, X)
-    return Corroboration("Example 2", "law (14) + (15)", t_end, h, traces, e1, e0)
+    return Corroboration(example, "law (14) + (15)", t_end, h, traces, e1, e0)

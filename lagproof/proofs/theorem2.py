@@ -320,10 +320,18 @@ def _V4_true(S: Theorem2Symbols, corrected: bool, closed: bool) -> sp.Expr:
 
 
 def step_eq21(S: Theorem2Symbols, example: tuple | None = None) -> list[StepCheck]:
-    """Every line of (21).
+    """Every line of eq. (21).
 
-    ``example = (H, P)`` (numbers) adds the exact eigenvalue bracket of
-    :func:`rayleigh_bracket` to the decision of the last line.
+    Parameters
+    ----------
+    S : Theorem2Symbols
+    example : tuple (H, P), optional
+        Numbers; adds the exact eigenvalue bracket of :func:`rayleigh_bracket` to the
+        decision of the last line (and says so in its scope).
+
+    Returns
+    -------
+    list of StepCheck
     """
     net = S.net
     Pk = net.Pk
@@ -539,7 +547,8 @@ def step_eq21(S: Theorem2Symbols, example: tuple | None = None) -> list[StepChec
     ok = Decision(
         all(checks),
         ident.residual,
-        "identity + 2x2 spectral instance" + (" + exact example bracket" if example else ""),
+        "identity + 2x2 spectral instance"
+        + (" + exact example bracket" if example is not None else ""),
     )
     out.append(
         StepCheck(
@@ -560,8 +569,12 @@ def step_eq21(S: Theorem2Symbols, example: tuple | None = None) -> list[StepChec
                 "symmetric 2x2 matrix (det = 0, trace ≥ 0 of S − λ_min I and λ_max I − S)."
                 + example_text
             ),
-            scope="network (identity); 2x2 symbolic matrix (spectral instance); the example's "
-            "numbers in exact rational arithmetic (eigenvalue bracket)",
+            scope="network (identity); 2x2 symbolic matrix (spectral instance)"
+            + (
+                "; the example's numbers in exact rational arithmetic (eigenvalue bracket)"
+                if example is not None
+                else ""
+            ),
         )
     )
     return out
@@ -869,17 +882,56 @@ def step_eq14(S: Theorem2Symbols) -> StepCheck | None:
     )
 
 
-def _example2_HP() -> tuple[np.ndarray, np.ndarray]:
-    """``H`` and ``P`` of Example 2 (for the exact eigenvalue bracket of eq. (21))."""
-    from paper_repro.data import EXAMPLE2, H_PRINTED
+def _hashable_square(name: str, A) -> tuple[tuple[float, ...], ...]:
+    """``A`` as a tuple of float rows (a cache key), validated as a finite square matrix."""
+    A = np.asarray(A, dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise ValueError(f"{name} must be a square matrix, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} has non-finite entries")
+    return tuple(tuple(float(x) for x in row) for row in A)
 
-    return H_PRINTED, EXAMPLE2["P_scale"] * np.eye(EXAMPLE2["N"])
+
+def theorem2_steps(
+    N: int = 2, n: int = 2, d: int = 2, *, example: tuple | None = None
+) -> tuple[StepCheck, ...]:
+    """Every displayed step of the Theorem 2 proof (eqs. (14)-(21)), decided, in the paper's order.
+
+    Parameters
+    ----------
+    N, n, d : int
+        Sizes of the symbolic network: agents, joints, parameters per agent.
+    example : tuple (H, P), optional
+        A concrete ``H = L + B`` and ``P`` (array_like, square, finite, ``P``
+        symmetric).  When given, the last line of eq. (21) also gets the exact
+        eigenvalue bracket of :func:`rayleigh_bracket` for them (e.g. Example 2's
+        ``H`` and ``P = 0.23 I``, supplied by ``paper_repro``); without it that line
+        is decided symbolically only.
+
+    Returns
+    -------
+    tuple of StepCheck
+        Cached per ``(N, n, d, example)``.
+
+    Raises
+    ------
+    ValueError
+        ``example`` is not a pair of finite square matrices of one shape.
+    """
+    key = None
+    if example is not None:
+        if not (isinstance(example, tuple | list) and len(example) == 2):
+            raise ValueError("example must be a pair (H, P)")
+        key = (_hashable_square("H", example[0]), _hashable_square("P", example[1]))
+        if len(key[0]) != len(key[1]):
+            raise ValueError(f"example: P must have the shape of H ({len(key[0])} x {len(key[0])})")
+    return _theorem2_steps(N, n, d, key)
 
 
 @lru_cache(maxsize=4)
-def theorem2_steps(N: int = 2, n: int = 2, d: int = 2) -> tuple[StepCheck, ...]:
-    """Every displayed step of the Theorem 2 proof, decided, in the order of the paper."""
+def _theorem2_steps(N: int, n: int, d: int, example_key) -> tuple[StepCheck, ...]:
     S = theorem2_symbols(N, n, d)
+    example = None if example_key is None else tuple(np.array(A) for A in example_key)
     steps: list[StepCheck] = [step_vstar(S)]
     eq14 = step_eq14(S)
     if eq14 is not None:
@@ -889,7 +941,7 @@ def theorem2_steps(N: int = 2, n: int = 2, d: int = 2) -> tuple[StepCheck, ...]:
         step_eq16(S),
         step_eq17(S),
         *step_eq19(S),
-        *step_eq21(S, example=_example2_HP()),
+        *step_eq21(S, example=example),
         step_gain_conditions(S),
         step_conclusion(S),
     ]

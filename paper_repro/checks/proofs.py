@@ -13,22 +13,23 @@ only the corrected one does, refuted when neither.
 
 from __future__ import annotations
 
-import numpy as np
-
 from lagproof.proofs import (
     FOLLOWS,
     FOLLOWS_AFTER_CORRECTION,
     NOT_FOLLOWS,
     StepCheck,
-    corroborate_example1,
-    corroborate_example2,
     gain_conditions,
     theorem1_steps,
     theorem2_steps,
 )
 from lagproof.proofs.core import FOLLOWS_UNDER_ASSUMPTIONS, NETWORK_SCOPE
-from paper_repro.data import EXAMPLE2, H_PRINTED
-from paper_repro.examples import K3_DEFAULT
+from paper_repro.corroboration import (
+    BOUND_GAIN_READING,
+    corroborate_example1,
+    corroborate_example2,
+)
+from paper_repro.data import EXAMPLE2
+from paper_repro.examples import GAIN_READING_DEFAULT, K3_DEFAULT, example2_H_P
 from paper_repro.ledger import Claim, Reading, verdict
 
 NB1 = "notebooks/03_theorem1_proof.ipynb"
@@ -108,7 +109,7 @@ def _step_claim(step: StepCheck, evidence: tuple[str, ...]) -> Claim:
 
 def _gain_claim_extra(step: StepCheck) -> Claim:
     E = EXAMPLE2
-    g = gain_conditions(H_PRINTED, E["P_scale"] * np.eye(E["N"]), E["epsilon"], E["c1"], E["c2"])
+    g = gain_conditions(*example2_H_P(), E["epsilon"], E["c1"], E["c2"])
     base = _step_claim(step, (T2, NB2))
     return Claim(
         id=base.id,
@@ -137,6 +138,10 @@ def _corroboration_claims() -> list[Claim]:
     c1 = corroborate_example1("compact")
     c1p = corroborate_example1("printed")
     c12 = corroborate_example1("compact", robust="eq12")
+    # the pointwise bound of (10) needs gains that differ between agents (with the default
+    # per-joint gains the printed and the corrected Φ coincide): see paper_repro.corroboration
+    b1 = corroborate_example1("compact", gain_reading=BOUND_GAIN_READING)
+    b12 = corroborate_example1("compact", robust="eq12", gain_reading=BOUND_GAIN_READING)
     c2 = corroborate_example2()
     tr1, tr1p, tr12 = c1.trace("V2"), c1p.trace("V2"), c12.trace("V2")
     trc, trp = c2.trace("V4 corrected"), c2.trace("V4 printed")
@@ -152,13 +157,13 @@ def _corroboration_claims() -> list[Claim]:
             verdict(tr.nonincreasing),
         )
 
-    gap_ok = all(c.gaps[0].holds for c in (c1, c12))
-    gap_printed_ok = all(c.gaps[1].holds for c in (c1, c12))
+    gap_ok = all(c.gaps[0].holds for c in (b1, b12))
+    gap_printed_ok = all(c.gaps[1].holds for c in (b1, b12))
     gap_readings = tuple(
         Reading(
             f"{c.law}; {g.name}", {"min_gap": g.min_gap, "max_gap": g.max_gap}, verdict(g.holds)
         )
-        for c in (c1, c12)
+        for c in (b1, b12)
         for g in c.gaps
     )
     return [
@@ -170,18 +175,21 @@ def _corroboration_claims() -> list[Claim]:
             status=_status_pc(gap_printed_ok, gap_ok),
             paper_value="dV2/dt ≤ −ζᵀΦζ − K3ηᵀ(η∘η∘sgn η)",
             reproduced_value={
-                f"{c.law}: min gap ({g.name})": g.min_gap for c in (c1, c12) for g in c.gaps
+                f"{c.law}: min gap ({g.name})": g.min_gap for c in (b1, b12) for g in c.gaps
             },
             readings=gap_readings,
             evidence=(T_GAP, NB1),
             notes=(
                 "dV2/dt is evaluated exactly from the closed-loop vector field (RK4 samples, "
-                f"every 5th step, T = {c1.t_end:g} s) on Example 1 with the gains read "
-                "agent-major (K1 differs between agents, so it does not commute with P⊗I). "
+                f"every 5th step, T = {b1.t_end:g} s) on Example 1 with the gains read "
+                f"{BOUND_GAIN_READING!r} (the printed Kronecker product taken literally in the "
+                "agent-major stacking: K1 differs between agents, so it does not commute with "
+                "P⊗I). "
                 "With the corrected first term of A, (P⊗I)K1(H⊗I), the gap is ≥ 0 everywhere "
                 "(it equals Wᵀf* − (M⁻¹η)ᵀf); with the printed K1[(PH)⊗I] the bound is "
                 "violated at some states (negative min gap), confirming thm1-eq10-line3 "
-                "numerically. Under the per-joint reading K1 = I_N ⊗ k1 both Φ coincide."
+                f"numerically. Under the default reading {GAIN_READING_DEFAULT!r} (K1 = I_N ⊗ "
+                "k1) both Φ coincide, so it cannot tell them apart."
             ),
         ),
         Claim(
@@ -208,8 +216,8 @@ def _corroboration_claims() -> list[Claim]:
             evidence=(T_NUM1, NB1),
             notes=(
                 f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
-                f"read agent-major, K3 = {K3_DEFAULT:g} I as in the simulations "
-                "(paper_repro.examples; not given by the paper). Tolerance on one-step "
+                f"read {GAIN_READING_DEFAULT!r} and K3 = {K3_DEFAULT:g} I as in the simulations, "
+                "paper_repro.examples; K3 is not given by the paper). Tolerance on one-step "
                 "increases = 10 × (step-halving error of V2)/steps. With the printed coupling "
                 "(b_i0 inside the sum) the proof's V2 increases and agent 1 (pinned, no "
                 "neighbours) loses the leader. Status: reproduced if V2 is non-increasing for "
@@ -249,7 +257,7 @@ def claims() -> list[Claim]:
     out = []
     for step in theorem1_steps(SIZES["N"], SIZES["n"]):
         out.append(_step_claim(step, (T1, NB1) + ((T_ERR,) if step.residual_identified else ())))
-    for step in theorem2_steps(SIZES["N"], SIZES["n"], SIZES["d"]):
+    for step in theorem2_steps(SIZES["N"], SIZES["n"], SIZES["d"], example=example2_H_P()):
         if step.id == "thm2-gain-conditions":
             out.append(_gain_claim_extra(step))
             continue
