@@ -38,13 +38,10 @@ from lagproof.lmi import (
     phi,
     phi_block_permutation,
 )
-from paper_repro.checks.graphs_lmi import (
-    example1_gains,
-    example1_margins,
-    example1_readings,
-    lyapunov_counterexample,
-)
+from paper_repro.checks.graph_facts import lyapunov_counterexample
+from paper_repro.checks.theorem1_lmi import example1_margins, example1_readings
 from paper_repro.data import EXAMPLE1, H_PRINTED
+from paper_repro.examples import example1_gains
 
 #: Hypothesis settings for every property test here: no deadline and no speed health
 #: check (timing depends on machine load, e.g. a benchmark running alongside), fixed

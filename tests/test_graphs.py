@@ -182,7 +182,7 @@ def test_from_edges_integral_floats_accepted():
 
 # ------------------------------------------- ledger deciders of Sect. 2 / Fig. 1
 def test_fig1_edges_read_off_H_independently():
-    from paper_repro.checks.graphs_lmi import _edges_from_printed_H
+    from paper_repro.checks.graph_facts import _edges_from_printed_H
 
     is_LB, arrows = _edges_from_printed_H(H_PRINTED)
     assert is_LB
@@ -198,16 +198,31 @@ def test_fig1_edges_read_off_H_independently():
 
 
 def test_sect2_lyapunov_inconclusive_search_is_not_a_refutation(monkeypatch):
-    from paper_repro.checks import graphs_lmi as chk
+    from paper_repro.checks import graph_facts as chk
 
     chk.lyapunov_counterexample.cache_clear()
     monkeypatch.setattr(chk, "LYAP_SEARCH_TRIES", 0)
     try:
-        (claim,) = chk._lyapunov_claims()
+        claim = chk._claim_sect2_lyapunov_form()
         assert claim.status == "partially_reproduced"
         assert "inconclusive" in claim.notes
     finally:
         chk.lyapunov_counterexample.cache_clear()
     monkeypatch.undo()
-    (claim,) = chk._lyapunov_claims()
+    claim = chk._claim_sect2_lyapunov_form()
     assert claim.status == "reproduced_with_correction"
+
+
+def test_split_check_modules_build_one_claim_per_function():
+    """graph_facts / theorem1_lmi / theorem2_threshold: each claim comes from its own
+    function, the ids are distinct across the three modules and claims() lists them all."""
+    from paper_repro.checks import graph_facts, theorem1_lmi, theorem2_threshold
+
+    ids = []
+    for mod in (graph_facts, theorem1_lmi, theorem2_threshold):
+        made = [make().id for make in mod.CLAIMS]
+        assert [c.id for c in mod.claims()] == made
+        # one claim per function, named after its claim id
+        assert [f.__name__ for f in mod.CLAIMS] == ["_claim_" + i.replace("-", "_") for i in made]
+        ids += made
+    assert len(ids) == len(set(ids)) == 11

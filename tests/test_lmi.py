@@ -28,15 +28,15 @@ from lagproof.lmi import (
     subspace_margin,
     theorem2_threshold,
 )
-from paper_repro.checks.graphs_lmi import (
+from paper_repro.checks.theorem1_lmi import (
     commuting_counterexample,
     exact_form_comparison,
     example1_form_comparisons,
-    example1_gains,
     example1_readings,
     vdot2_closed_loop,
 )
 from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
+from paper_repro.examples import example1_gains
 
 #: Float tolerance for algebraic identities between matrices of size <= 64.
 ATOL = 1e-10
