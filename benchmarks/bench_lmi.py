@@ -44,16 +44,15 @@ from lagproof.certify import (
     check_certificate,
     to_fraction,
 )
-from lagproof.graphs import random_leader_graph
 from lagproof.lmi import Gains, maximise_margin, maximise_margin_barrier
+from lagproof.models import random_scaled_network
 from lagproof.report import markdown_table
 
 
 def problem(N: int) -> tuple[np.ndarray, Gains]:
-    """The benchmark's graph and gains for N agents."""
-    H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
-    d = float(np.abs(H).sum(axis=1).max())
-    return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
+    """The benchmark's graph and gains for N agents (``random_scaled_network(N, seed=N)``)."""
+    net = random_scaled_network(N, seed=N)
+    return net.H, net.gains
 
 
 def exact_problem(H: np.ndarray) -> ExactProblem:

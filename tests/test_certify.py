@@ -38,6 +38,7 @@ from lagproof.lmi import (
     phi,
     phi_block_permutation,
 )
+from lagproof.models import random_scaled_network
 from paper_repro.checks.graph_facts import lyapunov_counterexample
 from paper_repro.checks.theorem1_lmi import example1_margins, example1_readings
 from paper_repro.data import EXAMPLE1, H_PRINTED
@@ -312,10 +313,8 @@ def test_bad_problem_input():
 # ------------------------------------------------------------ certify_feasible
 def _bench_problem(N: int) -> ExactProblem:
     """The graphs and gains of ``benchmarks/bench_lmi.py`` (small N only in tests)."""
-    H = random_leader_graph(N, N, p=2.0 / N, n_pinned=max(1, N // 8)).H
-    d = float(np.abs(H).sum(axis=1).max())
-    gains = Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
-    return ExactProblem.from_floats(H, gains, "derived", "PH")
+    net = random_scaled_network(N, seed=N)
+    return ExactProblem.from_floats(net.H, net.gains, "derived", "PH")
 
 
 def _infeasible_problem() -> ExactProblem:

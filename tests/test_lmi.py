@@ -28,6 +28,7 @@ from lagproof.lmi import (
     subspace_margin,
     theorem2_threshold,
 )
+from lagproof.models import random_scaled_network
 from paper_repro.checks.theorem1_lmi import (
     commuting_counterexample,
     exact_form_comparison,
@@ -365,10 +366,8 @@ def test_barrier_budget_exhausted_is_reported():
 
 def _bench_case(N: int, seed: int | None = None, degree: float = 2.0):
     """Graph and gains of ``benchmarks/bench_lmi.py`` (Φ's (r, r) blocks are positive)."""
-    seed = N if seed is None else seed
-    H = random_leader_graph(N, seed, p=degree / N, n_pinned=max(1, N // 8)).H
-    d = float(np.abs(H).sum(axis=1).max())
-    return H, Gains.shared(N, [0.45 / d, 0.25 / d], [0.47 / d, 0.41 / d], [2.4, 3.0])
+    net = random_scaled_network(N, N if seed is None else seed, degree=degree)
+    return net.H, net.gains
 
 
 def test_riccati_candidate_sets_the_schur_complement():
