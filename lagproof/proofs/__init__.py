@@ -13,7 +13,7 @@
   algebra or per-component scalar lemmas), its ``scope``, the cross-check against the
   instance verdicts and the numeric corroboration at N = 64.
 * :mod:`lagproof.proofs.corroborate` -- fixed-step RK4 closed loops and the
-  corrected Lyapunov functions along them.
+  corrected Lyapunov functions along them (closed loops passed in as parameters).
 * :mod:`lagproof.proofs.report` -- Markdown/LaTeX renderings for notebooks.
 """
 
@@ -34,9 +34,11 @@ from lagproof.proofs.core import (
 )
 from lagproof.proofs.corroborate import (
     Corroboration,
+    Law3Setup,
+    Law14Setup,
     LyapunovTrace,
-    corroborate_example1,
-    corroborate_example2,
+    corroborate_law3,
+    corroborate_law14,
     lyapunov_check,
     rk4,
 )
@@ -71,12 +73,14 @@ __all__ = [
     "Decision",
     "GainConditions",
     "GeneralStep",
+    "Law3Setup",
+    "Law14Setup",
     "LyapunovTrace",
     "NumericResult",
     "RayleighBracket",
     "StepCheck",
-    "corroborate_example1",
-    "corroborate_example2",
+    "corroborate_law3",
+    "corroborate_law14",
     "corroborate_numeric",
     "corroboration_markdown",
     "cross_check",
