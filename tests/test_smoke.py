@@ -4,11 +4,9 @@ every figure script runs end to end, on short simulations instead of the paper's
 The figure scripts' real runs are exercised by ``python -m paper_repro check`` (in CI).
 """
 
-import ast
 import importlib
 import importlib.util
 import pkgutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -49,37 +47,7 @@ def test_every_module_imports(name):
         assert hasattr(mod, public), f"{name}.__all__ names {public!r}, which does not exist"
 
 
-#: lagproof modules that still import paper_repro (inside functions), against the layout
-#: rule; they are being rewritten on other branches.  Strict xfail: remove an entry once
-#: its module is fixed, and the set once empty.
-IMPORTS_PAPER_REPRO = {"lagproof.proofs.corroborate", "lagproof.proofs.theorem2"}
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(
-            n,
-            marks=pytest.mark.xfail(strict=True, reason="imports paper_repro (layout violation)"),
-        )
-        if n in IMPORTS_PAPER_REPRO
-        else n
-        for n in MODULES
-        if n.startswith("lagproof")
-    ],
-)
-def test_lagproof_never_imports_paper_repro(name):
-    """The general library must not depend on the paper (imports read from the source)."""
-    tree = ast.parse(Path(importlib.import_module(name).__file__).read_text(encoding="utf-8"))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            targets = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            targets = [node.module or ""]
-        else:
-            continue
-        bad = [t for t in targets if t.split(".")[0] == "paper_repro"]
-        assert not bad, f"{name} imports {bad} (line {node.lineno})"
+# The layering rule (lagproof never imports paper_repro) is tests/test_layering.py.
 
 
 # --------------------------------------------------------------------------- figures
