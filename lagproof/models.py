@@ -44,6 +44,10 @@ def planar_arm(n: int) -> PlanarArm:
     Returns
     -------
     PlanarArm
+        Symbolic ``M, C, G`` of eq. (1), with the base-parameter regressor
+        (:meth:`~lagproof.dynamics.PlanarArm.regressor`) and vectorised numerics
+        (:meth:`~lagproof.dynamics.PlanarArm.numeric`); for ``n = 2`` the two-link
+        manipulator of eq. (22).  Cached per ``n`` (shared between callers).
 
     Examples
     --------
@@ -141,6 +145,7 @@ def random_scaled_network(
     Returns
     -------
     ScaledNetwork
+        The graph, the scaled gains and the row sum ``d`` they were scaled by.
 
     Raises
     ------

@@ -42,11 +42,7 @@ PENDING = {
     "lagproof.controllers",
     "lagproof.lmi",
     "lagproof.metrics",
-    "lagproof.models",
     "lagproof.plotting_sim",
-    "lagproof.proofs.corroborate",
-    "lagproof.proofs.theorem1",
-    "lagproof.proofs.theorem2",
     "lagproof.simulate",
 }
 

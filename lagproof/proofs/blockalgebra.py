@@ -166,7 +166,17 @@ class Atom:
 
 @dataclass(frozen=True)
 class Letter:
-    """An occurrence of an atom: possibly transposed, possibly lifted to ``X ⊗ I_n``."""
+    """An occurrence of an atom: possibly transposed, possibly lifted to ``X ⊗ I_n``.
+
+    Parameters
+    ----------
+    atom : Atom
+        The symbol.
+    t : bool
+        Transposed (``Xᵀ``).
+    lifted : bool
+        Lifted to ``X ⊗ I_n`` (graph-level atoms only, see :func:`kron_I`).
+    """
 
     atom: Atom
     t: bool = False
@@ -659,14 +669,38 @@ def _product(parts: Sequence[BExpr]) -> BExpr:
 
 
 def identity(dim: str) -> BExpr:
-    """The identity matrix of dimension label ``dim`` (the empty word)."""
+    """The identity matrix of dimension label ``dim`` (the empty word).
+
+    Parameters
+    ----------
+    dim : str
+        Dimension label from :data:`DIMS` (``"nN"``, ``"dN"``, ``"N"``, ``"1"`` ...).
+
+    Returns
+    -------
+    BExpr
+        The ``dim x dim`` identity; numerically ``np.eye`` of that size (``1.0`` for
+        ``"1"``).
+    """
     return BExpr((dim, dim), {((), ()): sp.Integer(1)})._tag(
         lambda env: 1.0 if dim == "1" else np.eye(env.dim(dim))
     )
 
 
 def scalar(c) -> BExpr:
-    """The scalar ``c`` (a sympy expression) as a ``1 x 1`` expression."""
+    """The scalar ``c`` (a sympy expression) as a ``1 x 1`` expression.
+
+    Parameters
+    ----------
+    c : sympy expression or number
+        The coefficient (sympified).
+
+    Returns
+    -------
+    BExpr
+        A ``1 x 1`` expression; numerically the value of ``c`` under
+        :attr:`NumericEnv.scalars`.
+    """
     c = sp.sympify(c)
     return BExpr(("1", "1"), {((), ()): c})._tag(lambda env: env.scalar(c))
 
@@ -697,6 +731,22 @@ def kron_I(expr: BExpr) -> BExpr:
     This is where the Kronecker rules live: a product of graph letters maps to the
     product of lifted letters, ``(AB) ⊗ I = (A ⊗ I)(B ⊗ I)``; transposes map to
     transposes; linear combinations to linear combinations; ``I_N ⊗ I_n = I_{nN}``.
+
+    Parameters
+    ----------
+    expr : BExpr
+        An ``N x N`` expression in graph-level atoms only (no scalar vector factors).
+
+    Returns
+    -------
+    BExpr
+        The ``nN x nN`` expression ``expr ⊗ I_n`` in lifted letters; numerically
+        ``np.kron(X, I_n)``.
+
+    Raises
+    ------
+    TypeError
+        ``expr`` is not ``N x N`` or contains a non-graph or already lifted atom.
     """
     if expr.shape != ("N", "N"):
         raise TypeError(f"kron_I needs an N x N graph-level expression, got {expr.shape}")
@@ -841,6 +891,17 @@ def dims_differ(a: str, b: str) -> bool:
     Decided by substituting ``N = 2 + N0``, ``n = 1 + n0``, ``d = 1 + d0`` (``N0, n0,
     d0 >= 0``): the difference is then a polynomial whose coefficients all have one
     sign and whose constant term is nonzero.
+
+    Parameters
+    ----------
+    a, b : str
+        Dimension labels from :data:`DIMS`.
+
+    Returns
+    -------
+    bool
+        True when ``a`` and ``b`` name different sizes for every ``N >= 2``, ``n >= 1``,
+        ``d >= 1``; False when they agree for some sizes (or are equal).
     """
     N0, n0, d0 = sp.symbols("N0 n0 d0", nonnegative=True)
     sub = {
@@ -871,6 +932,17 @@ def decide_shape_general(
         Dimension labels of the printed expression and of its position.
     what : str
         The expression in words (for the method text).
+
+    Returns
+    -------
+    BlockDecision
+        ``holds`` True (shapes agree) or False (ill-typed for every size); the
+        ``method`` text states the shapes.
+
+    Raises
+    ------
+    ValueError
+        The labels differ but agree for some sizes (neither verdict is valid for all).
     """
     if tuple(shape) == tuple(expected):
         return BlockDecision(True, None, f"type check: {what} has shape {shape}")
@@ -892,7 +964,19 @@ def decide_shape_general(
 
 
 def component_symbol(atom: Atom) -> sp.Symbol:
-    """The symbol of one generic component of a column atom (or diagonal entry)."""
+    """The symbol of one generic component of a column atom (or diagonal entry).
+
+    Parameters
+    ----------
+    atom : Atom
+        A column atom, or a diagonal atom (then the symbol is its ``k``-th diagonal
+        entry, positive when the atom is).
+
+    Returns
+    -------
+    sympy.Symbol
+        ``<name>_k`` (column atom) or ``<name>_kk`` (diagonal atom), real.
+    """
     if atom.diagonal:
         return sp.Symbol(f"{atom.name}_kk", positive=atom.positive, real=True)
     return sp.Symbol(f"{atom.name}_k", real=True)
@@ -971,6 +1055,9 @@ class NumericEnv:
         graph atoms ``(N, N)``.
     scalars : dict sympy Symbol -> float
         Values of the coefficient symbols.
+    _lifted : dict, optional
+        Internal cache of letter matrices (lifted by ``np.kron``), filled by
+        :meth:`letter`; leave at its default.
     """
 
     N: int

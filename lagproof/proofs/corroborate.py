@@ -145,7 +145,31 @@ GAP_TOL = 1e-9
 
 
 def bound_gaps(setup: Law3Setup, t: np.ndarray, X: np.ndarray, *, stride: int = 5):
-    """:class:`BoundGap` with the corrected and the printed Φ along ``(t, X)``."""
+    """:class:`BoundGap` with the corrected and the printed Φ along ``(t, X)``.
+
+    Parameters
+    ----------
+    setup : Law3Setup
+        The closed loop whose trajectory was simulated.
+    t : ndarray, shape (T,)
+        Sample times.
+    X : ndarray, shape (T, N, 3n)
+        States ``[q, q̇, f̂]`` at the times ``t`` (e.g. from :func:`simulate_law3`).
+    stride : int
+        Evaluate every ``stride``-th sample (``>= 1``).
+
+    Returns
+    -------
+    tuple of BoundGap
+        Two gaps of the bound of eq. (10) (``(−ζᵀΦζ − ηᵀK3ρ(η)) − dV2/dt``): with the
+        corrected ``Φ`` (named ``"Φ corrected"``), then with the printed one
+        (``"Φ printed"``).
+
+    Raises
+    ------
+    ValueError
+        ``stride < 1``, or the gap is not finite (diverged simulation).
+    """
     if stride < 1:
         raise ValueError(f"stride must be >= 1, got {stride}")
     out = []
@@ -427,9 +451,22 @@ def lyapunov_check(name: str, V: np.ndarray, tol: float) -> LyapunovTrace:
     Parameters
     ----------
     name : str
+        Label of the function (stored in the result, used in error messages).
     V : ndarray, shape (T,)
+        The Lyapunov function on the RK4 grid (``T >= 2``, finite).
     tol : float
         Absolute tolerance on one-step increases (> 0).
+
+    Returns
+    -------
+    LyapunovTrace
+        First and last value, largest one-step increase, ``tol`` and the verdict
+        ``nonincreasing``.
+
+    Raises
+    ------
+    ValueError
+        ``V`` not 1-D with two samples or not finite, or ``tol <= 0``.
     """
     V = np.asarray(V, dtype=float)
     if V.ndim != 1 or V.size < 2:
@@ -443,13 +480,52 @@ def lyapunov_check(name: str, V: np.ndarray, tol: float) -> LyapunovTrace:
 
 
 def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_end: float, h: float):
-    """RK4 trajectory of law (3); returns ``(t, X, V2)``."""
+    """RK4 trajectory of law (3); returns ``(t, X, V2)``.
+
+    Parameters
+    ----------
+    setup : Law3Setup
+        The closed loop of law (3) (or (12)) with ``d f̂/dt = γW``.
+    x0 : ndarray, shape (N, 3n)
+        Initial state ``[q, q̇, f̂]``.
+    t_end, h : float
+        Horizon and RK4 step (``t_end / h`` a whole number, see :func:`rk4`).
+
+    Returns
+    -------
+    t : ndarray, shape (K + 1,)
+        Sample times.
+    X : ndarray, shape (K + 1, N, 3n)
+        States.
+    V2 : ndarray, shape (K + 1,)
+        ``V2`` of eq. (7) along the trajectory (:meth:`Law3Setup.V2`).
+    """
     t, X = rk4(setup.rhs, x0, t_end, h)
     return t, X, setup.V2(t, X)
 
 
 def simulate_law14(setup: Law14Setup, x0: np.ndarray, t_end: float, h: float):
-    """RK4 trajectory of law (14)+(15); returns ``(t, X, V4_corrected, V4_printed)``."""
+    """RK4 trajectory of law (14)+(15); returns ``(t, X, V4_corrected, V4_printed)``.
+
+    Parameters
+    ----------
+    setup : Law14Setup
+        The closed loop of law (14) with adaptation (15).
+    x0 : ndarray, shape (N, 2n + d)
+        Initial state ``[q, q̇, Θ̂]``.
+    t_end, h : float
+        Horizon and RK4 step (``t_end / h`` a whole number, see :func:`rk4`).
+
+    Returns
+    -------
+    t : ndarray, shape (K + 1,)
+        Sample times.
+    X : ndarray, shape (K + 1, N, 2n + d)
+        States.
+    V4_corrected, V4_printed : ndarray, shape (K + 1,)
+        ``V4`` of eq. (20) with the ``Θ̃`` term weighted by ``c2`` (corrected) and by 1
+        (as printed).
+    """
     t, X = rk4(setup.rhs, x0, t_end, h)
     return t, X, setup.V4(t, X, corrected=True), setup.V4(t, X, corrected=False)
 
@@ -472,6 +548,16 @@ def halving_tolerance(V_h: np.ndarray, V_h2: np.ndarray) -> float:
         Lyapunov function on the grid of step ``h``.
     V_h2 : ndarray (2K + 1,)
         The same on the grid of step ``h/2``.
+
+    Returns
+    -------
+    float
+        The absolute tolerance on one-step increases for :func:`lyapunov_check`.
+
+    Raises
+    ------
+    ValueError
+        ``V_h2`` is not sampled on the halved grid of ``V_h``.
     """
     V_h, V_h2 = np.asarray(V_h, float), np.asarray(V_h2, float)
     if V_h2.shape[0] != 2 * (V_h.shape[0] - 1) + 1:

@@ -281,6 +281,12 @@ def block_symbols() -> _Sym:
     Minv, Md, C, S, Y, Xi, Gamma, P, H``, vectors ``xi, dxi, r, z, theta, theta_hat, ...``)
     and sympy scalars (``c1, c2, eps, gamma, kappa, b, lam1, lamN``); ``Hk``/``Pk`` are
     ``H ⊗ I`` and ``P ⊗ I``.
+
+    Returns
+    -------
+    _Sym
+        The module's single namespace of block symbols (shared by every decision, so
+        atoms compare equal across steps; do not mutate).
     """
     return _S
 
@@ -303,6 +309,12 @@ def lemma_hadamard_sgn() -> Lemma:
     """``uᵀ(f̂∘s) = (u∘s)ᵀf̂`` for all vectors ``u, f̂, s`` (per component: ``u f̂ s = (u s) f̂``).
 
     Used with ``u = M⁻¹η``, ``s = sgn(M⁻¹η)``: ``ηᵀM⁻¹(f̂∘sgn(M⁻¹η)) = Wᵀf̂`` (eq. (10)).
+
+    Returns
+    -------
+    Lemma
+        ``uᵀF = Wᵀf̂`` with ``F = f̂∘s``, ``W = u∘s``; ``holds`` decided per component
+        (the same identity in every one of the ``nN`` components, so for all sizes).
     """
     s = sp.Symbol("s_k", real=True)
     u, fh = component_symbol(_S.u), component_symbol(_S.fhat)
@@ -1799,6 +1811,16 @@ def general_steps() -> tuple[GeneralStep, ...]:
 def general_step(step_id: str) -> GeneralStep:
     """The :class:`GeneralStep` of ``step_id``.
 
+    Parameters
+    ----------
+    step_id : str
+        Id of an instance step (e.g. ``"thm1-eq6-line2"``).
+
+    Returns
+    -------
+    GeneralStep
+        Its decision for all ``N`` and ``n`` (from :func:`general_steps`).
+
     Raises
     ------
     KeyError
@@ -1853,8 +1875,15 @@ def attach_scopes(steps: Sequence[StepCheck], sizes: str = "") -> tuple[StepChec
     Parameters
     ----------
     steps : sequence of StepCheck
+        Steps of ``theorem1_steps()`` / ``theorem2_steps()``.
     sizes : str
         The instance sizes in words, for the detail text.
+
+    Returns
+    -------
+    tuple of StepCheck
+        Copies of ``steps`` (same order) with ``general_scope`` from :func:`scope_of`
+        (None for a step without a general decision).
     """
     return tuple(replace(s, general_scope=scope_of(s, sizes)) for s in steps)
 
@@ -1885,6 +1914,12 @@ _PROVED = (FOLLOWS, FOLLOWS_AFTER_CORRECTION, FOLLOWS_UNDER_ASSUMPTIONS)
 
 def cross_check(N: int = 2, n: int = 2, d: int = 2) -> tuple[CrossCheck, ...]:
     """Compare every general verdict with the symbolic instance verdict of size (N, n, d).
+
+    Parameters
+    ----------
+    N, n, d : int
+        Size of the symbolic instances (``theorem1_steps(N, n)``,
+        ``theorem2_steps(N, n, d)``): agents, joints, parameters per agent.
 
     Returns
     -------

@@ -48,10 +48,44 @@ def _had(u: sp.Matrix, v: sp.Matrix) -> sp.Matrix:
 class Theorem1Symbols:
     """The symbolic objects of the Theorem 1 proof for one network size.
 
-    Attributes (all sympy matrices): ``net`` (:class:`SymbolicNetwork`), gains
-    ``K1, K2, K3, beta``; state ``xi, dxi, ddxi, r``; leader ``q0, dq0, ddq0`` with
-    ``v0 = 1⊗q̇0``; model ``M, C, G, f`` and ``Minv``; adaptive ``fstar, fhat,
-    dfhat, gamma``; sign vectors ``s`` (values of ``sgn``).
+    Every entry is a sympy symbol, so the identities decided on these objects hold for
+    all values at this size (``N`` agents, ``n`` joints, ``m = nN``).
+
+    Parameters
+    ----------
+    N, n : int
+        Number of agents and of joints per agent.
+
+    Attributes
+    ----------
+    net : SymbolicNetwork
+        The network: ``H = L + B`` from symbolic weights, symmetric ``P``, and the
+        lifted ``Hk = H⊗I_n``, ``Pk = P⊗I_n``.
+    K1, K2, K3, beta : sympy.Matrix, shape (m, m)
+        Diagonal positive gains of law (3).
+    xi, dxi, ddxi, r, dr : sympy.Matrix, shape (m, 1)
+        ``ξ = q − 1⊗q0`` and its derivatives, ``r`` and ``ṙ`` (free symbols; the proof
+        substitutes ``r = ξ̇ + K1(H⊗I)ξ``).
+    q0, dq0, ddq0, v0, dv0 : sympy.Matrix
+        Leader position, velocity, acceleration (``n x 1``) and ``v0 = 1⊗q̇0``,
+        ``v̇0 = 1⊗q̈0`` (``m x 1``), from :func:`~lagproof.proofs.core.leader_symbols`.
+    q : sympy.Matrix, shape (m, 1)
+        ``ξ + 1⊗q0``.
+    M, Minv, C : sympy.Matrix, shape (m, m)
+        Block-diagonal inertia (symmetric blocks ``M_i``), its inverse, and general
+        Coriolis blocks ``C_i`` of model (2)/(4).
+    G, f, tau : sympy.Matrix, shape (m, 1)
+        Gravity, disturbance and control input of model (2).
+    fstar, fhat, dfhat : sympy.Matrix, shape (m, 1)
+        Disturbance bound ``f*`` (nonnegative), estimate ``f̂`` and ``d f̂/dt``.
+    gamma : sympy.Symbol
+        Adaptation gain ``γ > 0`` of eqs. (7) and (9).
+    s : sympy.Matrix, shape (m, 1)
+        Values of ``sgn(M⁻¹η)`` (free real symbols).
+    h : sympy.Matrix, shape (m, 1)
+        Stands for ``η∘η∘sgn(η)`` (the ``K3`` term of law (3)).
+    m : int
+        ``nN``, the stacked dimension.
     """
 
     def __init__(self, N: int, n: int) -> None:
@@ -148,7 +182,19 @@ class Theorem1Symbols:
 
 @lru_cache(maxsize=4)
 def theorem1_symbols(N: int = 2, n: int = 2) -> Theorem1Symbols:
-    """Cached :class:`Theorem1Symbols` for ``N`` agents with ``n`` joints."""
+    """Cached :class:`Theorem1Symbols` for ``N`` agents with ``n`` joints.
+
+    Parameters
+    ----------
+    N, n : int
+        Number of agents and of joints per agent of the symbolic network.
+
+    Returns
+    -------
+    Theorem1Symbols
+        Cached per ``(N, n)`` (``lru_cache``), so it is shared between callers and
+        must not be mutated.
+    """
     return Theorem1Symbols(N, n)
 
 
@@ -158,7 +204,20 @@ def theorem1_symbols(N: int = 2, n: int = 2) -> Theorem1Symbols:
 
 
 def step_law3_compact(S: Theorem1Symbols) -> StepCheck:
-    """Law (3)'s bracket vs its compact form ``(H⊗I)ξ`` (used in η and in the compact τ)."""
+    """Law (3)'s bracket vs its compact form ``(H⊗I)ξ`` (used in η and in the compact τ).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-law3-compact`` (eq. (3) and its compact form before eq. (8)): the
+        printed bracket fails with the residual ``b_i0 (d_i − 1)(q_i − q0)`` identified;
+        the corrected bracket (``b_i0(q_i − q0)`` outside the sum) holds.
+    """
     net = S.net
     N = int(net.N)
     printed, fixed = [], []
@@ -201,7 +260,19 @@ def step_law3_compact(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eta_definition(S: Theorem1Symbols) -> StepCheck:
-    """η = K2(H⊗I)ξ + r equals the stacked η_i of (3) (corrected bracket)."""
+    """η = K2(H⊗I)ξ + r equals the stacked η_i of (3) (corrected bracket).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eta-def`` (eqs. (3) and (7)): ``K2(H⊗I)ξ + r`` against the stacked
+        ``η_i`` of law (3).
+    """
     net = S.net
     Kt = S.K1 + S.K2
     Hxi = net.Hk * S.xi
@@ -228,7 +299,19 @@ def step_eta_definition(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq6_line1(S: Theorem1Symbols) -> StepCheck:
-    """dV1/dt = ξᵀ(P⊗I)ξ̇ = ξᵀ(P⊗I)[r − K1(H⊗I)ξ]."""
+    """dV1/dt = ξᵀ(P⊗I)ξ̇ = ξᵀ(P⊗I)[r − K1(H⊗I)ξ].
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq6-line1`` (eq. (6), first line): the printed ``V̇1`` against the
+        time derivative of ``V1`` of eq. (5).
+    """
     net = S.net
     derived = ddt(S.V1(), dict(zip(S.xi, S.dxi_zeta, strict=True)))
     paper = dot(S.xi, net.Pk * (S.r - S.K1 * net.Hk * S.xi))
@@ -243,7 +326,20 @@ def step_eq6_line1(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq6_line2(S: Theorem1Symbols) -> StepCheck:
-    """The reordering ξᵀ(P⊗I)K1(H⊗I)ξ = ξᵀ[K1((PH)⊗I)]ξ."""
+    """The reordering ξᵀ(P⊗I)K1(H⊗I)ξ = ξᵀ[K1((PH)⊗I)]ξ.
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq6-line2`` (eq. (6), second line): printed ``K1((PH)⊗I)`` against
+        the derived ``(P⊗I)K1(H⊗I)``, with the commutator residual identified and
+        ``extra["holds_for_uniform_K1"]`` (the printed line at agent-uniform ``K1``).
+    """
     net = S.net
     line1 = dot(S.xi, net.Pk * (S.r - S.K1 * net.Hk * S.xi))
     paper = dot(S.xi, net.Pk * S.r) - dot(S.xi, S.K1 * (net.Pk * net.Hk) * S.xi)
@@ -291,7 +387,19 @@ def _V2_true_derivative(S: Theorem1Symbols) -> sp.Expr:
 
 
 def step_eq8_line1(S: Theorem1Symbols) -> StepCheck:
-    """dV2/dt = V̇1 + ηᵀη̇ − (1/γ) f̃ᵀ d f̃/dt  (printed sign) = V̇1 + ηᵀ[K2(H⊗I)ξ̇ + ṙ] − …"""
+    """dV2/dt = V̇1 + ηᵀη̇ − (1/γ) f̃ᵀ d f̃/dt  (printed sign) = V̇1 + ηᵀ[K2(H⊗I)ξ̇ + ṙ] − …
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq8-line1`` (eq. (8), first line): the printed ``V̇2`` against the
+        derivative of ``V2`` of eq. (7); residual ``(2/γ) f̃ᵀ d f̂/dt`` (sign error).
+    """
     net = S.net
     eta = S.eta_xi
     ftil = S.fstar - S.fhat
@@ -321,7 +429,19 @@ def step_eq8_line1(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq8_line2(S: Theorem1Symbols) -> StepCheck:
-    """η̇ = K2(H⊗I)ξ̇ + ṙ = (K1+K2)(H⊗I)ξ̇ + q̈ − v̇0 (printed with q̇)."""
+    """η̇ = K2(H⊗I)ξ̇ + ṙ = (K1+K2)(H⊗I)ξ̇ + q̈ − v̇0 (printed with q̇).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq8-line2`` (eq. (8), second line): the printed ``η̇`` (with ``q̇``)
+        against the derived one (with ``q̈``); residual ``q̇ − q̈``.
+    """
     net = S.net
     Kt = S.K1 + S.K2
     eta = S.eta_xi
@@ -351,7 +471,19 @@ def step_eq8_line2(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq8_line3(S: Theorem1Symbols) -> StepCheck:
-    """Substitution of q̈ from the compact model (4)."""
+    """Substitution of q̈ from the compact model (4).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq8-line3`` (eqs. (4) and (8), third line): ``q̈`` of the compact
+        model (4) is system (2) solved for ``q̈``.
+    """
     qd = S.dxi + S.v0
     qdd_model = S.Minv * (-S.C * qd - S.G + S.tau + S.f)
     lhs = S.M * qdd_model
@@ -375,7 +507,20 @@ def _case_atoms(S: Theorem1Symbols):
 
 
 def step_eq8_inequality(S: Theorem1Symbols) -> StepCheck:
-    """ηᵀM⁻¹f − (1/γ)f̃ᵀ d f̃/dt ≤ Wᵀf̂ − (1/γ)f̃ᵀ[f̂ − γW] (the ≤ of (8))."""
+    """ηᵀM⁻¹f − (1/γ)f̃ᵀ d f̃/dt ≤ Wᵀf̂ − (1/γ)f̃ᵀ[f̂ − γW] (the ≤ of (8)).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq8-inequality`` (eq. (8), fourth line): the gap of the inequality,
+        decided nonnegative (or refuted by a counterexample) over every sign pattern of
+        ``sgn(M⁻¹η)`` with ``|f_k| <= f*_k``, as printed and with the corrected sign.
+    """
     a, p, qm = _case_atoms(S)
     m = S.m
 
@@ -436,7 +581,19 @@ def step_eq8_inequality(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq9_law(S: Theorem1Symbols) -> StepCheck:
-    """Adaptive law (9) printed as f̂ = γW; the bracket vanishes only for d f̂/dt = γW."""
+    """Adaptive law (9) printed as f̂ = γW; the bracket vanishes only for d f̂/dt = γW.
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq9-law`` (eq. (9)): the printed static law ``f̂ = γW`` fails, the
+        update law ``d f̂/dt = γW`` makes the adaptive term vanish.
+    """
     ftil = S.fstar - S.fhat
     W = symbol_vector("W", S.net.N, S.net.n, nonnegative=True)
     dW = symbol_vector("dW", S.net.N, S.net.n, real=True)
@@ -481,7 +638,19 @@ def _line_after_law(S: Theorem1Symbols, use_printed_V1: bool, k3_term) -> sp.Exp
 
 
 def step_eq10_line1(S: Theorem1Symbols) -> StepCheck:
-    """(8)'s bound with law (3) (compact) and (9) substituted: the first line of (10)."""
+    """(8)'s bound with law (3) (compact) and (9) substituted: the first line of (10).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq10-line1`` (eq. (10), first line): the bound (8) with the compact
+        law (3) and ``d f̂/dt = γW`` substituted.
+    """
     net = S.net
     Kt = S.K1 + S.K2
     eta = S.eta_xi
@@ -515,7 +684,19 @@ def step_eq10_line1(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq10_line2(S: Theorem1Symbols) -> StepCheck:
-    """Substituting η = K2(H⊗I)ξ + r and ξ̇ = r − K1(H⊗I)ξ; the K3 term."""
+    """Substituting η = K2(H⊗I)ξ + r and ξ̇ = r − K1(H⊗I)ξ; the K3 term.
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq10-line2`` (eq. (10), second line): the printed ``K3`` term is
+        ill-shaped (a matrix times a scalar), corrected to ``−ηᵀK3(η∘η∘sgn η)``.
+    """
     net = S.net
     Kt = S.K1 + S.K2
     xi, r = S.xi, S.r
@@ -547,7 +728,20 @@ def step_eq10_line2(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_eq10_line3(S: Theorem1Symbols) -> StepCheck:
-    """= −ζᵀΦζ − ηᵀK3(η∘η∘sgn η) with the printed A, B, D."""
+    """= −ζᵀΦζ − ηᵀK3(η∘η∘sgn η) with the printed A, B, D.
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-eq10-line3`` (eq. (10), last line; ``A, B, D`` and ``Φ``): ``−ζᵀΦζ``
+        with the printed and with the corrected first term of ``A``, and
+        ``extra["follows_from_printed_previous_line"]``.
+    """
     true = _line_after_law(S, False, lambda e: 0)
     printed_prev = _line_after_law(S, True, lambda e: 0)
     paper = -S.zeta_Phi_zeta(corrected=False)
@@ -597,7 +791,19 @@ def _v2_positive_decision(S: Theorem1Symbols) -> Decision:
 
 
 def step_V2_positive(S: Theorem1Symbols) -> StepCheck:
-    """V1 + ½ηᵀη is a positive-definite quadratic form in ζ (Schur complement = P⊗I)."""
+    """V1 + ½ηᵀη is a positive-definite quadratic form in ζ (Schur complement = P⊗I).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-v2-positive`` (eq. (7)): ``2V1 + ηᵀη = ζᵀSζ`` with Schur complement
+        ``S/I = P⊗I``, so ``V2`` is positive definite in ``ζ`` when ``P ≻ 0``.
+    """
     ok = _v2_positive_decision(S)
     return StepCheck(
         id="thm1-v2-positive",
@@ -622,6 +828,18 @@ def step_conclusion(S: Theorem1Symbols) -> StepCheck:
     positive-definite quadratic form in ``ζ`` (:func:`_v2_positive_decision`).  The
     analytic part (Barbalat's lemma and its hypotheses) is recorded in ``unchecked``,
     so the verdict is "follows under unchecked assumptions", never "follows".
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm1-conclusion``: the printed relation ``r = ξ̇ + (H⊗I)ξ`` (residual
+        ``(I − K1)(H⊗I)ξ``), the decided algebraic parts of the corrected argument, and
+        the analytic parts (Barbalat's lemma) in ``unchecked``.
     """
     net = S.net
     r_def = S.dxi + S.K1 * net.Hk * S.xi
@@ -671,7 +889,20 @@ def step_conclusion(S: Theorem1Symbols) -> StepCheck:
 
 
 def step_remark1(S: Theorem1Symbols) -> list[StepCheck]:
-    """Remark 1: law (11) and the simplified A, B, D for scalar gains K1 = K2 = K3 = k, β."""
+    """Remark 1: law (11) and the simplified A, B, D for scalar gains K1 = K2 = K3 = k, β.
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    list of StepCheck
+        ``rem1-a``, ``rem1-b``, ``rem1-d`` (Remark 1's ``A, B, D`` against Theorem 1's at
+        ``K1 = K2 = K3 = kI``, ``β = bI``) and ``rem1-law11`` (eq. (11) against block i of
+        the compact law (3)).
+    """
     net = S.net
     k = sp.Symbol("kappa", positive=True)
     bsc = sp.Symbol("b", positive=True)
@@ -828,7 +1059,19 @@ def _step_law11(S: Theorem1Symbols, k: sp.Symbol, bsc: sp.Symbol, scalar: dict) 
 
 
 def step_remark2(S: Theorem1Symbols) -> list[StepCheck]:
-    """Remark 2: law (12) (with sgn(η)) and the bound (13); the smoothness claim for (3)."""
+    """Remark 2: law (12) (with sgn(η)) and the bound (13); the smoothness claim for (3).
+
+    Parameters
+    ----------
+    S : Theorem1Symbols
+        The symbolic objects of the proof for one network size (:func:`theorem1_symbols`).
+
+    Returns
+    -------
+    list of StepCheck
+        ``rem2-law12`` (eq. (12)), ``rem2-eq13`` (eq. (13): the ``K3`` term is ``<= 0``)
+        and ``rem2-smoothness`` (the no-chattering claim for law (3)).
+    """
     net = S.net
     Kt = S.K1 + S.K2
     eta = S.eta_xi

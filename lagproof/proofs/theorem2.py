@@ -61,7 +61,47 @@ def _skew(name: str, k: int) -> sp.Matrix:
 
 
 class Theorem2Symbols:
-    """The symbolic objects of the Theorem 2 proof for one size ``(N, n, d)``."""
+    """The symbolic objects of the Theorem 2 proof for one size ``(N, n, d)``.
+
+    Every entry is a sympy symbol (``m = nN`` stacked joints, ``dN`` stacked
+    parameters); Properties 2 and 3 enter as substitutions, not as assumptions.
+
+    Parameters
+    ----------
+    N, n, d : int
+        Number of agents, joints per agent and parameters per agent (``1 <= d <= 3``).
+
+    Attributes
+    ----------
+    net : SymbolicNetwork
+        The network: ``H = L + B`` from symbolic weights, symmetric ``P``, and the
+        lifted ``Hk = H⊗I_n``, ``Pk = P⊗I_n``.
+    d : int
+        Parameters per agent.
+    c1, c2, eps : sympy.Symbol
+        Gains of law (14) and the analysis (positive), Young's parameter ``ε``.
+    xi, dxi, z, dz : sympy.Matrix, shape (m, 1)
+        ``ξ = q − 1⊗q0``, ``z = q̇ − v*`` and free symbols for their derivatives.
+    q0, dq0, ddq0, v0, dv0 : sympy.Matrix
+        Leader signals (``n x 1``) and ``v0 = 1⊗q̇0``, ``v̇0 = 1⊗q̈0`` (``m x 1``).
+    M, Minv, Md : sympy.Matrix, shape (m, m)
+        Block-diagonal inertia (symmetric blocks), its inverse and ``Ṁ`` (symmetric).
+    C : sympy.Matrix, shape (m, m)
+        ``(Ṁ − S)/2`` with ``S`` block-diagonal skew (Property 2).
+    Y : sympy.Matrix, shape (m, dN)
+        Block-diagonal general regressor blocks ``Y_i``.
+    theta, theta_hat, dtheta_tilde : sympy.Matrix, shape (dN, 1)
+        ``Θ``, ``Θ̂`` and a free symbol for ``dΘ̃/dt``.
+    Xi, Gamma : sympy.Matrix, shape (dN, dN)
+        Block-diagonal symmetric ``Ξ`` and ``Γ = Ξ⁻¹`` of law (15).
+    Mblocks, Mdblocks : list of sympy.Matrix
+        The ``n x n`` blocks of ``M`` and ``Ṁ``.
+
+    Raises
+    ------
+    ValueError
+        ``d`` outside ``1..3``.
+    """
 
     def __init__(self, N: int, n: int, d: int) -> None:
         if not 1 <= d <= 3:
@@ -165,7 +205,19 @@ class Theorem2Symbols:
 
 @lru_cache(maxsize=4)
 def theorem2_symbols(N: int = 2, n: int = 2, d: int = 2) -> Theorem2Symbols:
-    """Cached :class:`Theorem2Symbols`."""
+    """Cached :class:`Theorem2Symbols`.
+
+    Parameters
+    ----------
+    N, n, d : int
+        Number of agents, joints per agent and parameters per agent (``1 <= d <= 3``).
+
+    Returns
+    -------
+    Theorem2Symbols
+        Cached per ``(N, n, d)`` (``lru_cache``), so it is shared between callers and
+        must not be mutated.
+    """
     return Theorem2Symbols(N, n, d)
 
 
@@ -175,7 +227,19 @@ def theorem2_symbols(N: int = 2, n: int = 2, d: int = 2) -> Theorem2Symbols:
 
 
 def step_vstar(S: Theorem2Symbols) -> StepCheck:
-    """v_i* = q̇0 − c1[Σ_j a_ij(q_i − q_j) + b_i0(q_i − q0)] stacks to −c1(H⊗I)ξ + v0."""
+    """v_i* = q̇0 − c1[Σ_j a_ij(q_i − q_j) + b_i0(q_i − q0)] stacks to −c1(H⊗I)ξ + v0.
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm2-vstar-compact`` (``v_i*`` and its compact form in the proof of
+        Theorem 2): the stacked ``v_i*`` against ``−c1(H⊗I)ξ + v0``.
+    """
     net = S.net
     q = S.xi + net.ones_kron(S.q0)
     blocks = []
@@ -198,7 +262,19 @@ def step_vstar(S: Theorem2Symbols) -> StepCheck:
 
 
 def step_eq16_line1(S: Theorem2Symbols) -> StepCheck:
-    """System (1) with τ = YΘ̂ − z in the variables z: Mż + M v̇* + Cz + Cv* + G = YΘ̂ − z."""
+    """System (1) with τ = YΘ̂ − z in the variables z: Mż + M v̇* + Cz + Cv* + G = YΘ̂ − z.
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm2-eq16-line1`` (before eq. (16)): the printed ``Mv*`` fails with the
+        residual ``M(v* − v̇*)`` identified; ``Mv̇*`` holds.
+    """
     G = sp.Matrix(symbol_vector("g", S.net.N, S.net.n, real=True))
     qd, qdd = S.z + S.vstar, S.dz + S.dvstar
     true_lhs = S.M * qdd + S.C * qd + G
@@ -224,7 +300,18 @@ def step_eq16_line1(S: Theorem2Symbols) -> StepCheck:
 
 
 def step_eq16(S: Theorem2Symbols) -> StepCheck:
-    """eq. (16): Mż + Cz = −YΘ̃ − z, using Property 3 at (v*, v̇*)."""
+    """eq. (16): Mż + Cz = −YΘ̃ − z, using Property 3 at (v*, v̇*).
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm2-eq16`` (eq. (16)): ``Mż + Cz = −YΘ̃ − z`` with ``G`` from Property 3.
+    """
     G = S.G_property3
     # ż solved from the corrected line: M ż = YΘ̂ − z − M v̇* − C z − C v* − G
     Mdz = S.Y * S.theta_hat - S.z - S.M * S.dvstar - S.C * S.z - S.C * S.vstar - G
@@ -242,7 +329,18 @@ def step_eq16(S: Theorem2Symbols) -> StepCheck:
 
 
 def step_eq17(S: Theorem2Symbols) -> StepCheck:
-    """eq. (17) is (16) solved for ż, with q̇ = z + v*."""
+    """eq. (17) is (16) solved for ż, with q̇ = z + v*.
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm2-eq17`` (eq. (17)): the printed ``ż`` solves (16).
+    """
     lhs = S.M * S.dz_closed + S.C * S.z
     return StepCheck(
         id="thm2-eq17",
@@ -256,7 +354,19 @@ def step_eq17(S: Theorem2Symbols) -> StepCheck:
 
 
 def step_eq19(S: Theorem2Symbols) -> list[StepCheck]:
-    """The four lines of (19)."""
+    """The four lines of (19).
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    list of StepCheck
+        ``thm2-eq19-line1`` to ``thm2-eq19-line4`` (eq. (19)); line 4 fails with
+        ``Q = HP + PHᵀ`` of Sect. 2 and holds with ``Q' = PH + HᵀP`` (residual identified).
+    """
     net = S.net
     Pk, Hk = net.Pk, net.Hk
     xi, z = S.xi, S.z
@@ -325,6 +435,7 @@ def step_eq21(S: Theorem2Symbols, example: tuple | None = None) -> list[StepChec
     Parameters
     ----------
     S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
     example : tuple (H, P), optional
         Numbers; adds the exact eigenvalue bracket of :func:`rayleigh_bracket` to the
         decision of the last line (and says so in its scope).
@@ -332,6 +443,9 @@ def step_eq21(S: Theorem2Symbols, example: tuple | None = None) -> list[StepChec
     Returns
     -------
     list of StepCheck
+        ``thm2-eq21-line1`` to ``thm2-eq21-line8`` (the lines of eq. (21), line 6 being
+        Young's inequality), with ``thm2-eq21-identity`` (eqs. (15), (17), (20), (21)
+        end to end) after line 4.
     """
     net = S.net
     Pk = net.Pk
@@ -638,6 +752,12 @@ def rayleigh_bracket(H, P, delta: sp.Rational = BRACKET_DELTA) -> RayleighBracke
     delta : sympy.Rational
         Bracket width (positive).
 
+    Returns
+    -------
+    RayleighBracket
+        The rational bounds ``lambda1_lo`` (of ``λ1(Q')``) and ``lambdaN_hi`` (of
+        ``λN(P²)``), ``delta``, and ``holds`` (all four exact checks passed).
+
     Raises
     ------
     ValueError
@@ -711,6 +831,12 @@ def gain_conditions(H, P, eps: float, c1: float, c2: float) -> GainConditions:
     eps, c1, c2 : float
         Young's parameter and the gains, all positive.
 
+    Returns
+    -------
+    GainConditions
+        Thresholds of the printed conditions, whether they hold, and the sharp margin
+        ``λ_min(2 c1 c2 Q' − P²)`` of the corrected bound.
+
     Raises
     ------
     ValueError
@@ -755,7 +881,20 @@ def gain_conditions(H, P, eps: float, c1: float, c2: float) -> GainConditions:
 
 
 def step_gain_conditions(S: Theorem2Symbols) -> StepCheck:
-    """c1 > λN(P²)/(ελ1(Q)), c2 > ε/2 make both coefficients positive; every c1 > 0 works."""
+    """c1 > λN(P²)/(ελ1(Q)), c2 > ε/2 make both coefficients positive; every c1 > 0 works.
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm2-gain-conditions`` (after eq. (21); Example 2): the implication from
+        the gain conditions to positive coefficients, and ``extra["c1_condition_vacuous"]``
+        (for every ``c1 > 0`` some ``ε``, ``c2`` satisfy both conditions).
+    """
     lam1, lamN, d1, d2 = sp.symbols("lambda_1 lambda_N delta_1 delta_2", positive=True)
     c1, c2, eps = S.c1, S.c2, S.eps
     coef_xi = c1 * lam1 / 2 - lamN / (2 * eps)
@@ -801,6 +940,18 @@ def step_conclusion(S: Theorem2Symbols) -> StepCheck:
     solution).  Corrected: the decidable parts (strict coefficients of the last line of
     (21) under the gain conditions, ``ξ̇ = z − c1(H⊗I)ξ`` along the closed loop) are
     decided; Barbalat's lemma and its hypotheses are recorded as ``unchecked``.
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck
+        Step ``thm2-conclusion``: the printed inference ``V̇4 <= 0 ⇒ ξ, z → 0`` refuted by a
+        computed counterexample; the decidable parts of the corrected argument decided
+        and Barbalat's lemma with its hypotheses recorded in ``unchecked``.
     """
     x = sp.Symbol("x", real=True)
     x0 = sp.Symbol("x_0", real=True, nonzero=True)
@@ -856,7 +1007,19 @@ def step_conclusion(S: Theorem2Symbols) -> StepCheck:
 
 
 def step_eq14(S: Theorem2Symbols) -> StepCheck | None:
-    """Law (14): M̂v̇* + Ĉv* + Ĝ = YΘ̂ for the planar 2-link arm (linearity in Θ)."""
+    """Law (14): M̂v̇* + Ĉv* + Ĝ = YΘ̂ for the planar 2-link arm (linearity in Θ).
+
+    Parameters
+    ----------
+    S : Theorem2Symbols
+        The symbolic objects of the proof for one size (:func:`theorem2_symbols`).
+
+    Returns
+    -------
+    StepCheck or None
+        Step ``thm2-eq14`` (eq. (14)): ``M̂v̇* + Ĉv* + Ĝ = YΘ̂`` on the 2-link planar arm;
+        None when :mod:`lagproof.models` cannot be imported.
+    """
     try:
         from lagproof.models import planar_arm
     except ImportError:  # pragma: no cover - the models module is part of the package
