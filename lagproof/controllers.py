@@ -29,6 +29,7 @@ from typing import Literal, Protocol
 import numpy as np
 import scipy.sparse
 
+from lagproof._checks import real_array, real_scalar
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
 
@@ -44,6 +45,7 @@ __all__ = [
     "GraphArrays",
     "InformationUse",
     "PlantTerms",
+    "solve_batched",
 ]
 
 
@@ -190,7 +192,7 @@ class InformationUse:
 
 
 def _positive(name: str, value: object) -> np.ndarray:
-    arr = np.array(value, dtype=float)
+    arr = real_array(name, value)
     if arr.ndim > 2:
         raise ValueError(
             f"{name} must be a scalar, (n,) or (N, n) array of diagonals, got shape {arr.shape}"
@@ -212,8 +214,27 @@ def _check_diag(name: str, arr: np.ndarray, N: int, n: int) -> None:
         ) from None
 
 
-def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``M⁻¹ b`` for stacked matrices; closed form for 2×2 (much faster than LAPACK here)."""
+def solve_batched(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``M⁻¹ b`` for a stack of square matrices (e.g. ``M_i⁻¹ η_i`` of eq. (3) for all agents).
+
+    For ``2 × 2`` matrices the closed form (Cramer's rule) is used: at the sizes of
+    the closed-loop right-hand side (a few agents, called ~10⁵ times per run) it
+    is several times faster than LAPACK's batched solve; larger matrices go through
+    :func:`numpy.linalg.solve`.  No pivoting or conditioning check: ``M`` is meant
+    to be an inertia matrix (symmetric positive definite, Property 1).
+
+    Parameters
+    ----------
+    M : ndarray (..., n, n)
+        Stacked matrices.
+    b : ndarray (..., n)
+        Right-hand sides, broadcast against ``M``'s leading axes.
+
+    Returns
+    -------
+    ndarray (..., n)
+        ``x`` with ``M x = b`` for every stacked matrix.
+    """
     if M.shape[-1] == 2:
         a, c, d = M[..., 0, 0], M[..., 0, 1], M[..., 1, 1]
         e = M[..., 1, 0]
@@ -312,8 +333,7 @@ class Eq3Gains:
     def __post_init__(self) -> None:
         for name in ("K1", "K2", "K3", "beta"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
-        if not (np.isfinite(self.gamma) and self.gamma > 0):
-            raise ValueError(f"gamma must be a positive finite number, got {self.gamma!r}")
+        object.__setattr__(self, "gamma", real_scalar("gamma", self.gamma, positive=True))
         if self.coupling not in ("compact", "printed"):
             raise ValueError(f"coupling must be 'compact' or 'printed', got {self.coupling!r}")
         if self.adaptation not in ("rate", "printed"):
@@ -381,7 +401,7 @@ class _DisturbanceLaw(ControlLaw):
         else:
             e = graph.printed_eq3_error(q, leader.q0)
         eta = (g.K1 + g.K2) * e + (dq - leader.dq0)
-        minv_eta = _solve(terms.M, eta)
+        minv_eta = solve_batched(terms.M, eta)
         inner = leader.ddq0 - g.beta * eta - g.K3 * self._robust(eta)
         if g.adaptation == "rate":
             fhat, dest = est, g.gamma * np.abs(minv_eta)
@@ -409,7 +429,7 @@ class Eq3FamilyLaw(_DisturbanceLaw):
 
     def __init__(self, gains: Eq3Gains, power: float | np.ndarray):
         super().__init__(gains)
-        p = np.array(power, dtype=float)
+        p = real_array("power", power)
         if p.ndim > 1 or not np.all(np.isfinite(p)) or np.any(p < 0):
             raise ValueError(f"power must be a nonnegative scalar or (N,) array, got {power!r}")
         self.power = p if p.ndim == 0 else p[:, None]
@@ -500,11 +520,10 @@ class Eq14Gains:
     c2: float | None = None
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.c1) and self.c1 > 0):
-            raise ValueError(f"c1 must be a positive finite number, got {self.c1!r}")
-        if self.c2 is not None and not (np.isfinite(self.c2) and self.c2 > 0):
-            raise ValueError(f"c2 must be a positive finite number, got {self.c2!r}")
-        G = np.array(self.Gamma, dtype=float)
+        object.__setattr__(self, "c1", real_scalar("c1", self.c1, positive=True))
+        if self.c2 is not None:
+            object.__setattr__(self, "c2", real_scalar("c2", self.c2, positive=True))
+        G = real_array("Gamma", self.Gamma)
         if G.ndim == 0:
             if not (np.isfinite(G) and G > 0):
                 raise ValueError(f"Gamma must be positive, got {G}")

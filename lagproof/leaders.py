@@ -19,6 +19,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from lagproof._checks import real_array, real_scalar
+
 __all__ = ["FunctionLeader", "Leader", "LeaderSignals", "SinusoidLeader"]
 
 #: Unit round-off of float64, for the finite-difference steps of :class:`FunctionLeader`.
@@ -50,7 +52,7 @@ class Leader(Protocol):
 
 
 def _vector(name: str, value: object, n: int | None = None) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    arr = np.atleast_1d(real_array(name, value))
     if arr.ndim != 1:
         raise ValueError(f"{name} must be a 1-D sequence, got shape {arr.shape}")
     if n is not None and arr.shape[0] != n:
@@ -173,8 +175,8 @@ class FunctionLeader:
                 raise ValueError(f"{name} must be callable, got {type(f).__name__}")
         if self.q0 is None:
             raise ValueError("q0 is required")
-        if self.fd_step is not None and not (np.isfinite(self.fd_step) and self.fd_step > 0):
-            raise ValueError(f"fd_step must be a positive finite number, got {self.fd_step!r}")
+        if self.fd_step is not None:
+            object.__setattr__(self, "fd_step", real_scalar("fd_step", self.fd_step, positive=True))
 
     def _step(self, t: float, order: int) -> float:
         """Step of a central difference of the given order at time ``t`` (class docstring)."""

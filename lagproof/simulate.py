@@ -31,7 +31,9 @@ A state that becomes non-finite or exceeds ``state_bound`` stops the run with
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Callable, Mapping, Sequence
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -39,22 +41,31 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from lagproof.controllers import ControlLaw, GraphArrays, PlantTerms, _solve
+from lagproof._checks import positive_int, real_scalar
+from lagproof.controllers import ControlLaw, GraphArrays, PlantTerms, solve_batched
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import Leader, LeaderSignals
 
 __all__ = [
     "DEFAULT_ATOL",
+    "DEFAULT_MAX_EVALS",
+    "DEFAULT_OUTPUT_DT",
     "DEFAULT_RTOL",
+    "DEFAULT_SAMPLE_PERIOD",
     "DEFAULT_STATE_BOUND",
+    "AdaptiveSettings",
     "FastPlant",
     "InitialState",
     "Network",
+    "SampledSettings",
+    "SimulationBudget",
+    "SimulationBudgetExceeded",
     "SimulationDiverged",
     "SimulationFailed",
     "SimulationResult",
     "SinusoidDisturbance",
     "simulate",
+    "simulation_settings",
 ]
 
 #: Default tolerances of the adaptive mode (relative, absolute).
@@ -62,6 +73,21 @@ DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-9
 #: Default bound on |q|, |q̇| and the estimates beyond which a run counts as blown up.
 DEFAULT_STATE_BOUND = 1e6
+#: Default output spacing (s) of the adaptive mode.
+DEFAULT_OUTPUT_DT = 0.01
+#: Default zero-order-hold period (s) of the sampled mode.
+DEFAULT_SAMPLE_PERIOD = 1e-3
+#: Default budget of plant evaluations of one run.  The paper's longest runs need about
+#: 5e5 (Example 1: 1.2e5 samples x 4 RK4 stages; Example 2: ~1e5 adaptive steps' stages); a
+#: stiff run of law (14) would otherwise take many minutes before it stopped.
+DEFAULT_MAX_EVALS = 2_000_000
+
+
+#: Set by :meth:`lagproof.cache.SimulationCache.active`: a callable that serves
+#: :func:`simulate` calls (with the same arguments) instead of integrating directly.
+_SIMULATE_HOOK: ContextVar[Callable[..., SimulationResult] | None] = ContextVar(
+    "lagproof_simulate_hook", default=None
+)
 
 
 class SimulationDiverged(RuntimeError):
@@ -85,6 +111,57 @@ class SimulationDiverged(RuntimeError):
 
 class SimulationFailed(RuntimeError):
     """The integrator gave up (step size collapse or evaluation budget exhausted)."""
+
+
+class SimulationBudgetExceeded(SimulationFailed):
+    """A run needed more evaluations or wall time than its :class:`SimulationBudget`.
+
+    Attributes
+    ----------
+    budget : {"max_evals", "max_wall_time"}
+        Which limit was hit.
+    limit : float
+        Its value.
+    t, t_final : float
+        Simulated time reached and the requested end of the horizon.
+    nfev : int
+        Plant evaluations done.
+    elapsed : float
+        Wall-clock seconds spent.
+    needed : int or None
+        Sampled mode: the evaluations the whole run needs (it is refused up front).
+    """
+
+    def __init__(
+        self,
+        budget: str,
+        limit: float,
+        t: float,
+        t_final: float,
+        nfev: int,
+        elapsed: float,
+        needed: int | None = None,
+    ):
+        self.budget, self.limit = budget, limit
+        self.t, self.t_final, self.nfev, self.elapsed, self.needed = (
+            float(t),
+            float(t_final),
+            int(nfev),
+            float(elapsed),
+            needed,
+        )
+        unit = "plant evaluations" if budget == "max_evals" else "s of wall time"
+        if needed is not None:
+            what = f"the run needs {needed} {unit}, more than {budget} = {limit:g}"
+        else:
+            what = (
+                f"more than {budget} = {limit:g} {unit} by t = {t:.6g} s of "
+                f"t_final = {t_final:g} s ({nfev} evaluations, {elapsed:.1f} s)"
+            )
+        super().__init__(
+            f"simulation budget exceeded: {what}; raise {budget} (None = unlimited) or "
+            "shorten the run"
+        )
 
 
 class Disturbance(Protocol):
@@ -229,7 +306,7 @@ class FastPlant:
     def forward(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Joint accelerations ``M⁻¹(u − C q̇ − G)`` (N, n) for total input ``u = τ + f``."""
         t = self.terms(q, dq)
-        return _solve(t.M, u - t.Cdq - t.G)
+        return solve_batched(t.M, u - t.Cdq - t.G)
 
     def Y(self, q: np.ndarray, dq: np.ndarray, xi: np.ndarray, dxi: np.ndarray) -> np.ndarray:
         """Regressor of Property 3, shape (N, n, d)."""
@@ -484,8 +561,9 @@ class SimulationResult:
 def _check_state(t: float, parts: tuple[np.ndarray, ...], bound: float) -> None:
     """Raise :class:`SimulationDiverged` if any agent's state is non-finite or beyond ``bound``."""
     for x in parts:
-        a = np.abs(x)
-        if not (a.max() <= bound):  # also catches NaN
+        # max/min instead of |x|: no temporary array; NaN fails both comparisons
+        if not (x.max() <= bound and x.min() >= -bound):
+            a = np.abs(x)
             per_agent = a.reshape(a.shape[0], -1)
             bad_nan = ~np.all(np.isfinite(per_agent), axis=1)
             bad = bad_nan | (per_agent.max(axis=1, initial=0) > bound)
@@ -498,11 +576,194 @@ def _check_state(t: float, parts: tuple[np.ndarray, ...], bound: float) -> None:
             raise SimulationDiverged(t, agent, reason)
 
 
-def simulate(
-    network: Network,
+# -- settings -------------------------------------------------------------------------------
+
+
+def _horizon(t_start: Any, t_final: Any) -> tuple[float, float]:
+    t0 = real_scalar("t_start", t_start)
+    tf = real_scalar("t_final", t_final)
+    if not tf > t0:
+        raise ValueError(f"need finite t_final > t_start, got t_start={t_start}, t_final={t_final}")
+    return t0, tf
+
+
+@dataclass(frozen=True)
+class AdaptiveSettings:
+    """Settings of an adaptive-mode run (``solve_ivp`` on the full closed loop).
+
+    Everything here changes the computed trajectory (the cache key of
+    :mod:`lagproof.cache` is built from it); the budget is separate
+    (:class:`SimulationBudget`).
+
+    Parameters
+    ----------
+    t_final : float
+        End of the horizon (s), ``> t_start``.
+    t_start : float
+        Start of the horizon (s).
+    rtol, atol : float
+        ``solve_ivp`` tolerances (positive, finite).
+    method : str
+        ``solve_ivp`` method name (e.g. ``"DOP853"``).
+    max_step : float
+        Largest step (positive; ``inf`` = unbounded).
+    output_dt : float
+        Spacing of the output grid (positive).
+    state_bound : float
+        Blow-up bound on ``|q|``, ``|q̇|`` and the estimates (positive, finite).
+    """
+
+    t_final: float
+    t_start: float = 0.0
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    method: str = "DOP853"
+    max_step: float = np.inf
+    output_dt: float = DEFAULT_OUTPUT_DT
+    state_bound: float = DEFAULT_STATE_BOUND
+
+    def __post_init__(self) -> None:
+        t0, tf = _horizon(self.t_start, self.t_final)
+        object.__setattr__(self, "t_start", t0)
+        object.__setattr__(self, "t_final", tf)
+        for name in ("rtol", "atol", "output_dt", "state_bound"):
+            object.__setattr__(self, name, real_scalar(name, getattr(self, name), positive=True))
+        object.__setattr__(
+            self, "max_step", real_scalar("max_step", self.max_step, positive=True, finite=False)
+        )
+        if not isinstance(self.method, str):
+            raise TypeError(f"method must be a solve_ivp method name, got {self.method!r}")
+
+    @property
+    def t_eval(self) -> np.ndarray:
+        """The output grid ``t_start + k · output_dt`` up to ``t_final``."""
+        dt = self.output_dt
+        n_out = int(np.floor((self.t_final - self.t_start) / dt + 1e-9)) + 1
+        return self.t_start + dt * np.arange(n_out)
+
+
+@dataclass(frozen=True)
+class SampledSettings:
+    """Settings of a sampled-data run (ZOH at ``sample_period``, RK4 between samples).
+
+    Parameters
+    ----------
+    t_final : float
+        End of the horizon (s); ``t_final − t_start`` must be a whole number of periods.
+    t_start : float
+    sample_period : float
+        ZOH period ``h`` (positive).
+    substeps : int
+        RK4 steps per sample (positive).
+    record_every : int
+        Keep every k-th sample in the output (positive).
+    hold : tuple of int, optional
+        Multirate: agent ``i`` samples every ``hold[i]`` periods (positive integers,
+        one per agent; checked against ``N`` when the run starts).
+    fine_window : float, optional
+        Keep ``τ`` at every sample over the last ``fine_window`` seconds (positive).
+    state_bound : float
+        Blow-up bound on ``|q|``, ``|q̇|`` and the estimates (positive, finite).
+    """
+
+    t_final: float
+    t_start: float = 0.0
+    sample_period: float = DEFAULT_SAMPLE_PERIOD
+    substeps: int = 1
+    record_every: int = 1
+    hold: tuple[int, ...] | None = None
+    fine_window: float | None = None
+    state_bound: float = DEFAULT_STATE_BOUND
+
+    def __post_init__(self) -> None:
+        t0, tf = _horizon(self.t_start, self.t_final)
+        object.__setattr__(self, "t_start", t0)
+        object.__setattr__(self, "t_final", tf)
+        for name in ("sample_period", "state_bound"):
+            object.__setattr__(self, name, real_scalar(name, getattr(self, name), positive=True))
+        for name in ("substeps", "record_every"):
+            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+        if self.fine_window is not None:
+            fw = real_scalar("fine_window", self.fine_window, positive=True)
+            object.__setattr__(self, "fine_window", fw)
+        if self.hold is not None:
+            arr = np.asarray(self.hold)
+            if arr.ndim != 1 or not np.issubdtype(arr.dtype, np.integer) or np.any(arr < 1):
+                raise ValueError(
+                    "hold must be positive integers (sample periods in units of "
+                    f"sample_period), one per agent, got {self.hold!r}"
+                )
+            object.__setattr__(self, "hold", tuple(int(v) for v in arr))
+        h, span = self.sample_period, tf - t0
+        K = round(span / h)
+        if K < 1 or abs(K * h - span) > 1e-9 * max(1.0, span):
+            raise ValueError(f"horizon {span} s is not a whole number of sample periods {h} s")
+
+    @property
+    def n_samples(self) -> int:
+        """Number of sampling periods ``K`` in the horizon."""
+        return round((self.t_final - self.t_start) / self.sample_period)
+
+    @property
+    def n_evals(self) -> int:
+        """Plant evaluations the run needs: ``K · substeps · 4`` (RK4 stages)."""
+        return self.n_samples * self.substeps * 4
+
+
+@dataclass(frozen=True)
+class SimulationBudget:
+    """How much a run may cost before it stops with :class:`SimulationBudgetExceeded`.
+
+    Not part of the result: a run that finishes within its budget is the same
+    whatever the budget (so the budget is not in the cache key).
+
+    Parameters
+    ----------
+    max_evals : int or None
+        Plant (right-hand-side) evaluations; ``None`` = unlimited.  A sampled run
+        needs a known number (:attr:`SampledSettings.n_evals`) and is refused
+        before it starts if that is larger.
+    max_wall_time : float or None
+        Wall-clock seconds; ``None`` = unlimited.  Checked at every sample /
+        right-hand-side call.
+    """
+
+    max_evals: int | None = DEFAULT_MAX_EVALS
+    max_wall_time: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.max_evals is not None:
+            object.__setattr__(self, "max_evals", positive_int("max_evals", self.max_evals))
+        if self.max_wall_time is not None:
+            wt = real_scalar("max_wall_time", self.max_wall_time, positive=True)
+            object.__setattr__(self, "max_wall_time", wt)
+
+
+class _Meter:
+    """Counts evaluations and wall time of one run against its :class:`SimulationBudget`."""
+
+    def __init__(self, budget: SimulationBudget, t_final: float):
+        self.max_evals = budget.max_evals
+        self.max_wall = budget.max_wall_time
+        self.t_final = t_final
+        self.nfev = 0
+        self.start = time.monotonic()
+
+    def charge(self, n: int, t: float) -> None:
+        self.nfev += n
+        if self.max_evals is not None and self.nfev > self.max_evals:
+            self._exceeded("max_evals", self.max_evals, t)
+        if self.max_wall is not None and time.monotonic() - self.start > self.max_wall:
+            self._exceeded("max_wall_time", self.max_wall, t)
+
+    def _exceeded(self, kind: str, limit: float, t: float) -> None:
+        raise SimulationBudgetExceeded(
+            kind, limit, t, self.t_final, self.nfev, time.monotonic() - self.start
+        )
+
+
+def simulation_settings(
     law: ControlLaw,
-    leader: Leader,
-    initial: InitialState,
     t_final: float,
     *,
     t_start: float = 0.0,
@@ -512,54 +773,72 @@ def simulate(
     method: str = "DOP853",
     max_step: float = np.inf,
     output_dt: float | None = None,
-    sample_period: float = 1e-3,
+    sample_period: float = DEFAULT_SAMPLE_PERIOD,
     substeps: int = 1,
     record_every: int = 1,
-    hold: np.ndarray | None = None,
+    hold: Sequence[int] | np.ndarray | None = None,
     fine_window: float | None = None,
     state_bound: float = DEFAULT_STATE_BOUND,
-    max_evals: int = 5_000_000,
-) -> SimulationResult:
-    """Simulate eq. (2) under ``law`` from ``initial`` over ``[t_start, t_final]``.
+) -> AdaptiveSettings | SampledSettings:
+    """The validated settings :func:`simulate` runs with (same arguments, same defaults).
+
+    Only the settings of the chosen mode are kept (e.g. ``rtol`` is irrelevant to
+    a sampled run), so two calls that compute the same trajectory give equal
+    settings.
 
     Parameters
     ----------
-    network, law, leader, initial
-        The plant + graph (+ disturbance), the control law, the leader, ``x(0)``.
-    t_final, t_start : float
-        Horizon in seconds.
-    mode : {"adaptive", "sampled"}, optional
-        Default: ``"sampled"`` for discontinuous laws, ``"adaptive"`` otherwise.
-    rtol, atol, method, max_step
-        ``solve_ivp`` settings (adaptive mode).
-    output_dt : float, optional
-        Output grid spacing in adaptive mode (default 0.01 s).
-    sample_period, substeps, record_every
-        Sampled mode: ZOH period ``h``, RK4 steps per sample, keep every k-th sample.
-    hold : array of int (N,), optional
-        Multirate sampled mode: agent ``i`` samples every ``hold[i]`` periods
-        (its own period is ``hold[i] · h``; the plant is still integrated at ``h``).
-    fine_window : float, optional
-        Sampled mode: also keep ``τ`` at every sample over the last ``fine_window``
-        seconds (``t_fine``, ``tau_fine``) for chattering measurements.
-    state_bound : float
-        Blow-up bound on ``|q|``, ``|q̇|``, estimates.
-    max_evals : int
-        Budget of plant evaluations (guards against a stalled adaptive solve).
+    law : ControlLaw
+        Decides the default mode (``"sampled"`` for discontinuous laws).
+    t_final, t_start, mode, rtol, atol, method, max_step, output_dt, sample_period,
+    substeps, record_every, hold, fine_window, state_bound
+        As in :func:`simulate`.
 
     Returns
     -------
-    SimulationResult
-
-    Raises
-    ------
-    ValueError
-        Inconsistent shapes, non-finite inputs, bad settings.
-    SimulationDiverged
-        Blow-up (time and agent in the message).
-    SimulationFailed
-        The integrator failed or exceeded ``max_evals``.
+    AdaptiveSettings or SampledSettings
     """
+    if mode is None:
+        mode = "sampled" if law.discontinuous else "adaptive"
+    if mode == "adaptive":
+        return AdaptiveSettings(
+            t_final=t_final,
+            t_start=t_start,
+            rtol=rtol,
+            atol=atol,
+            method=method,
+            max_step=max_step,
+            output_dt=DEFAULT_OUTPUT_DT if output_dt is None else output_dt,
+            state_bound=state_bound,
+        )
+    if mode == "sampled":
+        return SampledSettings(
+            t_final=t_final,
+            t_start=t_start,
+            sample_period=sample_period,
+            substeps=substeps,
+            record_every=record_every,
+            hold=None if hold is None else tuple(np.asarray(hold).tolist()),
+            fine_window=fine_window,
+            state_bound=state_bound,
+        )
+    raise ValueError(f"mode must be 'adaptive' or 'sampled', got {mode!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """One closed loop, checked and ready to integrate (what both modes need)."""
+
+    fast: FastPlant
+    graph: GraphArrays
+    law: ControlLaw
+    leader: Leader
+    initial: InitialState
+    disturbance: Callable[[float], np.ndarray | float]
+    p: int
+
+
+def _problem(network: Network, law: ControlLaw, leader: Leader, initial: InitialState) -> _Problem:
     if not isinstance(network, Network):
         raise ValueError(f"network must be a Network, got {type(network).__name__}")
     if not isinstance(law, ControlLaw):
@@ -578,114 +857,189 @@ def simulate(
             f"initial est must have shape ({N}, {p}) for law {law.equation}, "
             f"got {initial.est.shape}"
         )
-    if not (np.isfinite(t_start) and np.isfinite(t_final) and t_final > t_start):
-        raise ValueError(f"need finite t_final > t_start, got t_start={t_start}, t_final={t_final}")
-    if not (np.isfinite(state_bound) and state_bound > 0):
-        raise ValueError(f"state_bound must be positive and finite, got {state_bound}")
-    mode = mode or ("sampled" if law.discontinuous else "adaptive")
-    if mode not in ("adaptive", "sampled"):
-        raise ValueError(f"mode must be 'adaptive' or 'sampled', got {mode!r}")
-    _check_state(t_start, (initial.q, initial.dq, initial.est), state_bound)
-
-    fast, graph = network.fast, network.graph
     dist = network.disturbance
 
-    def disturbance(t: float) -> np.ndarray:
+    def disturbance(t: float) -> np.ndarray | float:
         if dist is None:
-            return 0.0  # type: ignore[return-value]
+            return 0.0
         f = np.asarray(dist(t), dtype=float)
         if f.shape != (N, n):
             raise ValueError(f"disturbance(t) must have shape ({N}, {n}), got {f.shape}")
         return f
 
-    if mode == "adaptive":
-        return _run_adaptive(
-            fast,
-            graph,
-            law,
-            leader,
-            initial,
-            disturbance,
-            t_start,
-            t_final,
-            rtol,
-            atol,
-            method,
-            max_step,
-            output_dt,
-            state_bound,
-            max_evals,
-            p,
-        )
-    return _run_sampled(
-        fast,
-        graph,
-        law,
-        leader,
-        initial,
-        disturbance,
-        t_start,
-        t_final,
-        sample_period,
-        substeps,
-        record_every,
-        state_bound,
-        p,
-        hold,
-        fine_window,
-    )
+    return _Problem(network.fast, network.graph, law, leader, initial, disturbance, p)
 
 
-def _run_adaptive(
-    fast,
-    graph,
-    law,
-    leader,
-    initial,
-    disturbance,
-    t0,
-    tf,
-    rtol,
-    atol,
-    method,
-    max_step,
-    output_dt,
-    bound,
-    max_evals,
-    p,
+def simulate(
+    network: Network,
+    law: ControlLaw,
+    leader: Leader,
+    initial: InitialState,
+    t_final: float,
+    *,
+    t_start: float = 0.0,
+    mode: Literal["adaptive", "sampled"] | None = None,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    method: str = "DOP853",
+    max_step: float = np.inf,
+    output_dt: float | None = None,
+    sample_period: float = DEFAULT_SAMPLE_PERIOD,
+    substeps: int = 1,
+    record_every: int = 1,
+    hold: np.ndarray | None = None,
+    fine_window: float | None = None,
+    state_bound: float = DEFAULT_STATE_BOUND,
+    max_evals: int | None = DEFAULT_MAX_EVALS,
+    max_wall_time: float | None = None,
 ) -> SimulationResult:
+    """Simulate eq. (2) under ``law`` from ``initial`` over ``[t_start, t_final]``.
+
+    Parameters
+    ----------
+    network, law, leader, initial
+        The plant + graph (+ disturbance), the control law, the leader, ``x(0)``.
+    t_final, t_start : float
+        Horizon in seconds.
+    mode : {"adaptive", "sampled"}, optional
+        Default: ``"sampled"`` for discontinuous laws, ``"adaptive"`` otherwise.
+    rtol, atol, method, max_step
+        ``solve_ivp`` settings (adaptive mode).
+    output_dt : float, optional
+        Output grid spacing in adaptive mode (default :data:`DEFAULT_OUTPUT_DT`).
+    sample_period, substeps, record_every
+        Sampled mode: ZOH period ``h``, RK4 steps per sample, keep every k-th sample.
+    hold : array of int (N,), optional
+        Multirate sampled mode: agent ``i`` samples every ``hold[i]`` periods
+        (its own period is ``hold[i] · h``; the plant is still integrated at ``h``).
+    fine_window : float, optional
+        Sampled mode: also keep ``τ`` at every sample over the last ``fine_window``
+        seconds (``t_fine``, ``tau_fine``) for chattering measurements.
+    state_bound : float
+        Blow-up bound on ``|q|``, ``|q̇|``, estimates.
+    max_evals : int or None
+        Budget of plant evaluations (default :data:`DEFAULT_MAX_EVALS`; ``None`` =
+        unlimited).  Guards against a stiff or stalled adaptive solve, which would
+        otherwise grind on for many minutes.
+    max_wall_time : float or None
+        Budget of wall-clock seconds (default unlimited).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    TypeError
+        A setting that is not a number (e.g. ``t_final="10"``), named in the message.
+    ValueError
+        Inconsistent shapes, non-finite inputs, bad settings.
+    SimulationDiverged
+        Blow-up (time and agent in the message).
+    SimulationBudgetExceeded
+        The run needed more than ``max_evals`` evaluations or ``max_wall_time``
+        seconds (a :class:`SimulationFailed`).
+    SimulationFailed
+        The integrator failed.
+    """
+    kwargs = dict(
+        t_start=t_start,
+        mode=mode,
+        rtol=rtol,
+        atol=atol,
+        method=method,
+        max_step=max_step,
+        output_dt=output_dt,
+        sample_period=sample_period,
+        substeps=substeps,
+        record_every=record_every,
+        hold=hold,
+        fine_window=fine_window,
+        state_bound=state_bound,
+        max_evals=max_evals,
+        max_wall_time=max_wall_time,
+    )
+    hook = _SIMULATE_HOOK.get()
+    if hook is not None:  # a lagproof.cache.SimulationCache.active() block
+        return hook(network, law, leader, initial, t_final, **kwargs)
+    return _simulate_uncached(network, law, leader, initial, t_final, **kwargs)
+
+
+def _simulate_uncached(
+    network: Network,
+    law: ControlLaw,
+    leader: Leader,
+    initial: InitialState,
+    t_final: float,
+    *,
+    max_evals: int | None = DEFAULT_MAX_EVALS,
+    max_wall_time: float | None = None,
+    **settings_kwargs: Any,
+) -> SimulationResult:
+    """:func:`simulate` without the cache hook (what a cache calls on a miss)."""
+    problem = _problem(network, law, leader, initial)
+    settings = simulation_settings(law, t_final, **settings_kwargs)
+    budget = SimulationBudget(max_evals=max_evals, max_wall_time=max_wall_time)
+    return _run(problem, settings, budget)
+
+
+def _run(
+    problem: _Problem, settings: AdaptiveSettings | SampledSettings, budget: SimulationBudget
+) -> SimulationResult:
+    """Integrate a checked problem with validated settings in the mode they select."""
+    ini = problem.initial
+    _check_state(settings.t_start, (ini.q, ini.dq, ini.est), settings.state_bound)
+    if isinstance(settings, AdaptiveSettings):
+        return _run_adaptive(problem, settings, budget)
+    if isinstance(settings, SampledSettings):
+        return _run_sampled(problem, settings, budget)
+    raise TypeError(f"settings must be AdaptiveSettings or SampledSettings, got {settings!r}")
+
+
+def _run_adaptive(pb: _Problem, st: AdaptiveSettings, budget: SimulationBudget) -> SimulationResult:
+    fast, graph, law, leader, disturbance, p = (
+        pb.fast,
+        pb.graph,
+        pb.law,
+        pb.leader,
+        pb.disturbance,
+        pb.p,
+    )
     N, n = fast.N, fast.n
-    for name, v in (("rtol", rtol), ("atol", atol)):
-        if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be positive and finite, got {v}")
-    dt = 0.01 if output_dt is None else output_dt
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"output_dt must be positive, got {dt}")
-    n_out = int(np.floor((tf - t0) / dt + 1e-9)) + 1
-    t_eval = t0 + dt * np.arange(n_out)
+    t_eval = st.t_eval
     nq = N * n
-    count = [0]
+    bound = st.state_bound
+    meter = _Meter(budget, st.t_final)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        count[0] += 1
-        if count[0] > max_evals:
-            raise SimulationFailed(f"more than max_evals = {max_evals} evaluations at t = {t:.6g}")
+        meter.charge(1, t)
         q = y[:nq].reshape(N, n)
         dq = y[nq : 2 * nq].reshape(N, n)
         est = y[2 * nq :].reshape(N, p)
-        _check_state(t, (q, dq, est), bound)
+        if not (y.max() <= bound and y.min() >= -bound):  # fast path: whole state at once
+            _check_state(t, (q, dq, est), bound)
         lead = leader.signals(t)
         terms = fast.terms(q, dq)
         tau, dest = law.evaluate(t, q, dq, est, lead, graph, terms, fast)
-        ddq = _solve(terms.M, tau + disturbance(t) - terms.Cdq - terms.G)
+        ddq = solve_batched(terms.M, tau + disturbance(t) - terms.Cdq - terms.G)
         return np.concatenate([dq.ravel(), ddq.ravel(), dest.ravel()])
 
-    y0 = np.concatenate([initial.q.ravel(), initial.dq.ravel(), initial.est.ravel()])
+    ini = pb.initial
+    y0 = np.concatenate([ini.q.ravel(), ini.dq.ravel(), ini.est.ravel()])
     sol = solve_ivp(
-        rhs, (t0, tf), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, max_step=max_step
+        rhs,
+        (st.t_start, st.t_final),
+        y0,
+        method=st.method,
+        t_eval=t_eval,
+        rtol=st.rtol,
+        atol=st.atol,
+        max_step=st.max_step,
     )
     if sol.status != 0:
-        raise SimulationFailed(f"solve_ivp ({method}) failed at t = {sol.t[-1]:.6g}: {sol.message}")
+        raise SimulationFailed(
+            f"solve_ivp ({st.method}) failed at t = {sol.t[-1]:.6g}: {sol.message}"
+        )
     Y = sol.y.T
     q = Y[:, :nq].reshape(-1, N, n)
     dq = Y[:, nq : 2 * nq].reshape(-1, N, n)
@@ -707,74 +1061,56 @@ def _run_adaptive(
         mode="adaptive",
         law=law.equation,
         estimate_name=law.estimate_name,
-        method=method,
-        rtol=rtol,
-        atol=atol,
+        method=st.method,
+        rtol=st.rtol,
+        atol=st.atol,
         sample_period=None,
         substeps=None,
         nfev=int(sol.nfev),
     )
 
 
-def _run_sampled(
-    fast,
-    graph,
-    law,
-    leader,
-    initial,
-    disturbance,
-    t0,
-    tf,
-    h,
-    substeps,
-    record_every,
-    bound,
-    p,
-    hold,
-    fine_window,
-) -> SimulationResult:
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"sample_period must be positive and finite, got {h}")
-    if not isinstance(substeps, int | np.integer) or substeps < 1:
-        raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
-    if not isinstance(record_every, int | np.integer) or record_every < 1:
-        raise ValueError(f"record_every must be a positive integer, got {record_every!r}")
-    K = round((tf - t0) / h)
-    if K < 1 or abs(K * h - (tf - t0)) > 1e-9 * max(1.0, tf - t0):
-        raise ValueError(f"horizon {tf - t0} s is not a whole number of sample periods {h} s")
+def _run_sampled(pb: _Problem, st: SampledSettings, budget: SimulationBudget) -> SimulationResult:
+    fast, graph, law, leader, disturbance, p = (
+        pb.fast,
+        pb.graph,
+        pb.law,
+        pb.leader,
+        pb.disturbance,
+        pb.p,
+    )
+    t0, h, substeps, record_every = st.t_start, st.sample_period, st.substeps, st.record_every
+    bound = st.state_bound
+    K = st.n_samples
     N, n = fast.N, fast.n
-    if hold is None:
+    meter = _Meter(budget, st.t_final)
+    if budget.max_evals is not None and st.n_evals > budget.max_evals:
+        # known in advance: refuse at once instead of after max_evals evaluations
+        raise SimulationBudgetExceeded(
+            "max_evals", budget.max_evals, t0, st.t_final, 0, 0.0, needed=st.n_evals
+        )
+    if st.hold is None:
         hold_arr = np.ones(N, dtype=int)
     else:
-        hold_arr = np.asarray(hold)
-        if (
-            hold_arr.shape != (N,)
-            or not np.issubdtype(hold_arr.dtype, np.integer)
-            or np.any(hold_arr < 1)
-        ):
+        hold_arr = np.array(st.hold, dtype=int)
+        if hold_arr.shape != (N,):
             raise ValueError(
                 f"hold must be {N} positive integers (sample periods in units of "
-                f"sample_period), got {hold!r}"
+                f"sample_period), got {st.hold!r}"
             )
     multirate = bool(np.any(hold_arr != 1))
-    if fine_window is None:
-        k_fine = K + 1  # no full-rate torque record
-    else:
-        if not (np.isfinite(fine_window) and fine_window > 0):
-            raise ValueError(f"fine_window must be positive, got {fine_window}")
-        k_fine = max(0, K - round(fine_window / h))
+    # without a fine window there is no full-rate torque record (k_fine beyond the run)
+    k_fine = K + 1 if st.fine_window is None else max(0, K - round(st.fine_window / h))
     n_rec = K // record_every + 1
     T = np.empty(n_rec)
     Q, DQ, TAU = (np.empty((n_rec, N, n)) for _ in range(3))
     EST = np.empty((n_rec, N, p))
     T_F = np.empty(K + 1 - k_fine) if k_fine <= K else None
     TAU_F = np.empty((K + 1 - k_fine, N, n)) if k_fine <= K else None
-    q, dq, est = initial.q.copy(), initial.dq.copy(), initial.est.copy()
+    ini = pb.initial
+    q, dq, est = ini.q.copy(), ini.dq.copy(), ini.est.copy()
     hs = h / substeps
-    nfev = 0
-
-    def acc(t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        return fast.forward(q, dq, tau + disturbance(t))
+    forward = fast.forward
 
     tau_held = np.zeros((N, n))
     dest_held = np.zeros((N, p))
@@ -796,24 +1132,26 @@ def _run_sampled(
             T_F[k - k_fine], TAU_F[k - k_fine] = t, tau
         if k == K:
             break
-        # RK4 on the plant with τ held; the first stage reuses the terms just computed.
+        meter.charge(4 * substeps, t)
+        # RK4 on the plant with τ held; the first stage reuses the terms just computed,
+        # the two midpoint stages share one disturbance value (same time).
         ts = t
         for s in range(substeps):
             if s == 0:
-                a1 = _solve(terms.M, tau + disturbance(ts) - terms.Cdq - terms.G)
+                a1 = solve_batched(terms.M, tau + disturbance(ts) - terms.Cdq - terms.G)
             else:
-                a1 = acc(ts, q, dq, tau)
+                a1 = forward(q, dq, tau + disturbance(ts))
+            u_mid = tau + disturbance(ts + 0.5 * hs)
             v1 = dq
             v2 = dq + 0.5 * hs * a1
-            a2 = acc(ts + 0.5 * hs, q + 0.5 * hs * v1, v2, tau)
+            a2 = forward(q + 0.5 * hs * v1, v2, u_mid)
             v3 = dq + 0.5 * hs * a2
-            a3 = acc(ts + 0.5 * hs, q + 0.5 * hs * v2, v3, tau)
+            a3 = forward(q + 0.5 * hs * v2, v3, u_mid)
             v4 = dq + hs * a3
-            a4 = acc(ts + hs, q + hs * v3, v4, tau)
+            a4 = forward(q + hs * v3, v4, tau + disturbance(ts + hs))
             q = q + hs / 6 * (v1 + 2 * v2 + 2 * v3 + v4)
             dq = dq + hs / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
             ts += hs
-            nfev += 4
         # the controller integrates its estimator by forward Euler over its own period;
         # spreading that step evenly over the hold is identical at the agent's sampling instants
         est = est + h * dest
@@ -836,7 +1174,7 @@ def _run_sampled(
         atol=None,
         sample_period=float(h),
         substeps=int(substeps),
-        nfev=nfev,
+        nfev=meter.nfev,
         hold=hold_arr.copy(),
         t_fine=T_F,
         tau_fine=TAU_F,
