@@ -1,7 +1,9 @@
 """Ledger entries for the simulation claims of Sect. 4 (Examples 1 and 2, Figs. 2-8).
 
-Every status is decided from closed-loop runs of :mod:`paper_repro.examples`
-(computed once per process) through :mod:`lagproof.metrics`:
+Every status is decided from closed-loop runs of :mod:`paper_repro.examples`,
+requested through :func:`paper_repro.runs.paper_run` (each simulated once per input
+and cached on disk), through :mod:`lagproof.metrics`; one small function per claim,
+collected by :func:`claims`:
 
 * tracking: the residual error over the last 10 % of the horizon relative to
   the leader's amplitude per joint: at most :data:`STRICT_REL` counts as
@@ -40,11 +42,9 @@ from paper_repro.examples import (
     SAMPLE_PERIOD,
     example1,
     example2,
-    run_example1_batch,
-    run_example1_printed_adaptation,
-    run_example2,
 )
 from paper_repro.ledger import Claim, Reading, verdict
+from paper_repro.runs import LONG_HORIZON_EX2, paper_run, prefetch
 
 __all__ = [
     "CHATTERS_HF_SHARE",
@@ -82,8 +82,6 @@ SETTLE_DQ = 0.05
 F_CUT = 5.0
 #: A torque with less than this share of its energy above F_CUT is called chattering-free.
 SMOOTH_HF_SHARE = 0.01
-#: A three times longer run of Example 2 (s) to see whether its residual error is still shrinking.
-LONG_HORIZON_EX2 = 3 * HORIZON_EX2
 #: Residual window: last fraction of the horizon.
 RESIDUAL_FRACTION = 0.1
 #: Law (12) "chatters" (Remark 2) when, on average over agents and joints, more than half of
@@ -345,49 +343,71 @@ def _fhat0_claim(r3: SimulationResult) -> Claim:
 
 
 @cache
-def claims() -> list[Claim]:
-    """All simulation claims (Figs. 2-8, Remark 2, the unspecified choices)."""
-    batch = run_example1_batch()
+def _ex1() -> dict:
+    """Example 1's base runs under laws (3) and (12) with their tracking/chattering summaries."""
+    prefetch()  # cold cache: the other runs of the ledger start in the background
+    batch = paper_run("example1_batch")
     r3, r12 = batch[("eq3", "base")], batch[("eq12", "base")]
-    s3, s12 = tracking_summary(r3), tracking_summary(r12)
-    c3, c12 = chattering_summary(r3), chattering_summary(r12)
-    choice = (
+    return {
+        "batch": batch,
+        "r3": r3,
+        "r12": r12,
+        "s3": tracking_summary(r3),
+        "s12": tracking_summary(r12),
+        "c3": chattering_summary(r3),
+        "c12": chattering_summary(r12),
+    }
+
+
+def _choice() -> str:
+    """The unstated choices behind every Example 1 run (quoted in the tracking notes)."""
+    return (
         f"K3 = {K3_DEFAULT:g} I (unspecified), horizon {HORIZON_EX1:g} s (unspecified), "
         f"ZOH sampling {SAMPLE_PERIOD * 1e3:g} ms with RK4 between samples (unspecified); "
         "coupling read as (H ⊗ I)ξ; gains per joint; d f̂/dt = γ|M⁻¹η| for eq. (9)."
     )
-    out: list[Claim] = []
 
-    # -- Example 1: tracking under law (3) and law (12) ---------------------------------
-    for law, s, ref, fig in (
-        ("eq3", s3, "Sect. 4, Example 1, Theorem 1, Figs. 2-3", "Figs. 2-3"),
-        ("eq12", s12, "Sect. 3.1, Remark 2 (eq. (13)), Example 1, Fig. 4", "Fig. 4"),
-    ):
-        eq = "(3)" if law == "eq3" else "(12)"
-        out.append(
-            Claim(
-                id=f"ex1-{law}-tracking",
-                paper_ref=ref,
-                statement=f"Under law {eq}, all four followers' joint angles and velocities "
-                f"converge to the leader's ({fig}).",
-                status=_track_status(s),
-                paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
-                reproduced_value=s,
-                evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
-                notes=(
-                    f"{choice} Residual max|q_i - q0| over the last 10 % of the horizon: "
-                    f"{s['residual_q_max']:g} rad (previous window "
-                    f"{s['residual_q_previous_window']:g} rad), max|dq_i - dq0| "
-                    f"{s['residual_dq_max']:g} rad/s; "
-                    f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
-                    "Settling (worst agent/joint): "
-                    + ", ".join(_settle_text(k, v) for k, v in s["settling_times_worst"].items())
-                    + "."
-                ),
-            )
-        )
 
-    # -- Remark 2: does law (3) remove the chattering of law (12)? ----------------------
+#: The two tracking claims of Example 1: law, paper reference, figures.
+_EX1_TRACKING = (
+    ("eq3", "Sect. 4, Example 1, Theorem 1, Figs. 2-3", "Figs. 2-3"),
+    ("eq12", "Sect. 3.1, Remark 2 (eq. (13)), Example 1, Fig. 4", "Fig. 4"),
+)
+
+
+def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
+    """Figs. 2-4: the followers track the leader under law (3) / law (12)."""
+    s = _ex1()["s3" if law == "eq3" else "s12"]
+    choice = _choice()
+
+    eq = "(3)" if law == "eq3" else "(12)"
+    return Claim(
+        id=f"ex1-{law}-tracking",
+        paper_ref=ref,
+        statement=f"Under law {eq}, all four followers' joint angles and velocities "
+        f"converge to the leader's ({fig}).",
+        status=_track_status(s),
+        paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
+        reproduced_value=s,
+        evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+        notes=(
+            f"{choice} Residual max|q_i - q0| over the last 10 % of the horizon: "
+            f"{s['residual_q_max']:g} rad (previous window "
+            f"{s['residual_q_previous_window']:g} rad), max|dq_i - dq0| "
+            f"{s['residual_dq_max']:g} rad/s; "
+            f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
+            "Settling (worst agent/joint): "
+            + ", ".join(_settle_text(k, v) for k, v in s["settling_times_worst"].items())
+            + "."
+        ),
+    )
+
+
+@cache
+def _chattering_per_h() -> tuple[dict, list[Reading]]:
+    """Chattering of both laws at every sampling period of :data:`EX1_VARIANTS` (Remark 2)."""
+    batch = _ex1()["batch"]
+
     readings = []
     per_h = {}
     for name, _k3, _c, _g, hold in _family("h="):
@@ -408,49 +428,60 @@ def claims() -> list[Claim]:
                 status=verdict(reduces, partial=not free),
             )
         )
+    return per_h, readings
+
+
+def _chattering_claim() -> Claim:
+    """Remark 2: law (12) chatters, law (3) removes the chattering."""
+    e = _ex1()
+    c3, c12 = e["c3"], e["c12"]
+    readings = _chattering_per_h()[1]
+
     chatters12 = c12["hf_share_mean"] > CHATTERS_HF_SHARE
     reduces = c3["tv_per_s_mean"] < c12["tv_per_s_mean"]
     free3 = c3["hf_share_max"] < SMOOTH_HF_SHARE
     ref_tv = _reference_tv()
-    out.append(
-        Claim(
-            id="ex1-eq3-removes-chattering",
-            paper_ref="Abstract; Sect. 3.1 Remark 2; Sect. 4 (Fig. 4 vs Fig. 3); Sect. 5",
-            statement="Law (12) chatters during tracking; law (3) eliminates the chattering "
-            "(same parameters, same sampling period).",
-            status=verdict(chatters12 and reduces, partial=not free3),
-            paper_value="(12): chattering 'appears clearly'; (3): 'efficiently eliminate[s]' it",
-            reproduced_value={
-                "sampling_period_s": SAMPLE_PERIOD,
-                "f_cut_hz": F_CUT,
-                "eq3": c3,
-                "eq12": c12,
-                "tv_ratio_eq3_over_eq12": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
-                "smooth_reference_tv_per_s": _r(ref_tv),
-            },
-            readings=readings,
-            evidence=(
-                f"{TM}::test_chattering_index_square_wave_vs_sine",
-                f"{TC}::test_eq3_keeps_discontinuous_fhat_term",
-                NB1,
-            ),
-            notes=(
-                f"Chattering index over the last {FINE_WINDOW:g} s at {SAMPLE_PERIOD * 1e3:g} ms: "
-                f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
-                f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
-                f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
-                f"(the leader-following feed-forward) has TV {_r(ref_tv):g} N m/s. "
-                f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE:g}): {chatters12}; "
-                f"law (3) has less TV than law (12): {reduces} "
-                f"(ratio {_r(c3['tv_per_s_mean'] / c12['tv_per_s_mean']):g}); "
-                f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE:g}): {free3}. "
-                "Law (3) keeps the discontinuous term -f̂∘sgn(M⁻¹η) besides the smooth "
-                f"η∘η∘sgn(η) term ({TC}::test_eq3_keeps_discontinuous_fhat_term)."
-            ),
-        )
+    return Claim(
+        id="ex1-eq3-removes-chattering",
+        paper_ref="Abstract; Sect. 3.1 Remark 2; Sect. 4 (Fig. 4 vs Fig. 3); Sect. 5",
+        statement="Law (12) chatters during tracking; law (3) eliminates the chattering "
+        "(same parameters, same sampling period).",
+        status=verdict(chatters12 and reduces, partial=not free3),
+        paper_value="(12): chattering 'appears clearly'; (3): 'efficiently eliminate[s]' it",
+        reproduced_value={
+            "sampling_period_s": SAMPLE_PERIOD,
+            "f_cut_hz": F_CUT,
+            "eq3": c3,
+            "eq12": c12,
+            "tv_ratio_eq3_over_eq12": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
+            "smooth_reference_tv_per_s": _r(ref_tv),
+        },
+        readings=readings,
+        evidence=(
+            f"{TM}::test_chattering_index_square_wave_vs_sine",
+            f"{TC}::test_eq3_keeps_discontinuous_fhat_term",
+            NB1,
+        ),
+        notes=(
+            f"Chattering index over the last {FINE_WINDOW:g} s at {SAMPLE_PERIOD * 1e3:g} ms: "
+            f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
+            f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
+            f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
+            f"(the leader-following feed-forward) has TV {_r(ref_tv):g} N m/s. "
+            f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE:g}): {chatters12}; "
+            f"law (3) has less TV than law (12): {reduces} "
+            f"(ratio {_r(c3['tv_per_s_mean'] / c12['tv_per_s_mean']):g}); "
+            f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE:g}): {free3}. "
+            "Law (3) keeps the discontinuous term -f̂∘sgn(M⁻¹η) besides the smooth "
+            f"η∘η∘sgn(η) term ({TC}::test_eq3_keeps_discontinuous_fhat_term)."
+        ),
     )
 
-    # -- unspecified K3 -------------------------------------------------------------------
+
+def _k3_claim() -> Claim:
+    """How much the unstated K3 matters (not a claim of the paper)."""
+    batch = _ex1()["batch"]
+
     k3_readings = []
     for name, k3, _coupling, _reading, _hold in _family("K3="):
         for law in ("eq3", "eq12"):
@@ -472,41 +503,44 @@ def claims() -> list[Claim]:
     k3_res = _residuals(batch, "K3=")
     slope3, slope12 = _loglog_slope(k3s, eq3_tv), _loglog_slope(k3s, eq12_tv)
     k3_verdicts = sorted({r.status for r in k3_readings})
-    out.append(
-        Claim(
-            id="ex1-k3-choice",
-            paper_ref="Sect. 4, Example 1 (K3 not printed); Theorem 1 (Φ does not contain K3)",
-            statement="Example 1 prints no K3 (our choice, not a claim of the paper): how much do "
-            "the tracking verdicts and the chattering of laws (3) and (12) depend on it?",
-            status="not_checkable",
-            paper_value=UNSPECIFIED["K3"],
-            reproduced_value={
-                "chosen_K3": K3_DEFAULT,
-                "K3_values": k3s,
-                "eq3_tv_per_s": eq3_tv,
-                "eq12_tv_per_s": eq12_tv,
-                "tv_loglog_slope_eq3": _r(slope3),
-                "tv_loglog_slope_eq12": _r(slope12),
-                "eq3_tv_below_eq12_for_every_K3": order_kept,
-                "residual_q_max": k3_res,
-                "tracking_verdicts": k3_verdicts,
-            },
-            readings=k3_readings,
-            evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
-            notes=(
-                f"K3 in {k3s} (identity on both joints of every agent); the paper states nothing "
-                "to check, so the entry is not_checkable and the per-reading statuses are the "
-                f"tracking verdicts ({', '.join(k3_verdicts)}). Residual max|q_i - q0| varies by "
-                f"a factor {_r(_spread(k3_res['eq3'])):g} (law (3)) and "
-                f"{_r(_spread(k3_res['eq12'])):g} (law (12)) over these K3. TV/s grows like "
-                f"K3^{_r(slope3):.3g} for law (3) and K3^{_r(slope12):.3g} for law (12) "
-                f"(log-log least-squares slopes); TV of law (3) below law (12) for every K3: "
-                f"{order_kept}."
-            ),
-        )
+    return Claim(
+        id="ex1-k3-choice",
+        paper_ref="Sect. 4, Example 1 (K3 not printed); Theorem 1 (Φ does not contain K3)",
+        statement="Example 1 prints no K3 (our choice, not a claim of the paper): how much do "
+        "the tracking verdicts and the chattering of laws (3) and (12) depend on it?",
+        status="not_checkable",
+        paper_value=UNSPECIFIED["K3"],
+        reproduced_value={
+            "chosen_K3": K3_DEFAULT,
+            "K3_values": k3s,
+            "eq3_tv_per_s": eq3_tv,
+            "eq12_tv_per_s": eq12_tv,
+            "tv_loglog_slope_eq3": _r(slope3),
+            "tv_loglog_slope_eq12": _r(slope12),
+            "eq3_tv_below_eq12_for_every_K3": order_kept,
+            "residual_q_max": k3_res,
+            "tracking_verdicts": k3_verdicts,
+        },
+        readings=k3_readings,
+        evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+        notes=(
+            f"K3 in {k3s} (identity on both joints of every agent); the paper states nothing "
+            "to check, so the entry is not_checkable and the per-reading statuses are the "
+            f"tracking verdicts ({', '.join(k3_verdicts)}). Residual max|q_i - q0| varies by "
+            f"a factor {_r(_spread(k3_res['eq3'])):g} (law (3)) and "
+            f"{_r(_spread(k3_res['eq12'])):g} (law (12)) over these K3. TV/s grows like "
+            f"K3^{_r(slope3):.3g} for law (3) and K3^{_r(slope12):.3g} for law (12) "
+            f"(log-log least-squares slopes); TV of law (3) below law (12) for every K3: "
+            f"{order_kept}."
+        ),
     )
 
-    # -- unspecified sampling ---------------------------------------------------------------
+
+def _sampling_claim() -> Claim:
+    """How much the unstated sampling period matters (not a claim of the paper)."""
+    batch = _ex1()["batch"]
+    per_h = _chattering_per_h()[0]
+
     h_readings = []
     for name, _k3, _c, _g, hold in _family("h="):
         for law in ("eq3", "eq12"):
@@ -525,42 +559,45 @@ def claims() -> list[Claim]:
     h_slope = {law: _r(_loglog_slope(hs, tv_h[law])) for law in tv_h}
     res_h = _residuals(batch, "h=")
     h_verdicts = sorted({r.status for r in h_readings})
-    out.append(
-        Claim(
-            id="ex1-sampling-choice",
-            paper_ref="Sect. 4, Example 1 (integration/sampling of the sgn laws not stated)",
-            statement="The paper does not state how the discontinuous laws were integrated (our "
-            "choice: ZOH 1, 2, 5 ms, not a claim of the paper): how much do the tracking verdicts "
-            "and the chattering depend on the sampling period h?",
-            status="not_checkable",
-            paper_value=UNSPECIFIED["sampling"],
-            reproduced_value={
-                "chattering": per_h,
-                "sampling_periods_s": hs,
-                "tv_loglog_slope_vs_h": h_slope,
-                "eq3_tv_below_eq12_at_every_h": h_order,
-                "residual_q_max": res_h,
-                "tracking_verdicts": h_verdicts,
-            },
-            readings=h_readings,
-            evidence=(
-                f"{TS}::test_sampled_mode_matches_adaptive_for_smooth_law",
-                f"{TS}::test_multirate_hold_equals_slower_sampling",
-                NB1,
-            ),
-            notes=(
-                "Per-reading statuses are the tracking verdicts "
-                f"({', '.join(h_verdicts)}). Total variation per second against h (log-log "
-                f"least-squares slope): h^{h_slope['eq3']:.3g} for law (3), "
-                f"h^{h_slope['eq12']:.3g} for law (12) (a torque that toggles once per sample "
-                f"would give slope -1); TV of law (3) below law (12) at every h: {h_order}. "
-                f"Residual max|q_i - q0| varies by a factor {_r(_spread(res_h['eq3'])):g} "
-                f"(law (3)) and {_r(_spread(res_h['eq12'])):g} (law (12)) over these h."
-            ),
-        )
+    return Claim(
+        id="ex1-sampling-choice",
+        paper_ref="Sect. 4, Example 1 (integration/sampling of the sgn laws not stated)",
+        statement="The paper does not state how the discontinuous laws were integrated (our "
+        "choice: ZOH 1, 2, 5 ms, not a claim of the paper): how much do the tracking verdicts "
+        "and the chattering depend on the sampling period h?",
+        status="not_checkable",
+        paper_value=UNSPECIFIED["sampling"],
+        reproduced_value={
+            "chattering": per_h,
+            "sampling_periods_s": hs,
+            "tv_loglog_slope_vs_h": h_slope,
+            "eq3_tv_below_eq12_at_every_h": h_order,
+            "residual_q_max": res_h,
+            "tracking_verdicts": h_verdicts,
+        },
+        readings=h_readings,
+        evidence=(
+            f"{TS}::test_sampled_mode_matches_adaptive_for_smooth_law",
+            f"{TS}::test_multirate_hold_equals_slower_sampling",
+            NB1,
+        ),
+        notes=(
+            "Per-reading statuses are the tracking verdicts "
+            f"({', '.join(h_verdicts)}). Total variation per second against h (log-log "
+            f"least-squares slope): h^{h_slope['eq3']:.3g} for law (3), "
+            f"h^{h_slope['eq12']:.3g} for law (12) (a torque that toggles once per sample "
+            f"would give slope -1); TV of law (3) below law (12) at every h: {h_order}. "
+            f"Residual max|q_i - q0| varies by a factor {_r(_spread(res_h['eq3'])):g} "
+            f"(law (3)) and {_r(_spread(res_h['eq12'])):g} (law (12)) over these h."
+        ),
     )
 
-    # -- unspecified horizon ----------------------------------------------------------------
+
+def _horizon_claim() -> Claim:
+    """How much the unstated horizon of Figs. 2-4 matters (not a claim of the paper)."""
+    e = _ex1()
+    batch, s3, s12 = e["batch"], e["s3"], e["s12"]
+
     hz_readings, hz_status = [], {}
     for T in EX1_HORIZONS:
         for law in ("eq3", "eq12"):
@@ -586,202 +623,216 @@ def claims() -> list[Claim]:
         law: _r(st["residual_q_max"] / st["residual_q_previous_window"])
         for law, st in (("eq3", s3), ("eq12", s12))
     }
-    out.append(
-        Claim(
-            id="ex1-horizon-choice",
-            paper_ref="Sect. 4, Figs. 2-4 (time axis range not stated in the text)",
-            statement="The paper does not state the horizon of Figs. 2-4 (our choice, not a claim "
-            f"of the paper): how much does the tracking verdict depend on it ({EX1_HORIZONS} s)?",
-            status="not_checkable",
-            paper_value=UNSPECIFIED["horizon"],
-            reproduced_value={
-                "chosen_horizon_s": HORIZON_EX1,
-                "horizons_s": list(EX1_HORIZONS),
-                "statuses": {f"{law}@{T:g}s": v for (law, T), v in hz_status.items()},
-                "verdict_unchanged_from_s": stable_from,
-                "residual_last_over_previous_window": shrink,
-            },
-            readings=hz_readings,
-            evidence=(NB1,),
-            notes=(
-                "Per-reading statuses are the tracking verdicts judged on the run truncated at "
-                "each horizon. The verdict at the chosen "
-                f"{HORIZON_EX1:g} s is reached from {stable_from['eq3']:g} s on for law (3) and "
-                f"from {stable_from['eq12']:g} s on for law (12). Over the last 10 % of "
-                f"{HORIZON_EX1:g} s the residual max|q_i - q0| is {shrink['eq3']:g} (law (3)) "
-                f"and {shrink['eq12']:g} (law (12)) times its value over the window before."
-            ),
-        )
+    return Claim(
+        id="ex1-horizon-choice",
+        paper_ref="Sect. 4, Figs. 2-4 (time axis range not stated in the text)",
+        statement="The paper does not state the horizon of Figs. 2-4 (our choice, not a claim "
+        f"of the paper): how much does the tracking verdict depend on it ({EX1_HORIZONS} s)?",
+        status="not_checkable",
+        paper_value=UNSPECIFIED["horizon"],
+        reproduced_value={
+            "chosen_horizon_s": HORIZON_EX1,
+            "horizons_s": list(EX1_HORIZONS),
+            "statuses": {f"{law}@{T:g}s": v for (law, T), v in hz_status.items()},
+            "verdict_unchanged_from_s": stable_from,
+            "residual_last_over_previous_window": shrink,
+        },
+        readings=hz_readings,
+        evidence=(NB1,),
+        notes=(
+            "Per-reading statuses are the tracking verdicts judged on the run truncated at "
+            "each horizon. The verdict at the chosen "
+            f"{HORIZON_EX1:g} s is reached from {stable_from['eq3']:g} s on for law (3) and "
+            f"from {stable_from['eq12']:g} s on for law (12). Over the last 10 % of "
+            f"{HORIZON_EX1:g} s the residual max|q_i - q0| is {shrink['eq3']:g} (law (3)) "
+            f"and {shrink['eq12']:g} (law (12)) times its value over the window before."
+        ),
     )
 
-    # -- reading of the coupling term of eq. (3) ------------------------------------------
+
+def _printed_coupling_claim() -> Claim:
+    """Eq. (3) as printed (b_i0 inside the sum) against the compact form of the proof."""
+    e = _ex1()
+    batch, s3 = e["batch"], e["s3"]
+
     sp3 = tracking_summary(batch[("eq3", "printed_coupling")])
     g_paper = example1().network.graph
     lost = [int(i) + 1 for i in np.flatnonzero((g_paper.pinning > 0) & (g_paper.in_degree == 0))]
-    out.append(
-        Claim(
-            id="ex1-eq3-printed-coupling",
-            paper_ref="Sect. 3.1, eq. (3) as printed vs its compact form in the proof",
-            statement="Law (3) as printed, Σ_j a_ij[(q_i - q_j) + b_i0(q_i - q0)], makes all "
-            "followers track the leader (Example 1).",
-            status=_track_status(sp3),
-            paper_value="b_i0 inside the sum over j",
-            reproduced_value={"printed": sp3, "compact": s3},
-            readings=(
-                Reading("printed (b_i0 inside the sum)", sp3["residual_q_max"], _track_status(sp3)),
-                Reading(
-                    "compact (H ⊗ I_n)ξ (used everywhere else)",
-                    s3["residual_q_max"],
-                    _track_status(s3),
-                ),
+    return Claim(
+        id="ex1-eq3-printed-coupling",
+        paper_ref="Sect. 3.1, eq. (3) as printed vs its compact form in the proof",
+        statement="Law (3) as printed, Σ_j a_ij[(q_i - q_j) + b_i0(q_i - q0)], makes all "
+        "followers track the leader (Example 1).",
+        status=_track_status(sp3),
+        paper_value="b_i0 inside the sum over j",
+        reproduced_value={"printed": sp3, "compact": s3},
+        readings=(
+            Reading("printed (b_i0 inside the sum)", sp3["residual_q_max"], _track_status(sp3)),
+            Reading(
+                "compact (H ⊗ I_n)ξ (used everywhere else)",
+                s3["residual_q_max"],
+                _track_status(s3),
             ),
-            evidence=(f"{TC}::test_printed_coupling_hides_leader_from_isolated_pinned_agent", NB1),
-            notes=(
-                "As printed, the leader term is multiplied by the in-degree Σ_j a_ij, so a "
-                "pinned agent without neighbours never sees q0. Such agents in the printed "
-                f"graph (numbered 1..N): {lost}; their residual position errors "
-                f"{[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad, against "
-                f"{[s3['residual_q_per_agent'][i - 1] for i in lost]} rad with the compact form "
-                "(H ⊗ I_n)ξ of the proof, the form Theorem 1 is about."
-            ),
-        )
+        ),
+        evidence=(f"{TC}::test_printed_coupling_hides_leader_from_isolated_pinned_agent", NB1),
+        notes=(
+            "As printed, the leader term is multiplied by the in-degree Σ_j a_ij, so a "
+            "pinned agent without neighbours never sees q0. Such agents in the printed "
+            f"graph (numbered 1..N): {lost}; their residual position errors "
+            f"{[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad, against "
+            f"{[s3['residual_q_per_agent'][i - 1] for i in lost]} rad with the compact form "
+            "(H ⊗ I_n)ξ of the proof, the form Theorem 1 is about."
+        ),
     )
 
-    # -- reading of the adaptive law (9) -----------------------------------------------------
-    s9 = tracking_summary(run_example1_printed_adaptation())
+
+def _eq9_claim() -> Claim:
+    """Eq. (9) read as printed, f̂ = γW, against the update law d f̂/dt = γW."""
+    s3 = _ex1()["s3"]
+    s9 = tracking_summary(paper_run("example1_printed_adaptation"))
+
     jump9 = example1(adaptation="printed").law.discontinuous
-    out.append(
-        Claim(
-            id="ex1-eq9-printed-reading",
-            paper_ref="Sect. 3.1, adaptive law (9) 'f̂ = γW' (printed without a dot)",
-            statement="With eq. (9) as printed (f̂ = γW, an assignment), law (3) makes all "
-            "followers track the leader (Example 1).",
-            status=_track_status(s9),
-            paper_value="f̂ = γW",
-            reproduced_value={"printed_assignment": s9, "update_law": s3},
-            readings=(
-                Reading("printed f̂ = γW", s9["residual_q_max"], _track_status(s9)),
-                Reading(
-                    "d f̂/dt = γW (used everywhere else)", s3["residual_q_max"], _track_status(s3)
-                ),
-            ),
-            evidence=(f"{TC}::test_printed_adaptation_is_smooth_linear_damping", NB1),
-            notes=(
-                "Read literally, f̂∘sgn(M⁻¹η) = γ|M⁻¹η|∘sgn(M⁻¹η) = γM⁻¹η; the implemented "
-                f"law's discontinuous flag is then {jump9} (a smooth law is simulated "
-                "adaptively) and nothing estimates the disturbance bound any more; "
-                f"the residual error is {s9['residual_q_max']:g} rad "
-                f"({s9['residual_relative_to_leader_amplitude']:g} of the leader's amplitude) "
-                f"against {s3['residual_q_max']:g} rad with the update law. The proof's step "
-                "(8)-(10) needs d f̂/dt = γW."
-            ),
-        )
+    return Claim(
+        id="ex1-eq9-printed-reading",
+        paper_ref="Sect. 3.1, adaptive law (9) 'f̂ = γW' (printed without a dot)",
+        statement="With eq. (9) as printed (f̂ = γW, an assignment), law (3) makes all "
+        "followers track the leader (Example 1).",
+        status=_track_status(s9),
+        paper_value="f̂ = γW",
+        reproduced_value={"printed_assignment": s9, "update_law": s3},
+        readings=(
+            Reading("printed f̂ = γW", s9["residual_q_max"], _track_status(s9)),
+            Reading("d f̂/dt = γW (used everywhere else)", s3["residual_q_max"], _track_status(s3)),
+        ),
+        evidence=(f"{TC}::test_printed_adaptation_is_smooth_linear_damping", NB1),
+        notes=(
+            "Read literally, f̂∘sgn(M⁻¹η) = γ|M⁻¹η|∘sgn(M⁻¹η) = γM⁻¹η; the implemented "
+            f"law's discontinuous flag is then {jump9} (a smooth law is simulated "
+            "adaptively) and nothing estimates the disturbance bound any more; "
+            f"the residual error is {s9['residual_q_max']:g} rad "
+            f"({s9['residual_relative_to_leader_amplitude']:g} of the leader's amplitude) "
+            f"against {s3['residual_q_max']:g} rad with the update law. The proof's step "
+            "(8)-(10) needs d f̂/dt = γW."
+        ),
     )
 
-    # -- reading of the Kronecker gains -------------------------------------------------------
+
+def _gain_reading_claim() -> Claim:
+    """The two readings of diag(·, ·) ⊗ I4 for K1, K2, β."""
+    e = _ex1()
+    batch, s3 = e["batch"], e["s3"]
+
     sg = tracking_summary(batch[("eq3", "agent_block_gains")])
     same_gain_verdict = _track_status(sg) == _track_status(s3)
-    out.append(
-        Claim(
-            id="ex1-gain-reading",
-            paper_ref="Sect. 4, Example 1, K1 = 0.08(diag(1.4, 0.76) ⊗ I4) etc.",
-            statement="With K1, K2, β read as printed, diag(·,·) ⊗ I4 as per-joint gains shared "
-            "by all agents (the reading the library uses), law (3) makes all followers track the "
-            "leader; the agent-block reading is shown as a second reading.",
-            status=_track_status(s3),
-            paper_value="diag(a, b) ⊗ I4",
-            reproduced_value={
-                "per_joint": s3["residual_q_max"],
-                "agent_blocks": sg["residual_q_max"],
-                "same_verdict": same_gain_verdict,
-            },
-            readings=(
-                Reading("per joint (used)", s3["residual_q_max"], _track_status(s3)),
-                Reading("agent blocks", sg["residual_q_max"], _track_status(sg)),
-            ),
-            evidence=(NB1,),
-            notes=(
-                "The printed ⊗ I4 is ambiguous: with agent-major stacking it gives agents 1-2 / "
-                "3-4 different gains on both joints, with joint-major stacking per-joint gains "
-                "for all agents (lagproof.lmi.Gains.from_stacked_diagonals). The top-level "
-                "status is the tracking verdict under the per-joint reading the library uses. "
-                f"Residual max|q_i - q0|: {s3['residual_q_max']:g} rad (per joint, "
-                f"{_track_status(s3)}), {sg['residual_q_max']:g} rad (agent blocks, "
-                f"{_track_status(sg)}); same verdict under both readings: {same_gain_verdict}."
-            ),
-        )
+    return Claim(
+        id="ex1-gain-reading",
+        paper_ref="Sect. 4, Example 1, K1 = 0.08(diag(1.4, 0.76) ⊗ I4) etc.",
+        statement="With K1, K2, β read as printed, diag(·,·) ⊗ I4 as per-joint gains shared "
+        "by all agents (the reading the library uses), law (3) makes all followers track the "
+        "leader; the agent-block reading is shown as a second reading.",
+        status=_track_status(s3),
+        paper_value="diag(a, b) ⊗ I4",
+        reproduced_value={
+            "per_joint": s3["residual_q_max"],
+            "agent_blocks": sg["residual_q_max"],
+            "same_verdict": same_gain_verdict,
+        },
+        readings=(
+            Reading("per joint (used)", s3["residual_q_max"], _track_status(s3)),
+            Reading("agent blocks", sg["residual_q_max"], _track_status(sg)),
+        ),
+        evidence=(NB1,),
+        notes=(
+            "The printed ⊗ I4 is ambiguous: with agent-major stacking it gives agents 1-2 / "
+            "3-4 different gains on both joints, with joint-major stacking per-joint gains "
+            "for all agents (lagproof.lmi.Gains.from_stacked_diagonals). The top-level "
+            "status is the tracking verdict under the per-joint reading the library uses. "
+            f"Residual max|q_i - q0|: {s3['residual_q_max']:g} rad (per joint, "
+            f"{_track_status(s3)}), {sg['residual_q_max']:g} rad (agent blocks, "
+            f"{_track_status(sg)}); same verdict under both readings: {same_gain_verdict}."
+        ),
     )
 
-    # -- information pattern --------------------------------------------------------------
+
+def _neighbour_positions_claim() -> Claim:
+    """Abstract / Remark 3: law (3) uses only the neighbours' positions."""
     q3, dq3 = _uses_neighbour("eq3", "q"), _uses_neighbour("eq3", "dq")
+
+    return Claim(
+        id="eq3-neighbour-positions-only",
+        paper_ref="Abstract; Sect. 1; Remark 3",
+        statement="Law (3) uses only the neighbours' positions (no neighbours' velocities).",
+        status=verdict(q3 and not dq3),
+        paper_value="only positions measurement of the neighbors",
+        reproduced_value={
+            "tau_i_depends_on_neighbour_q": q3,
+            "tau_i_depends_on_neighbour_dq": dq3,
+        },
+        evidence=(f"{TC}::test_eq3_uses_only_neighbour_positions",),
+        notes="Decided by perturbing a neighbour's q and q̇ in the implemented law: τ_i "
+        f"changes with the neighbour's q: {q3}, with its q̇: {dq3}. Model the law needs "
+        f"(lagproof.controllers): {example1().law.information_needed.model}.",
+    )
+
+
+def _eq14_information_claim() -> Claim:
+    """Sect. 3.2: the signals law (14) needs (it needs the neighbours' velocities)."""
+    dq3 = _uses_neighbour("eq3", "dq")
     q14, dq14 = _uses_neighbour("eq14", "q"), _uses_neighbour("eq14", "dq")
-    out.append(
-        Claim(
-            id="eq3-neighbour-positions-only",
-            paper_ref="Abstract; Sect. 1; Remark 3",
-            statement="Law (3) uses only the neighbours' positions (no neighbours' velocities).",
-            status=verdict(q3 and not dq3),
-            paper_value="only positions measurement of the neighbors",
-            reproduced_value={
-                "tau_i_depends_on_neighbour_q": q3,
-                "tau_i_depends_on_neighbour_dq": dq3,
-            },
-            evidence=(f"{TC}::test_eq3_uses_only_neighbour_positions",),
-            notes="Decided by perturbing a neighbour's q and q̇ in the implemented law: τ_i "
-            f"changes with the neighbour's q: {q3}, with its q̇: {dq3}. Model the law needs "
-            f"(lagproof.controllers): {example1().law.information_needed.model}.",
-        )
-    )
-    out.append(
-        Claim(
-            id="eq14-information-pattern",
-            paper_ref="Sect. 3.2, eq. (14) with v_i* and the regressor Y_i(q_i, dq_i, v_i*, dv_i*)",
-            statement="Law (14) can be computed from the signals Sect. 3.2 lists (leader q̇0, q̈0; "
-            "q0 at pinned followers; neighbours' positions).",
-            status=verdict(q14 and not dq14),
-            paper_value="neighbours' velocities not listed",
-            reproduced_value={
-                "tau_i_depends_on_neighbour_q": q14,
-                "tau_i_depends_on_neighbour_dq": dq14,
-            },
-            readings=(
-                Reading("listed signals only", bool(not dq14), verdict(not dq14)),
-                Reading("listed signals + neighbours' velocities", True, verdict(q14)),
-            ),
-            evidence=(f"{TC}::test_eq14_needs_neighbour_velocities",),
-            notes="Y_i is evaluated at dv_i* = q̈0 - c1[Σ_j a_ij(q̇_i - q̇_j) + b_i0(q̇_i - q̇0)]. "
-            "Perturbing a neighbour's q̇ changes τ_i under law (14): "
-            f"{dq14}; under law (3): {dq3}.",
-        )
+
+    return Claim(
+        id="eq14-information-pattern",
+        paper_ref="Sect. 3.2, eq. (14) with v_i* and the regressor Y_i(q_i, dq_i, v_i*, dv_i*)",
+        statement="Law (14) can be computed from the signals Sect. 3.2 lists (leader q̇0, q̈0; "
+        "q0 at pinned followers; neighbours' positions).",
+        status=verdict(q14 and not dq14),
+        paper_value="neighbours' velocities not listed",
+        reproduced_value={
+            "tau_i_depends_on_neighbour_q": q14,
+            "tau_i_depends_on_neighbour_dq": dq14,
+        },
+        readings=(
+            Reading("listed signals only", bool(not dq14), verdict(not dq14)),
+            Reading("listed signals + neighbours' velocities", True, verdict(q14)),
+        ),
+        evidence=(f"{TC}::test_eq14_needs_neighbour_velocities",),
+        notes="Y_i is evaluated at dv_i* = q̈0 - c1[Σ_j a_ij(q̇_i - q̇_j) + b_i0(q̇_i - q̇0)]. "
+        "Perturbing a neighbour's q̇ changes τ_i under law (14): "
+        f"{dq14}; under law (3): {dq3}.",
     )
 
-    for law_name, label in (("eq3", "Law (3)"), ("eq14", "Law (14)")):
-        graph = (example1() if law_name == "eq3" else example2()).network.graph
-        pinned = [int(i) for i in np.flatnonzero(np.asarray(graph.pinning) > 0)]
-        using = {sig: agents_using_leader(law_name, sig) for sig in ("q0", "dq0", "ddq0")}
-        every = list(range(len(graph.pinning)))
-        out.append(
-            Claim(
-                id=f"remark3-{law_name}-leader-position-pinned-only",
-                paper_ref="Remark 3; Sect. 3.2 (before v_i*); Abstract",
-                statement=f"{label} needs the leader's position q0 only at the followers with "
-                "b_i0 > 0, while q̇0 and q̈0 are used by every follower.",
-                status=verdict(using["q0"] == pinned and using["dq0"] == every),
-                paper_value={"q0 at": "a subgroup (b_i0 > 0)", "dq0, ddq0 at": "every follower"},
-                reproduced_value={
-                    "pinned (b_i0 > 0)": [i + 1 for i in pinned],
-                    **{f"tau_i depends on {k}": [i + 1 for i in v] for k, v in using.items()},
-                },
-                evidence=(f"{TC}::test_leader_position_used_only_by_pinned_agents",),
-                notes="Decided by perturbing q0, q̇0, q̈0 in the implemented law (compact form "
-                "(H ⊗ I)ξ) at a random state; agents numbered 1..N.",
-            )
-        )
 
-    # -- Example 2 ------------------------------------------------------------------------
-    r2 = run_example2()
+def _remark3_claim(law_name: str, label: str) -> Claim:
+    """Remark 3: q0 only at the pinned followers, q̇0 and q̈0 at every follower."""
+    graph = (example1() if law_name == "eq3" else example2()).network.graph
+    pinned = [int(i) for i in np.flatnonzero(np.asarray(graph.pinning) > 0)]
+    using = {sig: agents_using_leader(law_name, sig) for sig in ("q0", "dq0", "ddq0")}
+    every = list(range(len(graph.pinning)))
+    return Claim(
+        id=f"remark3-{law_name}-leader-position-pinned-only",
+        paper_ref="Remark 3; Sect. 3.2 (before v_i*); Abstract",
+        statement=f"{label} needs the leader's position q0 only at the followers with "
+        "b_i0 > 0, while q̇0 and q̈0 are used by every follower.",
+        status=verdict(using["q0"] == pinned and using["dq0"] == every),
+        paper_value={"q0 at": "a subgroup (b_i0 > 0)", "dq0, ddq0 at": "every follower"},
+        reproduced_value={
+            "pinned (b_i0 > 0)": [i + 1 for i in pinned],
+            **{f"tau_i depends on {k}": [i + 1 for i in v] for k, v in using.items()},
+        },
+        evidence=(f"{TC}::test_leader_position_used_only_by_pinned_agents",),
+        notes="Decided by perturbing q0, q̇0, q̈0 in the implemented law (compact form "
+        "(H ⊗ I)ξ) at a random state; agents numbered 1..N.",
+    )
+
+
+@cache
+def _ex2() -> dict:
+    """Example 2's run, its 3x longer run and the Lyapunov function (eq. (20)) along the run."""
+    prefetch()  # cold cache: the other runs of the ledger start in the background
+
+    r2 = paper_run("example2")
     s2 = tracking_summary(r2)
-    s2_long = tracking_summary(run_example2(horizon=LONG_HORIZON_EX2))
+    s2_long = tracking_summary(paper_run("example2", horizon=LONG_HORIZON_EX2))
     ex2 = example2()
     vt = lyapunov_theorem2_terms(
         r2,
@@ -798,49 +849,71 @@ def claims() -> list[Claim]:
     theta_share_end = _r(vt.parameter_share[-1])
     theta_share_late = _r(vt.parameter_share[half:].mean())
     long_over_short = _r(s2_long["residual_q_max"] / s2["residual_q_max"])
-    out.append(
-        Claim(
-            id="ex2-eq14-tracking",
-            paper_ref="Sect. 4, Example 2, Theorem 2, Figs. 6-7",
-            statement="Under law (14)+(15), all four followers' joint angles and velocities "
-            "converge to the leader's (Figs. 6-7).",
-            status=_track_status(s2),
-            paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
-            reproduced_value={
-                **s2,
-                "long_run": s2_long,
-                "V_start": _r(V[0]),
-                "V_end": _r(V[-1]),
-                "V_nonincreasing": v_monotone,
-                "V_rate_second_half": _r(late_rate),
-                "V_share_theta_tilde_end": theta_share_end,
-                "V_share_theta_tilde_second_half_mean": theta_share_late,
-                "residual_q_long_over_horizon": long_over_short,
-            },
-            evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
-            notes=(
-                f"Adaptive DOP853, rtol/atol as in paper_repro.examples, horizon {HORIZON_EX2:g} s "
-                f"(Fig. 8). Residual max|q_i - q0| {s2['residual_q_max']:g} rad, max|dq_i - dq0| "
-                f"{s2['residual_dq_max']:g} rad/s over the last 10 % "
-                f"({s2['residual_relative_to_leader_amplitude']:g} of the leader's amplitude); "
-                "settling: "
-                + ", ".join(_settle_text(k, v) for k, v in s2["settling_times_worst"].items())
-                + ". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) goes from "
-                f"{_r(V[0]):g} to {_r(V[-1]):g}; nonincreasing (steps ≤ {V_INCREASE_TOL:g} V(0)): "
-                f"{v_monotone}; mean rate in the second half {_r(late_rate):g} per s. The "
-                f"parameter-error term (c2/2)Θ̃ᵀΓ⁻¹Θ̃ holds a share {theta_share_end:g} of V at "
-                f"the end (mean {theta_share_late:g} over the second half). In a run three times "
-                f"as long ({_r(s2_long['horizon']):g} s) the residual is "
-                f"{s2_long['residual_q_max']:g} rad / {s2_long['residual_dq_max']:g} rad/s, "
-                f"{long_over_short:g} times the residual position error at {HORIZON_EX2:g} s "
-                "(settling: "
-                + ", ".join(_settle_text(k, v) for k, v in s2_long["settling_times_worst"].items())
-                + ")."
-            ),
-        )
+    return {
+        "r2": r2,
+        "s2": s2,
+        "s2_long": s2_long,
+        "V": V,
+        "v_monotone": v_monotone,
+        "late_rate": late_rate,
+        "theta_share_end": theta_share_end,
+        "theta_share_late": theta_share_late,
+        "long_over_short": long_over_short,
+    }
+
+
+def _ex2_tracking_claim() -> Claim:
+    """Figs. 6-7, Theorem 2: the followers track the leader under law (14)+(15)."""
+    e = _ex2()
+    s2, s2_long, V, v_monotone = e["s2"], e["s2_long"], e["V"], e["v_monotone"]
+    late_rate, theta_share_end = e["late_rate"], e["theta_share_end"]
+    theta_share_late, long_over_short = e["theta_share_late"], e["long_over_short"]
+
+    return Claim(
+        id="ex2-eq14-tracking",
+        paper_ref="Sect. 4, Example 2, Theorem 2, Figs. 6-7",
+        statement="Under law (14)+(15), all four followers' joint angles and velocities "
+        "converge to the leader's (Figs. 6-7).",
+        status=_track_status(s2),
+        paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
+        reproduced_value={
+            **s2,
+            "long_run": s2_long,
+            "V_start": _r(V[0]),
+            "V_end": _r(V[-1]),
+            "V_nonincreasing": v_monotone,
+            "V_rate_second_half": _r(late_rate),
+            "V_share_theta_tilde_end": theta_share_end,
+            "V_share_theta_tilde_second_half_mean": theta_share_late,
+            "residual_q_long_over_horizon": long_over_short,
+        },
+        evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
+        notes=(
+            f"Adaptive DOP853, rtol/atol as in paper_repro.examples, horizon {HORIZON_EX2:g} s "
+            f"(Fig. 8). Residual max|q_i - q0| {s2['residual_q_max']:g} rad, max|dq_i - dq0| "
+            f"{s2['residual_dq_max']:g} rad/s over the last 10 % "
+            f"({s2['residual_relative_to_leader_amplitude']:g} of the leader's amplitude); "
+            "settling: "
+            + ", ".join(_settle_text(k, v) for k, v in s2["settling_times_worst"].items())
+            + ". The Lyapunov function (eq. (20) with c2 also on the Θ̃ term) goes from "
+            f"{_r(V[0]):g} to {_r(V[-1]):g}; nonincreasing (steps ≤ {V_INCREASE_TOL:g} V(0)): "
+            f"{v_monotone}; mean rate in the second half {_r(late_rate):g} per s. The "
+            f"parameter-error term (c2/2)Θ̃ᵀΓ⁻¹Θ̃ holds a share {theta_share_end:g} of V at "
+            f"the end (mean {theta_share_late:g} over the second half). In a run three times "
+            f"as long ({_r(s2_long['horizon']):g} s) the residual is "
+            f"{s2_long['residual_q_max']:g} rad / {s2_long['residual_dq_max']:g} rad/s, "
+            f"{long_over_short:g} times the residual position error at {HORIZON_EX2:g} s "
+            "(settling: "
+            + ", ".join(_settle_text(k, v) for k, v in s2_long["settling_times_worst"].items())
+            + ")."
+        ),
     )
 
-    # -- Fig. 8 ---------------------------------------------------------------------------
+
+def _fig8_claim() -> Claim:
+    """Fig. 8: the late phase portraits lie on the leader's orbit."""
+    r2 = _ex2()["r2"]
+
     lo, hi = FIG8_WINDOWS["late"]
     w = (r2.t >= lo) & (r2.t <= hi)
     err_late = float(np.max(np.abs(r2.position_error[w])))
@@ -853,40 +926,61 @@ def claims() -> list[Claim]:
     semi_dq = np.abs(np.asarray(lead2.amp, float) * np.asarray(lead2.freq, float))
     # with equal scaling of the q and q̇ axes the orbit is a circle iff the semi-axes agree
     circular = [bool(np.isclose(a, b, rtol=1e-9)) for a, b in zip(semi_q, semi_dq, strict=True)]
-    out.append(
-        Claim(
-            id="fig8-phase-portraits",
-            paper_ref="Sect. 4, Example 2, Fig. 8 (t in [2.25, 80] s; purple t in [67.5, 80] s)",
-            statement="On t in [67.5, 80] s every follower's (q_ij, dq_ij) portrait lies on the "
-            "leader's closed orbit.",
-            status=fig8_status,
-            paper_value="purple circular portraits for t in [67.5, 80] s",
-            reproduced_value={
-                "max_q_error": _r(err_late),
-                "max_dq_error": _r(derr_late),
-                "relative_to_leader_amplitude": _r(rel_late),
-                "leader_semi_axes_q_rad": [_r(v) for v in semi_q],
-                "leader_semi_axes_dq_rad_s": [_r(v) for v in semi_dq],
-                "leader_orbit_circular": circular,
-            },
-            evidence=(NB2,),
-            notes=(
-                "The leader's orbit in the (q_j, q̇_j) plane has semi-axes "
-                + ", ".join(
-                    f"{_r(a):g} rad x {_r(b):g} rad/s (joint {j + 1}, circle at equal axis "
-                    f"scaling: {c})"
-                    for j, (a, b, c) in enumerate(zip(semi_q, semi_dq, circular, strict=True))
-                )
-                + f". Largest follower deviation on [{lo:g}, {hi:g}] s: {_r(err_late):g} rad, "
-                f"{_r(derr_late):g} rad/s ({_r(rel_late):g} of the leader's amplitude; "
-                f"≤ {STRICT_REL:g} reproduces, ≤ {QUALITATIVE_REL:g} reproduces qualitatively): "
-                f"{fig8_status}."
-            ),
-        )
+    return Claim(
+        id="fig8-phase-portraits",
+        paper_ref="Sect. 4, Example 2, Fig. 8 (t in [2.25, 80] s; purple t in [67.5, 80] s)",
+        statement="On t in [67.5, 80] s every follower's (q_ij, dq_ij) portrait lies on the "
+        "leader's closed orbit.",
+        status=fig8_status,
+        paper_value="purple circular portraits for t in [67.5, 80] s",
+        reproduced_value={
+            "max_q_error": _r(err_late),
+            "max_dq_error": _r(derr_late),
+            "relative_to_leader_amplitude": _r(rel_late),
+            "leader_semi_axes_q_rad": [_r(v) for v in semi_q],
+            "leader_semi_axes_dq_rad_s": [_r(v) for v in semi_dq],
+            "leader_orbit_circular": circular,
+        },
+        evidence=(NB2,),
+        notes=(
+            "The leader's orbit in the (q_j, q̇_j) plane has semi-axes "
+            + ", ".join(
+                f"{_r(a):g} rad x {_r(b):g} rad/s (joint {j + 1}, circle at equal axis "
+                f"scaling: {c})"
+                for j, (a, b, c) in enumerate(zip(semi_q, semi_dq, circular, strict=True))
+            )
+            + f". Largest follower deviation on [{lo:g}, {hi:g}] s: {_r(err_late):g} rad, "
+            f"{_r(derr_late):g} rad/s ({_r(rel_late):g} of the leader's amplitude; "
+            f"≤ {STRICT_REL:g} reproduces, ≤ {QUALITATIVE_REL:g} reproduces qualitatively): "
+            f"{fig8_status}."
+        ),
     )
-    out.append(_fhat0_claim(r3))
-    out += _interval_claims()
-    return out
+
+
+#: The two laws of the Remark 3 claims: law name, label.
+_REMARK3_LAWS = (("eq3", "Law (3)"), ("eq14", "Law (14)"))
+
+
+@cache
+def claims() -> list[Claim]:
+    """All simulation claims (Figs. 2-8, Remark 2, the unspecified choices), one function each."""
+    return [
+        *(_ex1_tracking_claim(*spec) for spec in _EX1_TRACKING),
+        _chattering_claim(),
+        _k3_claim(),
+        _sampling_claim(),
+        _horizon_claim(),
+        _printed_coupling_claim(),
+        _eq9_claim(),
+        _gain_reading_claim(),
+        _neighbour_positions_claim(),
+        _eq14_information_claim(),
+        *(_remark3_claim(*spec) for spec in _REMARK3_LAWS),
+        _ex2_tracking_claim(),
+        _fig8_claim(),
+        _fhat0_claim(_ex1()["r3"]),
+        *_interval_claims(),
+    ]
 
 
 def tracking_table(results: dict[str, SimulationResult]) -> str:

@@ -10,12 +10,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from lagproof.plotting_sim import write_tracking_figure
-from paper_repro.examples import run_example1_batch
+from paper_repro.runs import paper_run, prefetch
 
 STEM = "fig2_ex1_angles"
 
 
 def make(outdir: Path) -> list[Path]:
     """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
-    r = run_example1_batch()[("eq3", "base")]
+    prefetch()  # cold cache: the other runs start in the background
+    r = paper_run("example1_batch")[("eq3", "base")]
     return write_tracking_figure(r, "q", outdir, STEM, "Fig. 2: joint angles, law (3), Example 1")

@@ -19,7 +19,7 @@ from lagproof.plotting_sim import (
     tracking_columns,
     write_csv,
 )
-from paper_repro.examples import run_example1_batch
+from paper_repro.runs import paper_run, prefetch
 
 STEM = "fig4_ex1_sgn_velocities"
 ZOOM_SPAN = 0.5
@@ -27,7 +27,8 @@ ZOOM_SPAN = 0.5
 
 def make(outdir: Path) -> list[Path]:
     """Write the figure (PNG, PDF), the torque zoom and their data (CSV) into ``outdir``."""
-    batch = run_example1_batch()
+    prefetch()  # cold cache: the other runs start in the background
+    batch = paper_run("example1_batch")
     r12, r3 = batch[("eq12", "base")], batch[("eq3", "base")]
     fig = plot_tracking(r12, "dq", title="Fig. 4: joint velocities, law (12), Example 1")
     paths = save_figure(fig, outdir, STEM)

@@ -9,14 +9,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from lagproof.plotting_sim import write_tracking_figure
-from paper_repro.examples import run_example2
+from paper_repro.runs import paper_run, prefetch
 
 STEM = "fig7_ex2_velocities"
 
 
 def make(outdir: Path) -> list[Path]:
     """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
-    r = run_example2()
+    prefetch()  # cold cache: the other runs start in the background
+    r = paper_run("example2")
     return write_tracking_figure(
         r, "dq", outdir, STEM, "Fig. 7: joint velocities, law (14), Example 2"
     )

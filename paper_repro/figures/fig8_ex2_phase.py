@@ -11,7 +11,7 @@ from pathlib import Path
 
 from lagproof.plotting_sim import decimate_indices, plot_phase_portraits, save_figure, write_csv
 from paper_repro.data import FIG8_WINDOWS
-from paper_repro.examples import run_example2
+from paper_repro.runs import paper_run, prefetch
 
 STEM = "fig8_ex2_phase"
 DT = None  # every stored sample (0.01 s): the early transient oscillates too fast for 0.04 s
@@ -19,7 +19,8 @@ DT = None  # every stored sample (0.01 s): the early transient oscillates too fa
 
 def make(outdir: Path) -> list[Path]:
     """Write the figure (PNG, PDF) and its data (CSV) into ``outdir``."""
-    r = run_example2()
+    prefetch()  # cold cache: the other runs start in the background
+    r = paper_run("example2")
     fig = plot_phase_portraits(r, FIG8_WINDOWS, dt=DT)
     paths = save_figure(fig, outdir, STEM)
     lo, hi = FIG8_WINDOWS["full"]
