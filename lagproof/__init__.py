@@ -11,6 +11,7 @@ The names below are the stable public API; everything else is reachable through
 its module.
 """
 
+from lagproof.cache import SimulationCache, UncacheableInput
 from lagproof.certify import (
     Certificate,
     CertificationResult,
@@ -45,8 +46,12 @@ from lagproof.properties import (
     check_property3,
 )
 from lagproof.simulate import (
+    AdaptiveSettings,
     InitialState,
     Network,
+    SampledSettings,
+    SimulationBudget,
+    SimulationBudgetExceeded,
     SimulationDiverged,
     SimulationResult,
     SinusoidDisturbance,
@@ -57,6 +62,7 @@ from lagproof.symbolic import compare_matrices, trig_is_zero
 __version__ = "0.1.0"
 
 __all__ = [
+    "AdaptiveSettings",
     "ArmParameters",
     "Certificate",
     "CertificationResult",
@@ -78,11 +84,16 @@ __all__ = [
     "PlanarArm",
     "PropertyResult",
     "Regressor",
+    "SampledSettings",
+    "SimulationBudget",
+    "SimulationBudgetExceeded",
+    "SimulationCache",
     "SimulationDiverged",
     "SimulationResult",
     "SinusoidDisturbance",
     "SinusoidLeader",
     "ThresholdResult",
+    "UncacheableInput",
     "__version__",
     "alternative_coriolis",
     "certify",

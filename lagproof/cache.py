@@ -563,9 +563,7 @@ class SimulationCache:
             self.stats.disk_hits += 1
         else:
             self.stats.misses += 1
-            result = _freeze(
-                _simulate_uncached(network, law, leader, initial, t_final, **kwargs)
-            )
+            result = _freeze(_simulate_uncached(network, law, leader, initial, t_final, **kwargs))
             if self.disk:
                 self.store(key, result, doc)
         if self.memory:

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from lagproof._checks import real_array, real_scalar
+
 __all__ = [
     "ChatteringIndex",
     "LyapunovTerms",
@@ -31,9 +33,14 @@ __all__ = [
 ]
 
 
+def _float_array(name: str, v: Any) -> np.ndarray:
+    # no copy for the float arrays of a SimulationResult; anything else is checked
+    return v if isinstance(v, np.ndarray) and v.dtype == np.float64 else real_array(name, v)
+
+
 def _check_series(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    t = np.asarray(t, dtype=float)
-    x = np.asarray(x, dtype=float)
+    t = _float_array("t", t)
+    x = _float_array("signal", x)
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"t must be 1-D with at least 2 samples, got shape {t.shape}")
     if x.shape[0] != t.size:
@@ -79,8 +86,7 @@ def settling_time(t: np.ndarray, err: np.ndarray, threshold: float) -> Settling:
         Positive bound.
     """
     t, err = _check_series(t, err)
-    if not (np.isfinite(threshold) and threshold > 0):
-        raise ValueError(f"threshold must be positive and finite, got {threshold}")
+    threshold = real_scalar("threshold", threshold, positive=True)
     above = np.abs(err) >= threshold
     # index of the last sample above the threshold, per component
     rev = above[::-1]
@@ -127,6 +133,7 @@ def residual_error(t: np.ndarray, err: np.ndarray, fraction: float = 0.1) -> Res
     fraction : float in (0, 1]
     """
     t, err = _check_series(t, err)
+    fraction = real_scalar("fraction", fraction)
     if not (0 < fraction <= 1):
         raise ValueError(f"fraction must be in (0, 1], got {fraction}")
     t_start = t[-1] - fraction * (t[-1] - t[0])
@@ -180,7 +187,8 @@ def chattering_index(t: np.ndarray, x: np.ndarray, f_cut: float = 5.0) -> Chatte
     h = float(np.mean(dt))
     if np.max(np.abs(dt - h)) > 1e-6 * h:
         raise ValueError("chattering_index needs uniformly sampled t")
-    if not (np.isfinite(f_cut) and 0 < f_cut < 0.5 / h):
+    f_cut = real_scalar("f_cut", f_cut)
+    if not (0 < f_cut < 0.5 / h):
         raise ValueError(f"f_cut must be in (0, Nyquist = {0.5 / h:g} Hz), got {f_cut}")
     span = float(t[-1] - t[0])
     tv = np.abs(np.diff(x, axis=0)).sum(axis=0) / span
@@ -251,6 +259,9 @@ def lyapunov_theorem2_terms(
         Scalar ``Γ_i = Gamma · I``.
     """
     P = np.asarray(P, dtype=float)
+    c1 = real_scalar("c1", c1, positive=True)
+    c2 = real_scalar("c2", c2, positive=True)
+    Gamma = real_scalar("Gamma", Gamma, positive=True)
     xi = result.position_error  # (T, N, n)
     graph, fast = network.graph, network.fast
     theta = np.asarray(network.plant.theta, dtype=float)

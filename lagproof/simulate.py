@@ -41,7 +41,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from lagproof._checks import positive_int, real_scalar
+from lagproof._checks import positive_int, real_array, real_scalar
 from lagproof.controllers import ControlLaw, GraphArrays, PlantTerms, solve_batched
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import Leader, LeaderSignals
@@ -196,10 +196,13 @@ class SinusoidDisturbance:
     def __post_init__(self) -> None:
         if not isinstance(self.N, int | np.integer) or self.N < 1:
             raise ValueError(f"N must be a positive integer, got {self.N!r}")
-        n = len(self.amp)
-        for name in ("freq", "phase_per_agent", "kind"):
-            if len(getattr(self, name)) != n:
+        real_scalar("scale", self.scale)
+        n = len(real_array("amp", self.amp).reshape(-1))
+        for name in ("freq", "phase_per_agent"):
+            if real_array(name, getattr(self, name)).reshape(-1).shape != (n,):
                 raise ValueError(f"{name} must have length {n} like amp")
+        if isinstance(self.kind, str) or len(self.kind) != n:
+            raise ValueError(f"kind must be a sequence of length {n} like amp, got {self.kind!r}")
         if any(k not in ("sin", "cos") for k in self.kind):
             raise ValueError(f"kind entries must be 'sin' or 'cos', got {self.kind}")
         vals = np.array([self.scale, *self.amp, *self.freq, *self.phase_per_agent], float)
