@@ -16,6 +16,7 @@ from lagproof.controllers import (
     Eq14Gains,
     Eq14Law,
     GraphArrays,
+    solve_batched,
 )
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
@@ -279,6 +280,34 @@ def test_eq3_gains_validation(bad):
     kw = {"K1": 0.1, "K2": 0.1, "K3": 0.1, "beta": 1.0, "gamma": 0.8, **bad}
     with pytest.raises(ValueError, match=next(iter(bad))):
         Eq3Gains(**kw)
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [{"gamma": "0.8"}, {"gamma": None}, {"K1": None}, {"K3": "0.5"}, {"beta": ["a", "b"]}],
+)
+def test_eq3_gains_reject_non_numbers_naming_them(bad):
+    kw = {"K1": 0.1, "K2": 0.1, "K3": 0.1, "beta": 1.0, "gamma": 0.8, **bad}
+    with pytest.raises(TypeError, match=next(iter(bad))):
+        Eq3Gains(**kw)
+
+
+@pytest.mark.parametrize("bad", [{"c1": "0.73"}, {"c1": None}, {"c2": "1"}, {"Gamma": "8.5"}])
+def test_eq14_gains_reject_non_numbers_naming_them(bad):
+    kw = {"c1": 0.73, "Gamma": 8.5, **bad}
+    with pytest.raises(TypeError, match=next(iter(bad))):
+        Eq14Gains(**kw)
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_solve_batched_matches_lapack(n):
+    rng = np.random.default_rng(n)
+    A = rng.normal(size=(7, n, n))
+    M = A @ np.swapaxes(A, -1, -2) + n * np.eye(n)  # stacked SPD, like inertia matrices
+    b = rng.normal(size=(7, n))
+    x = solve_batched(M, b)
+    np.testing.assert_allclose(np.einsum("kij,kj->ki", M, x), b, atol=1e-12)
+    np.testing.assert_allclose(x, np.linalg.solve(M, b[..., None])[..., 0], atol=1e-12)
 
 
 def test_gain_shape_check():

@@ -15,7 +15,8 @@ from lagproof.metrics import (
     settling_time,
 )
 from paper_repro.data import EXAMPLE2
-from paper_repro.examples import example2, run_example2
+from paper_repro.examples import example2
+from paper_repro.runs import paper_run
 
 DT = 1e-3
 
@@ -83,7 +84,7 @@ V_INCREASE_TOL = 1e-6
 
 def test_lyapunov_theorem2_nonincreasing_on_example2():
     """Along law (14)+(15) the (c2-weighted) eq. (20) function must not increase."""
-    r = run_example2(horizon=6.0)
+    r = paper_run("example2", horizon=6.0)
     s = example2()
     args = (
         r,

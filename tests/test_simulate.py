@@ -7,19 +7,25 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lagproof.controllers import ControlLaw, InformationUse
+from lagproof.controllers import ControlLaw, Eq14Gains, Eq14Law, InformationUse
 from lagproof.leaders import FunctionLeader, SinusoidLeader
 from lagproof.simulate import (
+    AdaptiveSettings,
     FastPlant,
     InitialState,
     Network,
+    SampledSettings,
+    SimulationBudget,
+    SimulationBudgetExceeded,
     SimulationDiverged,
     SimulationFailed,
     SinusoidDisturbance,
     simulate,
+    simulation_settings,
 )
 from paper_repro.data import EXAMPLE1, EXAMPLE2
-from paper_repro.examples import example1, example2, run_example1, run_example2
+from paper_repro.examples import example1, example2
+from paper_repro.runs import paper_run
 
 #: Agreement of two integrations of the same smooth trajectory.
 SAME_TRAJECTORY = 1e-9
@@ -113,7 +119,7 @@ def test_fast_plant_matches_numeric_arm():
 
 def test_example1_short_run_reduces_error():
     for law in ("eq3", "eq12"):
-        r = run_example1(law, horizon=5.0)
+        r = paper_run("example1", law=law, horizon=5.0)
         e = np.abs(r.position_error).max(axis=(1, 2))
         ev = np.abs(r.velocity_error).max(axis=(1, 2))
         assert e[-1] < 0.6 * e[0]
@@ -123,7 +129,7 @@ def test_example1_short_run_reduces_error():
 
 
 def test_example2_short_run_reduces_error():
-    r = run_example2(horizon=6.0)
+    r = paper_run("example2", horizon=6.0)
     e = np.abs(r.position_error).max(axis=(1, 2))
     assert e[-1] < 0.5 * e[0]
     assert r.mode == "adaptive" and r.rtol == 1e-8 and r.method == "DOP853"
@@ -239,8 +245,103 @@ def test_blow_up_names_time_and_agent(mode):
 
 def test_eval_budget_raises():
     s = example2()
-    with pytest.raises(SimulationFailed, match="max_evals"):
+    with pytest.raises(SimulationFailed, match="max_evals") as info:
         simulate(s.network, s.law, s.leader, s.initial, 5.0, max_evals=50)
+    err = info.value
+    assert isinstance(err, SimulationBudgetExceeded) and err.budget == "max_evals"
+    assert err.nfev == 51 and 0 <= err.t < 5.0 and err.t_final == 5.0
+
+
+def test_stiff_law14_run_stops_at_its_budget():
+    """A stiff law (14) (c1 = 50: 2e4 evaluations reach only t = 0.02 s) makes DOP853
+    crawl; the budget stops it with a clear error instead of running for many minutes."""
+    s = example2()
+    stiff = Eq14Law(Eq14Gains(c1=50.0, Gamma=8.5))
+    with pytest.raises(SimulationBudgetExceeded, match="raise max_evals") as info:
+        simulate(s.network, stiff, s.leader, s.initial, 80.0, max_evals=3000)
+    assert info.value.t < 1.0  # it had barely started
+    with pytest.raises(SimulationBudgetExceeded, match="max_wall_time") as info:
+        simulate(s.network, stiff, s.leader, s.initial, 80.0, max_wall_time=0.2)
+    assert info.value.budget == "max_wall_time" and info.value.elapsed >= 0.2
+
+
+def test_sampled_run_over_budget_is_refused_up_front():
+    s = example1()
+    with pytest.raises(SimulationBudgetExceeded, match="needs 4000 plant evaluations") as info:
+        simulate(s.network, s.law, s.leader, s.initial, 1.0, max_evals=3999)
+    assert info.value.needed == 4000 and info.value.nfev == 0
+    r = simulate(s.network, s.law, s.leader, s.initial, 0.01, max_evals=40)
+    assert r.nfev == 40
+    with pytest.raises(ValueError, match="max_evals must be a positive integer"):
+        SimulationBudget(max_evals=0)
+    with pytest.raises(TypeError, match="max_wall_time"):
+        SimulationBudget(max_wall_time="1 min")
+
+
+def test_settings_are_validated_and_normalised():
+    s = example1()
+    with pytest.raises(ValueError, match="whole number"):
+        SampledSettings(t_final=1.0005, sample_period=7e-4)
+    with pytest.raises(ValueError, match="hold"):
+        SampledSettings(t_final=1.0, hold=(1, 0))
+    with pytest.raises(TypeError, match="substeps"):
+        SampledSettings(t_final=1.0, substeps=1.5)
+    with pytest.raises(TypeError, match="method"):
+        AdaptiveSettings(t_final=1.0, method=None)
+    with pytest.raises(ValueError, match="t_final > t_start"):
+        AdaptiveSettings(t_final=1.0, t_start=2.0)
+    a = simulation_settings(s.law, 1.0, mode="adaptive", sample_period=5e-3)
+    assert a == AdaptiveSettings(t_final=1.0)  # sampled-mode settings are dropped
+    b = simulation_settings(s.law, 1, hold=np.array([1, 2, 1, 1]))  # law (3): sampled
+    assert b == SampledSettings(t_final=1.0, hold=(1, 2, 1, 1)) and b.n_evals == 4000
+    assert AdaptiveSettings(t_final=0.05).t_eval.size == 6
+    with pytest.raises(ValueError, match="mode"):
+        simulation_settings(s.law, 1.0, mode="euler")
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"t_final": "10"}, "t_final"),
+        ({"t_final": None}, "t_final"),
+        ({"t_start": "0"}, "t_start"),
+        ({"rtol": "1e-8"}, "rtol"),
+        ({"atol": None}, "atol"),
+        ({"output_dt": "0.01"}, "output_dt"),
+        ({"state_bound": [1e6]}, "state_bound"),
+        ({"max_evals": 1e6}, "max_evals"),
+        ({"max_step": "inf"}, "max_step"),
+    ],
+)
+def test_non_numeric_settings_name_the_parameter(kw, name):
+    s = example2()
+    kw = {"t_final": 1.0, **kw}
+    t_final = kw.pop("t_final")
+    with pytest.raises(TypeError, match=name):
+        simulate(s.network, s.law, s.leader, s.initial, t_final, mode="adaptive", **kw)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [({"sample_period": "1e-3"}, "sample_period"), ({"fine_window": "5"}, "fine_window")],
+)
+def test_non_numeric_sampled_settings_name_the_parameter(kw, name):
+    s = example1()
+    with pytest.raises(TypeError, match=name):
+        simulate(s.network, s.law, s.leader, s.initial, 1.0, **kw)
+
+
+def test_non_numeric_leader_and_disturbance_name_the_parameter():
+    with pytest.raises(TypeError, match="amp"):
+        SinusoidLeader(amp="0.2", freq=[1.0])
+    with pytest.raises(TypeError, match="freq"):
+        SinusoidLeader(amp=[0.2], freq=[None])
+    with pytest.raises(TypeError, match="fd_step"):
+        FunctionLeader(n=1, q0=lambda t: np.zeros(1), fd_step="1e-4")
+    with pytest.raises(TypeError, match="scale"):
+        SinusoidDisturbance(2, "0.6", (1.0,), (1.0,), (0.0,), ("sin",))
+    with pytest.raises(TypeError, match="amp"):
+        SinusoidDisturbance(2, 0.6, ("1",), (1.0,), (0.0,), ("sin",))
 
 
 def test_bad_inputs():
@@ -270,7 +371,7 @@ def test_adaptive_mode_converges_with_tolerance():
     """Example 2 at rtol 1e-6 and at the ledger's 1e-8 agree: the integrator is resolved."""
     s = example2()
     a = simulate(s.network, s.law, s.leader, s.initial, 3.0, rtol=1e-6, atol=1e-8)
-    b = run_example2(horizon=3.0)
+    b = paper_run("example2", horizon=3.0)
     assert np.max(np.abs(a.q - b.q)) < 1e-4
     assert np.max(np.abs(a.q - b.q)) > 0  # two genuinely different integrations
 
