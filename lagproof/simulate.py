@@ -242,6 +242,11 @@ class SinusoidDisturbance:
         return self._gain * np.sin(self._freq * t + self._phase)
 
 
+#: Lambdified plant functions per arm object: ``id(arm) -> (arm, terms_fn, y_fn)`` (the arm
+#: is kept so that its id cannot be reused by another object).
+_LAMBDIFIED: dict[int, tuple[Any, Callable[..., Any], Callable[..., Any]]] = {}
+
+
 class FastPlant:
     """Fused vectorised numerics of a ``lagproof`` :class:`~lagproof.dynamics.NumericArm`.
 
@@ -274,16 +279,21 @@ class FastPlant:
             self._build(arm)
 
     def _build(self, arm: Any) -> None:
-        reg = arm.regressor()
-        n = self.n
-        dq = sp.Matrix(arm.dq)
-        g = arm.parameters["g"]
-        exprs = [*reg.M_theta, *(reg.C_theta * dq), *reg.G_theta]
-        args = (*arm.q, *arm.dq, *reg.theta_symbols, g)
-        self._terms_fn = sp.lambdify(args, exprs, modules="numpy", cse=True)
-        yargs = (*arm.q, *arm.dq, *reg.xi, *reg.dxi, *reg.theta_symbols, g)
-        self._y_fn = sp.lambdify(yargs, list(reg.Y), modules="numpy", cse=True)
-        self._n_terms = n * n + 2 * n
+        # one lambdify per arm object (models.planar_arm caches arms): building a network
+        # (e.g. the 14 stacked set-ups of a batch) then costs no symbolic work
+        entry = _LAMBDIFIED.get(id(arm))
+        if entry is None or entry[0] is not arm:
+            reg = arm.regressor()
+            dq = sp.Matrix(arm.dq)
+            g = arm.parameters["g"]
+            exprs = [*reg.M_theta, *(reg.C_theta * dq), *reg.G_theta]
+            args = (*arm.q, *arm.dq, *reg.theta_symbols, g)
+            terms_fn = sp.lambdify(args, exprs, modules="numpy", cse=True)
+            yargs = (*arm.q, *arm.dq, *reg.xi, *reg.dxi, *reg.theta_symbols, g)
+            y_fn = sp.lambdify(yargs, list(reg.Y), modules="numpy", cse=True)
+            entry = _LAMBDIFIED[id(arm)] = (arm, terms_fn, y_fn)
+        self._terms_fn, self._y_fn = entry[1], entry[2]
+        self._n_terms = self.n * self.n + 2 * self.n
 
     def _fill(self, vals: list, width: int) -> np.ndarray:
         out = np.empty((self.N, width))
