@@ -7,16 +7,21 @@ the vectorised engine against a straightforward per-agent-loop right-hand side
 fixed-step RK4 loop over the full closed loop (law evaluated at every stage).
 
 Horizons are short for the big networks so that the run stays bounded (about a
-minute on 2 cores).  Run: ``.venv/bin/python benchmarks/bench_simulate.py``.
+minute on 2 cores).  Finally the run cache (:mod:`lagproof.cache`): a 10 s run of
+law (14) computed, then served from the in-process memo and from disk (key
+computation, NPZ load and digest check included).
+Run: ``.venv/bin/python benchmarks/bench_simulate.py``.
 """
 
 from __future__ import annotations
 
+import tempfile
 import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from lagproof.cache import SimulationCache
 from lagproof.controllers import Eq3Gains, Eq3Law, Eq14Gains, Eq14Law, GraphArrays
 from lagproof.dynamics import ArmParameters
 from lagproof.graphs import random_leader_graph
@@ -165,6 +170,20 @@ def main() -> None:
         print(
             f"| {N} | {K} | {t_eng / K * 1e6:.0f} | {t_rk4 / K * 1e6:.0f} | {t_eng / t_rk4:.2f} |"
         )
+
+    print("\nrun cache (law (14)+(15), N = 4, 10 s, DOP853 rtol=1e-8)")
+    print("| served by | ms |")
+    print("|---|---|")
+    net, _, _ = _network(4)
+    init = _initial(4, net.d)
+    args = (net, law14, LEADER, init, 10.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        cache = SimulationCache(tmp)
+        t_cold, _ = _best(lambda: cache.simulate(*args), 1)
+        t_memo, _ = _best(lambda: cache.simulate(*args), 5)
+        t_disk, _ = _best(lambda: SimulationCache(tmp).simulate(*args), 5)
+    for name, t in (("integration (miss)", t_cold), ("memo", t_memo), ("disk", t_disk)):
+        print(f"| {name} | {t * 1e3:.3g} |")
 
 
 if __name__ == "__main__":
