@@ -21,11 +21,19 @@ code, same inputs).
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import inspect
-import multiprocessing
+import json
 import os
+import shutil
+import subprocess
+import sys
+import tempfile
 import time
+import warnings
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 from lagproof.cache import SimulationCache, default_cache
@@ -61,6 +69,8 @@ STANDARD_RUNS: tuple[tuple[str, dict[str, Any]], ...] = (
 )
 #: Environment variable: number of background worker processes of :func:`prefetch`.
 WORKERS_ENV = "LAGPROOF_SIM_WORKERS"
+#: Set in the workers' environment: a worker never starts workers itself.
+_IN_WORKER = "PAPER_REPRO_RUN_WORKER"
 
 _CACHE: list[SimulationCache] = []
 
@@ -116,57 +126,78 @@ def paper_run(name: str, /, **kwargs: Any) -> SimulationResult | dict[Any, Simul
 
 
 # -- background workers --------------------------------------------------------------------
+#
+# Workers are plain ``python -c`` subprocesses (not multiprocessing: that re-imports the
+# main script in every child).  Jobs are claimed through files created with O_EXCL in a
+# private folder: whoever creates ``<i>.claim`` first computes job ``i`` (a worker, or the
+# main process when it needs the run before a worker has started it); a worker marks the
+# end with ``<i>.done`` / ``<i>.failed``.  Results travel through the disk cache.
 
-#: Job states shared with the workers.
-_PENDING, _RUNNING, _DONE, _FAILED, _TAKEN = range(5)
+_WORKER_CODE = "import sys; from paper_repro.runs import _worker_main; _worker_main(sys.argv[1:])"
 
 
-def _worker(jobs: list, directory: str, state: Any) -> None:
-    """Worker process: compute every job still pending (claimed under the shared lock)."""
+def _claim(folder: Path, i: int) -> bool:
+    try:
+        os.close(os.open(folder / f"{i}.claim", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:
+        return False
+    return True
+
+
+def _worker_main(argv: list[str]) -> None:
+    """Entry point of a worker: ``<claims folder> <cache folder> <jobs as JSON>``."""
+    folder, directory, jobs = Path(argv[0]), argv[1], json.loads(argv[2])
     cache = SimulationCache(directory)
     for i, (name, kwargs) in enumerate(jobs):
-        with state.get_lock():
-            if state[i] != _PENDING:
-                continue
-            state[i] = _RUNNING
+        if not _claim(folder, i):
+            continue
         try:
             _compute(name, kwargs, cache)
         except Exception:  # the requesting process recomputes and raises it itself
-            state[i] = _FAILED
+            (folder / f"{i}.failed").touch()
         else:
-            state[i] = _DONE
+            (folder / f"{i}.done").touch()
 
 
 class _Lanes:
     """Background workers sharing one job list (:func:`prefetch`)."""
 
     def __init__(self, jobs: list, cache: SimulationCache, workers: int):
-        ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
         self.requests = [_request(n, kw) for n, kw in jobs]
-        self.state = ctx.Array("b", len(jobs))
+        self.folder = Path(tempfile.mkdtemp(prefix="paper_repro-runs-"))
+        env = dict(os.environ)
+        # the workers import the same lagproof / paper_repro as this process
+        env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
+        env[_IN_WORKER] = "1"
+        argv = [str(self.folder), str(cache.directory), json.dumps(jobs)]
         self.procs = [
-            ctx.Process(
-                target=_worker,
-                args=(jobs, str(cache.directory), self.state),
-                daemon=True,  # ended with the main process
-                name=f"paper_repro-run-{k}",
+            subprocess.Popen(
+                [sys.executable, "-c", _WORKER_CODE, *argv], env=env, stdin=subprocess.DEVNULL
             )
-            for k in range(workers)
+            for _ in range(workers)
         ]
-        for p in self.procs:
-            p.start()
+        atexit.register(self.stop)
 
     def take_or_wait(self, req: tuple) -> None:
         """Take a queued job (the caller computes it) or wait until a worker has finished it."""
         if req not in self.requests:
             return
         i = self.requests.index(req)
-        with self.state.get_lock():
-            if self.state[i] == _PENDING:
-                self.state[i] = _TAKEN
-                return
-        while self.state[i] == _RUNNING and any(p.is_alive() for p in self.procs):
+        if _claim(self.folder, i):
+            return
+        ends = (self.folder / f"{i}.done", self.folder / f"{i}.failed")
+        while not any(e.exists() for e in ends) and any(p.poll() is None for p in self.procs):
             time.sleep(0.05)
+
+    def stop(self) -> None:
+        """End the workers (at exit: a run still being computed is abandoned)."""
+        for p in self.procs:
+            if p.poll() is None:
+                p.terminate()
+        for p in self.procs:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                p.wait(timeout=5)
+        shutil.rmtree(self.folder, ignore_errors=True)
 
 
 _LANES: list[_Lanes] = []
@@ -201,7 +232,8 @@ def prefetch(
     Parameters
     ----------
     jobs : tuple of (name, kwargs)
-        Requests as for :func:`paper_run`, in the order the workers take them.
+        Requests as for :func:`paper_run` (JSON-serialisable arguments), in the
+        order the workers take them.
     workers : int, optional
         Number of worker processes (default: ``$LAGPROOF_SIM_WORKERS``, else the
         usable CPUs minus one).
@@ -211,7 +243,7 @@ def prefetch(
     int
         Number of workers started (0 if none, or if already started).
     """
-    if _LANES or multiprocessing.parent_process() is not None:
+    if _LANES or os.environ.get(_IN_WORKER):
         return 0
     n = _default_workers() if workers is None else int(workers)
     cache = run_cache()
@@ -221,6 +253,11 @@ def prefetch(
         cache.directory.mkdir(parents=True, exist_ok=True)
     except OSError:
         return 0
-    todo = [(name, dict(kw)) for name, kw in jobs]
-    _LANES.append(_Lanes(todo, cache, min(n, len(todo))))
-    return len(_LANES[0].procs)
+    todo = [[name, dict(kw)] for name, kw in jobs]
+    try:
+        lanes = _Lanes(todo, cache, min(n, len(todo)))
+    except (OSError, ValueError, TypeError) as exc:  # no processes here: compute on demand
+        warnings.warn(f"background simulation workers not started ({exc})", stacklevel=2)
+        return 0
+    _LANES.append(lanes)
+    return len(lanes.procs)

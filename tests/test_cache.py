@@ -290,3 +290,23 @@ def test_paper_run_is_shared_through_the_cache(monkeypatch, tmp_path):
         runs.paper_run("example3")
     with pytest.raises(TypeError, match="paper_run"):
         runs.paper_run("example2", horizn=1.0)
+
+
+def test_prefetch_computes_in_a_worker_and_shares_through_the_disk(monkeypatch, tmp_path):
+    from paper_repro import runs
+
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(runs, "_LANES", [])  # this test's workers only
+    jobs = (("example2", {"horizon": 0.23}), ("example2", {"horizon": 0.29}))
+    assert runs.prefetch(jobs, workers=1) == 1
+    assert runs.prefetch(jobs, workers=1) == 0  # once per process
+    lanes = runs._LANES[0]
+    for p in lanes.procs:
+        assert p.wait(timeout=300) == 0
+    assert (lanes.folder / "0.done").exists() and (lanes.folder / "1.done").exists()
+    r = runs.paper_run("example2", horizon=0.29)
+    c = runs.run_cache()
+    assert c.stats.disk_hits == 1 and c.stats.misses == 0  # computed by the worker
+    _assert_same_result(r, simulate(*_ex2_args(0.29), output_dt=0.01))
+    lanes.stop()
+    assert not lanes.folder.exists()
