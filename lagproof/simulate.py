@@ -26,6 +26,15 @@ Python overhead, so a batch of a dozen 4-agent networks costs about one run.
 
 A state that becomes non-finite or exceeds ``state_bound`` stops the run with
 :class:`SimulationDiverged`, naming the time and the agent.
+
+:func:`simulate` validates its keyword arguments into a frozen
+:class:`AdaptiveSettings` or :class:`SampledSettings` (everything that shapes the
+trajectory; :func:`simulation_settings`) and a :class:`SimulationBudget`
+(``max_evals`` plant evaluations, default :data:`DEFAULT_MAX_EVALS`, and an
+optional ``max_wall_time``); a run over budget stops with
+:class:`SimulationBudgetExceeded` saying how far it got.  A setting given as a
+string or ``None`` raises ``TypeError`` naming it.  Runs are cached by
+:mod:`lagproof.cache`.
 """
 
 from __future__ import annotations
