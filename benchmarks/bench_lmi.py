@@ -23,7 +23,8 @@ Usage::
         [--full-max 16] [--clarabel-max 32] [--scs-max 64] [--barrier-max 64]
 
 ``end-to-end`` = solve + certify + re-check (for ``feasible`` also building the exact
-problem).
+problem); ``end-to-end CPU`` is the process CPU time of the whole row (all threads), the
+number to compare on a shared machine.
 
 Sizes above a method's cap are skipped (Clarabel needs minutes at N = 64).  Timings are
 wall-clock on a shared 2-core machine and vary between runs.
@@ -122,6 +123,17 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
     return [N, method, res.status, res.t, rel, res.seconds, cert_s, check_s, proven, how, total]
 
 
+def timed(fn, *args) -> list:
+    """``fn(*args)`` (a table row) with the process CPU time of the whole row appended.
+
+    CPU time (all threads of this process) is the figure to compare on a shared machine:
+    wall time is inflated by other processes competing for the two cores.
+    """
+    c0 = time.process_time()
+    row = fn(*args)
+    return [*row, time.process_time() - c0]
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="*", default=[4, 8, 16, 32, 64])
@@ -147,7 +159,7 @@ def main(argv: list[str] | None = None) -> None:
     rows = []
     for N in args.feasible_sizes:
         H, gains = problem(N)
-        row = run_feasible(N, H, gains)
+        row = timed(run_feasible, N, H, gains)
         rows.append(row)
         print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     for N in args.sizes:
@@ -163,14 +175,14 @@ def main(argv: list[str] | None = None) -> None:
         if args.scs_max >= N:
             plan.append("scs-blocks")
         for method in plan:
-            row = run(N, method, H, gains, ref)
+            row = timed(run, N, method, H, gains, ref)
             if method == "barrier-blocks":
                 ref = row[3]
             rows.append(row)
             print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     for N in args.cert_sizes:
         H, gains = problem(N)
-        row = run(N, "scs-fast", H, gains, None)
+        row = timed(run, N, "scs-fast", H, gains, None)
         rows.append(row)
         print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     print()
@@ -189,6 +201,7 @@ HEAD = [
     "proven",
     "proof",
     "end-to-end [s]",
+    "end-to-end CPU [s]",
 ]
 
 if __name__ == "__main__":
