@@ -94,9 +94,9 @@ def test_derived_phi_exact_identity_sympy():
 
 
 def _sympy_ops():
-    from lagproof.lmi import _Ops
+    from lagproof.lmi import MatrixOps
 
-    return _Ops(
+    return MatrixOps(
         mm=lambda a, b: a * b,
         T=lambda a: a.T,
         scale=lambda c, X: sp.nsimplify(c) * X,

@@ -17,17 +17,16 @@ import numpy as np
 from flint import fmpq, fmpq_mat
 from scipy.linalg import solve_continuous_lyapunov
 
-# private helpers of lagproof.certify (exact rational matrices); imported once here
 from lagproof.certify import (
     ExactProblem,
-    _diag,
-    _fmpq_mat,
-    _kron_eye,
-    _to_float_array,
     certify,
     exact_lyapunov,
     exact_phi_blocks,
     exact_phi_full,
+    fmpq_diag,
+    fmpq_matrix,
+    fmpq_to_float,
+    kron_eye,
     prove_pd,
     rationalise,
     refute,
@@ -259,8 +258,8 @@ def exact_form_comparison(P, H, gains: Gains, label: str = "") -> FormComparison
     R = tuple(tuple(to_fraction(x) for x in row) for row in np.asarray(P).tolist())
     D = exact_phi_full(pp, R) - exact_phi_full(pd, R)
     n, m = pp.n, pp.N * pp.n
-    K1 = _diag([x for row in pp.K1 for x in row])
-    Pn, Hn = _kron_eye(R, n), _kron_eye(pp.H, n)
+    K1 = fmpq_diag([x for row in pp.K1 for x in row])
+    Pn, Hn = kron_eye(R, n), kron_eye(pp.H, n)
     C = K1 * Pn - Pn * K1
     X = C * Hn
     S = (X + X.transpose()) * fmpq(1, 2)
@@ -408,7 +407,7 @@ def example1_readings() -> tuple[Reading, ...]:
 
 
 def _lam_exact_float(M) -> float:
-    return float(np.linalg.eigvalsh(_to_float_array(M)).min())
+    return float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
 
 
 @cache
@@ -579,7 +578,7 @@ def _lyapunov_claims() -> list[Claim]:
     P = solve_continuous_lyapunov(H, np.eye(4))
     prob_hp = ExactProblem.from_floats(H, example1_gains(), "derived", "HP")
     Pr = [[Fraction(round(x * 10**6), 10**6) for x in row] for row in (P + P.T) / 2]
-    p_ok = prove_pd(_fmpq_mat(Pr), 0, "ldl").proven
+    p_ok = prove_pd(fmpq_matrix(Pr), 0, "ldl").proven
     q_ok = prove_pd(exact_lyapunov(prob_hp, Pr), 0, "ldl").proven
     # a P > 0 with HP + PH^T > 0 but PH + H^T P not > 0 (what eq. (19) needs)
     cex = lyapunov_counterexample()
@@ -647,7 +646,7 @@ def lyapunov_counterexample() -> dict:
         P = solve_continuous_lyapunov(H, v @ v.T + 0.01 * np.eye(4))
         Pr = [[Fraction(round(x * 1000), 1000) for x in row] for row in (P + P.T) / 2]
         Pr = [[(Pr[i][j] + Pr[j][i]) / 2 for j in range(4)] for i in range(4)]
-        if not prove_pd(_fmpq_mat(Pr), 0, "ldl").proven:
+        if not prove_pd(fmpq_matrix(Pr), 0, "ldl").proven:
             continue
         if not prove_pd(exact_lyapunov(prob_hp, Pr), 0, "ldl").proven:
             continue
@@ -774,7 +773,7 @@ def _example1_claims() -> list[Claim]:
     # P, HP + PH^T, PH + H^T P for the printed P (exact)
     prob = ExactProblem.from_floats(H_PRINTED, example1_gains(), "derived", "PH")
     Pex = [[to_fraction(x) for x in row] for row in P]
-    p_ok = prove_pd(_fmpq_mat(Pex), 0, "ldl").proven
+    p_ok = prove_pd(fmpq_matrix(Pex), 0, "ldl").proven
     qs = {}
     for which in ("HP", "PH"):
         pr = ExactProblem(prob.H, prob.K1, prob.K2, prob.beta, "derived", which)
@@ -904,11 +903,11 @@ def _example2_claims() -> list[Claim]:
     # were indefinite) and at the threshold-minimising P (rounded to 8 decimals)
     prob = ExactProblem.from_floats(H, example1_gains(), "derived", "PH")
     P_ex = [[to_fraction(s) if i == j else Fraction(0) for j in range(4)] for i in range(4)]
-    paper_P_ok = prove_pd(_fmpq_mat(P_ex), 0, "ldl").proven
+    paper_P_ok = prove_pd(fmpq_matrix(P_ex), 0, "ldl").proven
     paper_Q_ok = prove_pd(exact_lyapunov(prob, P_ex), 0, "ldl").proven
     B_ex = [list(r) for r in rationalise(best_lmi.P, 8)]
     best_ok = (
-        prove_pd(_fmpq_mat(B_ex), 0, "ldl").proven
+        prove_pd(fmpq_matrix(B_ex), 0, "ldl").proven
         and prove_pd(exact_lyapunov(prob, B_ex), 0, "ldl").proven
     )
     # does the paper's P minimise the bound at its own scale? (float: SDP optimum)

@@ -1,0 +1,416 @@
+"""Exact certificates of Theorem 1's conditions for a given P: prove, store, re-check."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from flint import fmpq_mat
+
+from lagproof._atomic import atomic_write_text
+from lagproof.certify.exact import (
+    ExactProblem,
+    RMatrix,
+    exact_lyapunov,
+    exact_phi_blocks,
+    exact_phi_full,
+    fmpq_matrix,
+    fmpq_to_float,
+    rational_matrix,
+    rationalise,
+    to_fraction,
+)
+from lagproof.certify.pd import (
+    LDL_MAX_SIZE,
+    PDProof,
+    Refutation,
+    lift_refutation,
+    prove_pd,
+    refute,
+)
+
+__all__ = [
+    "Certificate",
+    "CertificateCheck",
+    "CertificationResult",
+    "certify",
+    "check_certificate",
+    "load_certificate",
+    "problem_differences",
+    "save_certificate",
+]
+
+#: Human-readable Lyapunov matrices (for certificate claims).
+_LYAP_TEXT = {"PH": "PH + H^T P", "HP": "HP + PH^T"}
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """An exact proof that ``Φ(P) ≻ 0``, ``P ≻ 0`` (and the Lyapunov matrix ``≻ 0``).
+
+    Attributes
+    ----------
+    problem : ExactProblem
+        The exact data (H, gains, form, Lyapunov form).
+    P : N × N rationals
+    margin_lower_bound : Fraction
+        Proven ``λ_min(Φ(P)) > margin_lower_bound ≥ 0`` (minimum over the n blocks).
+    smallest_pivot : Fraction or None
+        Smallest LDLᵀ pivot of ``Φ^(j)(P) - margin·I`` over the joint blocks (``"ldl"``
+        route); :func:`check_certificate` recomputes it exactly and requires equality.
+    P_lower_bound, Q_lower_bound : Fraction
+        Proven lower bounds on ``λ_min(P)`` and ``λ_min(Q)`` (``Q_lower_bound`` is 0
+        and unused when ``problem.lyapunov`` is None).
+    method : str
+        How Φ was proven (``"ldl"`` or ``"residual"``).
+    seconds : float
+        Time spent on the exact proof (volatile; not serialised for comparison).
+    """
+
+    problem: ExactProblem
+    P: RMatrix
+    margin_lower_bound: Fraction
+    smallest_pivot: Fraction | None
+    P_lower_bound: Fraction
+    Q_lower_bound: Fraction
+    method: str
+    seconds: float = field(default=0.0, compare=False)
+
+    @property
+    def claim(self) -> str:
+        """What the certificate proves, with the relation each route actually proves.
+
+        The LDLᵀ route proves ``M - b·I ≻ 0``, i.e. ``λ_min(M) > b``; the residual route
+        proves ``λ_min(M) ≥ b`` (``b = s - ||E||_F`` bound), so it is stated with ``>=``.
+        P and Q use the LDLᵀ route up to :data:`LDL_MAX_SIZE`.
+        """
+        rel = ">" if self.method == "ldl" else ">="
+        rel_pq = ">" if self.problem.N <= LDL_MAX_SIZE or self.method == "ldl" else ">="
+        q = (
+            f"lambda_min(Q) {rel_pq} Q_lower_bound, Q = {_LYAP_TEXT[self.problem.lyapunov]}"
+            if self.problem.lyapunov is not None
+            else "Q not required"
+        )
+        return (
+            f"lambda_min(Phi(P)) {rel} margin_lower_bound >= 0, "
+            f"lambda_min(P) {rel_pq} P_lower_bound > 0, {q} (exact)"
+        )
+
+    def to_json(self) -> dict:
+        return {
+            "format": "lagproof-certificate-1",
+            "claim": self.claim,
+            "problem": self.problem.to_json(),
+            "P": [[str(x) for x in r] for r in self.P],
+            "margin_lower_bound": str(self.margin_lower_bound),
+            "smallest_pivot": None if self.smallest_pivot is None else str(self.smallest_pivot),
+            "P_lower_bound": str(self.P_lower_bound),
+            "Q_lower_bound": str(self.Q_lower_bound),
+            "method": self.method,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> Certificate:
+        """Inverse of :meth:`to_json`; every value is type-checked, errors name the key.
+
+        Numbers must be exact strings (``"p/q"``) or integers, as written by
+        :meth:`to_json`; floats are rejected so that a stored claim is never rounded.
+        """
+        if not isinstance(d, dict):
+            raise ValueError("certificate must be a JSON object")
+        for key in (
+            "problem",
+            "P",
+            "margin_lower_bound",
+            "P_lower_bound",
+            "Q_lower_bound",
+            "method",
+        ):
+            if key not in d:
+                raise ValueError(f"certificate: missing key {key!r}")
+
+        def number(key: str, optional: bool = False) -> Fraction | None:
+            v = d.get(key)
+            if v is None and optional:
+                return None
+            if isinstance(v, bool) or not isinstance(v, str | int):
+                raise ValueError(f"certificate: {key} must be an exact rational string, got {v!r}")
+            try:
+                return to_fraction(v)
+            except ValueError as exc:
+                raise ValueError(f"certificate: {key}: {exc}") from exc
+
+        if d["method"] not in ("ldl", "residual"):
+            raise ValueError(
+                f"certificate: method must be 'ldl' or 'residual', got {d['method']!r}"
+            )
+        P = d["P"]
+        if isinstance(P, list) and any(
+            isinstance(x, float) for r in P if isinstance(r, list) for x in r
+        ):
+            raise ValueError("certificate: P entries must be exact rational strings")
+        return cls(
+            problem=ExactProblem.from_json(d["problem"]),
+            P=rational_matrix("certificate: P", P),
+            margin_lower_bound=number("margin_lower_bound"),
+            smallest_pivot=number("smallest_pivot", optional=True),
+            P_lower_bound=number("P_lower_bound"),
+            Q_lower_bound=number("Q_lower_bound"),
+            method=d["method"],
+        )
+
+
+@dataclass(frozen=True)
+class CertificationResult:
+    """Result of :func:`certify`: a certificate, or refutations, and a message."""
+
+    proven: bool
+    certificate: Certificate | None
+    refutations: tuple[Refutation, ...]
+    lambda_min_phi_float: float
+    message: str
+
+
+def _round_down(x: float, digits: int = 6) -> Fraction:
+    """A short rational ``≤ x`` (``digits`` significant decimals)."""
+    if x <= 0:
+        return Fraction(0)
+    e = math.floor(math.log10(x)) - digits + 1
+    return Fraction(math.floor(x / 10.0**e)) * Fraction(10) ** e
+
+
+def _prove_with_margin(
+    blocks: Sequence[fmpq_mat], lam: float, method: str
+) -> tuple[PDProof | None, list[PDProof]]:
+    """Try margins ``≈ 0.999 λ``, ``λ/2``, ``λ/100`` (and 0 for ldl); first that proves all."""
+    candidates = [_round_down(lam * f) for f in (0.999, 0.5, 0.01)] if lam > 0 else []
+    size = blocks[0].nrows()
+    use = method if method != "auto" else ("ldl" if size <= LDL_MAX_SIZE else "residual")
+    if use == "ldl":
+        candidates.append(Fraction(0))
+    proofs: list[PDProof] = []
+    for t in candidates:
+        if use == "residual" and t <= 0:
+            continue
+        proofs = [prove_pd(B, t, use) for B in blocks]
+        if all(p.proven for p in proofs):
+            return min(proofs, key=lambda p: p.lower_bound), proofs
+    return None, proofs
+
+
+def _prove_or_refute(M: fmpq_mat, which: str, method: str, refs: list) -> PDProof | None:
+    """Prove ``M ≻ 0`` with a margin near its float λ_min, or append a refutation to ``refs``."""
+    lam = float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
+    proof, _ = _prove_with_margin([M], lam, method)
+    if proof is None:
+        r = refute(M, which)
+        if r is not None:
+            refs.append(r)
+    return proof
+
+
+def certify(
+    problem: ExactProblem, P: Any, method: str = "auto", decimals: int | None = None
+) -> CertificationResult:
+    """Prove Theorem 1's conditions for a given P in exact arithmetic, or refute them.
+
+    Parameters
+    ----------
+    problem : ExactProblem
+    P : N × N matrix (floats are rounded to ``decimals`` places if given, else read
+        as typed decimals; rationals are used as they are)
+    method : {"auto", "ldl", "residual"}
+
+    Returns
+    -------
+    CertificationResult
+        ``proven`` with a :class:`Certificate`, or refutations of every failing matrix.
+    """
+    t0 = time.perf_counter()
+    R = rationalise(P, decimals) if decimals is not None else problem.rational_P(P)
+    blocks = exact_phi_blocks(problem, R)
+    lam = min(float(np.linalg.eigvalsh(fmpq_to_float(B)).min()) for B in blocks)
+    refs: list[Refutation] = []
+    N_method = "ldl" if problem.N <= LDL_MAX_SIZE else method
+    pp = _prove_or_refute(fmpq_matrix(R), "P", N_method, refs)
+    qp = None
+    if problem.lyapunov is not None:
+        qp = _prove_or_refute(exact_lyapunov(problem, R), "Q", N_method, refs)
+    best, proofs = _prove_with_margin(blocks, lam, method)
+    if best is None:
+        for j, B in enumerate(blocks):
+            r = refute(B, "Phi")
+            if r is not None:
+                refs.append(lift_refutation(r, j, problem.N, problem.n))
+                break
+    ok = best is not None and pp is not None and (problem.lyapunov is None or qp is not None)
+    if not ok:
+        failed = [r.which for r in refs] or ["(undecided)"]
+        return CertificationResult(
+            False, None, tuple(refs), lam, f"not proven: {', '.join(failed)} not positive definite"
+        )
+    pivots = [p.smallest_pivot for p in proofs if p.smallest_pivot is not None]
+    cert = Certificate(
+        problem=problem,
+        P=R,
+        margin_lower_bound=best.lower_bound,
+        smallest_pivot=min(pivots) if pivots else None,
+        P_lower_bound=pp.lower_bound,
+        Q_lower_bound=qp.lower_bound if qp is not None else Fraction(0),
+        method=best.method,
+        seconds=time.perf_counter() - t0,
+    )
+    rel = ">" if best.method == "ldl" else ">="
+    return CertificationResult(
+        True, cert, (), lam, f"proven: lambda_min(Phi) {rel} {float(best.lower_bound):.6g}"
+    )
+
+
+@dataclass(frozen=True)
+class CertificateCheck:
+    """Result of :func:`check_certificate`: each exact inequality and an overall verdict.
+
+    Attributes
+    ----------
+    valid : bool
+        Every claimed inequality was re-proven (and, if given, the problem matches).
+    phi_ok, P_ok : bool
+    Q_ok : bool or None
+        ``None`` when the certificate's problem requires no Lyapunov condition
+        (reported as "Q not required", never as a pass).
+    pivot_ok : bool or None
+        The claimed ``smallest_pivot`` equals the exactly recomputed one (``None`` when
+        no pivot is claimed).
+    problem_ok : bool or None
+        The certificate's problem equals the expected one (``None``: not compared).
+    method : str
+    message : str
+    """
+
+    valid: bool
+    phi_ok: bool
+    P_ok: bool
+    Q_ok: bool | None
+    method: str
+    message: str
+    pivot_ok: bool | None = None
+    problem_ok: bool | None = None
+
+
+def problem_differences(stored: ExactProblem, expected: ExactProblem) -> list[str]:
+    """Fields in which two exact problems differ (``[]``: identical, exactly)."""
+    diffs = [
+        name
+        for name, a, b in (
+            ("N", stored.N, expected.N),
+            ("n", stored.n, expected.n),
+            ("H", stored.H, expected.H),
+            ("K1", stored.K1, expected.K1),
+            ("K2", stored.K2, expected.K2),
+            ("beta", stored.beta, expected.beta),
+            ("form", stored.form, expected.form),
+            ("lyapunov", stored.lyapunov, expected.lyapunov),
+        )
+        if a != b
+    ]
+    return diffs
+
+
+def _smallest_block_pivot(problem: ExactProblem, P: RMatrix, margin: Fraction) -> Fraction | None:
+    """Smallest LDLᵀ pivot of ``Φ^(j)(P) - margin·I`` over the joint blocks (as certify)."""
+    pivots = [prove_pd(B, margin, "ldl").smallest_pivot for B in exact_phi_blocks(problem, P)]
+    return None if any(p is None for p in pivots) else min(pivots)
+
+
+def check_certificate(
+    cert: Certificate, method: str = "auto", expected: ExactProblem | None = None
+) -> CertificateCheck:
+    """Re-verify a certificate from its exact data, independently of :func:`certify`.
+
+    Φ is rebuilt *in full* with Kronecker products (not from the joint blocks), and
+    ``Φ - margin·I``, ``P - P_margin·I`` and ``Q - Q_margin·I`` are proven positive
+    definite exactly (no solver involved).  A claimed ``smallest_pivot`` is recomputed
+    exactly from the joint blocks and must be equal.  With ``expected`` the stored
+    problem must equal it exactly (H, gains, N, n, Φ form and Lyapunov condition), so a
+    self-consistent certificate of some *other* problem fails.
+    """
+    prob = cert.problem
+    problem_ok = None
+    diffs: list[str] = []
+    if expected is not None:
+        diffs = problem_differences(prob, expected)
+        problem_ok = not diffs
+    if cert.margin_lower_bound < 0 or cert.P_lower_bound <= 0:
+        return CertificateCheck(
+            False,
+            False,
+            False,
+            False,
+            method,
+            "INVALID: certificate claims a non-positive margin",
+            None,
+            problem_ok,
+        )
+    F = exact_phi_full(prob, cert.P)
+    use = method
+    if method == "auto":
+        use = "ldl" if F.nrows() <= LDL_MAX_SIZE else "residual"
+    if use == "residual" and cert.margin_lower_bound == 0:
+        use = "ldl"
+    phi_ok = _holds(F, cert.margin_lower_bound, use)
+    P_ok = _holds(fmpq_matrix(cert.P), cert.P_lower_bound, "ldl")
+    Q_ok = None
+    if prob.lyapunov is not None:
+        Q_ok = cert.Q_lower_bound > 0 and _holds(
+            exact_lyapunov(prob, cert.P), cert.Q_lower_bound, "ldl"
+        )
+    pivot_ok = None
+    if cert.smallest_pivot is not None:
+        pivot_ok = _smallest_block_pivot(prob, cert.P, cert.margin_lower_bound) == (
+            cert.smallest_pivot
+        )
+    checks = (
+        ("problem differs from the scenario: " + ", ".join(diffs), problem_ok),
+        ("Phi", phi_ok),
+        ("P", P_ok),
+        ("Q", Q_ok),
+        ("smallest_pivot", pivot_ok),
+    )
+    failed = [name for name, ok in checks if ok is False]
+    valid = not failed
+    msg = "valid" if valid else "INVALID: " + "; ".join(failed)
+    return CertificateCheck(valid, phi_ok, P_ok, Q_ok, use, msg, pivot_ok, problem_ok)
+
+
+def _holds(M: fmpq_mat, t: Fraction, method: str) -> bool:
+    """``M - tI ≻ 0`` proven (residual: prove at a slightly smaller shift is not allowed)."""
+    if method == "ldl":
+        return prove_pd(M, t, "ldl").proven
+    # residual: λ_min(M) ≥ s - ||E||_F must exceed t; use s slightly below λ_min
+    lam = float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
+    s = max(_round_down(lam * 0.9999), t)
+    p = prove_pd(M, s, "residual") if s > 0 else None
+    return bool(p is not None and p.lower_bound is not None and p.lower_bound >= t)
+
+
+def save_certificate(cert: Certificate, path: Path | str) -> Path:
+    """Write a certificate as JSON (rationals as exact strings ``"p/q"``) atomically."""
+    return atomic_write_text(path, json.dumps(cert.to_json(), indent=1) + "\n")
+
+
+def load_certificate(path: Path | str) -> Certificate:
+    """Read a certificate written by :func:`save_certificate`."""
+    try:
+        d = json.loads(Path(path).read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from exc
+    if not isinstance(d, dict) or d.get("format") != "lagproof-certificate-1":
+        raise ValueError(f"{path}: not a lagproof certificate (format key)")
+    return Certificate.from_json(d)

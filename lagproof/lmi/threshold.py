@@ -1,0 +1,95 @@
+"""Theorem 2's gain bound (Sect. 3.2, eq. (21)) and the Lyapunov matrix ``Q`` (eq. (19))."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["LYAPUNOV_FORMS", "ThresholdResult", "lyapunov_matrix", "theorem2_threshold"]
+
+#: The two Lyapunov matrices: ``"PH"`` -> ``PH + HᵀP`` (what eq. (19) uses),
+#: ``"HP"`` -> ``HP + PHᵀ`` (what Sect. 2 states).
+LYAPUNOV_FORMS = ("PH", "HP")
+
+
+def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
+    """``Q = PH + HᵀP`` (``which="PH"``, what eq. (19) uses) or ``HP + PHᵀ`` (Sect. 2)."""
+    if which not in LYAPUNOV_FORMS:
+        raise ValueError(f"which must be one of {LYAPUNOV_FORMS}, got {which!r}")
+    P = np.asarray(P, dtype=float)
+    H = np.asarray(H, dtype=float)
+    if P.shape != H.shape or H.ndim != 2 or H.shape[0] != H.shape[1]:
+        raise ValueError(f"P and H must be square of the same shape, got {P.shape}, {H.shape}")
+    return P @ H + H.T @ P if which == "PH" else H @ P + P @ H.T
+
+
+# ------------------------------------------------------------------ Theorem 2
+@dataclass(frozen=True)
+class ThresholdResult:
+    """The Theorem 2 gain bound ``c1 > λ_N(P²) / (ε λ_1(Q))`` (eq. (21)).
+
+    Attributes
+    ----------
+    lambda_max_P2, lambda_min_Q : float
+        ``λ_N(P²)`` and ``λ_1(Q)`` (``Q`` per ``which``, times ``q_factor``).
+    threshold : float
+        ``λ_N(P²) / (ε λ_1(Q))`` (``inf`` when ``λ_1(Q) <= 0``).
+    c1_ok, c2_ok : bool or None
+        ``c1 > threshold`` and ``c2 > ε/2`` when c1, c2 were given.
+    which, q_factor : str, float
+        Lyapunov form and the factor applied to Q (``0.5`` for the "(1/2)Q" reading).
+    """
+
+    lambda_max_P2: float
+    lambda_min_Q: float
+    threshold: float
+    c1_ok: bool | None
+    c2_ok: bool | None
+    which: str
+    q_factor: float
+
+    @property
+    def message(self) -> str:
+        """One-line summary of the Theorem 2 conditions."""
+        parts = [f"threshold {self.threshold:.6g} (Q = {self.which}, factor {self.q_factor:g})"]
+        if self.c1_ok is not None:
+            parts.append("c1 ok" if self.c1_ok else "c1 too small")
+        if self.c2_ok is not None:
+            parts.append("c2 ok" if self.c2_ok else "c2 too small")
+        return ", ".join(parts)
+
+
+def theorem2_threshold(
+    P: Any,
+    H: Any,
+    epsilon: float,
+    which: str = "PH",
+    c1: float | None = None,
+    c2: float | None = None,
+    q_factor: float = 1.0,
+) -> ThresholdResult:
+    """Evaluate the Theorem 2 conditions ``c1 > λ_N(P²)/(ε λ_1(Q))`` and ``c2 > ε/2`` (eq. (21)).
+
+    Note the bound is homogeneous of degree one in P: ``threshold(sP) = s threshold(P)``,
+    so it can be made as small as one likes by scaling P -- see :func:`minimise_threshold`.
+    """
+    if not (np.isfinite(epsilon) and epsilon > 0):
+        raise ValueError(f"epsilon must be positive, got {epsilon!r}")
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 2 or not np.allclose(P, P.T) or np.linalg.eigvalsh(P).min() <= 0:
+        raise ValueError("P must be a symmetric positive-definite matrix")
+    Q = q_factor * lyapunov_matrix(P, H, which)
+    lmax = float(np.linalg.eigvalsh(P @ P).max())
+    lmin = float(np.linalg.eigvalsh((Q + Q.T) / 2).min())
+    thr = lmax / (epsilon * lmin) if lmin > 0 else float("inf")
+    return ThresholdResult(
+        lambda_max_P2=lmax,
+        lambda_min_Q=lmin,
+        threshold=thr,
+        c1_ok=None if c1 is None else bool(c1 > thr),
+        c2_ok=None if c2 is None else bool(c2 > epsilon / 2),
+        which=which,
+        q_factor=q_factor,
+    )
