@@ -44,6 +44,24 @@ ATOL = 1e-10
 MARGIN_RTOL = 1e-6
 
 
+def _clarabel_slack(t: float) -> float:
+    """10x the gap tolerances maximise_margin passes to Clarabel (abs 1e-12, rel 1e-10)."""
+    return 10 * (1e-12 + 1e-10 * abs(t))
+
+
+def _assert_within_stated_gap(res, ref) -> None:
+    """The barrier's ``t <= t* <= t + gap_bound`` brackets Clarabel's optimum ``ref.t``.
+
+    ``t <= t*`` holds because every barrier iterate is strictly feasible; Clarabel's ``t``
+    may exceed ``t*`` by its tolerance only, and fall short of it by its tolerance only
+    when it reports "optimal" (an "optimal_inaccurate" answer can be lower).
+    """
+    slack = _clarabel_slack(ref.t)
+    assert ref.t - res.t <= res.extra["gap_bound"] + slack
+    if ref.status == "optimal":
+        assert ref.t - res.t >= -slack
+
+
 def _random_case(seed: int, N: int, n: int, shared: bool = False):
     rng = np.random.default_rng(seed)
     g = random_leader_graph(N, seed, p=0.3)
@@ -288,6 +306,7 @@ def test_barrier_matches_clarabel_example1(layout, form):
     res = maximise_margin_barrier(H_PRINTED, gains, form=form, lyapunov="PH")
     assert res.status == "optimal" and res.solver == "lagproof-barrier"
     assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL)
+    _assert_within_stated_gap(res, ref)
     # the returned point is feasible with the reported margin
     assert res.lambda_min_phi >= res.t * (1 - 1e-9)
     assert res.lambda_min_P >= res.t * (1 - 1e-9) and res.lambda_min_Q >= res.t * (1 - 1e-9)
@@ -300,6 +319,18 @@ def test_barrier_matches_clarabel_random_per_agent_gains():
         ref = maximise_margin(H, gains, lyapunov=lyap)
         res = maximise_margin_barrier(H, gains, lyapunov=lyap)
         assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL, abs=1e-10)
+        assert res.status == "optimal" and res.extra["gap_bound"] <= 1e-7 * abs(res.t)
+        _assert_within_stated_gap(res, ref)
+
+
+def test_barrier_matches_clarabel_several_row_batches():
+    # N = 16: the N(N+1)/2 = 136 rows of the Newton matrix are assembled in two batches
+    H, _, gains = _random_case(12, 16, 1)
+    ref = maximise_margin(H, gains, lyapunov="HP")
+    res = maximise_margin_barrier(H, gains, lyapunov="HP")
+    assert res.status == "optimal" and res.extra["gap_bound"] <= 1e-7 * abs(res.t)
+    assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL, abs=1e-10)
+    _assert_within_stated_gap(res, ref)
 
 
 def _openblas_thread_getters():

@@ -1,12 +1,44 @@
-"""Structured barrier solver for Theorem 1's margin LMI (Sect. 3.1), and its subspace variant."""
+"""lagproof's structured interior-point solver for Theorem 1's margin LMI (Sect. 3.1, eq. (10)).
+
+The margin problem of :func:`lagproof.lmi.maximise_margin` (``normalisation="joint"``)::
+
+    maximise t  subject to  Z_k(P, t) = C_k + L_k(P) - t I ⪰ 0,   k = 1, ..., K,
+
+with one block per joint (``Φ^(j)(P)``, ``2N × 2N``, :func:`lagproof.lmi.phi_blocks`), one
+for ``P`` and optionally one for the Lyapunov matrix ``Q(P)``; every ``L_k`` is linear in
+``P``.  One primal-dual path-following core (:func:`_primal_dual`) solves it for two
+parametrisations of P:
+
+* all ``N(N+1)/2`` entries of P (:class:`_EntryMap`, :func:`maximise_margin_barrier`): the
+  Newton (Schur complement) matrix is assembled from ``N × N`` Kronecker factors per
+  block, one batch of small matrix products per row (``O(N⁴)``), and factored once per
+  iteration (``O(N⁶/48)``) -- instead of the dense ``(2N²)²``-sized scaling blocks a
+  general-purpose conic solver factors;
+* ``P = Σ_i c_i X_i`` for a few given ``X_i`` (:class:`_SpanMap`, :func:`subspace_margin`).
+
+Method (the standard infeasible-primal, feasible-dual HKM predictor-corrector)
+-----------------------------------------------------------------------------
+The dual of the problem is ``min Σ_k ⟨C_k, X_k⟩`` over ``X_k ⪰ 0`` with ``Σ_k L_kᵀ(X_k) = 0``
+and ``Σ_k tr X_k = 1``.  Every iterate ``(P, t)`` is strictly feasible (``Z_k ≻ 0``,
+checked by a Cholesky factorisation of ``Z_k`` recomputed from ``(P, t)``), so the phase-I
+mode (``stop_at``) can stop at any iterate.  Each iteration solves the Newton system of the
+central path ``X_k Z_k = μ I`` twice with one factorisation (Mehrotra's predictor and
+corrector).  On exit ``X`` is projected onto ``Σ L_kᵀ(X_k) = 0, Σ tr X_k = 1``; if the
+projection stays positive semi-definite, weak duality gives the reported bound
+``t* - t ≤ Σ_k ⟨Z_k, X_k⟩ =: gap_bound``, and the result is "optimal" once it is below
+``rtol |t|``.
+"""
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve, eigvalsh, solve_triangular
 
 from lagproof.lmi.gains import Gains
 from lagproof.lmi.phi import FORMS, phi, phi_blocks, symmetrise
@@ -16,44 +48,425 @@ from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix
 
 __all__ = ["maximise_margin_barrier", "subspace_margin"]
 
-#: Barrier schedule of :func:`maximise_margin_barrier`: mu is divided by _MU_FACTOR once the
-#: Newton decrement² / 2 drops below _CENTER_TOL with a full step (measured on seeded random
-#: graphs N = 16, 32 and Example 1: ~50 Newton steps instead of ~75 for (10, 1e-2)).
-_MU_FACTOR = 100.0
-_CENTER_TOL = 0.5
-#: Newton decrement² / 2 required at the final μ before the result is called "optimal".
-_FINAL_TOL = 1e-3
+#: Fraction of the distance to the boundary of the PSD cone taken by a step.
+_STEP_TO_BOUNDARY = 0.98
+#: Stop (status "optimal_inaccurate") when the gap has not shrunk by this factor over
+#: _STALL_ITERS iterations (float round-off near the optimum, or an unattained optimum).
+_STALL_FACTOR = 0.5
+_STALL_ITERS = 6
+#: Rows of the Schur complement assembled per batch (bounds the temporary to
+#: _ROW_CHUNK · N² floats).
+_ROW_CHUNK = 128
+#: Barrier Newton steps (factorisations) allowed to certify the final gap, tried once
+#: Σ⟨X, Z⟩ is below _POLISH_FROM times the target (again whenever it shrank by
+#: _POLISH_AGAIN since): the dual iterate y is usually closer to the optimum than the
+#: primal X says.
+_POLISH_STEPS = 3
+_POLISH_FROM = 16.0
+_POLISH_AGAIN = 0.5
 
 
-# ------------------------------------------------- structured barrier solver
+# ------------------------------------------------------------------ problem data
+Terms = list[tuple[np.ndarray, np.ndarray]]
+
+
 def _margin_blocks(
     H: np.ndarray, gains: Gains, form: str, lyapunov: str | None
-) -> list[tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]]:
-    """The margin problem as blocks ``C_k + Σ_r (A_r P B_rᵀ + B_r P A_rᵀ) - tI ⪰ 0``.
+) -> list[tuple[np.ndarray, Terms]]:
+    """The margin problem as blocks ``C_k + Σ_r A_r P B_rᵀ - tI ⪰ 0`` (each sum symmetric).
 
     Φ^(j)(P) - Φ^(j)(0) = [[sym(P K H), -P/2], [-P/2, 0]] (derived) or with ``K P H``
-    (printed); plus ``P ⪰ tI`` and optionally ``Q(P) ⪰ tI``.
+    (printed); plus ``P ⪰ tI`` and optionally ``Q(P) ⪰ tI``.  The terms of each block come
+    in transposed pairs ``A P Bᵀ + B P Aᵀ`` (a single ``P`` for the ``P`` block).
     """
     N = gains.N
     I, Z = np.eye(N), np.zeros((N, N))
     E1, E2 = np.vstack([I, Z]), np.vstack([Z, I])
     zero = np.zeros((N, N))
-    blocks = []
+
+    def pair(A: np.ndarray, B: np.ndarray) -> Terms:
+        return [(A, B), (B, A)]
+
+    blocks: list[tuple[np.ndarray, Terms]] = []
     for j, F0 in enumerate(phi_blocks(zero, H, gains, form)):
         K = np.diag(gains.K1[:, j])
         if form == "derived":  # E1 P (K H E1ᵀ - E2ᵀ)/2 + transpose
-            terms = [(E1, 0.5 * (E1 @ H.T @ K - E2))]
+            terms = pair(E1, 0.5 * (E1 @ H.T @ K - E2))
         else:  # (E1 K) P (H E1ᵀ)/2 + E1 P (-E2ᵀ/2) + transposes
-            terms = [(E1 @ K, 0.5 * E1 @ H.T), (E1, -0.5 * E2)]
+            terms = pair(E1 @ K, 0.5 * E1 @ H.T) + pair(E1, -0.5 * E2)
         blocks.append((F0, terms))
-    blocks.append((zero, [(I, 0.5 * I)]))
+    blocks.append((zero, [(I, I)]))
     if lyapunov == "PH":
-        blocks.append((zero, [(I, H.T.copy())]))
+        blocks.append((zero, pair(I, H.T.copy())))
     elif lyapunov == "HP":
-        blocks.append((zero, [(H.copy(), I)]))
+        blocks.append((zero, pair(H.copy(), I)))
     return blocks
 
 
+class _EntryMap:
+    """``P ↦ (L_k(P))_k`` in the coordinates ``p = P[triu]`` (the N(N+1)/2 entries of P).
+
+    The basis matrix of coordinate ``α = (a, b)``, ``a ≤ b``, is ``E_α = e_a e_bᵀ + e_b e_aᵀ``
+    (``e_a e_aᵀ`` on the diagonal).
+    """
+
+    def __init__(self, N: int, blocks: list[tuple[np.ndarray, Terms]]) -> None:
+        self.N = N
+        self.C = [C for C, _ in blocks]
+        self.terms = [terms for _, terms in blocks]
+        self.ia, self.ib = np.triu_indices(N)
+        self.m = self.ia.size
+        self.w = np.where(self.ia == self.ib, 0.5, 1.0)
+        self.diag = np.flatnonzero(self.ia == self.ib)
+        self.idx_ab = self.ia * N + self.ib
+        self.idx_ba = self.ib * N + self.ia
+
+    def to_matrix(self, p: np.ndarray) -> np.ndarray:
+        P = np.zeros((self.N, self.N))
+        P[self.ia, self.ib] = p
+        P[self.ib, self.ia] = p
+        return P
+
+    def from_matrix(self, P: np.ndarray) -> np.ndarray:
+        return symmetrise(np.asarray(P, dtype=float))[self.ia, self.ib]
+
+    def apply(self, p: np.ndarray) -> list[np.ndarray]:
+        P = self.to_matrix(p)
+        return [sum(A @ P @ B.T for A, B in terms) for terms in self.terms]
+
+    def adjoint(self, W: Sequence[np.ndarray]) -> np.ndarray:
+        """``(Σ_k ⟨L_k(E_α), W_k⟩)_α`` for symmetric ``W_k``."""
+        G = sum(A.T @ Wk @ B for Wk, terms in zip(W, self.terms, strict=True) for A, B in terms)
+        return (G + G.T)[self.ia, self.ib] * self.w
+
+    def schur(
+        self, X: Sequence[np.ndarray], Y: Sequence[np.ndarray], out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Upper triangle of the symmetric part of ``Σ_k tr(L_k(E_α) X_k L_k(E_β) Y_k)``.
+
+        ``m × m``; symmetric in exact arithmetic when X and Y are (the Newton matrices of
+        :func:`_primal_dual`); the strict lower triangle is left zero.
+
+        With ``L(D) = Σ_r A_r D B_rᵀ`` every block contributes
+        ``Σ_{r,s} tr(E_α F E_β G)``, ``F = B_rᵀ X A_s``, ``G = B_sᵀ Y A_r`` (``N × N``), and
+        ``tr(E_α F E_β G) = F[b,c] G[d,a] + F[b,d] G[c,a] + F[a,c] G[d,b] + F[a,d] G[c,b]``
+        for ``α = (a, b)``, ``β = (c, d)``.  So row ``α`` is ``U_α + U_αᵀ`` at ``(c, d)`` with
+        ``U_α = Σ_q F_q[b, :]ᵀ G_q[:, a]ᵀ + F_q[a, :]ᵀ G_q[:, b]ᵀ``: one ``N × 2Q`` by ``2Q × N``
+        product per row (``Q`` = number of ``(F, G)`` pairs), batched.
+        """
+        N = self.N
+        F, G = [], []
+        for Xk, Yk, terms in zip(X, Y, self.terms, strict=True):
+            for Ar, Br in terms:
+                BX = Br.T @ Xk
+                AY = Ar.T @ Yk.T  # (Bsᵀ Y Ar)ᵀ = Arᵀ Yᵀ Bs
+                for As, Bs in terms:
+                    F.append(BX @ As)
+                    G.append((AY @ Bs).T)
+        # symmetric part: M[β, α] = Σ_q tr(E_α G_q E_β F_q), i.e. the pairs (G_q, F_q);
+        # averaging matters: in the last iterations round-off makes M visibly asymmetric
+        F, G = F + G, G + F
+        Fr = np.stack(F, axis=1)  # Fr[x, q, :] = F_q[x, :]
+        Gc = np.stack(G, axis=0).transpose(2, 0, 1)  # Gc[x, q, :] = G_q[:, x]
+        ia, ib, m = self.ia, self.ib, self.m
+        # upper triangle only (M is symmetric; the Cholesky factorisation reads no more)
+        M = np.zeros((m, m)) if out is None else out
+        buf1, buf2 = np.empty((_ROW_CHUNK, m)), np.empty((_ROW_CHUNK, m))
+        for lo in range(0, m, _ROW_CHUNK):
+            a, b = ia[lo : lo + _ROW_CHUNK], ib[lo : lo + _ROW_CHUNK]
+            rows, cols = a.size, m - lo
+            left = np.concatenate([Fr[b], Fr[a]], axis=1)  # (rows, 2Q, N)
+            right = np.concatenate([Gc[a], Gc[b]], axis=1)
+            U = np.matmul(left.transpose(0, 2, 1), right).reshape(rows, N * N)
+            np.take(U, self.idx_ab[lo:], axis=1, out=buf1[:rows, :cols])
+            np.take(U, self.idx_ba[lo:], axis=1, out=buf2[:rows, :cols])
+            np.add(buf1[:rows, :cols], buf2[:rows, :cols], out=M[lo : lo + rows, lo:])
+        # weights 1/2 of the diagonal coordinates (only N rows and N columns), and the
+        # 1/2 of the average
+        M *= 0.5
+        M[self.diag, :] *= 0.5
+        M[:, self.diag] *= 0.5
+        return M
+
+
+class _SpanMap:
+    """``c ↦ (L_k(Σ_i c_i X_i))_k`` for a few given ``X_i`` (dense, ``m = len(basis)``)."""
+
+    def __init__(self, blocks: list[tuple[np.ndarray, Terms]], basis: Sequence[np.ndarray]):
+        self.C = [C for C, _ in blocks]
+        self.basis = list(basis)
+        self.m = len(self.basis)
+        # L[k][i] = block k of basis element i
+        self.L = [[sum(A @ Xi @ B.T for A, B in terms) for Xi in self.basis] for _, terms in blocks]
+
+    def to_matrix(self, c: np.ndarray) -> np.ndarray:
+        return symmetrise(sum(ci * Xi for ci, Xi in zip(c, self.basis, strict=True)))
+
+    def apply(self, c: np.ndarray) -> list[np.ndarray]:
+        return [sum(ci * Lki for ci, Lki in zip(c, Lk, strict=True)) for Lk in self.L]
+
+    def adjoint(self, W: Sequence[np.ndarray]) -> np.ndarray:
+        return np.array(
+            [
+                sum(np.sum(Lk[i] * Wk) for Lk, Wk in zip(self.L, W, strict=True))
+                for i in range(self.m)
+            ]
+        )
+
+    def schur(
+        self, X: Sequence[np.ndarray], Y: Sequence[np.ndarray], out: np.ndarray | None = None
+    ) -> np.ndarray:
+        M = np.zeros((self.m, self.m))
+        for Lk, Xk, Yk in zip(self.L, X, Y, strict=True):
+            LX = [Li @ Xk for Li in Lk]
+            LY = [Lj @ Yk for Lj in Lk]
+            for i in range(self.m):
+                for j in range(self.m):
+                    M[i, j] += np.sum(LX[i] * LY[j].T)  # tr(L_i X L_j Y)
+        M = symmetrise(M)
+        if out is not None:
+            out[...] = M
+        return M
+
+
+# --------------------------------------------------------- primal-dual core
+@dataclass(frozen=True)
+class _IPMResult:
+    p: np.ndarray
+    t: float
+    status: str  # "optimal", "optimal_inaccurate" or "stopped"
+    iterations: int
+    gap_bound: float
+
+
+def _chol(S: np.ndarray) -> np.ndarray | None:
+    try:
+        return np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _max_step(Lc: np.ndarray, dS: np.ndarray) -> float:
+    """Largest ``α`` with ``LLᵀ + α dS ⪰ 0`` (``inf`` if every ``α ≥ 0`` works)."""
+    T = solve_triangular(Lc, dS, lower=True, check_finite=False)
+    T = solve_triangular(Lc, T.T, lower=True, check_finite=False)
+    lam = float(eigvalsh(symmetrise(T), subset_by_index=[0, 0], check_finite=False)[0])
+    return math.inf if lam >= 0 else -1.0 / lam
+
+
+def _step_lengths(
+    LX: Sequence[np.ndarray], dX: Sequence[np.ndarray], LZ: Sequence[np.ndarray], dZ
+) -> tuple[float, float]:
+    """Largest primal and dual steps to the boundary of the PSD cones (blockwise)."""
+    ap = min(_max_step(L, d) for L, d in zip(LX, dX, strict=True))
+    ad = min(_max_step(L, d) for L, d in zip(LZ, dZ, strict=True))
+    return ap, ad
+
+
+def _inner(A: Sequence[np.ndarray], B: Sequence[np.ndarray]) -> float:
+    return float(sum(np.sum(a * b) for a, b in zip(A, B, strict=True)))
+
+
+def _factor(M: np.ndarray) -> tuple[Any, bool] | None:
+    """Cholesky factor of a symmetric positive (semi)definite M; ``(factor, exact)``.
+
+    Only the upper triangle of ``M`` is read.
+    Round-off can make the ill-conditioned Newton matrices of the last iterations
+    numerically indefinite; then a tiny diagonal shift is added (``exact = False``).
+    """
+    shift = 0.0
+    for _ in range(5):
+        try:
+            S = M if shift == 0.0 else M + shift * np.eye(M.shape[0])
+            return cho_factor(S, lower=False, check_finite=False), shift == 0.0
+        except np.linalg.LinAlgError:
+            shift = max(100 * shift, 1e-14 * float(np.abs(np.diag(M)).max()))
+    return None
+
+
+def _primal_dual(
+    op: Any,
+    p0: np.ndarray,
+    rtol: float,
+    max_iter: int,
+    stop_at: float | None,
+) -> _IPMResult:
+    """Maximise ``t`` subject to ``C_k + L_k(p) - t I ⪰ 0`` (HKM predictor-corrector).
+
+    ``op`` provides ``C`` (constant blocks), ``m``, ``apply(p)``, ``adjoint(W)`` and
+    ``schur(X, Y)`` (see :class:`_EntryMap`).  Notation: ``y = (p, t)``,
+    ``Z(y) = C + A(y)``, ``A(y)_k = L_k(p) - t I``, ``Aᵀ(W) = (adjoint(W), -Σ tr W_k)``; the
+    dual is ``min ⟨C, X⟩`` s.t. ``Aᵀ(X) = -b``, ``X ⪰ 0`` with ``b = e_t``.
+
+    Once ``Σ⟨X, Z⟩`` is below the target, the gap is certified at the strictly feasible
+    ``y`` by the log-barrier ``f_μ(y) = -t/μ - Σ log det Z_k(y)`` (``polish``), which needs
+    no primal iterate: its Newton decrement is measured in the affine-invariant local
+    norm, so it stays accurate when the primal iterates have lost feasibility to
+    round-off (as they do in the last, ill-conditioned iterations).
+    """
+    m = op.m
+    C = op.C
+    sizes = [c.shape[0] for c in C]
+    nu = sum(sizes)
+    eyes = [np.eye(s) for s in sizes]
+
+    def Z_of(p: np.ndarray, t: float) -> list[np.ndarray]:
+        return [Ck + Lk - t * Ik for Ck, Lk, Ik in zip(C, op.apply(p), eyes, strict=True)]
+
+    def A_of(dy: np.ndarray) -> list[np.ndarray]:
+        return [Lk - dy[m] * Ik for Lk, Ik in zip(op.apply(dy[:m]), eyes, strict=True)]
+
+    def At(W: Sequence[np.ndarray]) -> np.ndarray:
+        return np.append(op.adjoint(W), -sum(np.trace(w) for w in W))
+
+    def newton_matrix(X: Sequence[np.ndarray], Y: Sequence[np.ndarray]) -> np.ndarray:
+        """``Aᵀ(X A(·) Y)`` with the ``t`` row and column (``A_t = -I``)."""
+        XY = [symmetrise(Xk @ Yk) for Xk, Yk in zip(X, Y, strict=True)]
+        M = np.zeros((m + 1, m + 1))
+        op.schur(X, Y, out=M[:m, :m])
+        M[:m, m] = M[m, :m] = -op.adjoint(XY)
+        M[m, m] = sum(np.trace(w) for w in XY)
+        return M  # upper triangle is what the factorisation reads
+
+    def polish(mu_b: float, steps: int = _POLISH_STEPS) -> tuple[float, int]:
+        """Certify the gap at ``y`` by the barrier ``f_μ``; centre ``y`` if needed.
+
+        For barrier Newton decrement ``λ_μ < 1`` the dual point
+        ``X = μ (Z⁻¹ - Z⁻¹ A(Δy) Z⁻¹)`` (``Δy`` the Newton step of ``f_μ``) is feasible and
+        ``⪰ 0``, so by weak duality ``t* - t ≤ ⟨Z, X⟩ ≤ μ (ν + λ_μ √ν)``.  The Hessian
+        ``H = Aᵀ(Z⁻¹ A(·) Z⁻¹)`` does not depend on μ and ``g_μ = -b/μ - Aᵀ(Z⁻¹)``, so
+        ``λ_μ² = β/μ² + 2γ/μ + δ`` (``β = bᵀH⁻¹b``, ``γ = bᵀH⁻¹a``, ``δ = aᵀH⁻¹a``,
+        ``a = Aᵀ(Z⁻¹)``) and one factorisation bounds the gap for every μ.  While that
+        bound exceeds the target, damped Newton steps on ``f_{μ_b}`` move ``y`` towards
+        the barrier's central point (``steps`` factorisations in all).  Returns the bound
+        at the final ``y`` and the number of factorisations.
+        """
+        nonlocal y, Z, LZ, Zinv
+        bound, used = math.inf, 0
+        for k in range(steps):
+            fac = _factor(newton_matrix(Zinv, Zinv))
+            used += 1
+            if fac is None or not fac[1]:
+                return math.inf, used
+            a = At(Zinv)
+            Hb, Ha = cho_solve(fac[0], b), cho_solve(fac[0], a)
+            beta, gamma, delta = float(b @ Hb), float(b @ Ha), float(a @ Ha)
+            mus = mu_b * np.geomspace(1 / 64, 64.0, 97)
+            lam = np.sqrt(np.maximum(beta / mus**2 + 2 * gamma / mus + delta, 0.0))
+            bound = float(np.where(lam < 1.0, mus * (nu + lam * math.sqrt(nu)), np.inf).min())
+            if bound <= target or k == steps - 1:
+                break  # the bound belongs to the current y
+            # Newton step of f_μ (g = -b/μ - a) for the μ where y is most central
+            mu_b = float(mus[np.argmin(lam)])
+            dy = Hb / mu_b + Ha
+            lam_b = float(lam.min())
+            step = 1.0 if lam_b < 0.25 else 1.0 / (1.0 + lam_b)  # stays feasible
+            moved = dual_step(y, dy, step)
+            if moved is None:
+                break
+            y, Z, LZ, Zinv = moved
+        return bound, used
+
+    def dual_step(y: np.ndarray, dy: np.ndarray, step: float):
+        """``y + s dy`` with ``s ≤ step`` halved until ``Z`` is numerically ``≻ 0`` (or None)."""
+        while step > 1e-12:
+            y_new = y + step * dy
+            Z_new = Z_of(y_new[:m], y_new[m])
+            LZ_new = [_chol(Zk) for Zk in Z_new]
+            if all(L is not None for L in LZ_new):
+                Zi = [
+                    cho_solve((L, True), I, check_finite=False)
+                    for L, I in zip(LZ_new, eyes, strict=True)
+                ]
+                return y_new, Z_new, LZ_new, Zi
+            step *= 0.5
+        return None
+
+    b = np.zeros(m + 1)
+    b[m] = 1.0
+    p = np.asarray(p0, dtype=float).copy()
+    lam0 = min(float(np.linalg.eigvalsh(Zk).min()) for Zk in Z_of(p, 0.0))
+    t = lam0 - max(1.0, abs(lam0))
+    y, Z, LZ, Zinv = dual_step(np.zeros(m + 1), np.append(p, t), 1.0)
+    # on the central path from the start: X = μ0 Z⁻¹ with Σ tr X = 1
+    mu0 = 1.0 / sum(np.trace(Zi) for Zi in Zinv)
+    X = [mu0 * Zi for Zi in Zinv]
+    status, it, gap = "optimal_inaccurate", 0, math.inf
+    history: list[float] = []
+    last_polish = math.inf
+    while True:
+        xz = _inner(X, Z)
+        mu = xz / nu
+        target = rtol * max(abs(y[m]), 1e-12)
+        if stop_at is not None and y[m] >= stop_at:
+            status = "stopped"
+            break
+        if xz <= _POLISH_FROM * target and xz <= _POLISH_AGAIN * last_polish and it < max_iter:
+            # certify at the iterate's own μ: y is close to the barrier's central point
+            last_polish = xz
+            gap, used = polish(mu, min(_POLISH_STEPS, max_iter - it))
+            it += used
+            if gap <= target:
+                status = "optimal"
+                break
+            xz = _inner(X, Z)
+            mu = xz / nu
+        history.append(xz)
+        stalled = len(history) > _STALL_ITERS and xz > _STALL_FACTOR * history[-1 - _STALL_ITERS]
+        LX = [_chol(Xk) for Xk in X]
+        if it >= max_iter:
+            break
+        if stalled or any(L is None for L in LX):
+            # round-off floor (or an unattained optimum): bound the gap where we are
+            if math.isinf(gap):
+                gap, used = polish(mu, min(_POLISH_STEPS, max_iter - it))
+                it += used
+                status = "optimal" if gap <= target else status
+            break
+        fac = _factor(newton_matrix(X, Zinv))  # Aᵀ(X A(·) Z⁻¹), symmetric positive definite
+        if fac is None:
+            break
+        cf = fac[0]
+        it += 1
+        # Aᵀ(X + dX) = -b with dX = W - sym(X dZ Z⁻¹) - X  <=>  M dy = b + Aᵀ(W)
+        # predictor (affine scaling, W = 0)
+        dy_a = cho_solve(cf, b, check_finite=False)
+        dZ_a = A_of(dy_a)
+        dX_a = [
+            -Xk - symmetrise(Xk @ dZk @ Zi) for Xk, dZk, Zi in zip(X, dZ_a, Zinv, strict=True)
+        ]
+        ap, ad = _step_lengths(LX, dX_a, LZ, dZ_a)
+        ap, ad = min(1.0, ap), min(1.0, ad)
+        mu_aff = (
+            _inner(
+                [Xk + ap * d for Xk, d in zip(X, dX_a, strict=True)],
+                [Zk + ad * d for Zk, d in zip(Z, dZ_a, strict=True)],
+            )
+            / nu
+        )
+        sigma = min(1.0, max(0.0, mu_aff / mu)) ** 3
+        # corrector: X dZ + dX Z = σμ I - XZ - dX_a dZ_a
+        Wc = [
+            sigma * mu * Zi - dXa @ dZa @ Zi for Zi, dXa, dZa in zip(Zinv, dX_a, dZ_a, strict=True)
+        ]
+        dy = cho_solve(cf, b + At([symmetrise(w) for w in Wc]), check_finite=False)
+        dZ = A_of(dy)
+        dX = [
+            symmetrise(w - Xk @ dZk @ Zi) - Xk
+            for w, Xk, dZk, Zi in zip(Wc, X, dZ, Zinv, strict=True)
+        ]
+        ap, ad = _step_lengths(LX, dX, LZ, dZ)
+        # the dual iterate must stay strictly feasible when recomputed from y
+        moved = dual_step(y, dy, min(1.0, _STEP_TO_BOUNDARY * ad))
+        if moved is None:
+            break
+        X = [Xk + min(1.0, _STEP_TO_BOUNDARY * ap) * d for Xk, d in zip(X, dX, strict=True)]
+        y, Z, LZ, Zinv = moved
+        gap = math.inf  # a bound refers to the y it was computed at
+    return _IPMResult(y[:m].copy(), float(y[m]), status, it, gap)
+
+
+# ------------------------------------------------------------- public solvers
 def maximise_margin_barrier(
     H: Any,
     gains: Gains,
@@ -65,29 +478,35 @@ def maximise_margin_barrier(
     threads: int = 1,
     stop_at: float | None = None,
 ) -> LMIResult:
-    """Maximise ``t`` with ``Φ(P) ⪰ tI``, ``P ⪰ tI`` (and ``Q ⪰ tI``): structured barrier method.
+    """Maximise ``t`` with ``Φ(P) ⪰ tI``, ``P ⪰ tI`` (and ``Q ⪰ tI``): structured interior point.
 
-    Same problem as :func:`maximise_margin` with ``normalisation="joint"`` and the block
-    form, solved by Newton's method on ``-t/μ - Σ_k log det(M_k)`` with ``μ`` decreased
-    geometrically.  The Newton system is the *Schur complement* in the ``N(N+1)/2``
-    entries of P: every block's Hessian is a sum of Kronecker products
-    ``(Y ⊗ X)`` of ``N × N`` matrices (``tr(D X D Y)`` terms), so one Newton step costs
-    ``O(N⁴)`` to form and ``O(N⁶/8)`` to factor -- instead of the dense
-    ``(2N²)²``-sized scaling blocks a general-purpose conic solver factors.  On exit
-    the barrier gap bound ``ν μ`` (``ν`` = total block size) is below ``rtol |t|``.
+    Same problem as :func:`lagproof.lmi.maximise_margin` with ``normalisation="joint"`` and
+    the block form of Theorem 1's LMI (eq. (10); Φ's joint blocks of size ``2N``), solved by
+    the primal-dual path-following method of this module over the ``N(N+1)/2`` entries of
+    P.  One iteration assembles the ``N(N+1)/2``-square Newton matrix from ``N × N``
+    Kronecker factors per block (``O(N⁴)``) and factors it once (Cholesky); typically
+    15-30 iterations.  Every iterate is strictly feasible.
 
     Parameters
     ----------
-    H, gains, form, lyapunov
-        As in :func:`maximise_margin`.
+    H : (N, N) array_like
+        ``H = L + B``.
+    gains : Gains
+        Diagonal gains of law (3).
+    form : {"derived", "printed"}
+        Which Φ (see :mod:`lagproof.lmi`).
+    lyapunov : {"PH", "HP"} or None
+        Also require the Lyapunov matrix (:func:`lagproof.lmi.lyapunov_matrix`) ``⪰ tI``.
     rtol : float
-        Relative accuracy of ``t`` guaranteed by the barrier gap bound.
-    P0 : (N, N) array, optional
+        Relative accuracy of ``t``: "optimal" means a primal-feasible dual point proves
+        ``t* - t ≤ gap_bound ≤ rtol |t|`` (weak duality, floating point).
+    P0 : (N, N) array_like, optional
         Starting P (any symmetric P: ``t`` starts below the smallest eigenvalue).
     max_newton : int
-        Newton-step budget (status ``"optimal_inaccurate"`` when exhausted).
+        Iteration budget (status ``"optimal_inaccurate"`` when exhausted; also when the
+        gap stalls at round-off level).
     threads : int
-        OpenBLAS threads during the solve (:func:`blas_threads`).
+        OpenBLAS threads during the solve (:func:`lagproof.lmi.blas_threads`).
     stop_at : float, optional
         Phase-I / feasibility mode: stop as soon as an iterate has ``t >= stop_at``
         (status ``"stopped"``).  Every iterate is strictly feasible for
@@ -97,25 +516,15 @@ def maximise_margin_barrier(
     Returns
     -------
     LMIResult
-        ``solver = "lagproof-barrier"``, ``extra = {"newton_steps", "gap_bound"}``.
+        ``solver = "lagproof-barrier"``, ``extra = {"newton_steps", "gap_bound"}``
+        (``newton_steps``: iterations, one factorisation each; ``gap_bound``: the weak
+        duality bound on ``t* - t``, ``inf`` when no primal-feasible point was formed).
+
+    Raises
+    ------
+    ValueError
+        Unknown ``form``/``lyapunov``, ``H`` not ``N × N``, ``P0`` not ``N × N``.
     """
-    with blas_threads(threads):
-        return _maximise_margin_barrier(H, gains, form, lyapunov, rtol, P0, max_newton, stop_at)
-
-
-def _maximise_margin_barrier(
-    H: Any,
-    gains: Gains,
-    form: str,
-    lyapunov: str | None,
-    rtol: float,
-    P0: np.ndarray | None,
-    max_newton: int,
-    stop_at: float | None,
-) -> LMIResult:
-    """Body of :func:`maximise_margin_barrier` (defaults live only in the public wrapper)."""
-    from scipy.linalg import cho_factor, cho_solve
-
     if form not in FORMS:
         raise ValueError(f"form must be one of {FORMS}, got {form!r}")
     if lyapunov is not None and lyapunov not in LYAPUNOV_FORMS:
@@ -124,163 +533,34 @@ def _maximise_margin_barrier(
     N = gains.N
     if H.shape != (N, N):
         raise ValueError(f"H must have shape ({N}, {N}) to match the gains, got {H.shape}")
-    t_start = time.perf_counter()
-    blocks = _margin_blocks(H, gains, form, lyapunov)
-    nu = sum(C.shape[0] for C, _ in blocks)
-    ia, ib = np.triu_indices(N)
-    idx1, idx2 = ia * N + ib, ib * N + ia
-    diag = ia == ib
-    w = np.where(diag, 0.5, 1.0)
-    ww = np.outer(w, w)
-    NN = N * N
-    # flat indices into R (N² × N²) of the four (u, v) combinations below
-    a_, b_ = ia.astype(np.int64), ib.astype(np.int64)
-
-    def flat(u1, v1, u2, v2):
-        return ((u1 * N)[:, None] + v1[None, :]) * NN + ((u2 * N)[:, None] + v2[None, :])
-
-    combos = (
-        flat(a_, a_, b_, b_),
-        flat(a_, b_, b_, a_),
-        flat(b_, a_, a_, b_),
-        flat(b_, b_, a_, a_),
-    )
-
-    def to_mat(p: np.ndarray) -> np.ndarray:
-        M = np.zeros((N, N))
-        M[ia, ib] = p
-        M[ib, ia] = p
-        return M
-
-    def lmis(P: np.ndarray, t: float) -> list[np.ndarray]:
-        out = []
-        for C, terms in blocks:
-            M = C.copy()
-            for A, B in terms:
-                X = A @ P @ B.T
-                M += X + X.T
-            M -= t * np.eye(C.shape[0])
-            out.append(M)
-        return out
-
-    def chol_all(Ms: list[np.ndarray]) -> list[np.ndarray] | None:
-        try:
-            return [np.linalg.cholesky(M) for M in Ms]
-        except np.linalg.LinAlgError:
-            return None
-
-    def barrier(Ls: list[np.ndarray]) -> float:
-        return float(-2 * sum(np.log(np.diag(L)).sum() for L in Ls))
-
-    P = np.eye(N) if P0 is None else symmetrise(np.asarray(P0, dtype=float))
-    lam0 = min(np.linalg.eigvalsh(M).min() for M in lmis(P, 0.0))
-    t = lam0 - max(1.0, abs(lam0))
-    mu = 1.0
-    steps = 0
-    dec = np.inf
-    stopped = False
-    final = False  # last centering: tight decrement so that the gap bound ν μ applies
-    while True:
-        # centering: Newton on f(p, t) = -t/mu + barrier
-        centred = False
-        for _ in range(30 if final else 50):
-            Ms = lmis(P, t)
-            Ls = chol_all(Ms)
-            gP = np.zeros((N, N))
-            hPt = np.zeros((N, N))
-            gt, htt = -1.0 / mu, 0.0
-            left, right = [], []
-            for (_C, terms), L in zip(blocks, Ls, strict=True):
-                Li = np.linalg.inv(L)
-                S = Li.T @ Li
-                S2 = S @ S
-                gt += np.trace(S)
-                htt += np.sum(S * S)
-                for A, B in terms:
-                    gP -= 2 * symmetrise(A.T @ S @ B)
-                    hPt -= 2 * symmetrise(A.T @ S2 @ B)
-                for Ar, Br in terms:
-                    for As, Bs in terms:
-                        # 2 tr(D X D Y) for (X, Y) = (Brᵀ S As, Bsᵀ S Ar), (Brᵀ S Bs, Asᵀ S Ar):
-                        # Hessian entry [(k,i),(l,j)] = Yᵀ[k,l] X[i,j] + Y[k,l] Xᵀ[i,j]
-                        for X, Y in (
-                            (Br.T @ S @ As, Bs.T @ S @ Ar),
-                            (Br.T @ S @ Bs, As.T @ S @ Ar),
-                        ):
-                            left += [Y.T.ravel(), Y.ravel()]
-                            right += [X.ravel(), X.T.ravel()]
-            # R[(k,l),(i,j)] = Σ_q left_q[k,l] right_q[i,j]: one GEMM instead of Kronecker sums
-            R = np.stack(left, axis=1) @ np.stack(right, axis=0)
-            Rf = R.reshape(-1)
-            # Hessian in the upper-triangular coordinates of P (D = Σ p_ab E_ab):
-            # Hs[α,β] = Σ R[u1 N + v1, u2 N + v2] over u ∈ {(a,b),(b,a)}, v ∈ {(c,d),(d,c)}
-            Hs = Rf[combos[0]] + Rf[combos[1]]
-            Hs += Rf[combos[2]]
-            Hs += Rf[combos[3]]
-            Hs *= ww
-            gp = (gP.reshape(-1)[idx1] + gP.reshape(-1)[idx2]) * w
-            hpt = (hPt.reshape(-1)[idx1] + hPt.reshape(-1)[idx2]) * w
-            m = ia.size
-            K = np.empty((m + 1, m + 1))
-            K[:m, :m], K[:m, m], K[m, :m], K[m, m] = Hs, hpt, hpt, htt
-            g = np.concatenate([gp, [gt]])
-            steps += 1
-            try:
-                dx = -cho_solve(cho_factor(K), g)
-            except np.linalg.LinAlgError:
-                dx = -np.linalg.lstsq(K, g, rcond=None)[0]
-            dec = float(-g @ dx)
-            if dec / 2 < (_FINAL_TOL if final else 1e-6):
-                centred = True
-                break
-            # backtracking line search on f, staying strictly feasible
-            f0 = -t / mu + barrier(Ls)
-            dP, dt = to_mat(dx[:m]), dx[m]
-            s = 1.0
-            while s > 1e-12:
-                Ln = chol_all(lmis(P + s * dP, t + s * dt))
-                if Ln is not None and -(t + s * dt) / mu + barrier(Ln) <= f0 - 0.25 * s * dec:
-                    break
-                s *= 0.5
-            P, t = P + s * dP, t + s * dt
-            if stopped := (stop_at is not None and t >= stop_at):
-                break
-            if steps >= max_newton:
-                break
-            if not final and dec / 2 < _CENTER_TOL and s == 1.0:
-                centred = True
-                break  # close enough to the central path for this mu
-        if final or stopped or steps >= max_newton:
-            break
-        if nu * mu <= rtol * max(abs(t), 1e-12):
-            final = True  # re-centre tightly at this mu before reporting
-            continue
-        mu /= _MU_FACTOR
-    status = "optimal" if (final and centred) else "optimal_inaccurate"
-    if stopped:
-        status = "stopped"
-    seconds = time.perf_counter() - t_start
-    P = symmetrise(P)
-    return LMIResult(
-        status=status,
-        feasible=bool(t > 0),
-        t=float(t),
-        P=P,
-        lambda_min_phi=float(np.linalg.eigvalsh(phi(P, H, gains, form)).min()),
-        lambda_min_P=float(np.linalg.eigvalsh(P).min()),
-        lambda_min_Q=None
-        if lyapunov is None
-        else float(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(P, H, lyapunov))).min()),
-        solver="lagproof-barrier",
-        fallback="",
-        seconds=seconds,
-        structured=True,
-        normalisation="joint",
-        form=form,
-        lyapunov=lyapunov,
-        # near the central path (Newton decrement λ² = dec) the gap is at most μ(ν + λ√ν)
-        extra={"newton_steps": steps, "gap_bound": float(mu * (nu + np.sqrt(max(dec, 0) * nu)))},
-    )
+    P_start = np.eye(N) if P0 is None else np.asarray(P0, dtype=float)
+    if P_start.shape != (N, N):
+        raise ValueError(f"P0 must have shape ({N}, {N}), got {P_start.shape}")
+    with blas_threads(threads):
+        t_start = time.perf_counter()
+        op = _EntryMap(N, _margin_blocks(H, gains, form, lyapunov))
+        res = _primal_dual(op, op.from_matrix(P_start), rtol, max_newton, stop_at)
+        seconds = time.perf_counter() - t_start
+        P = op.to_matrix(res.p)
+        return LMIResult(
+            status=res.status,
+            feasible=bool(res.t > 0),
+            t=res.t,
+            P=P,
+            lambda_min_phi=float(np.linalg.eigvalsh(phi(P, H, gains, form)).min()),
+            lambda_min_P=float(np.linalg.eigvalsh(P).min()),
+            lambda_min_Q=None
+            if lyapunov is None
+            else float(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(P, H, lyapunov))).min()),
+            solver="lagproof-barrier",
+            fallback="",
+            seconds=seconds,
+            structured=True,
+            normalisation="joint",
+            form=form,
+            lyapunov=lyapunov,
+            extra={"newton_steps": res.iterations, "gap_bound": res.gap_bound},
+        )
 
 
 def subspace_margin(
@@ -294,11 +574,25 @@ def subspace_margin(
 ) -> tuple[np.ndarray, float]:
     """Maximise the joint margin ``t`` over ``P = Σ_i c_i X_i`` for a few given ``X_i``.
 
-    The same problem as :func:`maximise_margin_barrier` restricted to a subspace:
-    ``Φ(P) ⪰ tI``, ``P ⪰ tI`` (and ``Q ⪰ tI``) with ``len(basis) + 1`` unknowns, solved
-    by a dense barrier method (each Newton step: one Cholesky per block and
-    ``len(basis)`` products -- milliseconds at N = 128).  The barrier gap bound
-    ``ν μ`` is driven below ``rtol |t|``.
+    The problem of :func:`maximise_margin_barrier` (Theorem 1's LMI, eq. (10), with
+    ``P ⪰ tI`` and optionally ``Q ⪰ tI``) restricted to a subspace: ``len(basis) + 1``
+    unknowns, solved by the same primal-dual core with a dense Newton matrix
+    (milliseconds at N = 128).  The duality gap is driven below ``rtol |t|``.
+
+    Parameters
+    ----------
+    H : (N, N) array_like
+        ``H = L + B``.
+    gains : Gains
+        Diagonal gains of law (3).
+    basis : sequence of (N, N) arrays
+        The ``X_i`` (symmetrised); the start is the best single ``X_i``.
+    form, lyapunov
+        As in :func:`maximise_margin_barrier`.
+    rtol : float
+        Relative duality gap at which to stop.
+    max_newton : int
+        Iteration budget.
 
     Returns
     -------
@@ -306,6 +600,11 @@ def subspace_margin(
         ``Σ c_i X_i`` at the best ``c`` found.
     t : float
         Its margin (the minimum eigenvalue over all blocks, in floating point).
+
+    Raises
+    ------
+    ValueError
+        ``H`` not ``N × N``, or ``basis`` empty or not made of ``N × N`` matrices.
     """
     H = np.asarray(H, dtype=float)
     N = gains.N
@@ -314,74 +613,12 @@ def subspace_margin(
     X = [symmetrise(np.asarray(b, dtype=float)) for b in basis]
     if not X or any(b.shape != (N, N) for b in X):
         raise ValueError(f"basis must be a non-empty list of ({N}, {N}) matrices")
-    blocks = _margin_blocks(H, gains, form, lyapunov)
-
-    def lin(terms: list[tuple[np.ndarray, np.ndarray]], P: np.ndarray) -> np.ndarray:
-        out = sum(A @ P @ B.T for A, B in terms)
-        return out + out.T
-
-    F = [C for C, _ in blocks]
-    L = [[lin(terms, b) for b in X] for _, terms in blocks]  # L[k][i] = block k of X_i
-    m = len(X)
-    nu = sum(C.shape[0] for C in F)
-
-    def mats(c: np.ndarray, t: float) -> list[np.ndarray]:
-        return [
-            Fk + sum(ci * Lki for ci, Lki in zip(c, Lk, strict=True)) - t * np.eye(Fk.shape[0])
-            for Fk, Lk in zip(F, L, strict=True)
-        ]
-
-    def chol(Ms: list[np.ndarray]) -> list[np.ndarray] | None:
-        try:
-            return [np.linalg.cholesky(M) for M in Ms]
-        except np.linalg.LinAlgError:
-            return None
+    op = _SpanMap(_margin_blocks(H, gains, form, lyapunov), X)
 
     def margin(c: np.ndarray) -> float:
-        return float(min(np.linalg.eigvalsh(M).min() for M in mats(c, 0.0)))
+        mats = [Ck + Lk for Ck, Lk in zip(op.C, op.apply(c), strict=True)]
+        return float(min(np.linalg.eigvalsh(M).min() for M in mats))
 
-    def f(Ls: list[np.ndarray], t: float, mu: float) -> float:  # barrier objective
-        return -t / mu - 2 * sum(np.log(np.diag(M)).sum() for M in Ls)
-
-    # start: the best single basis element (scaled), t strictly below its margin
-    c = max((np.eye(m)[i] for i in range(m)), key=margin)
-    t = margin(c)
-    t -= max(1.0, abs(t))
-    mu, steps = 1.0, 0
-    while steps < max_newton:
-        for _ in range(50):
-            Ls = chol(mats(c, t))
-            g = np.zeros(m + 1)
-            Hs = np.zeros((m + 1, m + 1))
-            g[m] = -1.0 / mu
-            for Lk_chol, Lk in zip(Ls, L, strict=True):
-                Minv = np.linalg.inv(Lk_chol)
-                Minv = Minv.T @ Minv
-                Y = [Minv @ Li for Li in Lk] + [-Minv]  # derivative of M w.r.t. (c, t)
-                for i in range(m + 1):
-                    g[i] -= np.trace(Y[i])
-                    for k in range(i, m + 1):
-                        Hs[i, k] += np.sum(Y[i] * Y[k].T)
-            Hs = np.triu(Hs) + np.triu(Hs, 1).T
-            steps += 1
-            try:
-                dx = -np.linalg.solve(Hs, g)
-            except np.linalg.LinAlgError:
-                dx = -np.linalg.lstsq(Hs, g, rcond=None)[0]
-            dec = float(-g @ dx)
-            if dec / 2 < 1e-6:
-                break
-            f0, s = f(Ls, t, mu), 1.0
-            while s > 1e-12:
-                Ln = chol(mats(c + s * dx[:m], t + s * dx[m]))
-                if Ln is not None and f(Ln, t + s * dx[m], mu) <= f0 - 0.25 * s * dec:
-                    break
-                s *= 0.5
-            c, t = c + s * dx[:m], t + s * dx[m]
-            if (dec / 2 < _CENTER_TOL and s == 1.0) or steps >= max_newton:
-                break
-        if nu * mu <= rtol * max(abs(t), 1e-12):
-            break
-        mu /= _MU_FACTOR
-    P = symmetrise(sum(ci * b for ci, b in zip(c, X, strict=True)))
-    return P, margin(c)
+    c0 = max((np.eye(op.m)[i] for i in range(op.m)), key=margin)
+    res = _primal_dual(op, c0, rtol, max_newton, None)
+    return op.to_matrix(res.p), margin(res.p)
