@@ -17,6 +17,55 @@ __all__ = ["riccati_candidate", "riccati_candidates"]
 
 #: Relative residual accepted for a CARE solution in :func:`riccati_candidate`.
 _CARE_RTOL = 1e-8
+#: Matrix-sign iteration of :func:`_care_sign`: at most _SIGN_MAX_ITER steps, and give up
+#: after _SIGN_GIVE_UP steps while the relative change is still above _SIGN_SLOW
+#: (eigenvalues on or very near the imaginary axis: no stabilising solution, or one
+#: too ill-conditioned to be a useful candidate).
+_SIGN_MAX_ITER = 40
+_SIGN_GIVE_UP = 14
+_SIGN_SLOW = 1e-3
+
+
+def _care_sign(A: np.ndarray, G: np.ndarray, Q: np.ndarray) -> np.ndarray | None:
+    """Stabilising solution of ``AᵀX + XA - X G X + Q = 0`` by the matrix sign function.
+
+    The stable invariant subspace of the Hamiltonian ``[[A, -G], [-Q, -Aᵀ]]`` is the null
+    space of ``sign(Ham) + I`` and equals ``range [I; X]`` (Roberts 1971); ``sign`` by the
+    determinant-scaled Newton iteration ``Z ← (c Z + (c Z)⁻¹)/2`` (one LU per step, about
+    6-10 steps when the solution exists -- several times cheaper than the QZ
+    decomposition of the extended pencil in ``scipy.linalg.solve_continuous_are``).
+    Unverified: :func:`riccati_candidate` checks the residual and the stability.
+    Returns None when the iteration does not converge (no stabilising solution).
+    """
+    from scipy.linalg import lstsq
+    from scipy.linalg.lapack import dgetrf, dgetri
+
+    n = A.shape[0]
+    Z = np.block([[A, -G], [-Q, -A.T]])
+    prev = np.inf
+    for k in range(_SIGN_MAX_ITER):
+        lu, piv, info = dgetrf(Z)
+        if info != 0:
+            return None
+        Zi, info = dgetri(lu, piv)
+        if info != 0 or not np.all(np.isfinite(Zi)):
+            return None
+        # |det(cZ)| = 1 speeds up the early steps; unscaled steps converge quadratically
+        c = float(np.exp(-np.log(np.abs(np.diag(lu))).sum() / (2 * n))) if prev > 1e-2 else 1.0
+        Zn = 0.5 * (c * Z + Zi / c)
+        diff = float(np.abs(Zn - Z).sum(axis=0).max() / np.abs(Zn).sum(axis=0).max())
+        Z = Zn
+        if diff < 1e-13 or (diff < 1e-8 and diff > 0.5 * prev):
+            break  # converged, or stagnating at round-off level
+        if k + 1 >= _SIGN_GIVE_UP and diff > _SIGN_SLOW:
+            return None
+        prev = diff
+    else:
+        return None
+    eye = np.eye(n)
+    lhs = np.vstack([Z[:n, n:], Z[n:, n:] + eye])
+    rhs = -np.vstack([Z[:n, :n] + eye, Z[n:, :n]])
+    return lstsq(lhs, rhs, check_finite=False)[0]
 
 
 def _riccati_data(
@@ -53,8 +102,8 @@ def riccati_candidate(
     The Theorem 1 block ``Φ^(j)(P) ≻ 0`` is equivalent to ``F22 ≻ 0`` and the Riccati
     inequality ``S(P) = C + AᵀP + PA - P (F22⁻¹/4) P ≻ 0`` (see :func:`_riccati_data`).
     The stabilising solution ``X`` of ``AᵀX + XA - X (F22⁻¹/4) X + C - δI = 0``
-    (``scipy.linalg.solve_continuous_are``; its residual and the stability of
-    ``A - (F22⁻¹/4) X`` are verified) is the *maximal* solution of ``S(X) ⪰ δI``: it
+    (matrix sign function of the Hamiltonian, :func:`_care_sign`; its residual and the
+    stability of ``A - (F22⁻¹/4) X`` are verified) is the *maximal* solution of ``S(X) ⪰ δI``: it
     makes this block positive with Schur margin ``δ`` and is as large as possible,
     which helps ``P ≻ 0``.  The other blocks and the Lyapunov matrix are
     not guaranteed; :func:`riccati_candidates` scores them.
@@ -65,8 +114,6 @@ def riccati_candidate(
         None when the CARE has no stabilising solution (``δ`` too large or the block
         infeasible) or the form does not reduce to a Riccati inequality.
     """
-    from scipy.linalg import solve_continuous_are
-
     H = np.asarray(H, dtype=float)
     if not 0 <= joint < gains.n:
         raise ValueError(f"joint must be in 0..{gains.n - 1}, got {joint!r}")
@@ -79,18 +126,17 @@ def riccati_candidate(
         return None
     A, C, F22, _ = data
     N = gains.N
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # ill-conditioned pencils -> checked below
-            X = solve_continuous_are(A, np.eye(N), C - delta * np.eye(N), 4 * F22)
-    except (np.linalg.LinAlgError, ValueError):
+    G = np.linalg.inv(4 * F22)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # ill-conditioned iterations -> checked below
+        X = _care_sign(A, G, C - delta * np.eye(N))
+    if X is None:
         return None
     X = symmetrise(X)
     if not np.all(np.isfinite(X)):
         return None
-    # scipy does not verify its answer: near the solvability boundary the Hamiltonian
-    # Schur method can return an inaccurate or non-stabilising X, so check both
-    G = np.linalg.inv(4 * F22)
+    # near the solvability boundary the computed X can be inaccurate or not
+    # stabilising, so check both
     res = A.T @ X + X @ A - X @ G @ X + C - delta * np.eye(N)
     scale = max(np.abs(C).max(), np.abs(A.T @ X).max(), np.abs(X @ G @ X).max(), delta)
     if np.abs(res).max() > _CARE_RTOL * scale:
