@@ -27,6 +27,7 @@ from lagproof.certify import (
     rationalise,
     refute,
     save_certificate,
+    split_joint_blocks,
     to_fraction,
 )
 from lagproof.graphs import random_leader_graph
@@ -431,3 +432,17 @@ def test_certify_feasible_per_agent_gains_via_span():
     res = certify_feasible(prob, routes=("riccati",))
     assert res.proven and res.route.startswith("riccati-span")
     assert check_certificate(res.certificate).valid
+
+
+def test_split_joint_blocks_of_the_full_phi():
+    # the Kronecker-built Φ permutes exactly to the joint blocks; one nonzero entry that
+    # couples two joints makes the split (and hence the blockwise re-check) fail
+    prob = _problem("per-agent-pairs", "printed")
+    P = rationalise(np.eye(4) + 0.1 * np.ones((4, 4)), 6)
+    F = exact_phi_full(prob, P)
+    blocks = split_joint_blocks(F, prob.N, prob.n)
+    assert blocks == exact_phi_blocks(prob, P)
+    i, j = 0, 1  # agent 1 joint 1 (xi) and agent 1 joint 2 (xi)
+    assert F[i, j] == 0
+    F[i, j] = F[j, i] = fmpq(1, 10**9)
+    assert split_joint_blocks(F, prob.N, prob.n) is None

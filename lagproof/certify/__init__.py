@@ -51,6 +51,7 @@ from lagproof.certify.certificate import (
     load_certificate,
     problem_differences,
     save_certificate,
+    split_joint_blocks,
 )
 from lagproof.certify.exact import (
     FLINT_OPS,
@@ -121,5 +122,6 @@ __all__ = [
     "rationalise",
     "refute",
     "save_certificate",
+    "split_joint_blocks",
     "to_fraction",
 ]

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from flint import fmpq_mat
+from flint import fmpq, fmpq_mat, fmpz_mat
 
 from lagproof._atomic import atomic_write_text
 from lagproof.certify.exact import (
@@ -45,6 +45,7 @@ __all__ = [
     "load_certificate",
     "problem_differences",
     "save_certificate",
+    "split_joint_blocks",
 ]
 
 #: Human-readable Lyapunov matrices (for certificate claims).
@@ -329,18 +330,69 @@ def _smallest_block_pivot(problem: ExactProblem, P: RMatrix, margin: Fraction) -
     return None if any(p is None for p in pivots) else min(pivots)
 
 
+def split_joint_blocks(F: fmpq_mat, N: int, n: int) -> list[fmpq_mat] | None:
+    """The diagonal blocks of ``Σ F Σᵀ`` (:func:`lagproof.lmi.phi_block_permutation`), or None.
+
+    None unless ``Σ F Σᵀ`` is *exactly* block diagonal, i.e. every entry of ``F`` that
+    couples two different joints is zero (agent-major index ``h N n + a n + j`` has joint
+    ``j = index mod n``).  Then ``F ≻ tI`` iff every block is.
+
+    Parameters
+    ----------
+    F : fmpq_mat
+        ``2nN × 2nN``, e.g. :func:`lagproof.certify.exact_phi_full` (ζ = [ξ; r] agent-major).
+    N, n : int
+        Agents and joints.
+
+    Returns
+    -------
+    list of fmpq_mat or None
+        ``n`` blocks of size ``2N``; block ``j`` lists ``ξ`` then ``r`` of agents
+        ``0..N-1``, joint ``j`` -- the order of :func:`lagproof.certify.exact_phi_blocks`.
+    """
+    Z, d = F.numer_denom()
+    rows = Z.tolist()
+    for r, row in enumerate(rows):
+        if any(any(row[k::n]) for k in range(n) if k != r % n):
+            return None
+    scale = fmpq(1, int(d))
+    out = []
+    for j in range(n):
+        idx = [h * N * n + a * n + j for h in (0, 1) for a in range(N)]
+        out.append(fmpq_mat(fmpz_mat([[rows[r][c] for c in idx] for r in idx])) * scale)
+    return out
+
+
 def check_certificate(
     cert: Certificate, method: str = "auto", expected: ExactProblem | None = None
 ) -> CertificateCheck:
     """Re-verify a certificate from its exact data, independently of :func:`certify`.
 
-    Φ is rebuilt *in full* with Kronecker products (not from the joint blocks), and
-    ``Φ - margin·I``, ``P - P_margin·I`` and ``Q - Q_margin·I`` are proven positive
-    definite exactly (no solver involved).  A claimed ``smallest_pivot`` is recomputed
-    exactly from the joint blocks and must be equal.  With ``expected`` the stored
-    problem must equal it exactly (H, gains, N, n, Φ form and Lyapunov condition), so a
-    self-consistent certificate of some *other* problem fails.
+    Φ is rebuilt *in full* with Kronecker products (agent-major, not from the joint
+    blocks); its permutation ``Σ Φ Σᵀ`` is verified exactly to be block diagonal (every
+    entry coupling two joints is zero), so ``Φ - margin·I ≻ 0`` holds iff it holds for
+    each ``2N × 2N`` diagonal block, and each is proven exactly; likewise
+    ``P - P_margin·I`` and ``Q - Q_margin·I`` (no solver involved).  A claimed
+    ``smallest_pivot`` must equal the smallest exact LDLᵀ pivot of those blocks.  With
+    ``expected`` the stored problem must equal it exactly (H, gains, N, n, Φ form and
+    Lyapunov condition), so a self-consistent certificate of some *other* problem fails.
+
+    Parameters
+    ----------
+    cert : Certificate
+    method : {"auto", "ldl", "residual"}
+        Proof route for Φ's blocks (``"auto"``: LDLᵀ up to :data:`LDL_MAX_SIZE`, as in
+        :func:`certify`); ``P`` and ``Q`` use LDLᵀ up to that size or when the
+        certificate or ``method`` says ``"ldl"``, the residual route otherwise.
+    expected : ExactProblem, optional
+        The problem the certificate must be about.
+
+    Returns
+    -------
+    CertificateCheck
     """
+    if method not in ("auto", "ldl", "residual"):
+        raise ValueError(f"method must be 'auto', 'ldl' or 'residual', got {method!r}")
     prob = cert.problem
     problem_ok = None
     diffs: list[str] = []
@@ -358,24 +410,33 @@ def check_certificate(
             None,
             problem_ok,
         )
-    F = exact_phi_full(prob, cert.P)
+    blocks = split_joint_blocks(exact_phi_full(prob, cert.P), prob.N, prob.n)
     use = method
     if method == "auto":
-        use = "ldl" if F.nrows() <= LDL_MAX_SIZE else "residual"
+        use = "ldl" if 2 * prob.N <= LDL_MAX_SIZE else "residual"
     if use == "residual" and cert.margin_lower_bound == 0:
         use = "ldl"
-    phi_ok = _holds(F, cert.margin_lower_bound, use)
-    P_ok = _holds(fmpq_matrix(cert.P), cert.P_lower_bound, "ldl")
+    pivots: list[Fraction | None] = []
+    phi_ok = blocks is not None
+    for B in blocks or ():
+        ok, pivot = _holds(B, cert.margin_lower_bound, use)
+        pivots.append(pivot)
+        phi_ok = phi_ok and ok
+    pq = "ldl" if "ldl" in (method, cert.method) or prob.N <= LDL_MAX_SIZE else "residual"
+    P_ok = _holds(fmpq_matrix(cert.P), cert.P_lower_bound, pq)[0]
     Q_ok = None
     if prob.lyapunov is not None:
-        Q_ok = cert.Q_lower_bound > 0 and _holds(
-            exact_lyapunov(prob, cert.P), cert.Q_lower_bound, "ldl"
+        Q_ok = (
+            cert.Q_lower_bound > 0
+            and _holds(exact_lyapunov(prob, cert.P), cert.Q_lower_bound, pq)[0]
         )
     pivot_ok = None
     if cert.smallest_pivot is not None:
-        pivot_ok = _smallest_block_pivot(prob, cert.P, cert.margin_lower_bound) == (
-            cert.smallest_pivot
-        )
+        if use == "ldl" and pivots:
+            smallest = None if any(p is None for p in pivots) else min(pivots)
+        else:
+            smallest = _smallest_block_pivot(prob, cert.P, cert.margin_lower_bound)
+        pivot_ok = smallest == cert.smallest_pivot
     checks = (
         ("problem differs from the scenario: " + ", ".join(diffs), problem_ok),
         ("Phi", phi_ok),
@@ -389,15 +450,19 @@ def check_certificate(
     return CertificateCheck(valid, phi_ok, P_ok, Q_ok, use, msg, pivot_ok, problem_ok)
 
 
-def _holds(M: fmpq_mat, t: Fraction, method: str) -> bool:
-    """``M - tI ≻ 0`` proven (residual: prove at a slightly smaller shift is not allowed)."""
+def _holds(M: fmpq_mat, t: Fraction, method: str) -> tuple[bool, Fraction | None]:
+    """``(M - tI ≻ 0 proven, smallest LDLᵀ pivot or None)``.
+
+    ldl: exact pivots of ``M - tI``.  residual: ``λ_min(M) ≥ s - ||E||_F`` at a shift
+    ``s`` slightly below the float ``λ_min`` must reach ``t``.
+    """
     if method == "ldl":
-        return prove_pd(M, t, "ldl").proven
-    # residual: λ_min(M) ≥ s - ||E||_F must exceed t; use s slightly below λ_min
+        proof = prove_pd(M, t, "ldl")
+        return proof.proven, proof.smallest_pivot
     lam = float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
     s = max(_round_down(lam * 0.9999), t)
     p = prove_pd(M, s, "residual") if s > 0 else None
-    return bool(p is not None and p.lower_bound is not None and p.lower_bound >= t)
+    return bool(p is not None and p.lower_bound is not None and p.lower_bound >= t), None
 
 
 def save_certificate(cert: Certificate, path: Path | str) -> Path:

@@ -173,8 +173,10 @@ def fmpq_diag(v: Sequence[Fraction]) -> fmpq_mat:
     fmpq_mat
         ``len(v) × len(v)``.
     """
-    n = len(v)
-    return fmpq_matrix([[v[i] if i == j else Fraction(0) for j in range(n)] for i in range(n)])
+    M = fmpq_mat(len(v), len(v))  # zeros; only the diagonal is set
+    for i, x in enumerate(v):
+        M[i, i] = fmpq(x.numerator, x.denominator)
+    return M
 
 
 def kron_eye(R: RMatrix, n: int) -> fmpq_mat:
@@ -191,14 +193,14 @@ def kron_eye(R: RMatrix, n: int) -> fmpq_mat:
     fmpq_mat
         ``nN × nM``.
     """
-    N = len(R)
-    z = Fraction(0)
-    rows = [
-        [R[a][b] if j == k else z for b in range(len(R[0])) for k in range(n)]
-        for a in range(N)
-        for j in range(n)
-    ]
-    return fmpq_matrix(rows)
+    M = fmpq_mat(len(R) * n, len(R[0]) * n)  # zeros; entry (a n + j, b n + j) = R[a][b]
+    for a, row in enumerate(R):
+        for b, x in enumerate(row):
+            if x:
+                q = fmpq(x.numerator, x.denominator)
+                for j in range(n):
+                    M[a * n + j, b * n + j] = q
+    return M
 
 
 def fmpq_to_float(M: fmpq_mat) -> np.ndarray:
