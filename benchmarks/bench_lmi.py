@@ -11,15 +11,17 @@ candidates, then a phase-I barrier; no margin optimisation -- "margin t" is then
 margin of the certified candidate, "solve" the candidate search), ``clarabel-full``
 (one 2nN LMI), ``clarabel-blocks`` (n LMIs of size 2N),
 ``scs-blocks`` (eps 1e-6), ``scs-fast`` (eps 1e-4; feasibility only, for the
-``--cert-sizes``), ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`).
+``--cert-sizes``), ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`, the
+structured primal-dual interior-point solver; its status shows the iterations, one
+factorisation each).
 For every returned P: the exact certificate (P rounded to 8 decimals, Φ's blocks proven
 positive definite with a margin, P and Q too) and its independent re-check on the full
-Φ.  ``rel_err`` is relative to the barrier margin (gap bound ≤ 1e-7 |t|).
+Φ.  ``rel_err`` is relative to the barrier margin (proven gap bound ≤ 1e-7 |t|).
 
 Usage::
 
     python benchmarks/bench_lmi.py [--sizes 4 8 16 32 64] [--cert-sizes 128]
-        [--feasible-sizes 4 8 16 32 64 128]
+        [--feasible-sizes 4 8 16 32 64 128 256]
         [--full-max 16] [--clarabel-max 32] [--scs-max 64] [--barrier-max 64]
 
 ``end-to-end`` = solve + certify + re-check (for ``feasible`` also building the exact
@@ -105,6 +107,9 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
             solver_opts=opts,
         )
     rel = None if (ref is None or res.t is None) else abs(res.t - ref) / abs(ref)
+    status = res.status
+    if method == "barrier-blocks":
+        status = f"{res.status} ({res.extra['newton_steps']} it)"
     cert_s = check_s = None
     proven = False
     how = ""
@@ -120,7 +125,7 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
             proven = check_certificate(out.certificate).valid
             check_s = time.perf_counter() - t0
     total = res.seconds + (cert_s or 0.0) + (check_s or 0.0)
-    return [N, method, res.status, res.t, rel, res.seconds, cert_s, check_s, proven, how, total]
+    return [N, method, status, res.t, rel, res.seconds, cert_s, check_s, proven, how, total]
 
 
 def timed(fn, *args) -> list:
@@ -148,7 +153,7 @@ def main(argv: list[str] | None = None) -> None:
         "--feasible-sizes",
         type=int,
         nargs="*",
-        default=[4, 8, 16, 32, 64, 128],
+        default=[4, 8, 16, 32, 64, 128, 256],
         help="sizes for the end-to-end exact feasibility route",
     )
     ap.add_argument("--full-max", type=int, default=16)

@@ -31,8 +31,8 @@ __all__ = [
 #: Routes of :func:`certify_feasible`, tried in this order.
 FEASIBILITY_ROUTES = ("riccati", "barrier")
 #: Largest N for which :func:`certify_feasible` runs the barrier fallback by default
-#: (one Newton step factors an N(N+1)/2 dense system: measured ~0.3 s at N = 64 and
-#: ~20 s with 8 GB resident at N = 128, where phase-I needs ~30 steps).
+#: (one interior-point iteration factors an N(N+1)/2-square dense system, O(N⁶/48):
+#: measured ~0.2 s of CPU at N = 64 but ~6 s and 1.7 GB resident at N = 128).
 BARRIER_MAX_N = 64
 
 

@@ -576,8 +576,9 @@ def subspace_margin(
 
     The problem of :func:`maximise_margin_barrier` (Theorem 1's LMI, eq. (10), with
     ``P ⪰ tI`` and optionally ``Q ⪰ tI``) restricted to a subspace: ``len(basis) + 1``
-    unknowns, solved by the same primal-dual core with a dense Newton matrix
-    (milliseconds at N = 128).  The duality gap is driven below ``rtol |t|``.
+    unknowns, solved by the same primal-dual core with a dense ``(m + 1)``-square Newton
+    matrix (about 1 s of CPU at N = 128, three basis matrices, mostly ``O(N³)`` block
+    products).  The duality gap is driven below ``rtol |t|``.
 
     Parameters
     ----------

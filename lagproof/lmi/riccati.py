@@ -103,10 +103,24 @@ def riccati_candidate(
     inequality ``S(P) = C + AᵀP + PA - P (F22⁻¹/4) P ≻ 0`` (see :func:`_riccati_data`).
     The stabilising solution ``X`` of ``AᵀX + XA - X (F22⁻¹/4) X + C - δI = 0``
     (matrix sign function of the Hamiltonian, :func:`_care_sign`; its residual and the
-    stability of ``A - (F22⁻¹/4) X`` are verified) is the *maximal* solution of ``S(X) ⪰ δI``: it
-    makes this block positive with Schur margin ``δ`` and is as large as possible,
-    which helps ``P ≻ 0``.  The other blocks and the Lyapunov matrix are
+    stability of ``A - (F22⁻¹/4) X`` are verified) is the *maximal* solution of
+    ``S(X) ⪰ δI``: it makes this block positive with Schur margin ``δ`` and is as large
+    as possible, which helps ``P ≻ 0``.  The other blocks and the Lyapunov matrix are
     not guaranteed; :func:`riccati_candidates` scores them.
+
+    Parameters
+    ----------
+    H : (N, N) array_like
+        ``H = L + B``.
+    gains : Gains
+        Diagonal gains of law (3).
+    joint : int
+        The joint (0-based) whose block ``Φ^(j)`` is made positive.
+    delta : float
+        Target Schur margin ``δ``.
+    form : {"derived", "printed"}
+        Which Φ; "printed" reduces to a Riccati inequality only when the joint's ``K1``
+        is the same for all agents.
 
     Returns
     -------
@@ -172,11 +186,30 @@ def riccati_candidates(
     ``λ_min(F22)``) until the CARE first has a stabilising solution; the boundary is then
     refined by ``refine`` geometric bisections (the block margin grows with ``δ``), and
     smaller ``δ`` are tried while the float margin of the whole LMI (all blocks, P and
-    the Lyapunov matrix) improves.  Cost: about ``max_tries`` ``N × N`` CAREs per joint
-    (``O(N³)`` each, ~0.35 s at N = 128) -- no SDP solve.
+    the Lyapunov matrix) improves.  Cost: about 10 ``N × N`` CAREs per joint
+    (:func:`_care_sign`, ``O(N³)`` each: ~0.3 s of CPU at N = 256) -- no SDP solve.
 
     With ``span`` a last candidate is the best P in ``span{X_1, ..., X_n, I}`` of the
     joints' candidates (:func:`subspace_margin`).
+
+    Parameters
+    ----------
+    H : (N, N) array_like
+        ``H = L + B``.
+    gains : Gains
+        Diagonal gains of law (3).
+    form : {"derived", "printed"}
+        Which Φ.
+    lyapunov : {"PH", "HP"} or None
+        Lyapunov matrix included in the float margin (and the span problem).
+    ratio : float
+        Geometric step of the ``δ`` search (``> 1``).
+    refine : int
+        Bisections of the solvability boundary.
+    max_tries : int
+        Largest number of ``δ`` steps down (each way).
+    span : bool
+        Also yield the span candidate.
 
     Yields
     ------
