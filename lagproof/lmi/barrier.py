@@ -23,10 +23,21 @@ and ``Σ_k tr X_k = 1``.  Every iterate ``(P, t)`` is strictly feasible (``Z_k �
 checked by a Cholesky factorisation of ``Z_k`` recomputed from ``(P, t)``), so the phase-I
 mode (``stop_at``) can stop at any iterate.  Each iteration solves the Newton system of the
 central path ``X_k Z_k = μ I`` twice with one factorisation (Mehrotra's predictor and
-corrector).  On exit ``X`` is projected onto ``Σ L_kᵀ(X_k) = 0, Σ tr X_k = 1``; if the
-projection stays positive semi-definite, weak duality gives the reported bound
-``t* - t ≤ Σ_k ⟨Z_k, X_k⟩ =: gap_bound``, and the result is "optimal" once it is below
-``rtol |t|``.
+corrector).
+
+Gap certificate
+---------------
+In the last, ill-conditioned iterations round-off makes the primal iterate ``X`` lose
+feasibility, so ``Σ⟨X, Z⟩`` is not a bound.  Instead the gap is bounded at the strictly
+feasible ``(P, t)`` by the log-barrier ``f_μ = -t/μ - Σ_k log det Z_k``: when its Newton
+decrement ``λ_μ`` is below 1, ``X = μ (Z⁻¹ - Z⁻¹ A(Δy) Z⁻¹)`` (``Δy`` the Newton step)
+is dual feasible and ``⪰ 0``, and weak duality gives
+``t* - t ≤ μ (ν + λ_μ √ν) =: gap_bound`` (``ν`` = total block size).  ``λ_μ`` is
+measured in the barrier's own (affine-invariant) norm, which keeps it accurate where
+the primal iterates are not; one factorisation gives ``λ_μ`` for every μ, and up to
+two damped Newton steps re-centre ``(P, t)`` when needed.  The result is "optimal"
+once ``gap_bound ≤ rtol |t|`` (floating point, like every solver status here: only
+:mod:`lagproof.certify` proves anything).
 """
 
 from __future__ import annotations
@@ -498,8 +509,9 @@ def maximise_margin_barrier(
     lyapunov : {"PH", "HP"} or None
         Also require the Lyapunov matrix (:func:`lagproof.lmi.lyapunov_matrix`) ``⪰ tI``.
     rtol : float
-        Relative accuracy of ``t``: "optimal" means a primal-feasible dual point proves
-        ``t* - t ≤ gap_bound ≤ rtol |t|`` (weak duality, floating point).
+        Relative accuracy of ``t``: "optimal" means ``t* - t ≤ gap_bound ≤ rtol |t|``
+        (weak duality with the barrier's dual point, see the module docstring; floating
+        point).
     P0 : (N, N) array_like, optional
         Starting P (any symmetric P: ``t`` starts below the smallest eigenvalue).
     max_newton : int
@@ -518,7 +530,8 @@ def maximise_margin_barrier(
     LMIResult
         ``solver = "lagproof-barrier"``, ``extra = {"newton_steps", "gap_bound"}``
         (``newton_steps``: iterations, one factorisation each; ``gap_bound``: the weak
-        duality bound on ``t* - t``, ``inf`` when no primal-feasible point was formed).
+        duality bound on ``t* - t``, ``inf`` when it could not be formed, e.g. after an
+        early ``stop_at`` or an exhausted budget).
 
     Raises
     ------
