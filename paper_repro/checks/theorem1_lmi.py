@@ -21,14 +21,14 @@ from flint import fmpq, fmpq_mat
 # private helpers of lagproof.certify (exact rational matrices); imported once here
 from lagproof.certify import (
     ExactProblem,
-    _diag,
-    _fmpq_mat,
-    _kron_eye,
-    _to_float_array,
     certify,
     exact_lyapunov,
     exact_phi_blocks,
     exact_phi_full,
+    fmpq_diag,
+    fmpq_matrix,
+    fmpq_to_float,
+    kron_eye,
     prove_pd,
     refute,
     to_fraction,
@@ -201,8 +201,8 @@ def exact_form_comparison(P, H, gains: Gains, label: str = "") -> FormComparison
     R = tuple(tuple(to_fraction(x) for x in row) for row in np.asarray(P).tolist())
     D = exact_phi_full(pp, R) - exact_phi_full(pd, R)
     n, m = pp.n, pp.N * pp.n
-    K1 = _diag([x for row in pp.K1 for x in row])
-    Pn, Hn = _kron_eye(R, n), _kron_eye(pp.H, n)
+    K1 = fmpq_diag([x for row in pp.K1 for x in row])
+    Pn, Hn = kron_eye(R, n), kron_eye(pp.H, n)
     C = K1 * Pn - Pn * K1
     X = C * Hn
     S = (X + X.transpose()) * fmpq(1, 2)
@@ -348,7 +348,7 @@ def example1_readings() -> tuple[Reading, ...]:
 
 
 def _lam_exact_float(M) -> float:
-    return float(np.linalg.eigvalsh(_to_float_array(M)).min())
+    return float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
 
 
 @cache
@@ -542,7 +542,7 @@ def _claim_ex1_printed_p_lyapunov() -> Claim:
     # P, HP + PH^T, PH + H^T P for the printed P (exact)
     prob = ExactProblem.from_floats(H_PRINTED, example1_gains(), "derived", "PH")
     Pex = [[to_fraction(x) for x in row] for row in P]
-    p_ok = prove_pd(_fmpq_mat(Pex), 0, "ldl").proven
+    p_ok = prove_pd(fmpq_matrix(Pex), 0, "ldl").proven
     qs = {}
     for which in ("HP", "PH"):
         pr = ExactProblem(prob.H, prob.K1, prob.K2, prob.beta, "derived", which)

@@ -14,8 +14,8 @@ from functools import cache
 # private helper of lagproof.certify (exact rational matrices); imported once here
 from lagproof.certify import (
     ExactProblem,
-    _fmpq_mat,
     exact_lyapunov,
+    fmpq_matrix,
     prove_pd,
     rationalise,
     to_fraction,
@@ -106,11 +106,11 @@ def _claim_thm2_threshold_scale() -> Claim:
     # exact problem only supplies H to exact_lyapunov (its gains do not enter Q).
     prob = ExactProblem.from_floats(H, example1_gains(), "derived", "PH")
     P_ex = [[to_fraction(s) if i == j else Fraction(0) for j in range(N)] for i in range(N)]
-    paper_P_ok = prove_pd(_fmpq_mat(P_ex), 0, "ldl").proven
+    paper_P_ok = prove_pd(fmpq_matrix(P_ex), 0, "ldl").proven
     paper_Q_ok = prove_pd(exact_lyapunov(prob, P_ex), 0, "ldl").proven
     B_ex = [list(r) for r in rationalise(best_lmi.P, 8)]
     best_ok = (
-        prove_pd(_fmpq_mat(B_ex), 0, "ldl").proven
+        prove_pd(fmpq_matrix(B_ex), 0, "ldl").proven
         and prove_pd(exact_lyapunov(prob, B_ex), 0, "ldl").proven
     )
     # does the paper's P minimise the bound at its own scale? (float: SDP optimum)
