@@ -51,7 +51,17 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class PlantTerms:
-    """``M(q)`` (N, n, n), ``C(q, q̇) q̇`` (N, n) and ``G(q)`` (N, n) at the current state."""
+    """The plant terms of the Lagrange dynamics (eq. (1)) at the current state.
+
+    Attributes
+    ----------
+    M : (N, n, n) ndarray
+        Inertia matrices ``M_i(q_i)``.
+    Cdq : (N, n) ndarray
+        Coriolis/centripetal terms ``C_i(q_i, q̇_i) q̇_i``.
+    G : (N, n) ndarray
+        Gravity vectors ``G_i(q_i)``.
+    """
 
     M: np.ndarray
     Cdq: np.ndarray

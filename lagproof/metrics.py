@@ -59,10 +59,14 @@ class Settling:
     Attributes
     ----------
     times : ndarray, shape of the signal without the time axis
+        Settling time of each component (``inf`` when still above the threshold at the
+        end of the horizon).
     threshold : float
+        The bound the error has to stay below.
     horizon : float
         End of the horizon.
     all_settled : bool
+        Every component settles within the horizon.
     worst : float
         Largest settling time (``inf`` if any component never settles).
     """
@@ -80,10 +84,22 @@ def settling_time(t: np.ndarray, err: np.ndarray, threshold: float) -> Settling:
     Parameters
     ----------
     t : array (T,)
+        Strictly increasing sample times.
     err : array (T, ...)
         Errors; every trailing component is judged separately.
     threshold : float
         Positive bound.
+
+    Returns
+    -------
+    Settling
+        Per-component settling times, the worst one and whether all settled.
+
+    Raises
+    ------
+    ValueError
+        ``t`` not 1-D increasing with at least 2 samples, ``err`` not matching ``t`` or
+        non-finite, or ``threshold`` not positive.
     """
     t, err = _check_series(t, err)
     threshold = real_scalar("threshold", threshold, positive=True)
@@ -113,6 +129,7 @@ class Residual:
     max_abs, rms : ndarray
         Per component.
     window : tuple of float
+        ``(t_start, t_end)`` of the samples used.
     worst : float
         Largest ``max_abs``.
     """
@@ -129,8 +146,22 @@ def residual_error(t: np.ndarray, err: np.ndarray, fraction: float = 0.1) -> Res
     Parameters
     ----------
     t : array (T,)
+        Strictly increasing sample times.
     err : array (T, ...)
+        Errors; every trailing component is judged separately.
     fraction : float in (0, 1]
+        Share of the horizon ``t[-1] - t[0]``, counted back from the end, that forms
+        the window.
+
+    Returns
+    -------
+    Residual
+        Per-component ``max |err|`` and RMS over the window, and the worst ``max |err|``.
+
+    Raises
+    ------
+    ValueError
+        Bad ``t``/``err`` (see :func:`settling_time`) or ``fraction`` outside (0, 1].
     """
     t, err = _check_series(t, err)
     fraction = real_scalar("fraction", fraction)
@@ -161,7 +192,9 @@ class ChatteringIndex:
     f_cut : float
         Stated frequency in Hz.
     window : tuple of float
+        ``(t_start, t_end)`` of the signal.
     sample_period : float
+        Mean sampling period ``h`` (s).
     """
 
     total_variation_per_s: np.ndarray
@@ -179,8 +212,19 @@ def chattering_index(t: np.ndarray, x: np.ndarray, f_cut: float = 5.0) -> Chatte
     t : array (T,)
         Uniform sampling (the applied, held torque of a sampled-data run).
     x : array (T, ...)
+        The signal (e.g. torques); every trailing component is judged separately.
     f_cut : float
         Frequency (Hz) above which energy counts as chattering; must lie below Nyquist.
+
+    Returns
+    -------
+    ChatteringIndex
+        Total variation per second and the energy share above ``f_cut`` per component.
+
+    Raises
+    ------
+    ValueError
+        Bad ``t``/``x``, non-uniform sampling, or ``f_cut`` not in ``(0, Nyquist)``.
     """
     t, x = _check_series(t, x)
     dt = np.diff(t)
@@ -255,8 +299,21 @@ def lyapunov_theorem2_terms(
     network : Network
         The simulated network (plant parameters give the true ``Θ``).
     P : array (N, N)
+        The positive-definite ``P`` of the consensus term.
     c2, Gamma, c1 : float
-        Scalar ``Γ_i = Gamma · I``.
+        Positive gains of law (14)+(15): ``c2`` weights the velocity and parameter terms,
+        ``Γ_i = Gamma · I`` is the adaptation gain, ``c1`` enters ``z = q̇ − (q̇0 − c1 e)``
+        (``e`` the consensus error).
+
+    Returns
+    -------
+    LyapunovTerms
+        The consensus, velocity and parameter terms of ``V`` at every sample.
+
+    Raises
+    ------
+    ValueError
+        ``c1``, ``c2`` or ``Gamma`` not a positive real scalar.
     """
     P = np.asarray(P, dtype=float)
     c1 = real_scalar("c1", c1, positive=True)
@@ -286,5 +343,22 @@ def lyapunov_theorem2(
     Gamma: float,
     c1: float,
 ) -> np.ndarray:
-    """``V(t)`` of :func:`lyapunov_theorem2_terms` (eq. (20), Θ̃ term weighted by ``c2``)."""
+    """``V(t)`` of :func:`lyapunov_theorem2_terms` (eq. (20), Θ̃ term weighted by ``c2``).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Of :class:`lagproof.controllers.Eq14Law` (estimates are ``Θ̂``).
+    network : Network
+        The simulated network (plant parameters give the true ``Θ``).
+    P : array (N, N)
+        The positive-definite ``P`` of the consensus term.
+    c2, Gamma, c1 : float
+        Positive gains of law (14)+(15) (see :func:`lyapunov_theorem2_terms`).
+
+    Returns
+    -------
+    ndarray (T,)
+        ``V`` at every sample (nonincreasing along exact solutions).
+    """
     return lyapunov_theorem2_terms(result, network, P, c2, Gamma, c1).V

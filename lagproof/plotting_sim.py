@@ -49,7 +49,21 @@ def _colour(i: int) -> str:
 
 
 def decimate_indices(result: SimulationResult, dt: float | None) -> np.ndarray:
-    """Indices of ``result.t`` at spacing about ``dt`` (all samples if ``dt`` is None)."""
+    """Indices of ``result.t`` at spacing about ``dt`` (all samples if ``dt`` is None).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run whose output times are decimated.
+    dt : float or None
+        Wanted spacing in seconds (rounded to a whole number of output samples, at
+        least one); None keeps every sample.
+
+    Returns
+    -------
+    ndarray of int
+        Increasing indices into ``result.t``, starting at 0.
+    """
     if dt is None:
         return np.arange(result.t.size)
     step = max(1, round(dt / float(np.median(np.diff(result.t)))))
@@ -68,10 +82,23 @@ def plot_tracking(
     Parameters
     ----------
     result : SimulationResult
+        The closed-loop run.
     which : {"q", "dq"}
+        Plot positions ``q`` or velocities ``q̇``.
     dt : float, optional
         Plot spacing in seconds (decimation of the stored output).
     title : str, optional
+        Title of the top panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, ``result.n`` panels stacked vertically (not closed).
+
+    Raises
+    ------
+    ValueError
+        ``which`` is neither ``"q"`` nor ``"dq"``.
     """
     if which not in ("q", "dq"):
         raise ValueError(f"which must be 'q' or 'dq', got {which!r}")
@@ -112,6 +139,25 @@ def plot_torque_zoom(
     """The applied torque ``τ_ij`` at every sample over the last ``span`` seconds.
 
     Uses ``tau_fine`` (full-rate record of a sampled-data run).
+
+    Parameters
+    ----------
+    results : sequence of (str, SimulationResult)
+        Labelled runs, drawn in order on the same axes.
+    agent, joint : int
+        0-based agent and joint of the torque ``τ_ij`` shown.
+    span : float
+        Length in seconds of the final window shown.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not closed).
+
+    Raises
+    ------
+    ValueError
+        A result has no full-rate torque record (run without ``fine_window``).
     """
     with plt.rc_context(_STYLE):
         fig, ax = plt.subplots(figsize=(6.4, 2.4))
@@ -146,8 +192,24 @@ def plot_phase_portraits(
     Parameters
     ----------
     result : SimulationResult
+        The closed-loop run.
     windows : dict
         Needs a ``"full"`` window; ``highlight`` names the sub-window drawn in purple.
+        Values are ``(t_start, t_end)`` in seconds.
+    highlight : str
+        Key of ``windows`` drawn in purple over the full window.
+    dt : float, optional
+        Plot spacing in seconds (see :func:`decimate_indices`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One phase-plane panel per joint (not closed).
+
+    Raises
+    ------
+    ValueError
+        ``windows`` lacks ``"full"`` or ``highlight``.
     """
     if "full" not in windows or highlight not in windows:
         raise ValueError(f"windows must contain 'full' and {highlight!r}, got {sorted(windows)}")
@@ -176,7 +238,22 @@ def plot_phase_portraits(
 
 
 def save_figure(fig: plt.Figure, outdir: Path, stem: str) -> list[Path]:
-    """Save ``fig`` as ``stem.png`` and ``stem.pdf`` reproducibly and close it."""
+    """Save ``fig`` as ``stem.png`` and ``stem.pdf`` reproducibly and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure; it is closed afterwards.
+    outdir : path-like
+        Output directory.
+    stem : str
+        File name without extension.
+
+    Returns
+    -------
+    list of Path
+        The PNG and PDF paths written (atomically, without volatile metadata).
+    """
     outdir = Path(outdir)
     paths = []
     for ext, meta in (
@@ -192,7 +269,27 @@ def save_figure(fig: plt.Figure, outdir: Path, stem: str) -> list[Path]:
 
 
 def csv_text(header: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "%.9g") -> str:
-    """CSV text with a header line and a fixed number format (deterministic)."""
+    """CSV text with a header line and a fixed number format (deterministic).
+
+    Parameters
+    ----------
+    header : sequence of str
+        Column names, one per column.
+    columns : sequence of array_like
+        Equal-length 1-D columns (converted to float).
+    fmt : str
+        ``%``-format of every number.
+
+    Returns
+    -------
+    str
+        The CSV text, newline-terminated.
+
+    Raises
+    ------
+    ValueError
+        The number of header names differs from the number of columns.
+    """
     data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
     if data.shape[1] != len(header):
         raise ValueError(f"{len(header)} header names for {data.shape[1]} columns")
@@ -201,14 +298,47 @@ def csv_text(header: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "%
 
 
 def write_csv(path: Path, header: Sequence[str], columns: Sequence[np.ndarray]) -> Path:
-    """Write :func:`csv_text` atomically to ``path``."""
+    """Write :func:`csv_text` atomically to ``path``.
+
+    Parameters
+    ----------
+    path : path-like
+        Target file.
+    header : sequence of str
+        Column names.
+    columns : sequence of array_like
+        Equal-length 1-D columns.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
     return atomic_write_text(path, csv_text(header, columns))
 
 
 def tracking_columns(
     result: SimulationResult, which: str = "q", dt: float | None = 0.05
 ) -> tuple[list[str], list[np.ndarray]]:
-    """Header and columns (t, leader, followers) of a tracking figure's data."""
+    """Header and columns (t, leader, followers) of a tracking figure's data.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The closed-loop run.
+    which : {"q", "dq"}
+        Positions or velocities.
+    dt : float or None
+        Spacing in seconds (see :func:`decimate_indices`).
+
+    Returns
+    -------
+    header : list of str
+        ``t``, then per joint ``j`` the leader ``{which}0_j`` and followers ``{which}i_j``
+        (1-based).
+    columns : list of ndarray
+        The matching columns.
+    """
     idx = decimate_indices(result, dt)
     x = (result.q if which == "q" else result.dq)[idx]
     x0 = (result.q0 if which == "q" else result.dq0)[idx]
@@ -228,6 +358,24 @@ def write_tracking_figure(
     """:func:`plot_tracking` saved as ``stem.png``/``stem.pdf`` plus its data ``stem.csv``.
 
     The figure scripts of the paper's tracking plots (Figs. 2, 3, 6, 7) are this call.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The closed-loop run.
+    which : {"q", "dq"}
+        Positions or velocities.
+    outdir : path-like
+        Output directory.
+    stem : str
+        File name without extension.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    list of Path
+        The PNG, PDF and CSV paths written.
     """
     paths = save_figure(plot_tracking(result, which, title=title), outdir, stem)
     header, cols = tracking_columns(result, which)

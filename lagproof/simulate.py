@@ -108,6 +108,8 @@ class SimulationDiverged(RuntimeError):
         Time at which it was detected.
     agent : int
         0-based index of the first offending agent.
+    reason : str
+        What was detected (non-finite state, bound exceeded, ...).
     """
 
     def __init__(self, t: float, agent: int, reason: str):

@@ -39,11 +39,6 @@ import lagproof
 PENDING = {
     "lagproof.__main__",
     "lagproof.certify",
-    "lagproof.controllers",
-    "lagproof.lmi",
-    "lagproof.metrics",
-    "lagproof.plotting_sim",
-    "lagproof.simulate",
 }
 
 #: paper_repro modules held to the same rule (the rest of paper_repro is paper data).

@@ -131,6 +131,18 @@ def stacking_permutation(N: int, n: int) -> np.ndarray:
     """Permutation matrix Π with ``(Π x)[j*N + a] = x[a*n + j]`` (agent-major -> joint-major).
 
     ``Π (H ⊗ I_n) Πᵀ = I_n ⊗ H`` and ``Π (I_N ⊗ D) Πᵀ = D ⊗ I_N`` for ``n × n`` ``D``.
+
+    Parameters
+    ----------
+    N : int
+        Number of agents.
+    n : int
+        Number of joints per agent.
+
+    Returns
+    -------
+    Π : (nN, nN) ndarray
+        The 0/1 permutation matrix from agent-major to joint-major order.
     """
     perm = np.arange(N * n).reshape(N, n).T.reshape(-1)  # joint-major position -> source
     Pi = np.zeros((N * n, N * n))
@@ -142,7 +154,19 @@ def phi_block_permutation(N: int, n: int) -> np.ndarray:
     """Permutation Σ with ``Σ Φ Σᵀ = blockdiag(Φ^(1), ..., Φ^(n))`` (ζ = [ξ; r] agent-major).
 
     Row ``j*2N + k`` of ``Σ ζ`` is ``ξ`` (k < N) or ``r`` (k >= N) of agent ``k mod N``,
-    joint ``j``.
+    joint ``j``.  Used to split Theorem 1's Φ (eq. (10)) into per-joint blocks.
+
+    Parameters
+    ----------
+    N : int
+        Number of agents.
+    n : int
+        Number of joints per agent.
+
+    Returns
+    -------
+    Σ : (2nN, 2nN) ndarray
+        The 0/1 permutation matrix.
     """
     src = np.empty(2 * N * n, dtype=int)
     for j in range(n):

@@ -152,7 +152,30 @@ def phi(P: Any, H: Any, gains: Gains, form: str = "derived") -> np.ndarray:
     """Φ(P) of Theorem 1 for general N, n, H and per-agent per-joint gains, agent-major.
 
     See :func:`phi_from_matrices` for ``form``; ``ζ = [ξ; r]`` with both halves
-    agent-major (``ξ = [ξ_1; ...; ξ_N]``).
+    agent-major (``ξ = [ξ_1; ...; ξ_N]``).  Implements eq. (10) with ``P ⊗ I_n`` and
+    ``H ⊗ I_n``.
+
+    Parameters
+    ----------
+    P : (N, N) array_like
+        Symmetric matrix ``P`` of Theorem 1.
+    H : (N, N) array_like
+        The graph matrix ``H = L + B``.
+    gains : Gains
+        Per-agent, per-joint diagonal gains ``K1``, ``K2``, ``β`` of law (3).
+    form : {"derived", "printed"}
+        Construction of Φ (see :func:`phi_from_matrices`).
+
+    Returns
+    -------
+    Φ : (2nN, 2nN) ndarray
+        Symmetric matrix with ``V̇2 = -ζᵀ Φ ζ + ...`` (Theorem 1's Φ, eq. (10)).
+
+    Raises
+    ------
+    ValueError
+        ``P`` or ``H`` does not have shape ``(N, N)`` matching the gains, or ``P`` is not
+        symmetric.
     """
     P, H = _check_PH(P, H, gains.N)
     In = np.eye(gains.n)
@@ -171,7 +194,29 @@ def phi_blocks(P: Any, H: Any, gains: Gains, form: str = "derived") -> list[np.n
     """The ``n`` diagonal blocks (``2N × 2N``) of ``Σ Φ Σᵀ`` (see :func:`phi_block_permutation`).
 
     Block ``j`` is Φ for one joint (``n = 1``) with the diagonal gains ``diag_a K[a, j]``.
-    Valid for any diagonal gains; the blocks share ``P``.
+    Valid for any diagonal gains; the blocks share ``P``.  So ``Φ ≻ 0`` (Theorem 1,
+    eq. (10)) iff every block is positive definite.
+
+    Parameters
+    ----------
+    P : (N, N) array_like
+        Symmetric matrix ``P`` of Theorem 1.
+    H : (N, N) array_like
+        The graph matrix ``H = L + B``.
+    gains : Gains
+        Per-agent, per-joint diagonal gains of law (3).
+    form : {"derived", "printed"}
+        Construction of Φ (see :func:`phi_from_matrices`).
+
+    Returns
+    -------
+    list of (2N, 2N) ndarray
+        The ``n`` per-joint blocks ``Φ^(1), ..., Φ^(n)``.
+
+    Raises
+    ------
+    ValueError
+        ``P`` or ``H`` does not have shape ``(N, N)``, or ``P`` is not symmetric.
     """
     P, H = _check_PH(P, H, gains.N)
     return [
@@ -193,6 +238,30 @@ def phi_remark1(P: Any, H: Any, k: float, beta: float, n: int) -> np.ndarray:
 
     ``A = k(PH)⊗I + 2k³(HᵀH²)⊗I + k²β(HᵀH)⊗I``,
     ``B = -P⊗I - 2k²(HᵀH)⊗I + 2k²(Hᵀ)²⊗I + 2kβ Hᵀ⊗I``, ``D = βI - 2k H⊗I``.
+
+    Parameters
+    ----------
+    P : (N, N) array_like
+        Matrix ``P`` of Theorem 1.
+    H : (N, N) array_like
+        The graph matrix ``H = L + B``.
+    k : float
+        The common positive scalar gain ``K1 = K2 = K3 = k``.
+    beta : float
+        The positive scalar ``β``.
+    n : int
+        Number of joints per agent (the ``⊗ I_n`` factor).
+
+    Returns
+    -------
+    Φ : (2nN, 2nN) ndarray
+        Symmetric block matrix ``[[sym(A), B/2], [Bᵀ/2, sym(D)]]`` of Remark 1.
+
+    Raises
+    ------
+    ValueError
+        ``k`` or ``beta`` is not positive, ``n`` is not a positive integer, or ``P`` and
+        ``H`` are not square of the same shape.
     """
     if not (np.isfinite(k) and k > 0):
         raise ValueError(f"k must be a positive scalar, got {k!r}")

@@ -60,6 +60,16 @@ class LMIResult:
         Wall time of the solve (volatile; never displayed in notebooks).
     structured : bool
         Whether the n-block form was used.
+    normalisation : str
+        How the scale of P was fixed (one of :data:`NORMALISATIONS`, or a description
+        such as ``"lambda_max(P) = 1.0"`` for :func:`minimise_threshold`).
+    form : str
+        Which Φ was used (``"derived"``/``"printed"``), or ``"theorem2"`` for the
+        threshold SDP.
+    lyapunov : str or None
+        The Lyapunov form (``"PH"``/``"HP"``) also required positive, or None.
+    extra : dict
+        Free-form additional diagnostics (empty by default).
     """
 
     status: str
@@ -144,10 +154,20 @@ def maximise_margin(
         Also require the Lyapunov matrix (:func:`lyapunov_matrix`) to be positive.
     solvers : sequence of str
         Tried in order; the default is Clarabel then SCS (the fallback is reported).
+    solver_opts : dict, optional
+        Per-solver keyword options (``{"CLARABEL": {...}, "SCS": {...}}``) replacing the
+        tight default tolerances for the solvers named.
 
     Returns
     -------
     LMIResult
+        Status, optimal margin ``t``, the returned P and the float smallest eigenvalues of
+        Φ(P) (eq. (10)), P and Q at it (float evidence only).
+
+    Raises
+    ------
+    ValueError
+        Unknown ``form``, ``normalisation`` or ``lyapunov``, or ``H`` not ``(N, N)``.
     """
     import cvxpy as cp
 
@@ -247,6 +267,31 @@ def minimise_threshold(
     The bound is homogeneous of degree one in P, so without a scale its infimum is 0
     (any ``c1 > 0`` satisfies eq. (21) for ``P`` small enough).  At ``λ_N(P) = s`` it
     equals ``s² / (ε max{λ_1(Q) : 0 ⪯ P ⪯ sI})``, an SDP in P.
+
+    Parameters
+    ----------
+    H : (N, N) array_like
+        The graph matrix ``H = L + B``.
+    epsilon : float
+        The positive constant ``ε`` of Theorem 2 (eq. (21)).
+    scale : float
+        The fixed largest eigenvalue ``λ_N(P) = scale`` (positive).
+    which : {"PH", "HP"}
+        The Lyapunov matrix ``Q`` (eq. (19); see :func:`lyapunov_matrix`).
+    solvers : sequence of str
+        cvxpy solvers tried in order.
+
+    Returns
+    -------
+    threshold : ThresholdResult
+        Theorem 2's bound (eq. (21)) evaluated at the optimal P.
+    lmi : LMIResult
+        The SDP outcome (``t`` is the optimal ``λ_1(Q)``, ``P`` the minimiser).
+
+    Raises
+    ------
+    ValueError
+        Unknown ``which``, non-positive ``scale``, or no solver returned a P.
     """
     import cvxpy as cp
 
@@ -293,6 +338,22 @@ class MarginComparison:
 
     ``rel_diff = |t_full - t_structured| / |t_full|``; times are volatile (do not display
     them where outputs must be reproducible).
+
+    Attributes
+    ----------
+    N, n : int
+        Number of agents and of joints.
+    t_full, t_structured : float or None
+        Optimal margins of the full LMI and of the block form (None if not solved).
+    rel_diff : float or None
+        ``|t_full - t_structured| / |t_full|`` (None when either is missing or
+        ``t_full == 0``).
+    seconds_full : float or None
+        Wall time of the full solve (None when it was skipped).
+    seconds_structured : float
+        Wall time of the block solve.
+    solver : str
+        The solver used for the block form.
     """
 
     N: int
@@ -313,7 +374,29 @@ def compare_structured_full(
     full: bool = True,
     solvers: Sequence[str] = ("CLARABEL", "SCS"),
 ) -> MarginComparison:
-    """Solve the margin problem both ways (:func:`maximise_margin`) and compare."""
+    """Solve Theorem 1's margin problem both ways (:func:`maximise_margin`) and compare.
+
+    Parameters
+    ----------
+    H : (N, N) array_like
+        The graph matrix ``H = L + B``.
+    gains : Gains
+        Diagonal gains of law (3).
+    lyapunov : {"PH", "HP"} or None
+        Also require the Lyapunov matrix positive (see :func:`maximise_margin`).
+    form : {"derived", "printed"}
+        Which Φ (eq. (10)).
+    full : bool
+        Also solve the full ``2nN`` LMI (False: block form only, ``t_full`` is None).
+    solvers : sequence of str
+        cvxpy solvers tried in order.
+
+    Returns
+    -------
+    MarginComparison
+        Both margins, their relative difference and the wall times ("joint"
+        normalisation).
+    """
     s = maximise_margin(H, gains, form, True, "joint", lyapunov, solvers)
     f = maximise_margin(H, gains, form, False, "joint", lyapunov, solvers) if full else None
     tf = None if f is None else f.t

@@ -15,7 +15,19 @@ def blas_threads(n: int = 1) -> Iterator[int]:
 
     On a shared 2-core machine multi-threaded OpenBLAS spins against other processes:
     a 2081 × 2081 Cholesky took 2.9 s with 2 threads versus 0.09 s with one.  Linux
-    only (reads ``/proc/self/maps``); elsewhere a no-op.  Yields the number of pools set.
+    only (reads ``/proc/self/maps``); elsewhere a no-op.  The previous thread counts are
+    restored on exit.
+
+    Parameters
+    ----------
+    n : int
+        Number of threads each OpenBLAS pool is limited to inside the block.
+
+    Yields
+    ------
+    int
+        The number of OpenBLAS pools whose thread count was set (``0`` when none was
+        found, e.g. off Linux).
     """
     import ctypes
     import re

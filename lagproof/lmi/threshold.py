@@ -15,7 +15,28 @@ LYAPUNOV_FORMS = ("PH", "HP")
 
 
 def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
-    """``Q = PH + HᵀP`` (``which="PH"``, what eq. (19) uses) or ``HP + PHᵀ`` (Sect. 2)."""
+    """The Lyapunov matrix ``Q = PH + HᵀP`` of eq. (19) (or ``HP + PHᵀ`` as in Sect. 2).
+
+    Parameters
+    ----------
+    P : (N, N) array_like
+        The symmetric positive-definite matrix ``P`` of the Lyapunov equation.
+    H : (N, N) array_like
+        The graph matrix ``H = L + B`` (Laplacian plus leader-pinning matrix).
+    which : {"PH", "HP"}
+        ``"PH"``: ``PH + HᵀP`` (what eq. (19) uses); ``"HP"``: ``HP + PHᵀ`` (what
+        Sect. 2 states).  See :data:`LYAPUNOV_FORMS`.
+
+    Returns
+    -------
+    Q : (N, N) ndarray
+        The Lyapunov matrix in the requested form (float).
+
+    Raises
+    ------
+    ValueError
+        ``which`` is not a known form, or ``P`` and ``H`` are not square of the same shape.
+    """
     if which not in LYAPUNOV_FORMS:
         raise ValueError(f"which must be one of {LYAPUNOV_FORMS}, got {which!r}")
     P = np.asarray(P, dtype=float)
@@ -74,6 +95,34 @@ def theorem2_threshold(
 
     Note the bound is homogeneous of degree one in P: ``threshold(sP) = s threshold(P)``,
     so it can be made as small as one likes by scaling P -- see :func:`minimise_threshold`.
+
+    Parameters
+    ----------
+    P : (N, N) array_like
+        Symmetric positive-definite ``P`` of the Lyapunov function (eq. (19)).
+    H : (N, N) array_like
+        The graph matrix ``H = L + B``.
+    epsilon : float
+        The positive constant ``ε`` of Theorem 2 (eq. (21)).
+    which : {"PH", "HP"}
+        Which Lyapunov matrix ``Q`` to use (see :func:`lyapunov_matrix`).
+    c1, c2 : float, optional
+        Control gains to test against the two conditions; when omitted the corresponding
+        ``c1_ok``/``c2_ok`` of the result is ``None``.
+    q_factor : float
+        Factor applied to ``Q`` (``0.5`` for the "(1/2)Q" reading of the proof).
+
+    Returns
+    -------
+    ThresholdResult
+        ``λ_N(P²)``, ``λ_1(Q)``, the bound ``λ_N(P²)/(ε λ_1(Q))`` (``inf`` when
+        ``λ_1(Q) <= 0``) and whether ``c1``/``c2`` satisfy eq. (21).
+
+    Raises
+    ------
+    ValueError
+        ``epsilon`` is not a positive finite number, or ``P`` is not symmetric positive
+        definite.
     """
     if not (np.isfinite(epsilon) and epsilon > 0):
         raise ValueError(f"epsilon must be positive, got {epsilon!r}")
