@@ -3,11 +3,41 @@
 This module owns the ledger.  Claims are produced by *check modules* in
 :mod:`paper_repro.checks`; each such module defines a function ``claims()``
 returning a list of :class:`Claim`.  A status is never typed in: a check
-module obtains it from a computation (usually through :func:`verdict`).
+module obtains it from a computation (usually through :func:`verdict`), and the
+chain rule below may only lower it.
 
-The ledger is serialised as ``{"claims": [...], "environment": {...}}``
-(``python -m paper_repro claims --json``) and written to
-``figures/claims.json`` and ``figures/CLAIMS.md`` by ``python -m paper_repro``.
+Status rules
+------------
+These rules are the ledger's contract; :data:`STATUS_RULES` holds the same text (it heads
+``CLAIMS.md``) and ``tests/test_ledger_rules.py`` enforces each one.
+
+- ``reproduced``: the quoted statement holds **as printed**.  If any correction was needed
+  anywhere in the chain the claim rests on (its ``depends_on``), it is not ``reproduced``.
+- ``reproduced_with_correction``: the statement holds after a stated correction that is itself
+  proven (the notes state the correction).
+- ``refuted``: the quoted statement is false (a counterexample, or a computation that decides
+  it), and no proven correction of a misprint makes it hold.
+- ``not_reproduced``: our computation does not give the printed value, without a proof that it
+  is false.
+- ``not_checkable``: the paper gives too little to decide; the reason says what is missing.
+- ``partially_reproduced``: only for genuinely quantitative statements (``quantitative``), e.g.
+  "converges" when the error settles at a measured level; the notes say what the data shows
+  (decaying, oscillating at a bounded level, growing), over which window, and how that changes
+  with a longer horizon.  A claim that bundles several statements is split, one status each.
+- Claims that quote the same words have the same status.
+- A condition shown to be no restriction is not ``reproduced`` as a criterion: "exists" and
+  "restricts" are separate claims.
+
+Every claim quotes what it judges (``quote``, verbatim from the paper's text; see
+:mod:`paper_repro.quotes`) and sits in a section of the paper (``section``).  Checks that no
+sentence of the paper asks for are not claims of the paper: they are ``choices`` (what we had
+to choose because the paper is silent) or ``observations`` (findings beyond the text), listed
+apart and never counted.  Sentences judged not checkable are listed with the reason.
+
+The ledger is serialised as ``{"status_rules": ..., "claims": [...], "choices": [...],
+"observations": [...], "not_checkable_sentences": [...], "environment": {...}}``
+(``python -m paper_repro claims --json``) and written to ``figures/claims.json`` and
+``figures/CLAIMS.md`` by ``python -m paper_repro``.
 """
 
 from __future__ import annotations
@@ -18,7 +48,7 @@ import pkgutil
 import platform
 import re
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -26,11 +56,16 @@ from typing import Any
 from lagproof._atomic import atomic_write_text
 
 __all__ = [
+    "KINDS",
     "STATUSES",
+    "STATUS_RULES",
     "Claim",
     "Reading",
+    "apply_chain_rule",
+    "attach_quotes",
     "collect_claims",
     "environment",
+    "errata_rows",
     "ledger_dict",
     "ledger_markdown",
     "verdict",
@@ -46,6 +81,29 @@ STATUSES = (
     "refuted",
     "not_checkable",
 )
+
+#: The ledger's status rules, one line per status (and the two consistency rules).
+STATUS_RULES = {
+    "reproduced": "the quoted statement holds as printed; no correction anywhere in the chain "
+    "it rests on",
+    "reproduced_with_correction": "holds after a stated correction that is itself proven",
+    "partially_reproduced": "quantitative statements only: holds to a measured level "
+    "(the notes give the trend, the window and the effect of a longer horizon)",
+    "not_reproduced": "our computation does not give the printed value, without a proof that "
+    "it is false",
+    "refuted": "the quoted statement is false (counterexample or deciding computation) and no "
+    "proven correction makes it hold",
+    "not_checkable": "the paper gives too little to decide; the reason says what is missing",
+    "same quote": "claims that quote the same words have the same status",
+    "criteria": "a condition shown to be no restriction is not reproduced as a criterion: "
+    "'exists' and 'restricts' are separate claims",
+}
+
+#: What an entry of the ledger is: a claim of the paper, or not counted among them.
+KINDS = ("claim", "choice", "observation")
+
+#: Worst-first order used by the chain rule.
+_SEVERITY = {s: i for i, s in enumerate(STATUSES)}
 
 _SLUG = re.compile(r"^[a-z0-9]+(?:[-_.][a-z0-9]+)*$")
 
@@ -101,6 +159,22 @@ class Claim:
         Test node ids (``tests/test_x.py::test_y``) and notebook paths.
     notes : str
         Residuals, corrections, assumptions.
+    quote : str or sequence of str
+        The paper's words the claim judges, verbatim; attached from ``quotes.toml`` by
+        :func:`attach_quotes` when the check module leaves it empty.
+    section : str
+        Key of the paper section (``quotes.toml`` ``[sections]``); attached with the quote.
+    reason : str
+        One line saying why the status is what it is; defaults to the first sentence of
+        ``notes``.
+    depends_on : sequence of str
+        Ids of the claims this one rests on (the chain rule of :func:`apply_chain_rule`).
+    kind : str
+        ``"claim"`` (a claim of the paper), ``"choice"`` (what we had to choose because the
+        paper is silent) or ``"observation"`` (a finding no sentence asks for).
+    quantitative : bool
+        The statement is quantitative (e.g. convergence judged from a measured residual); only
+        such claims may be ``partially_reproduced``.
     """
 
     id: str
@@ -112,6 +186,12 @@ class Claim:
     readings: Sequence[Reading] = field(default_factory=tuple)
     evidence: Sequence[str] = field(default_factory=tuple)
     notes: str = ""
+    quote: str | Sequence[str] = ()
+    section: str = ""
+    reason: str = ""
+    depends_on: Sequence[str] = field(default_factory=tuple)
+    kind: str = "claim"
+    quantitative: bool = False
 
     def __post_init__(self) -> None:
         if not _SLUG.match(self.id):
@@ -120,14 +200,168 @@ class Claim:
             raise ValueError(f"claim {self.id!r}: status {self.status!r} not in {STATUSES}")
         if not self.paper_ref or not self.statement:
             raise ValueError(f"claim {self.id!r}: paper_ref and statement are required")
+        if self.kind not in KINDS:
+            raise ValueError(f"claim {self.id!r}: kind {self.kind!r} not in {KINDS}")
+        quote = (self.quote,) if isinstance(self.quote, str) else tuple(self.quote)
+        if not all(isinstance(q, str) and q.strip() for q in quote):
+            raise ValueError(f"claim {self.id!r}: every quote must be a non-empty string")
+        if "\n" in self.reason:
+            raise ValueError(f"claim {self.id!r}: reason must be one line")
+        object.__setattr__(self, "quote", quote)
         object.__setattr__(self, "readings", tuple(self.readings))
         object.__setattr__(self, "evidence", tuple(self.evidence))
+        object.__setattr__(self, "depends_on", tuple(self.depends_on))
+        if not self.reason:
+            object.__setattr__(self, "reason", _first_sentence(self.notes or self.statement))
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON form of the claim.
+
+        Returns
+        -------
+        dict
+            Every field; ``quote`` as a string when there is one, else a list.
+        """
         d = asdict(self)
         d["readings"] = [asdict(r) for r in self.readings]
         d["evidence"] = list(self.evidence)
+        d["quote"] = self.quote[0] if len(self.quote) == 1 else list(self.quote)
+        d["depends_on"] = list(self.depends_on)
         return _jsonable(d)
+
+
+_REASON_MAX = 200
+
+
+def _first_sentence(text: str) -> str:
+    """The first sentence of ``text`` on one line, at most :data:`_REASON_MAX` characters."""
+    one = " ".join(text.split())
+    m = re.search(r"(?<=[.!?])\s(?=[A-Z(])", one)
+    first = one[: m.start()] if m else one
+    return first if len(first) <= _REASON_MAX else first[: _REASON_MAX - 1] + "…"
+
+
+def attach_quotes(
+    claims: Sequence[Claim], table: Any = None, *, strict: bool = True
+) -> list[Claim]:
+    """Give every claim its quote and section from the quote table.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        As built by the check modules.
+    table : paper_repro.quotes.QuoteTable, optional
+        Defaults to the package's ``quotes.toml``.
+    strict : bool
+        Also fail when the table quotes ids that no check module produced (off for a run of
+        some check modules only).
+
+    Returns
+    -------
+    list of Claim
+        The claims with ``quote`` and ``section`` set (a quote a check module gave itself is
+        kept) and the table's ``depends_on`` / ``quantitative`` merged in, sorted by section
+        in the paper's order (stable within a section).
+
+    Raises
+    ------
+    ValueError
+        If a claim of kind ``"claim"`` has no quote, if the table quotes an id no check module
+        produced, or if a claim's section is unknown.
+    """
+    from paper_repro.quotes import quote_table
+
+    table = table or quote_table()
+    ids = {c.id for c in claims}
+    orphans = sorted(set(table.claims) - ids)
+    if strict and orphans:
+        raise ValueError(f"quotes.toml quotes claims no check module produced: {orphans}")
+    listed = {cid for cid, m in table.meta.items() if "kind" in m}
+    orphans = sorted(set(orphans) | (listed - ids))
+    if strict and orphans:
+        raise ValueError(f"quotes.toml names claims no check module produced: {orphans}")
+    out = []
+    for c in claims:
+        if "kind" in table.meta.get(c.id, {}):
+            c = replace(c, kind=table.meta[c.id]["kind"])
+        section, quote = table.claims.get(c.id, (c.section, c.quote))
+        if c.quote:
+            quote = c.quote
+        if c.kind == "claim" and not quote:
+            raise ValueError(f"claim {c.id!r} has no quote (add it to paper_repro/quotes.toml)")
+        if c.kind == "claim" and not section:
+            raise ValueError(f"claim {c.id!r} has no section (add it to paper_repro/quotes.toml)")
+        if section:
+            table.section_rank(section)  # raises on an unknown section
+        extra = {k: v for k, v in table.meta.get(c.id, {}).items() if k != "kind"}
+        if c.depends_on and "depends_on" in extra:
+            extra["depends_on"] = tuple(dict.fromkeys((*c.depends_on, *extra["depends_on"])))
+        out.append(replace(c, quote=quote, section=section, **extra))
+    rank = {k: i for i, k in enumerate(table.sections)}
+    return sorted(out, key=lambda c: rank.get(c.section, len(rank)))
+
+
+def apply_chain_rule(claims: Sequence[Claim]) -> list[Claim]:
+    """Lower ``reproduced`` to ``reproduced_with_correction`` when the chain needed a correction.
+
+    A claim rests on the claims in its ``depends_on`` (and, transitively, on theirs).  If its
+    own check found it to hold as printed but something it rests on holds only after a
+    correction, the quoted statement does not hold as printed: its status becomes
+    ``reproduced_with_correction`` and the notes say which dependency needed the correction.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        Claims with their computed statuses.
+
+    Returns
+    -------
+    list of Claim
+        The same claims, in the same order, statuses lowered where the rule applies.
+
+    Raises
+    ------
+    ValueError
+        If a dependency is unknown or cyclic, or if a claim computed as ``reproduced`` rests on
+        one that is refuted, not reproduced, not checkable or only partially reproduced: the
+        check module must decide that case itself.
+    """
+    by_id = {c.id: c for c in claims}
+    for c in claims:
+        unknown = [d for d in c.depends_on if d not in by_id]
+        if unknown:
+            raise ValueError(f"claim {c.id!r} depends on unknown claims {unknown}")
+    final: dict[str, Claim] = {}
+
+    def resolve(cid: str, stack: tuple[str, ...]) -> Claim:
+        if cid in final:
+            return final[cid]
+        if cid in stack:
+            raise ValueError(f"cyclic depends_on: {' -> '.join((*stack, cid))}")
+        c = by_id[cid]
+        deps = [resolve(d, (*stack, cid)) for d in c.depends_on]
+        if c.status == "reproduced" and deps:
+            worst = max(deps, key=lambda d: _SEVERITY[d.status])
+            if worst.status == "reproduced_with_correction":
+                corrected = [d.id for d in deps if d.status == worst.status]
+                c = replace(
+                    c,
+                    status="reproduced_with_correction",
+                    reason=f"holds as printed given what it rests on, but that needs a "
+                    f"correction ({', '.join(corrected)})",
+                    notes=(c.notes + " " if c.notes else "")
+                    + f"Chain rule: rests on {', '.join(corrected)}, which hold only after a "
+                    "proven correction, so this statement does not hold as printed.",
+                )
+            elif worst.status != "reproduced":
+                raise ValueError(
+                    f"claim {c.id!r} is computed as reproduced but rests on {worst.id!r} "
+                    f"({worst.status}); its check module must decide this case"
+                )
+        final[cid] = c
+        return c
+
+    return [resolve(c.id, ()) for c in claims]
 
 
 def verdict(holds: bool, *, corrected: bool = False, partial: bool = False) -> str:
@@ -189,7 +423,10 @@ def collect_claims(only: Iterable[str] | None = None, progress: bool = False) ->
         if c.id in seen:
             raise ValueError(f"duplicate claim id {c.id!r}")
         seen.add(c.id)
-    return out
+    if only is not None:
+        # A partial run cannot resolve chains across modules: statuses before the chain rule.
+        return attach_quotes(out, strict=False)
+    return apply_chain_rule(attach_quotes(out))
 
 
 _DISTRIBUTIONS = (
@@ -218,8 +455,30 @@ def environment() -> dict[str, str]:
 
 
 def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
-    """The ledger as a JSON-serialisable dictionary."""
-    return {"claims": [c.to_dict() for c in claims], "environment": environment()}
+    """The ledger as a JSON-serialisable dictionary.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        Everything the check modules produced (claims, choices and observations).
+
+    Returns
+    -------
+    dict
+        ``status_rules``, ``claims`` (kind ``"claim"`` only: the paper's claims),
+        ``choices``, ``observations``, ``not_checkable_sentences`` and ``environment``.
+    """
+    from paper_repro.quotes import quote_table
+
+    by_kind = {k: [c.to_dict() for c in claims if c.kind == k] for k in KINDS}
+    return {
+        "status_rules": dict(STATUS_RULES),
+        "claims": by_kind["claim"],
+        "choices": by_kind["choice"],
+        "observations": by_kind["observation"],
+        "not_checkable_sentences": [n.to_dict() for n in quote_table().not_checkable],
+        "environment": environment(),
+    }
 
 
 def _cell(value: Any, width: int = 60) -> str:
@@ -230,35 +489,127 @@ def _cell(value: Any, width: int = 60) -> str:
     return text if len(text) <= width else text[: width - 1] + "…"
 
 
+def _quote_cell(quote: Sequence[str], width: int = 220) -> str:
+    return " … ".join(_cell(" ".join(q.split()), width) for q in quote)
+
+
+def _evidence_cell(evidence: Sequence[str]) -> str:
+    # Links relative to figures/CLAIMS.md: tests and notebooks live one folder up.
+    links = []
+    for e in evidence:
+        path = e.split("::", 1)[0]
+        links.append(f"[`{e}`](../{path})" if "/" in path else f"`{e}`")
+    return "<br>".join(links)
+
+
+def errata_rows(claims: Sequence[Claim]) -> list[Claim]:
+    """The claims the errata table lists: every paper claim not ``reproduced``.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The ledger's entries.
+
+    Returns
+    -------
+    list of Claim
+        Claims of kind ``"claim"`` whose status is neither ``reproduced`` nor
+        ``not_checkable``, in ledger order.
+    """
+    return [
+        c for c in claims if c.kind == "claim" and c.status not in ("reproduced", "not_checkable")
+    ]
+
+
 def ledger_markdown(claims: Sequence[Claim]) -> str:
-    """A readable Markdown table of the ledger, with a status summary and an errata list."""
-    counts = {s: sum(c.status == s for c in claims) for s in STATUSES}
+    """``CLAIMS.md``: status rules, counts, the claims by section, apart-lists, errata last.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The ledger's entries, in ledger (section) order.
+
+    Returns
+    -------
+    str
+        Markdown text.
+    """
+    from paper_repro.quotes import quote_table
+
+    table = quote_table()
+    paper = [c for c in claims if c.kind == "claim"]
+    counts = {s: sum(c.status == s for c in paper) for s in STATUSES}
     lines = [
         "# Claims ledger",
         "",
         "Generated by `python -m paper_repro`; every status was computed by the check named in",
-        "its evidence. Do not edit by hand.",
+        "its evidence. Do not edit by hand. Each claim quotes the paper's words it judges.",
+        "",
+        "## Status rules",
+        "",
+        *(f"- **{k}**: {v}." for k, v in STATUS_RULES.items()),
+        "",
+        f"{len(paper)} claims of the paper:",
         "",
         "| status | count |",
         "|---|---|",
         *(f"| {s} | {n} |" for s, n in counts.items() if n),
         "",
-        "| id | paper ref | status | paper value | reproduced value | statement |",
-        "|---|---|---|---|---|---|",
     ]
-    for c in claims:
-        lines.append(
-            f"| `{c.id}` | {_cell(c.paper_ref, 40)} | {c.status} | {_cell(c.paper_value)} "
-            f"| {_cell(c.reproduced_value)} | {_cell(c.statement, 90)} |"
-        )
-    errata = [c for c in claims if c.status not in ("reproduced", "not_checkable")]
+    head = ["| id | status | quote | reason | evidence |", "|---|---|---|---|---|"]
+    for key, title in table.sections.items():
+        rows = [c for c in paper if c.section == key]
+        nc = [n for n in table.not_checkable if n.section == key]
+        if not rows and not nc:
+            continue
+        lines += [f"## {title}", ""]
+        if rows:
+            lines += head
+            for c in rows:
+                lines.append(
+                    f"| `{c.id}` | {c.status} | {_quote_cell(c.quote)} | {_cell(c.reason, 200)} "
+                    f"| {_evidence_cell(c.evidence)} |"
+                )
+            lines.append("")
+        if nc:
+            lines += ["Not checkable here:", ""]
+            lines += [f"- \u201c{_quote_cell(n.quote)}\u201d \u2014 {n.reason}" for n in nc]
+            lines.append("")
+    for kind, title, blurb in (
+        (
+            "choice",
+            "Choices (not claims of the paper)",
+            "What we had to choose because the paper is silent; not counted among the claims.",
+        ),
+        (
+            "observation",
+            "Observations (not claims of the paper)",
+            "Findings beyond the text that no sentence of the paper asks for; not counted.",
+        ),
+    ):
+        rows = [c for c in claims if c.kind == kind]
+        if rows:
+            lines += [
+                f"## {title}",
+                "",
+                blurb,
+                "",
+                "| id | statement | finding | evidence |",
+                "|---|---|---|---|",
+            ]
+            lines += [
+                f"| `{c.id}` | {_cell(c.statement, 160)} | {_cell(c.reason, 200)} "
+                f"| {_evidence_cell(c.evidence)} |"
+                for c in rows
+            ]
+            lines.append("")
+    errata = errata_rows(claims)
     if errata:
         lines += [
+            "## Errata",
             "",
-            "## Errata summary",
-            "",
-            "Every claim whose computed status is not `reproduced`: what is wrong and the",
-            "correction that was proven (from the claim's notes).",
+            "Every claim of the paper whose computed status is not `reproduced`: what is wrong",
+            "and the correction that was proven (from the claim's notes).",
             "",
             "| id | paper ref | status | residual / correction |",
             "|---|---|---|---|",
@@ -268,7 +619,7 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
                 f"| `{c.id}` | {_cell(c.paper_ref, 60)} | {c.status} "
                 f"| {_cell(c.notes or c.statement, 400)} |"
             )
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines).rstrip("\n") + "\n"
 
 
 def write_ledger(claims: Sequence[Claim], outdir: Path) -> tuple[Path, Path]:

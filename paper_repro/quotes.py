@@ -1,0 +1,292 @@
+"""What each claim judges, in the paper's own words (``paper_repro/quotes.toml``).
+
+Every claim of the ledger quotes the sentence, formula or number it judges, verbatim from the
+paper's text file.  The quotes are data, kept beside :mod:`paper_repro.data` in
+``quotes.toml``; this module loads them, attaches them to the claims the check modules build,
+and verifies them against the paper's text.
+
+The paper's text is not redistributed with the project.  :func:`paper_text` reads it from the
+environment variable ``LAGPROOF_PAPER_TEXT`` or from ``../shared/paper/`` beside the repository
+(where CI has it); callers decide what to do when it is missing (the tests skip and say so).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tomllib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from paper_repro import ROOT
+
+__all__ = [
+    "PAPER_FILE",
+    "QUOTES_FILE",
+    "NotCheckable",
+    "QuoteTable",
+    "find_paper_text",
+    "missing_quotes",
+    "normalise",
+    "paper_text",
+    "quote_table",
+]
+
+#: The quote table shipped with the package.
+QUOTES_FILE = Path(__file__).with_name("quotes.toml")
+#: File name of the paper's text under ``../shared/paper/``.
+PAPER_FILE = "000_d0f68fcc0ce569bb.txt"
+#: Environment variable naming the paper's text file explicitly.
+PAPER_ENV = "LAGPROOF_PAPER_TEXT"
+
+_WS = re.compile(r"\s+")
+
+
+def normalise(text: str) -> str:
+    """Collapse every run of white space to one space and strip the ends.
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+
+    Returns
+    -------
+    str
+        The text with white-space runs replaced by one blank: the only liberty a verbatim
+        comparison takes.
+    """
+    return _WS.sub(" ", text).strip()
+
+
+def find_paper_text() -> Path | None:
+    """Locate the paper's text file.
+
+    Returns
+    -------
+    pathlib.Path or None
+        ``$LAGPROOF_PAPER_TEXT`` when set (even if it does not exist, so that a wrong setting is
+        reported rather than silently replaced), else ``<repo>/../shared/paper/<file>`` when it
+        exists, else None.
+    """
+    env = os.environ.get(PAPER_ENV)
+    if env:
+        return Path(env)
+    candidate = ROOT.parent / "shared" / "paper" / PAPER_FILE
+    return candidate if candidate.is_file() else None
+
+
+@lru_cache(maxsize=4)
+def _read(path: str) -> str:
+    return Path(path).read_text(encoding="utf-8")
+
+
+def paper_text() -> str | None:
+    """The paper's full text, or None when it is not available on this machine.
+
+    Returns
+    -------
+    str or None
+        The text of the file found by :func:`find_paper_text`.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``$LAGPROOF_PAPER_TEXT`` names a file that does not exist.
+    """
+    path = find_paper_text()
+    if path is None:
+        return None
+    if not path.is_file():
+        raise FileNotFoundError(f"{PAPER_ENV}={path} does not name a file")
+    return _read(str(path))
+
+
+def _as_tuple(quote: Any, where: str) -> tuple[str, ...]:
+    if isinstance(quote, str):
+        quote = [quote]
+    if not isinstance(quote, list) or not quote or not all(isinstance(q, str) for q in quote):
+        raise ValueError(f"{where}: quote must be a non-empty string or list of strings")
+    if any(not q.strip() for q in quote):
+        raise ValueError(f"{where}: empty quote")
+    return tuple(quote)
+
+
+@dataclass(frozen=True)
+class NotCheckable:
+    """A sentence of the paper judged not checkable, with the reason.
+
+    Parameters
+    ----------
+    section : str
+        Key of the paper section (see :attr:`QuoteTable.sections`).
+    quote : tuple of str
+        The sentence, verbatim.
+    reason : str
+        Why nothing can be computed to decide it.
+    """
+
+    section: str
+    quote: tuple[str, ...]
+    reason: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form.
+
+        Returns
+        -------
+        dict
+            ``section``, ``quote`` (a string or a list of strings) and ``reason``.
+        """
+        q: Any = self.quote[0] if len(self.quote) == 1 else list(self.quote)
+        return {"section": self.section, "quote": q, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class QuoteTable:
+    """The parsed ``quotes.toml``.
+
+    Parameters
+    ----------
+    sections : dict
+        Section key → title, in the paper's order.
+    claims : dict
+        Claim id → ``(section, quote)``.
+    meta : dict
+        Claim id → extra fields given in the table (``depends_on``, ``quantitative``, and
+        ``kind`` for the ids listed under ``choices`` / ``observations``).
+    not_checkable : tuple of NotCheckable
+        Sentences judged not checkable.
+    """
+
+    sections: dict[str, str]
+    claims: dict[str, tuple[str, tuple[str, ...]]]
+    not_checkable: tuple[NotCheckable, ...]
+    meta: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def section_rank(self, key: str) -> int:
+        """Position of a section in the paper.
+
+        Parameters
+        ----------
+        key : str
+            A section key.
+
+        Returns
+        -------
+        int
+            0 for the first section of the paper.
+
+        Raises
+        ------
+        ValueError
+            If the key is not a section of the table.
+        """
+        try:
+            return list(self.sections).index(key)
+        except ValueError:
+            raise ValueError(f"unknown section {key!r}; have {list(self.sections)}") from None
+
+
+def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
+    """Validate the content of a quote table.
+
+    Parameters
+    ----------
+    data : dict
+        As read from ``quotes.toml``.
+
+    Returns
+    -------
+    QuoteTable
+        The validated table.
+
+    Raises
+    ------
+    ValueError
+        On unknown keys, unknown sections or empty quotes, naming the entry.
+    """
+    unknown = set(data) - {"sections", "claims", "not_checkable", "choices", "observations"}
+    if unknown:
+        raise ValueError(f"quotes.toml: unknown top-level keys {sorted(unknown)}")
+    sections = dict(data.get("sections", {}))
+    if not sections:
+        raise ValueError("quotes.toml: [sections] is empty")
+    claims: dict[str, tuple[str, tuple[str, ...]]] = {}
+    meta: dict[str, dict[str, Any]] = {}
+    for cid, entry in data.get("claims", {}).items():
+        where = f"quotes.toml [claims.{cid}]"
+        bad = set(entry) - {"section", "quote", "depends_on", "quantitative"}
+        if bad:
+            raise ValueError(f"{where}: unknown keys {sorted(bad)}")
+        section = entry.get("section")
+        if section not in sections:
+            raise ValueError(f"{where}: unknown section {section!r}")
+        claims[cid] = (section, _as_tuple(entry.get("quote"), where))
+        extra: dict[str, Any] = {}
+        if "depends_on" in entry:
+            deps = entry["depends_on"]
+            if not isinstance(deps, list) or not all(isinstance(d, str) for d in deps):
+                raise ValueError(f"{where}: depends_on must be a list of claim ids")
+            extra["depends_on"] = tuple(deps)
+        if "quantitative" in entry:
+            if not isinstance(entry["quantitative"], bool):
+                raise ValueError(f"{where}: quantitative must be true or false")
+            extra["quantitative"] = entry["quantitative"]
+        if extra:
+            meta[cid] = extra
+    nc = []
+    for i, entry in enumerate(data.get("not_checkable", [])):
+        where = f"quotes.toml [[not_checkable]] #{i + 1}"
+        bad = set(entry) - {"section", "quote", "reason"}
+        if bad:
+            raise ValueError(f"{where}: unknown keys {sorted(bad)}")
+        if entry.get("section") not in sections:
+            raise ValueError(f"{where}: unknown section {entry.get('section')!r}")
+        reason = entry.get("reason", "")
+        if not isinstance(reason, str) or not reason.strip():
+            raise ValueError(f"{where}: a reason is required")
+        nc.append(NotCheckable(entry["section"], _as_tuple(entry.get("quote"), where), reason))
+    for kind in ("choices", "observations"):
+        ids = data.get(kind, [])
+        if not isinstance(ids, list) or not all(isinstance(i, str) for i in ids):
+            raise ValueError(f"quotes.toml: {kind} must be a list of ids")
+        for cid in ids:
+            if cid in claims:
+                raise ValueError(f"quotes.toml: {cid!r} is both a quoted claim and in {kind}")
+            meta[cid] = {"kind": kind[:-1]}
+    return QuoteTable(sections=sections, claims=claims, not_checkable=tuple(nc), meta=meta)
+
+
+@lru_cache(maxsize=1)
+def quote_table() -> QuoteTable:
+    """The package's quote table (``paper_repro/quotes.toml``), parsed once.
+
+    Returns
+    -------
+    QuoteTable
+        Sections, claim quotes and the not-checkable sentences.
+    """
+    with QUOTES_FILE.open("rb") as fh:
+        return parse_quote_table(tomllib.load(fh))
+
+
+def missing_quotes(quotes: dict[str, tuple[str, ...]], text: str) -> list[tuple[str, str]]:
+    """The quotes that do not occur verbatim (white space aside) in ``text``.
+
+    Parameters
+    ----------
+    quotes : dict
+        Label → quote strings.
+    text : str
+        The paper's text.
+
+    Returns
+    -------
+    list of (str, str)
+        ``(label, quote)`` for every quote string not found.
+    """
+    haystack = normalise(text)
+    return [(label, q) for label, qs in quotes.items() for q in qs if normalise(q) not in haystack]

@@ -1,0 +1,172 @@
+"""The ledger's status rules (paper_repro.ledger docstring), enforced on the committed ledger.
+
+``python -m paper_repro check`` guarantees that ``figures/claims.json`` is what the code
+computes today, so these rules are checked on that file (fast) rather than on a rebuild.
+The verbatim tests need the paper's text: they read ``$LAGPROOF_PAPER_TEXT`` or
+``../shared/paper/`` and skip, saying so, when neither exists.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from paper_repro import FIGURES
+from paper_repro.ledger import (
+    KINDS,
+    STATUS_RULES,
+    STATUSES,
+    Claim,
+    apply_chain_rule,
+    attach_quotes,
+)
+from paper_repro.quotes import (
+    missing_quotes,
+    normalise,
+    paper_text,
+    parse_quote_table,
+    quote_table,
+)
+
+LEDGER = json.loads((FIGURES / "claims.json").read_text(encoding="utf-8"))
+CLAIMS = LEDGER["claims"]
+APART = LEDGER["choices"] + LEDGER["observations"]
+REASON_MAX = 200  # one readable line
+
+
+def _quotes(c: dict) -> list[str]:
+    return [c["quote"]] if isinstance(c["quote"], str) else list(c["quote"])
+
+
+@pytest.fixture(scope="module")
+def text() -> str:
+    t = paper_text()
+    if t is None:
+        pytest.skip(
+            "paper text not found: set LAGPROOF_PAPER_TEXT or provide "
+            "../shared/paper/000_d0f68fcc0ce569bb.txt; verbatim checks did NOT run"
+        )
+    return t
+
+
+def test_every_claim_quotes_the_paper_verbatim(text):
+    quotes = {c["id"]: tuple(_quotes(c)) for c in CLAIMS}
+    assert all(quotes.values()), [k for k, v in quotes.items() if not v]
+    assert missing_quotes(quotes, text) == []
+
+
+def test_not_checkable_sentences_are_verbatim_and_have_reasons(text):
+    nc = LEDGER["not_checkable_sentences"]
+    assert nc, "the ledger lists the sentences judged not checkable"
+    quotes = {f"nc{i}": tuple(_quotes(n)) for i, n in enumerate(nc)}
+    assert missing_quotes(quotes, text) == []
+    assert all(n["reason"].strip() for n in nc)
+
+
+def test_verbatim_check_can_fail(text):
+    # a retyped formula (one space moved inside a LaTeX command) is not verbatim
+    assert missing_quotes({"x": (r"\left[ \sum_{j=1}^N a_{ij}(q_i - q_j)",)}, text)
+    assert not missing_quotes({"x": ("Property 2 The matrix",)}, text)
+
+
+def test_statuses_and_kinds_are_known():
+    assert all(c["status"] in STATUSES for c in CLAIMS + APART)
+    assert all(c["kind"] == "claim" for c in CLAIMS)
+    assert {c["kind"] for c in APART} <= set(KINDS) - {"claim"}
+
+
+def test_claims_are_in_paper_order_with_one_line_reasons():
+    table = quote_table()
+    ranks = [table.section_rank(c["section"]) for c in CLAIMS]
+    assert ranks == sorted(ranks)
+    for c in CLAIMS:
+        assert c["reason"] and "\n" not in c["reason"] and len(c["reason"]) <= REASON_MAX, c["id"]
+
+
+def test_reproduced_rests_only_on_reproduced():
+    status = {c["id"]: c["status"] for c in CLAIMS + APART}
+    for c in CLAIMS:
+        assert all(d in status for d in c["depends_on"]), c["id"]
+        if c["status"] == "reproduced":
+            bad = [d for d in c["depends_on"] if status[d] != "reproduced"]
+            assert not bad, f"{c['id']} is reproduced but rests on {bad}"
+
+
+def test_corrections_are_stated():
+    for c in CLAIMS:
+        if c["status"] == "reproduced_with_correction":
+            assert "orrect" in c["notes"], f"{c['id']}: the notes must state the correction"
+
+
+def test_partial_only_for_quantitative_statements():
+    for c in CLAIMS:
+        if c["status"] == "partially_reproduced":
+            assert c["quantitative"], f"{c['id']} is partially_reproduced but not quantitative"
+
+
+def test_not_checkable_says_what_is_missing():
+    for c in CLAIMS:
+        if c["status"] == "not_checkable":
+            assert c["reason"].strip(), c["id"]
+
+
+def test_same_quote_same_status():
+    seen: dict[str, tuple[str, str]] = {}
+    for c in CLAIMS:
+        key = " ‖ ".join(normalise(q) for q in _quotes(c))
+        if key in seen:
+            other, st = seen[key]
+            assert st == c["status"], f"{c['id']} ({c['status']}) and {other} ({st}) quote alike"
+        seen[key] = (c["id"], c["status"])
+
+
+def test_status_rules_are_published():
+    assert LEDGER["status_rules"] == STATUS_RULES
+    md = (FIGURES / "CLAIMS.md").read_text(encoding="utf-8")
+    assert all(f"**{k}**" in md for k in STATUS_RULES)
+    assert md.index("## Errata") > max(md.index(f"`{c['id']}`") for c in CLAIMS)
+
+
+def _claim(cid: str, status: str, deps=(), notes="") -> Claim:
+    return Claim(id=cid, paper_ref="x", statement="y", status=status, depends_on=deps, notes=notes)
+
+
+def test_chain_rule_lowers_and_refuses():
+    a = _claim("a", "reproduced_with_correction", notes="Correction: z.")
+    b = _claim("b", "reproduced", ("a",))
+    c = _claim("c", "reproduced", ("b",))
+    out = {x.id: x for x in apply_chain_rule([c, b, a])}
+    assert out["b"].status == out["c"].status == "reproduced_with_correction"
+    assert "Chain rule" in out["c"].notes
+    with pytest.raises(ValueError, match="must decide"):
+        apply_chain_rule([_claim("r", "refuted"), _claim("s", "reproduced", ("r",))])
+    with pytest.raises(ValueError, match="cyclic"):
+        apply_chain_rule([_claim("p", "reproduced", ("q",)), _claim("q", "reproduced", ("p",))])
+    with pytest.raises(ValueError, match="unknown"):
+        apply_chain_rule([_claim("p", "reproduced", ("nope",))])
+
+
+def test_attach_quotes_requires_a_quote_and_no_orphans():
+    table = parse_quote_table(
+        {"sections": {"s1": "One", "s2": "Two"}, "claims": {"b": {"section": "s1", "quote": "w"}}}
+    )
+    a = _claim("a", "reproduced")
+    with pytest.raises(ValueError, match="no quote"):
+        attach_quotes([a, _claim("b", "reproduced")], table)
+    with pytest.raises(ValueError, match="no check module produced"):
+        attach_quotes([replace(a, quote="v", section="s2")], table)
+    out = attach_quotes([replace(a, quote="v", section="s2"), _claim("b", "refuted")], table)
+    assert [c.id for c in out] == ["b", "a"] and out[0].quote == ("w",)
+    choice = replace(_claim("k", "not_checkable"), kind="choice")
+    assert attach_quotes([choice], table, strict=False)[0].quote == ()
+
+
+def test_quote_table_rejects_bad_entries():
+    with pytest.raises(ValueError, match="unknown section"):
+        parse_quote_table({"sections": {"s": "S"}, "claims": {"x": {"section": "t", "quote": "q"}}})
+    with pytest.raises(ValueError, match="reason"):
+        parse_quote_table(
+            {"sections": {"s": "S"}, "not_checkable": [{"section": "s", "quote": "q"}]}
+        )
