@@ -66,6 +66,7 @@ __all__ = [
     "collect_claims",
     "environment",
     "errata_rows",
+    "summary_claims",
     "ledger_dict",
     "ledger_markdown",
     "verdict",
@@ -364,6 +365,77 @@ def apply_chain_rule(claims: Sequence[Claim]) -> list[Claim]:
     return [resolve(c.id, ()) for c in claims]
 
 
+#: Order in which a summary takes the status of its weakest part.
+_SUMMARY_ORDER = (
+    "reproduced",
+    "reproduced_with_correction",
+    "partially_reproduced",
+    "not_checkable",
+    "not_reproduced",
+    "refuted",
+)
+
+
+def summary_claims(claims: Sequence[Claim], table: Any = None) -> list[Claim]:
+    """Claims for the sentences that restate results decided elsewhere (abstract, conclusion).
+
+    A sentence such as the abstract's "all followers can track the leader's dynamics" bundles
+    results that other claims decide.  It holds only as well as its weakest part: its status is
+    the worst status among the claims it rests on, in the order reproduced,
+    reproduced_with_correction, partially_reproduced, not_checkable, not_reproduced, refuted.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The decided claims (after the chain rule).
+    table : paper_repro.quotes.QuoteTable, optional
+        Defaults to the package's ``quotes.toml``.
+
+    Returns
+    -------
+    list of Claim
+        One claim per ``[summaries.ID]`` entry of the table.
+
+    Raises
+    ------
+    ValueError
+        If a summary rests on an id that is not a decided claim of the paper.
+    """
+    from paper_repro.quotes import quote_table
+
+    table = table or quote_table()
+    by_id = {c.id: c for c in claims if c.kind == "claim"}
+    rank = {s: i for i, s in enumerate(_SUMMARY_ORDER)}
+    out = []
+    for sid, entry in table.summaries.items():
+        missing = [d for d in entry["depends_on"] if d not in by_id]
+        if missing:
+            raise ValueError(f"summary {sid!r} rests on unknown claims {missing}")
+        deps = [by_id[d] for d in entry["depends_on"]]
+        worst = max(deps, key=lambda d: rank[d.status])
+        parts = "; ".join(f"{d.id}: {d.status}" for d in deps)
+        out.append(
+            Claim(
+                id=sid,
+                paper_ref=table.sections[entry["section"]],
+                statement=entry["statement"],
+                status=worst.status,
+                reproduced_value={d.id: d.status for d in deps},
+                evidence=tuple(dict.fromkeys(e for d in deps for e in d.evidence)),
+                notes=f"Restates results decided by other claims ({parts}); it holds only as "
+                f"well as its weakest part, {worst.id}.",
+                reason=f"as its weakest part, {worst.id} ({worst.status}): {worst.reason}"[
+                    :_REASON_MAX
+                ],
+                quote=entry["quote"],
+                section=entry["section"],
+                depends_on=entry["depends_on"],
+                quantitative=any(d.quantitative for d in deps),
+            )
+        )
+    return out
+
+
 def verdict(holds: bool, *, corrected: bool = False, partial: bool = False) -> str:
     """Map the boolean outcome of a check to a ledger status.
 
@@ -426,7 +498,8 @@ def collect_claims(only: Iterable[str] | None = None, progress: bool = False) ->
     if only is not None:
         # A partial run cannot resolve chains across modules: statuses before the chain rule.
         return attach_quotes(out, strict=False)
-    return apply_chain_rule(attach_quotes(out))
+    decided = apply_chain_rule(attach_quotes(out))
+    return attach_quotes([*decided, *summary_claims(decided)])
 
 
 _DISTRIBUTIONS = (

@@ -157,6 +157,10 @@ class QuoteTable:
     meta : dict
         Claim id → extra fields given in the table (``depends_on``, ``quantitative``, and
         ``kind`` for the ids listed under ``choices`` / ``observations``).
+    summaries : dict
+        Summary id → ``section``, ``quote``, ``statement``, ``depends_on``: sentences (the
+        abstract's, the conclusion's) that restate results decided by other claims; the ledger
+        gives each the status of its weakest part.
     not_checkable : tuple of NotCheckable
         Sentences judged not checkable.
     """
@@ -165,6 +169,7 @@ class QuoteTable:
     claims: dict[str, tuple[str, tuple[str, ...]]]
     not_checkable: tuple[NotCheckable, ...]
     meta: dict[str, dict[str, Any]] = field(default_factory=dict)
+    summaries: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def section_rank(self, key: str) -> int:
         """Position of a section in the paper.
@@ -208,7 +213,14 @@ def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
     ValueError
         On unknown keys, unknown sections or empty quotes, naming the entry.
     """
-    unknown = set(data) - {"sections", "claims", "not_checkable", "choices", "observations"}
+    unknown = set(data) - {
+        "sections",
+        "claims",
+        "not_checkable",
+        "choices",
+        "observations",
+        "summaries",
+    }
     if unknown:
         raise ValueError(f"quotes.toml: unknown top-level keys {sorted(unknown)}")
     sections = dict(data.get("sections", {}))
@@ -249,6 +261,25 @@ def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
         if not isinstance(reason, str) or not reason.strip():
             raise ValueError(f"{where}: a reason is required")
         nc.append(NotCheckable(entry["section"], _as_tuple(entry.get("quote"), where), reason))
+    summaries: dict[str, dict[str, Any]] = {}
+    for sid, entry in data.get("summaries", {}).items():
+        where = f"quotes.toml [summaries.{sid}]"
+        bad = set(entry) ^ {"section", "quote", "statement", "depends_on"}
+        if bad:
+            raise ValueError(f"{where}: needs exactly section, quote, statement, depends_on")
+        if entry["section"] not in sections:
+            raise ValueError(f"{where}: unknown section {entry['section']!r}")
+        deps = entry["depends_on"]
+        if not isinstance(deps, list) or not deps or not all(isinstance(d, str) for d in deps):
+            raise ValueError(f"{where}: depends_on must be a non-empty list of claim ids")
+        if sid in claims:
+            raise ValueError(f"{where}: {sid!r} is also a quoted claim")
+        summaries[sid] = {
+            "section": entry["section"],
+            "quote": _as_tuple(entry["quote"], where),
+            "statement": str(entry["statement"]),
+            "depends_on": tuple(deps),
+        }
     for kind in ("choices", "observations"):
         ids = data.get(kind, [])
         if not isinstance(ids, list) or not all(isinstance(i, str) for i in ids):
@@ -257,7 +288,13 @@ def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
             if cid in claims:
                 raise ValueError(f"quotes.toml: {cid!r} is both a quoted claim and in {kind}")
             meta[cid] = {"kind": kind[:-1]}
-    return QuoteTable(sections=sections, claims=claims, not_checkable=tuple(nc), meta=meta)
+    return QuoteTable(
+        sections=sections,
+        claims=claims,
+        not_checkable=tuple(nc),
+        meta=meta,
+        summaries=summaries,
+    )
 
 
 @lru_cache(maxsize=1)
