@@ -31,6 +31,7 @@ def dynamics_ledger():
     return json.loads(out.stdout)
 
 
+@pytest.mark.slow
 def test_cli_json_shape(dynamics_ledger):
     assert set(dynamics_ledger) == {"claims", "environment"}
     assert dynamics_ledger["environment"]["sympy"]
@@ -51,6 +52,7 @@ def test_cli_json_shape(dynamics_ledger):
         assert c["evidence"], f"{c['id']} has no evidence"
 
 
+@pytest.mark.slow
 def test_evidence_points_at_existing_tests_and_notebooks(dynamics_ledger):
     for c in dynamics_ledger["claims"]:
         for ev in c["evidence"]:
@@ -99,7 +101,7 @@ def test_write_ledger_atomic_and_readable(tmp_path):
     assert data["claims"][0]["reproduced_value"] == 0.25
     assert data["claims"][0]["readings"] == [{"name": "r1", "value": [1.0], "status": "refuted"}]
     text = m.read_text()
-    assert "| `a-1` |" in text and "Errata summary" in text and "residual x" in text
+    assert "| `a-1` |" in text and "## Errata" in text and "residual x" in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["CLAIMS.md", "claims.json"]
     assert j.stat().st_mode & 0o044 == 0o044, "ledger files must be readable by others"
     assert ledger_markdown(claims) == text
