@@ -6,9 +6,15 @@ Usage::
     python -m paper_repro fig1 fig8 [claims] [--outdir DIR]
     python -m paper_repro claims [--json] [--only MODULE ...] [--outdir DIR]
     python -m paper_repro check [TARGET ...] [--only MODULE ...] [--against DIR]
+    python -m paper_repro site [--out DIR]                 # the report site only
+
+Without arguments the figures and the ledger are made and then the report site is built
+(``site/``, from the committed ledger, figures and notebooks; see :mod:`paper_repro.site`).
 
 ``check`` rebuilds into a temporary folder and compares with the committed
-``figures/`` (see :mod:`paper_repro.check`).  Exit codes: 0 done (``check``: identical),
+``figures/`` (see :mod:`paper_repro.check`); a full ``check`` also compares a built
+``site/`` with a fresh rendering (or, where none was built, renders the site twice and
+compares the two).  Exit codes: 0 done (``check``: identical),
 1 (``check``: differences, listed), 2 usage error.
 
 Outputs are staged: each run writes into a fresh hidden folder
@@ -249,7 +255,7 @@ def _make(argv: Sequence[str]) -> int:
         "--outdir", type=Path, default=FIGURES, help="output folder (default: figures/)"
     )
     args = parser.parse_args(argv)
-    names, want_claims, _ = _resolve_targets(parser, args, figs)
+    names, want_claims, everything = _resolve_targets(parser, args, figs)
     if args.json:
         with terminate_cleanly():
             result = collect_claims(args.only, progress=False)
@@ -257,7 +263,54 @@ def _make(argv: Sequence[str]) -> int:
         sys.stdout.write("\n")
         return 0
     build(args.outdir, names, want_claims, args.only)
+    if everything and Path(args.outdir).resolve() == FIGURES.resolve():
+        # the site reads the committed locations, so only a run into figures/ updates it
+        _build_site(None)
     return 0
+
+
+def _build_site(out: Path | None) -> int:
+    """Build the offline report site into ``out`` (default ``site/``)."""
+    from paper_repro.site import DEFAULT_OUT, build_site
+
+    out = Path(out) if out is not None else DEFAULT_OUT
+    paths = build_site(out)
+    print(
+        f"wrote the site: {len(paths)} files in {_shown(out)} (open {_shown(out / 'index.html')})"
+    )
+    return 0
+
+
+def _site(argv: Sequence[str]) -> int:
+    """``site [--out DIR]``: build only the report site."""
+    parser = argparse.ArgumentParser(
+        prog="python -m paper_repro site",
+        description="Build the offline report site from the committed ledger, figures and "
+        "notebooks (no server or network needed to read it).",
+    )
+    parser.add_argument("--out", type=Path, metavar="DIR", help="output folder (default: site/)")
+    args = parser.parse_args(argv)
+    try:
+        return _build_site(args.out)
+    except (ValueError, FileNotFoundError) as exc:
+        parser.error(str(exc))
+    return 2  # pragma: no cover (parser.error exits)
+
+
+def _check_site() -> list[str]:
+    """Compare ``site/`` with a fresh rendering, or render twice where none was built."""
+    from paper_repro.site import DEFAULT_OUT, compare_site, render_site
+
+    if (DEFAULT_OUT / "manifest.json").is_file():
+        return [f"site/{d}" for d in compare_site(DEFAULT_OUT)]
+    first, second = render_site(), render_site()
+    if first != second:
+        return [
+            f"site: two renderings differ in {p}"
+            for p in sorted(first)
+            if first[p] != second.get(p)
+        ]
+    return []
 
 
 def _check(argv: Sequence[str]) -> int:
@@ -299,6 +352,8 @@ def _check(argv: Sequence[str]) -> int:
             )
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
+        if everything and args.against.resolve() == FIGURES.resolve():
+            diffs += _check_site()
     what = f"{len(names)} figure(s)" + (" and the ledger" if want_claims else "")
     print(f"check: rebuilt {what} ({len(written)} files); compared with {_shown(args.against)}")
     if not diffs:
@@ -316,6 +371,7 @@ def _check(argv: Sequence[str]) -> int:
 #: Anything else on the command line is the default command's targets.
 COMMANDS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     "check": (_check, "rebuild into a temporary folder and compare with figures/"),
+    "site": (_site, "build the offline report site (site/)"),
 }
 
 

@@ -749,23 +749,39 @@ def _evidence_cell(evidence: Sequence[str]) -> str:
     return "<br>".join(links)
 
 
-def errata_rows(claims: Sequence[Claim]) -> list[Claim]:
-    """The claims the errata table lists: every paper claim not ``reproduced``.
+def errata_rows(claims: Sequence[Claim | Mapping[str, Any]]) -> list[dict[str, str]]:
+    """The rows of the errata table (``CLAIMS.md`` and the report site share them).
 
     Parameters
     ----------
-    claims : sequence of Claim
-        The ledger's entries.
+    claims : sequence of Claim or mapping
+        Claims, or their dictionaries as in ``claims.json``.
 
     Returns
     -------
-    list of Claim
-        Claims of kind ``"claim"`` whose status is neither ``reproduced`` nor
-        ``not_checkable``, in ledger order.
+    list of dict
+        In ledger order, one row per claim of the paper (kind ``"claim"``) whose status is
+        neither ``reproduced`` nor ``not_checkable``: ``id``, ``paper_ref``, ``status`` and
+        ``correction`` (the claim's notes — residual and proven correction — or its statement
+        when it has none).
     """
-    return [
-        c for c in claims if c.kind == "claim" and c.status not in ("reproduced", "not_checkable")
-    ]
+    rows = []
+    for c in claims:
+        d = c if isinstance(c, Mapping) else {k: getattr(c, k) for k in _ERRATA_FIELDS}
+        if d["status"] in ("reproduced", "not_checkable") or d.get("kind", "claim") != "claim":
+            continue
+        rows.append(
+            {
+                "id": d["id"],
+                "paper_ref": d["paper_ref"],
+                "status": d["status"],
+                "correction": d.get("notes") or d["statement"],
+            }
+        )
+    return rows
+
+
+_ERRATA_FIELDS = ("id", "paper_ref", "status", "notes", "statement", "kind")
 
 
 def ledger_markdown(claims: Sequence[Claim]) -> str:
@@ -864,10 +880,10 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
             "| id | paper ref | status | residual / correction |",
             "|---|---|---|---|",
         ]
-        for c in errata:
+        for row in errata:
             lines.append(
-                f"| `{c.id}` | {_cell(c.paper_ref, 60)} | {c.status} "
-                f"| {_cell(c.notes or c.statement, 400)} |"
+                f"| `{row['id']}` | {_cell(row['paper_ref'], 60)} | {row['status']} "
+                f"| {_cell(row['correction'], 400)} |"
             )
     return "\n".join(lines).rstrip("\n") + "\n"
 

@@ -5,25 +5,25 @@ paper's text file.  The quotes are data, kept beside :mod:`paper_repro.data` in
 ``quotes.toml``; this module loads them, attaches them to the claims the check modules build,
 and verifies them against the paper's text.
 
-The paper's text is not redistributed with the project.  :func:`paper_text` reads it from the
-environment variable ``LAGPROOF_PAPER_TEXT`` or from ``../shared/paper/`` beside the repository
-(where CI has it); callers decide what to do when it is missing (the tests skip and say so).
+The paper's text is not redistributed with the project.  :func:`paper_text` reads it where
+:func:`paper_repro.data.paper_text_path` says (``$LAGPROOF_PAPER_TEXT``, else
+``../shared/paper/`` beside the repository, where CI has it) and returns None when it is
+missing; callers decide what to do then (the tests skip and say so).
 """
 
 from __future__ import annotations
 
 import os
-import re
 import tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from paper_repro import ROOT
+from paper_repro.data import PAPER_TEXT_ENV, normalise_whitespace, paper_text_path
+from paper_repro.data import paper_text as _paper_text
 
 __all__ = [
-    "PAPER_FILE",
     "QUOTES_FILE",
     "NotCheckable",
     "QuoteTable",
@@ -36,29 +36,10 @@ __all__ = [
 
 #: The quote table shipped with the package.
 QUOTES_FILE = Path(__file__).with_name("quotes.toml")
-#: File name of the paper's text under ``../shared/paper/``.
-PAPER_FILE = "000_d0f68fcc0ce569bb.txt"
-#: Environment variable naming the paper's text file explicitly.
-PAPER_ENV = "LAGPROOF_PAPER_TEXT"
 
-_WS = re.compile(r"\s+")
-
-
-def normalise(text: str) -> str:
-    """Collapse every run of white space to one space and strip the ends.
-
-    Parameters
-    ----------
-    text : str
-        Any text.
-
-    Returns
-    -------
-    str
-        The text with white-space runs replaced by one blank: the only liberty a verbatim
-        comparison takes.
-    """
-    return _WS.sub(" ", text).strip()
+#: Collapse white-space runs: the only liberty a verbatim comparison takes (shared with
+#: :mod:`paper_repro.data`'s excerpts).
+normalise = normalise_whitespace
 
 
 def find_paper_text() -> Path | None:
@@ -67,20 +48,14 @@ def find_paper_text() -> Path | None:
     Returns
     -------
     pathlib.Path or None
-        ``$LAGPROOF_PAPER_TEXT`` when set (even if it does not exist, so that a wrong setting is
-        reported rather than silently replaced), else ``<repo>/../shared/paper/<file>`` when it
-        exists, else None.
+        :func:`paper_repro.data.paper_text_path` when ``$LAGPROOF_PAPER_TEXT`` is set (even
+        if it does not exist, so that a wrong setting is reported rather than silently
+        replaced) or when the default file exists; else None.
     """
-    env = os.environ.get(PAPER_ENV)
-    if env:
-        return Path(env)
-    candidate = ROOT.parent / "shared" / "paper" / PAPER_FILE
-    return candidate if candidate.is_file() else None
-
-
-@lru_cache(maxsize=4)
-def _read(path: str) -> str:
-    return Path(path).read_text(encoding="utf-8")
+    path = paper_text_path()
+    if os.environ.get(PAPER_TEXT_ENV) or path.is_file():
+        return path
+    return None
 
 
 def paper_text() -> str | None:
@@ -96,12 +71,9 @@ def paper_text() -> str | None:
     FileNotFoundError
         If ``$LAGPROOF_PAPER_TEXT`` names a file that does not exist.
     """
-    path = find_paper_text()
-    if path is None:
+    if find_paper_text() is None:
         return None
-    if not path.is_file():
-        raise FileNotFoundError(f"{PAPER_ENV}={path} does not name a file")
-    return _read(str(path))
+    return _paper_text()
 
 
 def _as_tuple(quote: Any, where: str) -> tuple[str, ...]:

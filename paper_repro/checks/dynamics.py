@@ -93,6 +93,11 @@ def _show(e: sp.Expr) -> str:
 
 def _diagnose(c: EntryComparison) -> str:
     """Name the smallest correction when the residual is a missing or spurious time derivative."""
+    return _correction(c)[0]
+
+
+def _correction(c: EntryComparison) -> tuple[str, bool]:
+    """The single-symbol correction of a printed entry and whether it was proven to fix it."""
     arm = planar_arm(2)
     reg = arm.regressor()
     for v, dv in zip(reg.xi, reg.dxi, strict=True):
@@ -108,9 +113,12 @@ def _diagnose(c: EntryComparison) -> str:
                     or compare_matrices(sp.Matrix([c.derived]), sp.Matrix([fixed]), arm.q)[0].equal
                 ):
                     return (
-                        f"{kind} time derivative: the term {_show(term)} should read {_show(repl)}"
+                        f"{kind} time derivative: the term {_show(term)} should read "
+                        f"{_show(repl)} (correction proven: the corrected entry equals the "
+                        "derived one exactly)",
+                        True,
                     )
-    return "no single-symbol correction found"
+    return "no single-symbol correction found", False
 
 
 def _theta_claim() -> Claim:
@@ -173,19 +181,24 @@ def _eq22_claims() -> list[Claim]:
 def _regressor_claims() -> list[Claim]:
     comps = regressor_comparisons()
     wrong = [c for c in comps if not c.equal]
+    fixes = {(c.row, c.col): _correction(c) for c in wrong}
+    all_fixed = all(ok for _, ok in fixes.values())
     out = [
         Claim(
             id="dyn-ex2-regressor",
             paper_ref="Sect. 4, Example 2, regressor Y_i",
             statement="The printed regressor Y_i satisfies M v̇* + C v* + G = Y_i Θ_i (Property 3).",
-            status=verdict(not wrong) if not wrong else "reproduced_with_correction",
+            # as printed it holds iff no entry is wrong; corrected iff every wrong entry has a
+            # proven single-symbol correction
+            status=verdict(all_fixed, corrected=bool(wrong)),
             paper_value=f"{len(comps)} entries printed",
             reproduced_value=f"{len(comps) - len(wrong)} of {len(comps)} entries agree",
             evidence=(f"{T}::test_regressor_misprints", NB),
             notes=(
                 "misprinted entries (row, col of the 2×5 Y): "
                 + ", ".join(f"({c.row + 1},{c.col + 1})" for c in wrong)
-                + "; the derived Y is proven to satisfy Property 3 (dyn-property3-n2)."
+                + "; each is corrected by one proven single-symbol change (see the entries); "
+                "the derived Y is proven to satisfy Property 3 (dyn-property3-n2)."
                 if wrong
                 else "all entries agree"
             ),
@@ -198,11 +211,11 @@ def _regressor_claims() -> list[Claim]:
                 paper_ref=f"Sect. 4, Example 2, Y_i entry ({c.row + 1},{c.col + 1}) "
                 f"(printed as row {c.col + 1}, column {c.row + 1} of Y_iᵀ)",
                 statement=f"Printed regressor entry Y({c.row + 1},{c.col + 1}).",
-                status="refuted",
+                status=verdict(fixes[c.row, c.col][1], corrected=True),
                 paper_value=_show(c.printed),
                 reproduced_value=_show(c.derived),
                 evidence=(f"{T}::test_regressor_misprints", NB),
-                notes=f"derived − printed = {_show(c.residual)}; {_diagnose(c)}. "
+                notes=f"derived − printed = {_show(c.residual)}; {fixes[c.row, c.col][0]}. "
                 "Names: v = v*_i, dv = v̇*_i, q = q_i, dq = q̇_i.",
             )
         )
