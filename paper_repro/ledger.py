@@ -63,6 +63,7 @@ from lagproof._atomic import atomic_write_text
 __all__ = [
     "KINDS",
     "MACHINE_SPECIFIC_KEYS",
+    "SCOPE_KINDS",
     "STATUSES",
     "STATUS_RULES",
     "Claim",
@@ -81,6 +82,9 @@ __all__ = [
     "verdict",
     "write_ledger",
 ]
+
+#: Kinds of :attr:`Claim.scope`: decided for all sizes, on instances only, numerically.
+SCOPE_KINDS = ("general", "instances", "numeric")
 
 #: The statuses a claim can have, from best to worst for the paper.
 STATUSES = (
@@ -200,6 +204,10 @@ class Claim:
     quantitative : bool
         The statement is quantitative (e.g. convergence judged from a measured residual); only
         such claims may be ``partially_reproduced``.
+    scope : dict or None
+        For claims about proof steps: for which sizes the claim was decided,
+        ``{"kind": "general" | "instances" | "numeric", "detail": "..."}`` (see
+        :mod:`lagproof.proofs.general`); serialised only when set.
 
     Raises
     ------
@@ -223,6 +231,7 @@ class Claim:
     depends_on: Sequence[str] = field(default_factory=tuple)
     kind: str = "claim"
     quantitative: bool = False
+    scope: Mapping[str, str] | None = None
 
     def __post_init__(self) -> None:
         if not _SLUG.match(self.id):
@@ -244,6 +253,17 @@ class Claim:
         object.__setattr__(self, "depends_on", tuple(self.depends_on))
         if not self.reason:
             object.__setattr__(self, "reason", _first_sentence(self.notes or self.statement))
+        if self.scope is not None:
+            sc = self.scope
+            if not isinstance(sc, Mapping) or set(sc) != {"kind", "detail"}:
+                raise ValueError(f"claim {self.id!r}: scope must be a dict with keys kind, detail")
+            if sc["kind"] not in SCOPE_KINDS:
+                raise ValueError(
+                    f"claim {self.id!r}: scope kind {sc['kind']!r} not in {SCOPE_KINDS}"
+                )
+            if not isinstance(sc["detail"], str) or not sc["detail"].strip():
+                raise ValueError(f"claim {self.id!r}: scope detail must be a non-empty string")
+            object.__setattr__(self, "scope", {"kind": sc["kind"], "detail": sc["detail"]})
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form of the claim.
@@ -258,6 +278,8 @@ class Claim:
         d["evidence"] = list(self.evidence)
         d["quote"] = self.quote[0] if len(self.quote) == 1 else list(self.quote)
         d["depends_on"] = list(self.depends_on)
+        if self.scope is None:
+            del d["scope"]  # only proof-step claims carry a scope
         return _jsonable(d)
 
 

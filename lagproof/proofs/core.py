@@ -140,6 +140,10 @@ class StepCheck:
         What the decision was made on (default :data:`NETWORK_SCOPE`: the symbolic
         network of the caller's size).
 
+    general_scope : dict or None
+        Scope of the decision for *all* N and n: ``{"kind": "general" | "instances" |
+        "numeric", "detail": ...}``, set by :func:`lagproof.proofs.general.attach_scopes`
+        (``scope`` above names the instance the step was decided on).
     Raises
     ------
     ValueError
@@ -161,6 +165,7 @@ class StepCheck:
     residual_identified: bool | None = None
     unchecked: str = ""
     scope: str = NETWORK_SCOPE
+    general_scope: Mapping[str, str] | None = None
 
     def __post_init__(self) -> None:
         if not self.id or not self.paper_ref or not self.statement:
