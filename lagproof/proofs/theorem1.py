@@ -661,7 +661,7 @@ def step_conclusion(S: Theorem1Symbols) -> StepCheck:
             "Decided: the printed r relation is wrong (residual (I − K1)(H⊗I)ξ); with the "
             "definition of r, ξ̇ = r − K1(H⊗I)ξ, so ξ, r → 0 gives ξ̇ → 0; V1 + ½ηᵀη is positive "
             "definite in ζ. Not decided: the analytic convergence argument (see the unchecked "
-            "assumptions), so the conclusion is only partially reproduced. 'Invariance-like "
+            "assumptions), so the conclusion is not decided here (the ledger marks it not checkable and lists what is missing). 'Invariance-like "
             "theorem' must be Barbalat/LaSalle-Yoshizawa (the closed loop is time-varying "
             "through q0 and f); f̃ does not converge to 0 and is not claimed to. The bound of "
             "(8) holds for every selection sgn(0) ∈ [−1, 1] because the term u_k f̂_k sgn(u_k) "

@@ -849,7 +849,7 @@ def step_conclusion(S: Theorem2Symbols) -> StepCheck:
         "counterexample); the last line of (21) has strictly positive coefficients a, b under "
         "the gain conditions; ξ̇ = z − c1(H⊗I)ξ along the closed loop, so ξ, z → 0 gives "
         "ξ̇ → 0. Not decided: the analytic convergence argument (see the unchecked "
-        "assumptions), so the conclusion is only partially reproduced. Θ̂ need not converge "
+        "assumptions), so the conclusion is not decided here (the ledger marks it not checkable and lists what is missing). Θ̂ need not converge "
         "to Θ (no persistent excitation).",
         scope="network (ξ̇ identity); scalar symbols (counterexample, coefficients)",
     )

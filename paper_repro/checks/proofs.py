@@ -5,10 +5,11 @@ Each step is decided by :mod:`lagproof.proofs` on concrete symbolic matrices
 step's verdict: "follows" → reproduced, "follows after correction" →
 reproduced_with_correction, "follows under unchecked assumptions" (the decidable
 parts were proved, the rest is an explicit unchecked hypothesis such as Barbalat's
-lemma) → partially_reproduced, "does not follow" → refuted.  Three further entries
-record the numerical corroboration along RK4 trajectories of Examples 1 and 2; their
-status is reproduced when the printed variant holds, reproduced_with_correction when
-only the corrected one does, refuted when neither.
+lemma) → not_checkable (the paper does not establish those hypotheses; the reason lists
+them; "partially_reproduced" is kept for quantitative statements), "does not follow" →
+refuted.  Three further entries record the numerical corroboration along RK4
+trajectories of Examples 1 and 2; their status is reproduced when the printed variant
+holds, reproduced_with_correction when only the corrected one does, refuted when neither.
 """
 
 from __future__ import annotations
@@ -53,7 +54,8 @@ def _status(step: StepCheck) -> str:
     if v == FOLLOWS_AFTER_CORRECTION:
         return verdict(True, corrected=True)
     if v == FOLLOWS_UNDER_ASSUMPTIONS:
-        return verdict(True, partial=True)
+        # the decidable parts hold, the rest rests on hypotheses the paper never establishes
+        return "not_checkable"
     if v == NOT_FOLLOWS:
         return verdict(False)
     raise ValueError(f"step {step.id!r}: unknown verdict {v!r}")
@@ -105,7 +107,22 @@ def _step_claim(step: StepCheck, evidence: tuple[str, ...]) -> Claim:
         evidence=evidence,
         notes=_notes(step),
         scope=_scope(step),
+        reason=_reason(step),
     )
+
+
+def _reason(step: StepCheck) -> str:
+    """One line: what decided the status (for unchecked hypotheses: what is missing)."""
+    if step.verdict == FOLLOWS_UNDER_ASSUMPTIONS:
+        text = f"not decidable from the paper: rests on {step.unchecked}"
+    elif step.verdict == FOLLOWS_AFTER_CORRECTION:
+        text = f"follows after the proven correction: {step.correction}"
+    elif step.verdict == NOT_FOLLOWS:
+        text = "does not follow" + (f": {step.correction}" if step.correction else "")
+    else:
+        text = f"follows as printed ({step.method})"
+    text = " ".join(text.split())
+    return text if len(text) <= 200 else text[:199] + "…"
 
 
 def _scope(step: StepCheck) -> dict | None:
