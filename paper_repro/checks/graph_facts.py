@@ -246,33 +246,24 @@ def _claim_sect2_lyapunov_form() -> Claim:
     # a P > 0 with HP + PH^T > 0 but PH + H^T P not > 0 (what eq. (19) needs)
     cex = lyapunov_counterexample()
     solvable = bool(p_ok and q_ok)
-    if not solvable:
-        # the rounded Lyapunov solution failed its exact check: inconclusive, not a refutation
-        status = "not_checkable"
-        found = "the exact check of the rounded solution of HP + PH^T = I failed (inconclusive)"
-    elif not cex["refuted"]:
-        # a seeded search that finds nothing proves nothing about the other form
-        status = "partially_reproduced"
-        found = (
-            f"the seeded search ({LYAP_SEARCH_TRIES} candidates) found no P > 0 with "
-            "HP + PH^T > 0 and PH + H^T P not > 0: inconclusive, the two forms were not "
-            "shown to differ"
-        )
-    else:
-        status = verdict(True, corrected=True)
+    if cex["refuted"]:
         found = (
             "the exact counterexample P > 0 satisfies HP + PH^T > 0 while "
             f"zeta^T (PH + H^T P) zeta = {cex['value']} < 0"
         )
+    else:
+        # a seeded search that finds nothing proves nothing about the other form
+        found = (
+            f"the seeded search ({LYAP_SEARCH_TRIES} candidates) found no P > 0 with "
+            "HP + PH^T > 0 and PH + H^T P not > 0 (inconclusive)"
+        )
     return Claim(
         id="sect2-lyapunov-form",
         paper_ref="Sect. 2 (HP + PH^T = Q > 0) vs eqs. (6), (19), (21)",
-        statement=(
-            "Sect. 2: H positive stable => there is P > 0 with HP + PH^T = Q > 0. The "
-            "proofs use xi^T((PH) ⊗ I)xi = (1/2) xi^T((PH + H^T P) ⊗ I) xi, so the "
-            "Lyapunov matrix they need is Q = PH + H^T P."
-        ),
-        status=status,
+        statement="Sect. 2: H positive stable => there is P > 0 with HP + PH^T = Q > 0.",
+        # the sentence as printed is an existence statement: decided by an exact certificate
+        # (an inconclusive exact check is not a refutation)
+        status=verdict(True) if solvable else "not_checkable",
         paper_value="HP + PH^T = Q > 0",
         reproduced_value={
             "HP+PH^T=I solvable with P>0 (exact)": solvable,
@@ -281,12 +272,18 @@ def _claim_sect2_lyapunov_form() -> Claim:
             "lambda_min(PH+H^T P)": cex["lam_ph"],
         },
         evidence=(T_LYAP, T_LYAP_INCONCLUSIVE, NB_LMI),
+        reason=(
+            "true as printed (exact certificate of a P > 0 with HP + PH^T > 0); the proofs "
+            "use the other form PH + H^T P, judged at thm2-eq19-line4"
+            if solvable
+            else "the exact check of the rounded solution of HP + PH^T = I failed (inconclusive)"
+        ),
         notes=(
             "HP + PH^T = I with P > 0 (rounded to 6 decimals, exact LDL^T): "
-            f"{'proven' if solvable else 'not proven'}. Whether it is the condition the "
-            f"proofs need: {found}. Correction: state Q = PH + H^T P (equivalently a "
-            "Lyapunov equation for H^T). For scalar P (Example 2's 0.23 I) the two "
-            "coincide."
+            f"{'proven' if solvable else 'not proven'}. The proofs use xi^T((PH) ⊗ I)xi = "
+            "(1/2) xi^T((PH + H^T P) ⊗ I) xi, i.e. Q = PH + H^T P, a different condition: "
+            f"{found}. That use is judged at thm2-eq19-line4 (reproduced after the "
+            "correction Q = PH + H^T P); for scalar P (Example 2's 0.23 I) the two coincide."
         ),
     )
 

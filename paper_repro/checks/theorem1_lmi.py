@@ -507,7 +507,13 @@ def _claim_ex1_lambda_min_phi() -> Claim:
             "With the printed gains and P, the smallest eigenvalue of Φ is 0.0061 > 0, so "
             "Theorem 1 applies."
         ),
-        status=stated.status,
+        # the printed value under the paper's stated conventions: reproduced when within the
+        # rounding tolerance; otherwise not reproduced (another reading gives 0.0061, so the
+        # difference is not a proof that the printed value is false)
+        status="reproduced" if stated.status == "reproduced" else "not_reproduced",
+        reason=f"λ_min = {stated.value['lambda_min']} under the stated conventions, "
+        f"{intended.value['lambda_min']} with per-joint gains; 0.0061 only under "
+        f"{', '.join(repro) or 'no reading'}",
         paper_value=target,
         reproduced_value={
             "stated conventions (agent-major, printed Φ)": stated.value,

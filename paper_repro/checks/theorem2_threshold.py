@@ -116,12 +116,14 @@ def _claim_thm2_threshold_scale() -> Claim:
     # does the paper's P minimise the bound at its own scale? (float: SDP optimum)
     paper_minimal = main.threshold <= best.threshold * (1 + 1e-6)
     return Claim(
-        id="thm2-threshold-scale",
+        id="thm2-threshold-exists",
         paper_ref="Theorem 2, eq. (21)",
         statement=(
             "There exists an appropriate c1 > 0 (c1 > λN(P²)/(ε λ1(Q))) for the algorithm to track."
         ),
         status=verdict(paper_P_ok and paper_Q_ok),
+        reason="a P > 0 with PH + H^T P > 0 is certified exactly (P = 0.23 I), so the "
+        "threshold is finite and some c1 exceeds it",
         paper_value="c1 > λN(P²)/(ε λ1(Q))",
         reproduced_value={
             "P = 0.23 I and PH + H^T P ≻ 0 (exact): finite threshold": bool(
@@ -150,8 +152,43 @@ def _claim_thm2_threshold_scale() -> Claim:
     )
 
 
+def _claim_thm2_threshold_restricts() -> Claim:
+    """'Exists' is not 'restricts': the bound is homogeneous in P (issue rule)."""
+    H, P = example2_H_P()
+    eps = EXAMPLE2["epsilon"]
+    main = _printed_threshold()
+    ratios = {
+        f"threshold({s}P)/threshold(P)": sig(
+            theorem2_threshold(s * P, H, eps).threshold / main.threshold, 6
+        )
+        for s in (0.1, 0.01, 10.0)
+    }
+    homogeneous = all(
+        abs(r - s) <= 1e-9 * s for r, s in zip(ratios.values(), (0.1, 0.01, 10.0), strict=True)
+    )
+    return Claim(
+        id="thm2-threshold-restricts",
+        paper_ref="Theorem 2, after eq. (21); Example 2",
+        statement="The condition c1 > λN(P²)/(ε λ1(Q)) restricts the choice of c1.",
+        status=verdict(not homogeneous),
+        paper_value="c1 > λN(P²)/(ε λ1(Q))",
+        reproduced_value=ratios,
+        evidence=(T_EX2, NB_LMI),
+        reason="the bound scales like P (λN((sP)²)/λ1(sQ) = s λN(P²)/λ1(Q)) and P is free, "
+        "so every c1 > 0 satisfies it for a smaller P: no restriction",
+        notes="Decided by evaluating the threshold at sP for s = 0.1, 0.01, 10 (ratios equal "
+        "to s within 1e-9 relative). The same holds for ε (free in the analysis, not in the "
+        "law). What remains of the condition is the existence claim thm2-threshold-exists.",
+    )
+
+
 #: One function per claim, in ledger order.
-CLAIMS = (_claim_ex2_c1_threshold, _claim_ex2_c1_c2_conditions, _claim_thm2_threshold_scale)
+CLAIMS = (
+    _claim_ex2_c1_threshold,
+    _claim_ex2_c1_c2_conditions,
+    _claim_thm2_threshold_scale,
+    _claim_thm2_threshold_restricts,
+)
 
 
 def claims() -> list[Claim]:
