@@ -448,12 +448,15 @@ def _claim_thm1_phi_printed_vs_derived() -> Claim:
             ],
         },
         evidence=(T_FORMS, T_FORMS_EXACT, T_VDOT, T_SYMPY, NB_LMI),
+        reason="only A's first term is misprinted: V̇1 of eq. (6) gives (P⊗I)K1(H⊗I), not "
+        "K1((PH)⊗I); the two agree iff K1 commutes with P⊗I (e.g. gains shared per joint)",
         notes=(
             "V̇2 evaluated from the closed-loop error dynamics of law (3) (K3 = 0, f = 0) "
             "at 8 seeded random ζ agrees with -ζᵀΦζ for the derived Φ under every gain reading "
             f"(relative tolerance {VDOT_RTOL:g}: {derived_is_vdot}); the printed Φ misses "
             f"it for {printed_fails or 'no gain reading'}. Only A's first term differs: V̇1 "
-            "(eq. (6)) gives (P⊗I)K1(H⊗I), printed K1((PH)⊗I). Exactly, "
+            "(eq. (6)) gives (P⊗I)K1(H⊗I), printed K1((PH)⊗I). Correction (proven): the "
+            "first term of A is (P⊗I)K1(H⊗I). Exactly, "
             "Φ_printed - Φ_derived = [[S, 0], [0, 0]] with S = sym((K1(P⊗I) - (P⊗I)K1)"
             f"(H⊗I)) ({diff_is_S}), so the forms agree iff S = 0. Commuting K1 with P⊗I "
             "(shared per-joint gains, or diagonal P) is sufficient, not necessary: for "
