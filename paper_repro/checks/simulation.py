@@ -189,6 +189,46 @@ def _track_status(s: dict) -> str:
     return verdict(s["strict"] or s["qualitative"], partial=not s["strict"])
 
 
+def _corrected_status(printed: dict, corrected: dict) -> str:
+    """Status of a printed variant whose proven correction is the run ``corrected``."""
+    if printed["strict"] or printed["qualitative"]:
+        return _track_status(printed)
+    return verdict(
+        corrected["strict"] or corrected["qualitative"],
+        corrected=corrected["strict"],
+        partial=not corrected["strict"],
+    )
+
+
+#: Relative change of the residual between the last two windows below which the error is
+#: called "settled at a bounded level" rather than decaying or growing.
+TREND_BAND = 0.1
+
+
+def trend(s: dict) -> str:
+    """What the data shows: decaying, settled at a bounded level, or growing.
+
+    Parameters
+    ----------
+    s : dict
+        A :func:`tracking_summary` (residual of the last window and of the one before).
+
+    Returns
+    -------
+    str
+        ``"decaying"``, ``"at a bounded level"`` or ``"growing"``, with the ratio.
+    """
+    ratio = s["residual_q_max"] / s["residual_q_previous_window"]
+    word = (
+        "decaying"
+        if ratio < 1 - TREND_BAND
+        else "growing"
+        if ratio > 1 + TREND_BAND
+        else "at a bounded level"
+    )
+    return f"{word} (last window / window before = {_r(ratio):g})"
+
+
 def chattering_summary(r: SimulationResult) -> dict:
     """Chattering index of the applied torque over the run's full-rate window."""
     c = chattering_index(r.t_fine, r.tau_fine, F_CUT)
@@ -390,10 +430,14 @@ def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
         paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
         reproduced_value=s,
         evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+        quantitative=True,
+        reason=f"the error does not vanish: it settles {trend(s)} at "
+        f"{s['residual_q_max']:g} rad ({s['residual_relative_to_leader_amplitude']:g} of the "
+        "leader's amplitude)",
         notes=(
             f"{choice} Residual max|q_i - q0| over the last 10 % of the horizon: "
             f"{s['residual_q_max']:g} rad (previous window "
-            f"{s['residual_q_previous_window']:g} rad), max|dq_i - dq0| "
+            f"{s['residual_q_previous_window']:g} rad: {trend(s)}), max|dq_i - dq0| "
             f"{s['residual_dq_max']:g} rad/s; "
             f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
             "Settling (worst agent/joint): "
@@ -431,50 +475,90 @@ def _chattering_per_h() -> tuple[dict, list[Reading]]:
     return per_h, readings
 
 
-def _chattering_claim() -> Claim:
-    """Remark 2: law (12) chatters, law (3) removes the chattering."""
+def _chattering_data() -> dict:
     e = _ex1()
     c3, c12 = e["c3"], e["c12"]
-    readings = _chattering_per_h()[1]
+    return {
+        "c3": c3,
+        "c12": c12,
+        "chatters12": c12["hf_share_mean"] > CHATTERS_HF_SHARE,
+        "reduces": c3["tv_per_s_mean"] < c12["tv_per_s_mean"],
+        "free3": c3["hf_share_max"] < SMOOTH_HF_SHARE,
+        "ratio": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
+        "ref_tv": _r(_reference_tv()),
+    }
 
-    chatters12 = c12["hf_share_mean"] > CHATTERS_HF_SHARE
-    reduces = c3["tv_per_s_mean"] < c12["tv_per_s_mean"]
-    free3 = c3["hf_share_max"] < SMOOTH_HF_SHARE
-    ref_tv = _reference_tv()
+
+def _chattering_notes(d: dict) -> str:
+    c3, c12 = d["c3"], d["c12"]
+    return (
+        f"Chattering index over the last {FINE_WINDOW:g} s at {SAMPLE_PERIOD * 1e3:g} ms: "
+        f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
+        f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
+        f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
+        f"(the leader-following feed-forward) has TV {d['ref_tv']:g} N m/s. "
+        f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE:g}): {d['chatters12']}; "
+        f"law (3) has less TV than law (12): {d['reduces']} (ratio {d['ratio']:g}); "
+        f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE:g}): {d['free3']}. "
+        "Law (3) keeps the discontinuous term -f̂∘sgn(M⁻¹η) besides the smooth "
+        f"η∘η∘sgn(η) term ({TC}::test_eq3_keeps_discontinuous_fhat_term)."
+    )
+
+
+def _chattering_value(d: dict) -> dict:
+    return {
+        "sampling_period_s": SAMPLE_PERIOD,
+        "f_cut_hz": F_CUT,
+        "eq3": d["c3"],
+        "eq12": d["c12"],
+        "tv_ratio_eq3_over_eq12": d["ratio"],
+        "smooth_reference_tv_per_s": d["ref_tv"],
+    }
+
+
+_CHATTER_EVIDENCE = (
+    f"{TM}::test_chattering_index_square_wave_vs_sine",
+    f"{TC}::test_eq3_keeps_discontinuous_fhat_term",
+    NB1,
+)
+
+
+def _eq12_chatters_claim() -> Claim:
+    """Sect. 4: "if we choose ... (12), the chattering phenomena appears ... (see Fig. 4)"."""
+    d = _chattering_data()
     return Claim(
-        id="ex1-eq3-removes-chattering",
-        paper_ref="Abstract; Sect. 3.1 Remark 2; Sect. 4 (Fig. 4 vs Fig. 3); Sect. 5",
-        statement="Law (12) chatters during tracking; law (3) eliminates the chattering "
-        "(same parameters, same sampling period).",
-        status=verdict(chatters12 and reduces, partial=not free3),
-        paper_value="(12): chattering 'appears clearly'; (3): 'efficiently eliminate[s]' it",
-        reproduced_value={
-            "sampling_period_s": SAMPLE_PERIOD,
-            "f_cut_hz": F_CUT,
-            "eq3": c3,
-            "eq12": c12,
-            "tv_ratio_eq3_over_eq12": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
-            "smooth_reference_tv_per_s": _r(ref_tv),
-        },
-        readings=readings,
-        evidence=(
-            f"{TM}::test_chattering_index_square_wave_vs_sine",
-            f"{TC}::test_eq3_keeps_discontinuous_fhat_term",
-            NB1,
-        ),
-        notes=(
-            f"Chattering index over the last {FINE_WINDOW:g} s at {SAMPLE_PERIOD * 1e3:g} ms: "
-            f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
-            f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
-            f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
-            f"(the leader-following feed-forward) has TV {_r(ref_tv):g} N m/s. "
-            f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE:g}): {chatters12}; "
-            f"law (3) has less TV than law (12): {reduces} "
-            f"(ratio {_r(c3['tv_per_s_mean'] / c12['tv_per_s_mean']):g}); "
-            f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE:g}): {free3}. "
-            "Law (3) keeps the discontinuous term -f̂∘sgn(M⁻¹η) besides the smooth "
-            f"η∘η∘sgn(η) term ({TC}::test_eq3_keeps_discontinuous_fhat_term)."
-        ),
+        id="ex1-eq12-chatters",
+        paper_ref="Sect. 4, Example 1 (Fig. 4 vs Fig. 3)",
+        statement="Under law (12) the chattering phenomenon clearly appears during tracking "
+        "(same parameters as Fig. 3).",
+        status=verdict(d["chatters12"]),
+        paper_value="(12): chattering 'appears during tracking clearly'",
+        reproduced_value=_chattering_value(d),
+        evidence=_CHATTER_EVIDENCE,
+        quantitative=True,
+        reason=f"law (12)'s torque has {d['c12']['hf_share_mean']:g} of its energy above "
+        f"{F_CUT:g} Hz (threshold {CHATTERS_HF_SHARE:g}): it chatters",
+        notes=_chattering_notes(d),
+    )
+
+
+def _eq3_chattering_free_claim() -> Claim:
+    """Abstract: law (3) "efficiently eliminate[s] the chattering during tracking"."""
+    d = _chattering_data()
+    return Claim(
+        id="ex1-eq3-chattering-free",
+        paper_ref="Abstract; Sect. 4, Example 1 (law (3) at the parameters of Fig. 3)",
+        statement="Law (3) efficiently eliminates the chattering during tracking.",
+        status=verdict(d["free3"]),
+        paper_value="(3): 'efficiently eliminate[s]' the chattering",
+        reproduced_value=_chattering_value(d),
+        readings=_chattering_per_h()[1],
+        evidence=_CHATTER_EVIDENCE,
+        quantitative=True,
+        reason=f"reduced, not eliminated: law (3) keeps -f̂∘sgn(M⁻¹η); its torque TV is "
+        f"{d['ratio']:g}× law (12)'s but {d['c3']['hf_share_mean']:g} of its energy (max "
+        f"{d['c3']['hf_share_max']:g}) lies above {F_CUT:g} Hz",
+        notes=_chattering_notes(d),
     )
 
 
@@ -663,7 +747,13 @@ def _printed_coupling_claim() -> Claim:
         paper_ref="Sect. 3.1, eq. (3) as printed vs its compact form in the proof",
         statement="Law (3) as printed, Σ_j a_ij[(q_i - q_j) + b_i0(q_i - q0)], makes all "
         "followers track the leader (Example 1).",
-        status=_track_status(sp3),
+        # as printed it fails (a pinned agent without neighbours never sees q0); with the
+        # proven correction (compact form, thm1-law3-compact) it tracks as well as law (3)
+        status=_corrected_status(sp3, s3),
+        quantitative=True,
+        reason=f"as printed, pinned agents without neighbours ({lost}) never see q0 "
+        f"(residual {[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad); corrected "
+        "(b_i0 outside the sum, proven in thm1-law3-compact) it tracks as law (3) does",
         paper_value="b_i0 inside the sum over j",
         reproduced_value={"printed": sp3, "compact": s3},
         readings=(
@@ -681,7 +771,9 @@ def _printed_coupling_claim() -> Claim:
             f"graph (numbered 1..N): {lost}; their residual position errors "
             f"{[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad, against "
             f"{[s3['residual_q_per_agent'][i - 1] for i in lost]} rad with the compact form "
-            "(H ⊗ I_n)ξ of the proof, the form Theorem 1 is about."
+            "(H ⊗ I_n)ξ of the proof, the form Theorem 1 is about. Correction (proven, "
+            "thm1-law3-compact): b_i0(q_i - q0) outside the sum; the corrected law's verdict "
+            "is the tracking verdict of law (3) (ex1-eq3-tracking)."
         ),
     )
 
@@ -697,7 +789,13 @@ def _eq9_claim() -> Claim:
         paper_ref="Sect. 3.1, adaptive law (9) 'f̂ = γW' (printed without a dot)",
         statement="With eq. (9) as printed (f̂ = γW, an assignment), law (3) makes all "
         "followers track the leader (Example 1).",
-        status=_track_status(s9),
+        # as printed (an assignment) it fails; with the proven correction d f̂/dt = γW
+        # (thm1-eq9-law) the verdict is law (3)'s
+        status=_corrected_status(s9, s3),
+        quantitative=True,
+        reason=f"read as printed (an assignment) the residual is {s9['residual_q_max']:g} rad "
+        f"({s9['residual_relative_to_leader_amplitude']:g} of the amplitude); with the "
+        "correction d f̂/dt = γW (thm1-eq9-law) it tracks as law (3) does",
         paper_value="f̂ = γW",
         reproduced_value={"printed_assignment": s9, "update_law": s3},
         readings=(
@@ -712,7 +810,7 @@ def _eq9_claim() -> Claim:
             f"the residual error is {s9['residual_q_max']:g} rad "
             f"({s9['residual_relative_to_leader_amplitude']:g} of the leader's amplitude) "
             f"against {s3['residual_q_max']:g} rad with the update law. The proof's step "
-            "(8)-(10) needs d f̂/dt = γW."
+            "(8)-(10) needs d f̂/dt = γW. Correction (proven, thm1-eq9-law): d f̂/dt = γW."
         ),
     )
 
@@ -783,8 +881,10 @@ def _eq14_information_claim() -> Claim:
     return Claim(
         id="eq14-information-pattern",
         paper_ref="Sect. 3.2, eq. (14) with v_i* and the regressor Y_i(q_i, dq_i, v_i*, dv_i*)",
-        statement="Law (14) can be computed from the signals Sect. 3.2 lists (leader q̇0, q̈0; "
-        "q0 at pinned followers; neighbours' positions).",
+        statement="Law (14) runs on the graph of Sect. 2, which carries positions only "
+        "('directed position communication'): it needs no neighbours' velocities.",
+        reason="v̇_i* contains the neighbours' velocities q̇_j, so law (14) needs velocity "
+        "communication that the position graph does not carry",
         status=verdict(q14 and not dq14),
         paper_value="neighbours' velocities not listed",
         reproduced_value={
@@ -888,6 +988,10 @@ def _ex2_tracking_claim() -> Claim:
             "residual_q_long_over_horizon": long_over_short,
         },
         evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
+        quantitative=True,
+        reason=f"the error settles {trend(s2)} at {s2['residual_q_max']:g} rad by "
+        f"{HORIZON_EX2:g} s and is still {s2_long['residual_q_max']:g} rad after "
+        f"{_r(s2_long['horizon']):g} s: slow decay, not convergence within the figures' horizon",
         notes=(
             f"Adaptive DOP853, rtol/atol as in paper_repro.examples, horizon {HORIZON_EX2:g} s "
             f"(Fig. 8). Residual max|q_i - q0| {s2['residual_q_max']:g} rad, max|dq_i - dq0| "
@@ -932,6 +1036,10 @@ def _fig8_claim() -> Claim:
         statement="On t in [67.5, 80] s every follower's (q_ij, dq_ij) portrait lies on the "
         "leader's closed orbit.",
         status=fig8_status,
+        quantitative=True,
+        reason=f"on [{lo:g}, {hi:g}] s the followers deviate from the leader's orbit by up to "
+        f"{_r(err_late):g} rad ({_r(rel_late):g} of its amplitude); that orbit is an ellipse, "
+        "circular only under the figure's axis scaling",
         paper_value="purple circular portraits for t in [67.5, 80] s",
         reproduced_value={
             "max_q_error": _r(err_late),
@@ -966,7 +1074,8 @@ def claims() -> list[Claim]:
     """All simulation claims (Figs. 2-8, Remark 2, the unspecified choices), one function each."""
     return [
         *(_ex1_tracking_claim(*spec) for spec in _EX1_TRACKING),
-        _chattering_claim(),
+        _eq12_chatters_claim(),
+        _eq3_chattering_free_claim(),
         _k3_claim(),
         _sampling_claim(),
         _horizon_claim(),
