@@ -78,8 +78,10 @@ __all__ = [
     "git_commit",
     "ledger_dict",
     "ledger_markdown",
+    "load_ledger",
     "summary_claims",
     "verdict",
+    "verdict_table",
     "write_ledger",
 ]
 
@@ -908,6 +910,63 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
                 f"| {_cell(row['correction'], 400)} |"
             )
     return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def load_ledger(path: Path | str | None = None) -> dict[str, Any]:
+    """The committed ledger (``figures/claims.json``) as written by :func:`write_ledger`.
+
+    Parameters
+    ----------
+    path : Path or str, optional
+        Default: ``figures/claims.json`` of this repository.
+
+    Returns
+    -------
+    dict
+        The parsed JSON (see :func:`ledger_dict`).
+    """
+    from paper_repro import FIGURES
+
+    p = Path(path) if path is not None else FIGURES / "claims.json"
+    return json.loads(p.read_text(encoding="utf-8"))
+
+
+def verdict_table(ids: Sequence[str], ledger: Mapping[str, Any] | None = None) -> str:
+    """A Markdown table of the ledger's verdicts for the claims a notebook discusses.
+
+    Notebooks show these verdicts from the committed ledger rather than recomputing them, so
+    what a reader sees there is what ``figures/CLAIMS.md`` and the report site say.
+
+    Parameters
+    ----------
+    ids : sequence of str
+        Claim ids, in the order to show (claims, choices or observations).
+    ledger : mapping, optional
+        A loaded ledger (default: :func:`load_ledger`).
+
+    Returns
+    -------
+    str
+        ``| claim | status | reason |`` rows.
+
+    Raises
+    ------
+    KeyError
+        If an id is not in the ledger (the message names it).
+    """
+    ledger = ledger if ledger is not None else load_ledger()
+    entries = {
+        c["id"]: c for part in ("claims", "choices", "observations") for c in ledger.get(part, [])
+    }
+    missing = [i for i in ids if i not in entries]
+    if missing:
+        raise KeyError(f"not in the ledger: {missing}")
+    lines = ["| claim | status | reason |", "|---|---|---|"]
+    for i in ids:
+        c = entries[i]
+        status = c["status"] if c.get("kind", "claim") == "claim" else c["kind"]
+        lines.append(f"| `{i}` | {status} | {_cell(c.get('reason', ''), 200)} |")
+    return "\n".join(lines) + "\n"
 
 
 def write_ledger(claims: Sequence[Claim], outdir: Path) -> tuple[Path, Path]:

@@ -33,7 +33,14 @@ def dynamics_ledger():
 
 @pytest.mark.slow
 def test_cli_json_shape(dynamics_ledger):
-    assert set(dynamics_ledger) == {"claims", "environment"}
+    assert set(dynamics_ledger) == {
+        "status_rules",
+        "claims",
+        "choices",
+        "observations",
+        "not_checkable_sentences",
+        "environment",
+    }
     assert dynamics_ledger["environment"]["sympy"]
     keys = {
         "id",
@@ -45,6 +52,12 @@ def test_cli_json_shape(dynamics_ledger):
         "readings",
         "evidence",
         "notes",
+        "quote",
+        "section",
+        "reason",
+        "depends_on",
+        "kind",
+        "quantitative",
     }
     for c in dynamics_ledger["claims"]:
         assert set(c) == keys

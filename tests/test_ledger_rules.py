@@ -126,7 +126,7 @@ def test_status_rules_are_published():
     assert LEDGER["status_rules"] == STATUS_RULES
     md = (FIGURES / "CLAIMS.md").read_text(encoding="utf-8")
     assert all(f"**{k}**" in md for k in STATUS_RULES)
-    assert md.index("## Errata") > max(md.index(f"`{c["id"]}`") for c in CLAIMS)
+    assert md.index("## Errata") > max(md.index(f"`{c['id']}`") for c in CLAIMS)
 
 
 def _claim(cid: str, status: str, deps=(), notes="") -> Claim:
