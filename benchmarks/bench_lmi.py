@@ -11,19 +11,22 @@ candidates, then a phase-I barrier; no margin optimisation -- "margin t" is then
 margin of the certified candidate, "solve" the candidate search), ``clarabel-full``
 (one 2nN LMI), ``clarabel-blocks`` (n LMIs of size 2N),
 ``scs-blocks`` (eps 1e-6), ``scs-fast`` (eps 1e-4; feasibility only, for the
-``--cert-sizes``), ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`).
+``--cert-sizes``), ``barrier-blocks`` (:func:`lagproof.lmi.maximise_margin_barrier`, the
+structured primal-dual interior-point solver; its status shows the iterations, one
+factorisation each).
 For every returned P: the exact certificate (P rounded to 8 decimals, Φ's blocks proven
 positive definite with a margin, P and Q too) and its independent re-check on the full
-Φ.  ``rel_err`` is relative to the barrier margin (gap bound ≤ 1e-7 |t|).
+Φ.  ``rel_err`` is relative to the barrier margin (proven gap bound ≤ 1e-7 |t|).
 
 Usage::
 
     python benchmarks/bench_lmi.py [--sizes 4 8 16 32 64] [--cert-sizes 128]
-        [--feasible-sizes 4 8 16 32 64 128]
+        [--feasible-sizes 4 8 16 32 64 128 256]
         [--full-max 16] [--clarabel-max 32] [--scs-max 64] [--barrier-max 64]
 
 ``end-to-end`` = solve + certify + re-check (for ``feasible`` also building the exact
-problem).
+problem); ``end-to-end CPU`` is the process CPU time of the whole row (all threads), the
+number to compare on a shared machine.
 
 Sizes above a method's cap are skipped (Clarabel needs minutes at N = 64).  Timings are
 wall-clock on a shared 2-core machine and vary between runs.
@@ -103,6 +106,9 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
             solver_opts=opts,
         )
     rel = None if (ref is None or res.t is None) else abs(res.t - ref) / abs(ref)
+    status = res.status
+    if method == "barrier-blocks":
+        status = f"{res.status} ({res.extra['newton_steps']} it)"
     cert_s = check_s = None
     proven = False
     how = ""
@@ -118,7 +124,18 @@ def run(N: int, method: str, H: np.ndarray, gains: Gains, ref: float | None) -> 
             proven = check_certificate(out.certificate).valid
             check_s = time.perf_counter() - t0
     total = res.seconds + (cert_s or 0.0) + (check_s or 0.0)
-    return [N, method, res.status, res.t, rel, res.seconds, cert_s, check_s, proven, how, total]
+    return [N, method, status, res.t, rel, res.seconds, cert_s, check_s, proven, how, total]
+
+
+def timed(fn, *args) -> list:
+    """``fn(*args)`` (a table row) with the process CPU time of the whole row appended.
+
+    CPU time (all threads of this process) is the figure to compare on a shared machine:
+    wall time is inflated by other processes competing for the two cores.
+    """
+    c0 = time.process_time()
+    row = fn(*args)
+    return [*row, time.process_time() - c0]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -135,7 +152,7 @@ def main(argv: list[str] | None = None) -> None:
         "--feasible-sizes",
         type=int,
         nargs="*",
-        default=[4, 8, 16, 32, 64, 128],
+        default=[4, 8, 16, 32, 64, 128, 256],
         help="sizes for the end-to-end exact feasibility route",
     )
     ap.add_argument("--full-max", type=int, default=16)
@@ -146,7 +163,7 @@ def main(argv: list[str] | None = None) -> None:
     rows = []
     for N in args.feasible_sizes:
         H, gains = problem(N)
-        row = run_feasible(N, H, gains)
+        row = timed(run_feasible, N, H, gains)
         rows.append(row)
         print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     for N in args.sizes:
@@ -162,14 +179,14 @@ def main(argv: list[str] | None = None) -> None:
         if args.scs_max >= N:
             plan.append("scs-blocks")
         for method in plan:
-            row = run(N, method, H, gains, ref)
+            row = timed(run, N, method, H, gains, ref)
             if method == "barrier-blocks":
                 ref = row[3]
             rows.append(row)
             print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     for N in args.cert_sizes:
         H, gains = problem(N)
-        row = run(N, "scs-fast", H, gains, None)
+        row = timed(run, N, "scs-fast", H, gains, None)
         rows.append(row)
         print(markdown_table(HEAD, [row], digits=4).splitlines()[-1], flush=True)
     print()
@@ -188,6 +205,7 @@ HEAD = [
     "proven",
     "proof",
     "end-to-end [s]",
+    "end-to-end CPU [s]",
 ]
 
 if __name__ == "__main__":

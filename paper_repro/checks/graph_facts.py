@@ -18,8 +18,8 @@ from scipy.linalg import solve_continuous_lyapunov
 # private helpers of lagproof.certify (exact rational matrices); imported once here
 from lagproof.certify import (
     ExactProblem,
-    _fmpq_mat,
     exact_lyapunov,
+    fmpq_matrix,
     prove_pd,
     refute,
     to_fraction,
@@ -99,7 +99,7 @@ def lyapunov_counterexample() -> dict:
         P = solve_continuous_lyapunov(H, v @ v.T + 0.01 * np.eye(4))
         Pr = [[Fraction(round(x * 1000), 1000) for x in row] for row in (P + P.T) / 2]
         Pr = [[(Pr[i][j] + Pr[j][i]) / 2 for j in range(4)] for i in range(4)]
-        if not prove_pd(_fmpq_mat(Pr), 0, "ldl").proven:
+        if not prove_pd(fmpq_matrix(Pr), 0, "ldl").proven:
             continue
         if not prove_pd(exact_lyapunov(prob_hp, Pr), 0, "ldl").proven:
             continue
@@ -241,7 +241,7 @@ def _claim_sect2_lyapunov_form() -> Claim:
     P = solve_continuous_lyapunov(H, np.eye(4))
     prob_hp = ExactProblem.from_floats(H, example1_gains(), "derived", "HP")
     Pr = [[Fraction(round(x * 10**6), 10**6) for x in row] for row in (P + P.T) / 2]
-    p_ok = prove_pd(_fmpq_mat(Pr), 0, "ldl").proven
+    p_ok = prove_pd(fmpq_matrix(Pr), 0, "ldl").proven
     q_ok = prove_pd(exact_lyapunov(prob_hp, Pr), 0, "ldl").proven
     # a P > 0 with HP + PH^T > 0 but PH + H^T P not > 0 (what eq. (19) needs)
     cex = lyapunov_counterexample()
