@@ -431,9 +431,9 @@ def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
         reproduced_value=s,
         evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
         quantitative=True,
-        reason=f"the error does not vanish: it settles {trend(s)} at "
+        reason=f"the error does not vanish within {s['horizon']:g} s: residual "
         f"{s['residual_q_max']:g} rad ({s['residual_relative_to_leader_amplitude']:g} of the "
-        "leader's amplitude)",
+        f"leader's amplitude), {trend(s)}",
         notes=(
             f"{choice} Residual max|q_i - q0| over the last 10 % of the horizon: "
             f"{s['residual_q_max']:g} rad (previous window "
@@ -989,9 +989,9 @@ def _ex2_tracking_claim() -> Claim:
         },
         evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
         quantitative=True,
-        reason=f"the error settles {trend(s2)} at {s2['residual_q_max']:g} rad by "
-        f"{HORIZON_EX2:g} s and is still {s2_long['residual_q_max']:g} rad after "
-        f"{_r(s2_long['horizon']):g} s: slow decay, not convergence within the figures' horizon",
+        reason=f"residual {s2['residual_q_max']:g} rad at {HORIZON_EX2:g} s ({trend(s2)}), still "
+        f"{s2_long['residual_q_max']:g} rad after {_r(s2_long['horizon']):g} s: slow decay, "
+        "no convergence within the figures' horizon",
         notes=(
             f"Adaptive DOP853, rtol/atol as in paper_repro.examples, horizon {HORIZON_EX2:g} s "
             f"(Fig. 8). Residual max|q_i - q0| {s2['residual_q_max']:g} rad, max|dq_i - dq0| "
