@@ -33,7 +33,14 @@ def dynamics_ledger():
 
 @pytest.mark.slow
 def test_cli_json_shape(dynamics_ledger):
-    assert set(dynamics_ledger) == {"claims", "environment"}
+    assert set(dynamics_ledger) == {
+        "status_rules",
+        "claims",
+        "choices",
+        "observations",
+        "not_checkable_sentences",
+        "environment",
+    }
     assert dynamics_ledger["environment"]["sympy"]
     keys = {
         "id",
@@ -45,6 +52,12 @@ def test_cli_json_shape(dynamics_ledger):
         "readings",
         "evidence",
         "notes",
+        "quote",
+        "section",
+        "reason",
+        "depends_on",
+        "kind",
+        "quantitative",
     }
     for c in dynamics_ledger["claims"]:
         assert set(c) == keys
@@ -101,7 +114,7 @@ def test_write_ledger_atomic_and_readable(tmp_path):
     assert data["claims"][0]["reproduced_value"] == 0.25
     assert data["claims"][0]["readings"] == [{"name": "r1", "value": [1.0], "status": "refuted"}]
     text = m.read_text()
-    assert "| `a-1` |" in text and "Errata summary" in text and "residual x" in text
+    assert "| `a-1` |" in text and "## Errata" in text and "residual x" in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["CLAIMS.md", "claims.json"]
     assert j.stat().st_mode & 0o044 == 0o044, "ledger files must be readable by others"
     assert ledger_markdown(claims) == text

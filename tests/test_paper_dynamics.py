@@ -40,10 +40,10 @@ def test_regressor_misprints():
     assert sp.expand(res[0, 1] - (dv2 - v2) * (dq1 + dq2) * sp.sin(q2)) == 0
     assert sp.expand(res[1, 1] - (dv1 - v1) * sp.cos(q2)) == 0
     ids = {c.id: c for c in dyn.claims()}
-    assert ids["dyn-ex2-regressor-y12"].status == "refuted"
+    assert ids["dyn-ex2-regressor-y12"].status == "reproduced_with_correction"
     assert "spurious time derivative" in ids["dyn-ex2-regressor-y12"].notes
     assert "v2*(dq1 + dq2)" in ids["dyn-ex2-regressor-y12"].notes
-    assert ids["dyn-ex2-regressor-y22"].status == "refuted"
+    assert ids["dyn-ex2-regressor-y22"].status == "reproduced_with_correction"
     assert "missing time derivative" in ids["dyn-ex2-regressor-y22"].notes
     assert "dv1*cos(q2)" in ids["dyn-ex2-regressor-y22"].notes
     assert ids["dyn-ex2-regressor"].status == "reproduced_with_correction"
