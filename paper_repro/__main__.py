@@ -178,9 +178,11 @@ def build(
             if echo:
                 for p in paths:
                     echo(f"wrote {_shown(p)}")
-                n_bad = sum(c.status in ("refuted", "not_reproduced") for c in result)
+                paper = [c for c in result if c.kind == "claim"]
+                n_bad = sum(c.status in ("refuted", "not_reproduced") for c in paper)
                 echo(
-                    f"{len(result)} claims; {n_bad} refuted or not reproduced "
+                    f"{len(paper)} claims of the paper (and {len(result) - len(paper)} "
+                    f"choices/observations); {n_bad} refuted or not reproduced "
                     f"(see {_shown(outdir / 'CLAIMS.md')})"
                 )
     return written

@@ -678,7 +678,8 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``status_rules``, ``claims`` (kind ``"claim"`` only: the paper's claims),
+        ``status_rules``, ``sections`` (key → title, in the paper's order), ``claims`` (kind
+        ``"claim"`` only: the paper's claims),
         ``choices``, ``observations``, ``not_checkable_sentences`` and ``environment``.
     """
     from paper_repro.quotes import quote_table
@@ -686,6 +687,7 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
     by_kind = {k: [c.to_dict() for c in claims if c.kind == k] for k in KINDS}
     return {
         "status_rules": dict(STATUS_RULES),
+        "sections": dict(quote_table().sections),
         "claims": by_kind["claim"],
         "choices": by_kind["choice"],
         "observations": by_kind["observation"],
@@ -721,18 +723,23 @@ def diff_ledgers(
     """
     out: list[str] = []
     keys = (set(expected) | set(actual)) - set(MACHINE_SPECIFIC_KEYS)
-    for key in sorted(keys - {"claims"}):
+    # choices and observations are entries like claims: compared entry by entry below
+    entry_lists = {"claims", "choices", "observations"}
+    for key in sorted(keys - entry_lists):
         if expected.get(key) != actual.get(key):
             out.append(f"top-level key {key!r} differs")
 
     def by_id(ledger: Mapping[str, Any], which: str) -> dict[str, Mapping[str, Any]]:
-        claims = ledger.get("claims")
-        if not isinstance(claims, list) or not all(
-            isinstance(c, Mapping) and "id" in c for c in claims
-        ):
-            out.append(f"{which} ledger: 'claims' is not a list of claims with ids")
-            return {}
-        return {str(c["id"]): c for c in claims}
+        entries: dict[str, Mapping[str, Any]] = {}
+        for part in sorted(entry_lists):
+            claims = ledger.get(part, [] if part != "claims" else None)
+            if not isinstance(claims, list) or not all(
+                isinstance(c, Mapping) and "id" in c for c in claims
+            ):
+                out.append(f"{which} ledger: {part!r} is not a list of entries with ids")
+                continue
+            entries.update({str(c["id"]): c for c in claims})
+        return entries
 
     exp, act = by_id(expected, "committed"), by_id(actual, "rebuilt")
     for cid, claim in act.items():

@@ -35,6 +35,7 @@ def dynamics_ledger():
 def test_cli_json_shape(dynamics_ledger):
     assert set(dynamics_ledger) == {
         "status_rules",
+        "sections",
         "claims",
         "choices",
         "observations",

@@ -539,13 +539,39 @@ def _claim_view(
     }
 
 
-def _grouped(views: Sequence[dict[str, Any]], claims: Sequence[Mapping[str, Any]]):
-    """Claims grouped by section in paper order (ledger order inside a group)."""
+def _ledger_sections(ledger: Mapping[str, Any]) -> dict[str, Section] | None:
+    """The ledger's own sections (key -> title, in paper order), when it publishes them."""
+    raw = ledger.get("sections")
+    if not raw:
+        return None
+    if not isinstance(raw, Mapping) or not all(
+        isinstance(k, str) and isinstance(v, str) for k, v in raw.items()
+    ):
+        raise ValueError("ledger 'sections' must map section keys to titles")
+    return {k: Section(k, v) for k, v in raw.items()}
+
+
+def _grouped(
+    views: Sequence[dict[str, Any]],
+    claims: Sequence[Mapping[str, Any]],
+    sections: Mapping[str, Section] | None = None,
+):
+    """Claims grouped by section in paper order (ledger order inside a group).
+
+    With ``sections`` (the ledger's own, :func:`_ledger_sections`) a claim whose ``section`` is
+    one of its keys goes there and the groups follow the ledger's order; anything else falls
+    back to :func:`section_of`.
+    """
     groups: dict[str, tuple[Section, list[dict[str, Any]]]] = {}
     for view, claim in zip(views, claims, strict=True):
-        sec = section_of(claim)
+        key = claim.get("section")
+        sec = sections[key] if sections and key in sections else section_of(claim)
         groups.setdefault(sec.key, (sec, []))[1].append(view)
-    order = {s.key: i for i, s in enumerate(SECTIONS)}
+    if sections:
+        order = {k: i for i, k in enumerate(sections)}
+        order["other"] = len(order) + 1
+    else:
+        order = {s.key: i for i, s in enumerate(SECTIONS)}
     other = order["other"]
     first_seen = {k: i for i, k in enumerate(groups)}
     # known parts in paper order; custom groups (explicit unknown sections) before "Other"
@@ -762,7 +788,7 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     nb_map = {info.stem: info for info, _ in nb_pairs}
 
     views = [_claim_view(c, nb_map, fig_map) for c in claims]
-    groups = _grouped(views, claims)
+    groups = _grouped(views, claims, _ledger_sections(ledger))
     counts = {s: sum(c["status"] == s for c in claims) for s in STATUSES}
     errata = errata_rows(claims)
     claim_by_id = {c["id"]: c for c in claims}
