@@ -106,7 +106,7 @@ def test_malformed_committed_ledger_is_a_difference(pair):
     assert "not valid JSON" in d.details[0]
     (committed / "claims.json").write_text(json.dumps({"claims": "nope"}))
     (d,) = compare_outputs(committed, rebuilt)
-    assert "not a list of claims" in d.details[0]
+    assert "'claims' is not a list of entries" in d.details[0]
 
 
 def test_missing_extra_and_empty_files(pair):

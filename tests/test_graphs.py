@@ -204,13 +204,16 @@ def test_sect2_lyapunov_inconclusive_search_is_not_a_refutation(monkeypatch):
     monkeypatch.setattr(chk, "LYAP_SEARCH_TRIES", 0)
     try:
         claim = chk._claim_sect2_lyapunov_form()
-        assert claim.status == "partially_reproduced"
+        # the sentence (a P > 0 with HP + PH^T > 0 exists) is decided by its certificate; an
+        # inconclusive search for the other form is reported, never turned into a verdict
+        assert claim.status == "reproduced"
         assert "inconclusive" in claim.notes
     finally:
         chk.lyapunov_counterexample.cache_clear()
     monkeypatch.undo()
     claim = chk._claim_sect2_lyapunov_form()
-    assert claim.status == "reproduced_with_correction"
+    assert claim.status == "reproduced"
+    assert "counterexample" in claim.notes and "thm2-eq19-line4" in claim.reason
 
 
 def test_split_check_modules_build_one_claim_per_function():
@@ -225,4 +228,4 @@ def test_split_check_modules_build_one_claim_per_function():
         # one claim per function, named after its claim id
         assert [f.__name__ for f in mod.CLAIMS] == ["_claim_" + i.replace("-", "_") for i in made]
         ids += made
-    assert len(ids) == len(set(ids)) == 11
+    assert len(ids) == len(set(ids)) == 12

@@ -238,18 +238,19 @@ def test_ledger_page_has_every_claim_with_its_status(site):
     for s in STATUSES:
         n = sum(c["status"] == s for c in claims)
         assert f'<option value="{s}">' in text and f"({n})</option>" in text
-    # sections in paper order
-    order = [s.key for s in SECTIONS]
+    # sections in paper order: the ledger's own when it publishes them
+    ledger_sections = LEDGER_JSON.get("sections") or {}
+    order = list(ledger_sections) or [s.key for s in SECTIONS]
     keys = [sid.removeprefix("section-") for sid in parsed.section_ids]
     known = [k for k in keys if k in order]
     assert known == sorted(known, key=order.index)
-    # each claim sits in the section derived from it
+    # each claim sits in its section (the ledger's, else the one derived from it)
     for c in claims:
-        sec = section_of(c)
-        block = text.split(f'id="section-{sec.key}"', 1)[1].split(
+        key = c.get("section") if c.get("section") in ledger_sections else section_of(c).key
+        block = text.split(f'id="section-{key}"', 1)[1].split(
             '<section class="ledger-section"'
         )[0]
-        assert f'id="claim-{c["id"]}"' in block, (c["id"], sec.key)
+        assert f'id="claim-{c["id"]}"' in block, (c["id"], key)
 
 
 def test_summary_counts_and_principal_errata(site):
@@ -285,7 +286,7 @@ def test_errata_page_has_the_ledger_errata_rows(site):
         for c in LEDGER_JSON["claims"]
     ]
     assert errata_rows(objs) == rows
-    md = ledger_markdown(objs).split("## Errata summary", 1)[1]
+    md = ledger_markdown(objs).split("## Errata", 1)[1]
     assert re.findall(r"^\| `([^`]+)` \|", md, flags=re.M) == [r["id"] for r in rows]
 
 

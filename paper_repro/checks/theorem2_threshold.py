@@ -93,7 +93,7 @@ def _claim_ex2_c1_c2_conditions() -> Claim:
     )
 
 
-def _claim_thm2_threshold_scale() -> Claim:
+def _claim_thm2_threshold_exists() -> Claim:
     H, P = example2_H_P()
     s, eps = EXAMPLE2["P_scale"], EXAMPLE2["epsilon"]
     N = len(H)
@@ -186,7 +186,7 @@ def _claim_thm2_threshold_restricts() -> Claim:
 CLAIMS = (
     _claim_ex2_c1_threshold,
     _claim_ex2_c1_c2_conditions,
-    _claim_thm2_threshold_scale,
+    _claim_thm2_threshold_exists,
     _claim_thm2_threshold_restricts,
 )
 
