@@ -118,7 +118,8 @@ def _reason(step: StepCheck) -> str:
     elif step.verdict == FOLLOWS_AFTER_CORRECTION:
         text = f"follows after the proven correction: {step.correction}"
     elif step.verdict == NOT_FOLLOWS:
-        text = "does not follow" + (f": {step.correction}" if step.correction else "")
+        why = step.correction or step.notes
+        text = "does not follow" + (f": {why}" if why else "")
     else:
         text = f"follows as printed ({step.method})"
     text = " ".join(text.split())

@@ -79,7 +79,9 @@ def _claim_ex2_c1_c2_conditions() -> Claim:
     return Claim(
         id="ex2-c1-c2-conditions",
         paper_ref="Sect. 4, Example 2 (c1 = 0.73, c2 = 0.56; c2 > ε/2 = 0.49)",
-        statement="c1 = 0.73 and c2 = 0.56 satisfy Theorem 2's conditions.",
+        statement="c1 = 0.73 and c2 = 0.56 satisfy the printed inequalities c1 > 0.2846 and "
+        "c2 > ε/2 = 0.49 (whether these are Theorem 2's conditions is "
+        "ex2-theorem2-conditions-satisfied).",
         status=verdict(
             bool(main.c1_ok and main.c2_ok and round(eps / 2, 2) == EXAMPLE2["c2_threshold"])
         ),
