@@ -87,7 +87,9 @@ __all__ = ["GOALS", "Scenario", "load_scenario", "main"]
 GOALS = ("margin", "feasibility")
 
 _KEYS = {
-    None: {"graph", "gains", "lmi", "name", "description"},
+    # + the simulation sections of lagproof.scenario (checked there, see load_scenario)
+    None: {"graph", "gains", "lmi", "name", "description", "arms", "leader", "disturbance"}
+    | {"initial", "law", "simulation", "perturbations"},
     "graph": {"N", "edges", "pinned", "adjacency", "pinning", "H"},
     "gains": {"n", "K1", "K2", "beta", "K3"},
     "lmi": {"form", "lyapunov", "normalisation", "structured", "decimals", "P", "goal"},
@@ -335,6 +337,9 @@ def load_scenario(path: Path | str) -> Scenario:
         if any(Pm[i][j] != Pm[j][i] for i in range(graph.N) for j in range(i)):
             raise _err(where, "[lmi].P must be symmetric")
         P = tuple(tuple(r) for r in Pm)
+    from lagproof.scenario import check_sections  # simulation sections: every key checked
+
+    check_sections(data, where, graph.N, n)
     problem = ExactProblem(
         H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
     )
@@ -472,7 +477,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="store_true",
         help="only prove feasibility (fast route, no margin optimisation)",
     )
+    from lagproof.commands import register, run  # synthesize, montecarlo, sweep
+
+    register(sub)
     args = parser.parse_args(argv)
+    if args.command != "certify":
+        return run(args)
     if (args.scenario is None) == (args.check is None):
         parser.error("give either SCENARIO.toml or --check CERT.json [--scenario SCENARIO.toml]")
     if args.against is not None and args.check is None:

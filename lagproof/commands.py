@@ -1,0 +1,213 @@
+"""Subcommands of ``python -m lagproof`` beyond ``certify``: synthesize, montecarlo, sweep.
+
+``python -m lagproof synthesize SCENARIO.toml [--family scalar|per-joint] [--out RESULT.json]``
+    Gains of law (3) maximising the certified joint margin of Theorem 1 at the
+    scenario gains' controller scale (:func:`lagproof.synthesis.synthesize`); writes JSON
+    with the best gains, their certified margin, the scenario (paper) gains' margin under
+    the same normalisation and the exact certificate.  ``--simulate`` adds the closed-loop
+    comparison when the scenario has the simulation sections.
+``python -m lagproof montecarlo SCENARIO.toml --replicas R --horizon T [--law 3|12|14]
+[--seed S] --out DIR``
+    Robustness Monte Carlo (:func:`lagproof.robustness.monte_carlo`): ``DIR/replicas.parquet``
+    (one row per replica, failures included) and ``DIR/summary.json``.
+``python -m lagproof sweep SPEC.toml --out DIR [--scheduler tcp://HOST:PORT] [--workers K]``
+    A grid or seeded random sweep on Dask (:mod:`lagproof.sweep`).
+
+Exit status, as for ``certify``: 0 proven / done, 1 not proven (synthesize) or some task
+failed (sweep; the failures are rows of the results), 2 bad input (the message names the
+key), 3 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from lagproof._atomic import atomic_write_text
+
+__all__ = ["register", "run"]
+
+
+def register(sub: Any) -> None:
+    """Add the subcommands to ``python -m lagproof``'s subparsers."""
+    codes = (
+        "exit status: 0 done / proven, 1 not proven (synthesize) or some task failed (sweep), "
+        "2 bad input, 3 internal error"
+    )
+    s = sub.add_parser("synthesize", help="gains maximising the certified margin", description=codes)
+    s.add_argument("scenario", help="scenario TOML file (the certify format)")
+    s.add_argument("--family", choices=("scalar", "per-joint"), default="per-joint")
+    s.add_argument("--out", help="result JSON (default: SCENARIO.synthesis.json)")
+    s.add_argument("--box", type=float, default=4.0, help="factor bounding gains around the scenario's")
+    s.add_argument("--starts", type=int, default=4, help="trust-region runs (multi-start)")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument(
+        "--simulate",
+        action="store_true",
+        help="also simulate law (3) with the scenario's and the synthesised gains",
+    )
+    m = sub.add_parser("montecarlo", help="robustness Monte Carlo of a scenario", description=codes)
+    m.add_argument("scenario", help="scenario TOML with the simulation sections")
+    m.add_argument("--replicas", type=int, required=True)
+    m.add_argument("--horizon", type=float, required=True, help="seconds simulated")
+    m.add_argument("--law", choices=("3", "12", "14"), help="default: the scenario's [law]")
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--chunk-size", type=int, default=500, help="replicas simulated together")
+    m.add_argument("--out", required=True, help="output directory")
+    w = sub.add_parser("sweep", help="a grid / random sweep on Dask", description=codes)
+    w.add_argument("spec", help="sweep spec TOML")
+    w.add_argument("--out", required=True, help="output directory (resumable)")
+    w.add_argument("--scheduler", help="tcp://HOST:PORT of an existing Dask scheduler")
+    w.add_argument("--workers", type=int, default=2, help="local workers (default 2)")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run a subcommand registered by :func:`register`; returns the exit status."""
+    cmd = {"synthesize": _synthesize, "montecarlo": _montecarlo, "sweep": _sweep}[args.command]
+    try:
+        return cmd(args)
+    except _BadInput as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 3
+
+
+class _BadInput(Exception):
+    """Raised for input errors (exit 2)."""
+
+
+def _load(path: str) -> Any:
+    from lagproof.scenario import load_simulation_scenario
+
+    try:
+        return load_simulation_scenario(path)
+    except (ValueError, OSError) as exc:
+        raise _BadInput(str(exc)) from exc
+    except Exception as exc:  # malformed input that slipped past validation
+        raise _BadInput(f"bad input ({type(exc).__name__}: {exc})") from exc
+
+
+def _synthesize(args: argparse.Namespace) -> int:
+    from lagproof.synthesis import compare_closed_loop, synthesize
+
+    sc = _load(args.scenario)
+    if sc.problem is None:
+        raise _BadInput(f"{Path(args.scenario).name}: missing section [gains] (nothing to synthesize)")
+    if not (args.box > 1):
+        raise _BadInput(f"--box must be > 1, got {args.box}")
+    if args.starts < 1:
+        raise _BadInput(f"--starts must be >= 1, got {args.starts}")
+    setup = None
+    if args.simulate:
+        try:
+            setup = sc.setup("3")
+        except ValueError as exc:
+            raise _BadInput(str(exc)) from exc
+    prob = sc.problem
+    print(
+        f"scenario {sc.name}: N = {prob.N}, n = {prob.n}, family {args.family}, "
+        f"Phi {prob.form}, Lyapunov {prob.lyapunov or 'none'}"
+    )
+    res = synthesize(prob, args.family, box=args.box, starts=args.starts, seed=args.seed)
+    f = lambda x: "not proven" if x is None else f"{float(x):.6g}"  # noqa: E731
+    print(f"normalisation: {res.normalisation}")
+    print(f"scenario gains: certified joint margin {f(res.reference_certified)}")
+    if res.split_problem is not None:
+        print(f"scenario controller, best K1/K2 split: certified {f(res.split_certified)}")
+    print(
+        f"synthesised ({res.family}, sigma = {res.scale:.6g}, box x{res.box:g}): certified "
+        f"{f(res.certified)} ({res.evaluations} margin solves)"
+    )
+    data = {"scenario": sc.name, **res.to_json()}
+    if setup is not None:
+        cl = compare_closed_loop(setup, {"scenario": prob.gains(), "synthesised": res.best.gains()})
+        data["closed_loop"] = {
+            k: v if isinstance(v, str) else {a: _r6(b) for a, b in v.__dict__.items()}
+            for k, v in cl.items()
+        }
+        for k, v in data["closed_loop"].items():
+            print(f"closed loop {k}: {v}")
+    target = Path(args.out) if args.out else Path(args.scenario).with_suffix(".synthesis.json")
+    atomic_write_text(target, json.dumps(data, indent=1) + "\n")
+    print(f"result written to {target}")
+    if not res.proven:
+        print("NOT PROVEN: the synthesised gains' margin could not be certified")
+        return 1
+    print(f"PROVEN: joint margin >= {float(res.certified):.6g} [exact certificate in the result]")
+    return 0
+
+
+def _r6(x: Any) -> Any:
+    return float(f"{x:.6g}") if isinstance(x, float) else x
+
+
+def _montecarlo(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from tqdm.auto import tqdm
+
+    from lagproof.robustness import monte_carlo, write_montecarlo
+
+    sc = _load(args.scenario)
+    if args.replicas < 1:
+        raise _BadInput(f"--replicas must be >= 1, got {args.replicas}")
+    if args.chunk_size < 1:
+        raise _BadInput(f"--chunk-size must be >= 1, got {args.chunk_size}")
+    try:
+        settings = replace(sc.settings, horizon=float(args.horizon))
+        setup = sc.setup(args.law, settings)
+    except ValueError as exc:
+        raise _BadInput(str(exc)) from exc
+    eq = setup.law.equation
+    print(f"scenario {sc.name}: N = {sc.N}, law ({eq}), {args.replicas} replicas, {args.horizon:g} s")
+    with tqdm(total=args.replicas, desc="replicas", unit="rep", file=sys.stderr) as bar:
+        try:
+            res = monte_carlo(
+                setup,
+                sc.perturbations,
+                args.replicas,
+                laws=[eq],
+                seed=args.seed,
+                chunk_size=args.chunk_size,
+                progress=bar.update,
+            )
+        except ValueError as exc:
+            raise _BadInput(str(exc)) from exc
+    paths = write_montecarlo(res, args.out)
+    c = res.summary["laws"][eq]["counts"]
+    print(
+        f"law ({eq}): " + ", ".join(f"{k} {v}" for k, v in c.items())
+        + f"; wall {res.summary['wall_seconds']:g} s, CPU {res.summary['cpu_seconds']:g} s"
+    )
+    for p in paths:
+        print(f"wrote {p}")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from lagproof import sweep
+
+    try:
+        spec = sweep.load_spec(args.spec)
+    except (ValueError, OSError) as exc:
+        raise _BadInput(str(exc)) from exc
+    if args.workers < 1:
+        raise _BadInput(f"--workers must be >= 1, got {args.workers}")
+    out = sweep.run_sweep(
+        spec,
+        args.out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        progress=not args.no_progress,
+    )
+    print(
+        f"sweep {spec.name}: {out.done} done, {out.failed} failed, {out.skipped} already done; "
+        f"results in {out.path}"
+    )
+    return 1 if out.failed else 0

@@ -1,0 +1,531 @@
+"""The extended scenario format: everything needed to *simulate* a scenario, checked strictly.
+
+``python -m lagproof certify`` reads ``[graph]``, ``[gains]`` and ``[lmi]``
+(:func:`lagproof.__main__.load_scenario`).  The simulation commands (``synthesize``'s
+closed-loop comparison, ``montecarlo``, ``sweep``) also need the arms, the leader, the
+disturbance, the initial conditions, the law, the simulation settings and the
+perturbation ranges.  These sections are optional for ``certify`` -- but when present
+every key is checked there too (:func:`check_sections`), as for the other sections::
+
+    [arms]                  # planar n-link arms, uniform rods: lc = l/2, J = m lc²/3
+    g = 9.8
+    m = {base = [1.2, 1.4], step = [0.2, 0.12]}   # m_ik = base_k + step_k * i (i = 1..N)
+    l = [[1.88, 2.34], ...]                        # or an N x n table, or n values for all
+
+    [leader]                # q0_k(t) = offset_k + amp_k kind_k(freq_k t + phase_k)
+    amp = [0.21, 0.26]
+    freq = [0.82, 0.5]
+    offset = [0.0, 0.2]     # optional (default 0)
+    phase = [0.0, 0.0]      # optional (default 0)
+    kind = ["sin", "cos"]   # optional (default "sin")
+
+    [disturbance]           # f_ij = scale amp_j kind_j(freq_j t + phase_per_agent_j i), eq. (2)
+    scale = 0.6
+    amp = [0.25, 0.5]
+    freq = [0.9, 0.6]
+    phase_per_agent = [0.02, 0.03]
+    kind = ["sin", "cos"]
+
+    [initial]               # x(0): the printed stacked [q_1, dq_1, est_1, q_2, ...] ...
+    x0 = [...]
+    # ... or q = [[...]], dq = [[...]] (N x n), est = [[...]] (N x p, default zeros)
+
+    [law]
+    equation = "3"          # "3", "12" (gains K1, K2, beta, K3 from [gains]) or "14"
+    gamma = 0.8             # eq. (9)
+    coupling = "compact"    # or "printed" (see lagproof.controllers)
+    # c1 = 0.73, Gamma = 8.5, c2 = 0.56     (eqs. (14)-(15))
+
+    [simulation]            # lagproof.robustness.RunSettings (all optional)
+    horizon = 60.0
+    sample_period = 0.001
+    record_every = 50
+    fine_window = 5.0
+
+    [perturbations]         # lagproof.robustness.PerturbationRanges (all optional)
+    initial_q = 0.2
+    model = 0.1
+    disturbance_scale = [1.0, 3.0]
+    hold = [1, 5]
+
+A scenario for law (14) needs no ``[gains]`` (Theorem 2 has no Φ), so its ``certify``
+fails with "missing section [gains]"; ``n`` is then read from ``[arms]``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from decimal import Decimal
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lagproof.controllers import GraphArrays
+from lagproof.dynamics import ArmParameters
+from lagproof.graphs import LeaderGraph
+from lagproof.leaders import SinusoidLeader
+from lagproof.models import planar_arm
+from lagproof.robustness import (
+    LAWS,
+    DisturbanceSpec,
+    LawSpec,
+    MonteCarloSetup,
+    PerturbationRanges,
+    RunSettings,
+)
+from lagproof.simulate import InitialState
+
+__all__ = [
+    "KEYS",
+    "SECTIONS",
+    "SimulationScenario",
+    "check_sections",
+    "load_simulation_scenario",
+    "parse_sections",
+    "scenario_from_dict",
+]
+
+#: The simulation sections and their keys (every other key is an error).
+KEYS = {
+    "arms": {"g", "m", "l"},
+    "leader": {"amp", "freq", "offset", "phase", "kind"},
+    "disturbance": {"scale", "amp", "freq", "phase_per_agent", "kind"},
+    "initial": {"x0", "q", "dq", "est"},
+    "law": {"equation", "gamma", "coupling", "c1", "c2", "Gamma"},
+    "simulation": set(RunSettings.__dataclass_fields__),
+    "perturbations": set(PerturbationRanges.__dataclass_fields__),
+}
+SECTIONS = tuple(KEYS)
+
+
+def _err(where: str, msg: str) -> ValueError:
+    return ValueError(f"{where}: {msg}")
+
+
+def _num(x: Any, key: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, int | float | Decimal):
+        raise ValueError(f"{key}: expected a number, got {x!r}")
+    v = float(x)
+    if not math.isfinite(v):
+        raise ValueError(f"{key}: not a finite number ({x!r})")
+    return v
+
+
+def _plain(x: Any) -> Any:
+    """Decimals to floats, recursively (the perturbation/simulation tables)."""
+    if isinstance(x, Decimal):
+        return float(x)
+    if isinstance(x, list):
+        return [_plain(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    return x
+
+
+def _vec(x: Any, key: str, n: int | None) -> list[float]:
+    if not isinstance(x, list) or any(isinstance(v, list | dict) for v in x):
+        raise ValueError(f"{key}: expected a list of numbers, got {x!r}")
+    if n is not None and len(x) != n:
+        raise ValueError(f"{key}: expected {n} values (one per joint), got {len(x)}")
+    if not x:
+        raise ValueError(f"{key}: empty list")
+    return [_num(v, f"{key}[{i}]") for i, v in enumerate(x)]
+
+
+def _table(x: Any, key: str, N: int, n: int | None) -> np.ndarray:
+    """An N x n table from a number (all), n values (every agent) or N rows."""
+    if isinstance(x, int | float | Decimal) and not isinstance(x, bool):
+        if n is None:
+            raise ValueError(f"{key}: give per-joint values (n is not known yet)")
+        return np.full((N, n), _num(x, key))
+    if isinstance(x, list) and x and all(isinstance(r, list) for r in x):
+        if len(x) != N:
+            raise ValueError(f"{key}: expected N = {N} rows (one per agent), got {len(x)}")
+        rows = [_vec(r, f"{key}[{i}]", n if n is not None else len(x[0])) for i, r in enumerate(x)]
+        return np.array(rows)
+    return np.tile(_vec(x, key, n), (N, 1))
+
+
+def _kinds(x: Any, key: str, n: int) -> tuple[str, ...]:
+    if not isinstance(x, list) or len(x) != n or any(k not in ("sin", "cos") for k in x):
+        raise ValueError(f"{key}: expected {n} entries 'sin' or 'cos', got {x!r}")
+    return tuple(x)
+
+
+def _check_keys(t: Any, sec: str, where: str) -> dict:
+    if not isinstance(t, dict):
+        raise _err(where, f"[{sec}] must be a table")
+    bad = set(t) - KEYS[sec]
+    if bad:
+        raise _err(where, f"unknown key(s) {sorted(bad)} in [{sec}]; allowed: {sorted(KEYS[sec])}")
+    return t
+
+
+def _arm_values(x: Any, key: str, N: int, n: int | None) -> np.ndarray:
+    if isinstance(x, dict):
+        bad = set(x) - {"base", "step"}
+        if bad or "base" not in x:
+            raise ValueError(f"{key}: a table needs 'base' (and optional 'step'), got {sorted(x)}")
+        base = np.array(_vec(x["base"], f"{key}.base", n))
+        step = np.array(_vec(x.get("step", [0.0] * len(base)), f"{key}.step", len(base)))
+        return base + step * np.arange(1, N + 1)[:, None]
+    return _table(x, key, N, n)
+
+
+@dataclass(frozen=True, eq=False)
+class _Parsed:
+    params: tuple[ArmParameters, ...] | None
+    leader: SinusoidLeader | None
+    disturbance: DisturbanceSpec | None
+    initial: dict | None
+    law: dict | None
+    settings: RunSettings
+    perturbations: PerturbationRanges
+
+
+def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
+    """Validate and parse the simulation sections present in ``data`` (a TOML dict).
+
+    Parameters
+    ----------
+    data : dict
+        The whole scenario (only the :data:`SECTIONS` are read).
+    where : str
+        File name for messages.
+    N : int
+        Agents (from ``[graph]``).
+    n : int or None
+        Joints (from ``[gains]``; ``None``: read from ``[arms]``).
+
+    Raises
+    ------
+    ValueError
+        ``"FILE: [section].key: ..."`` naming the offending key.
+    """
+    try:
+        params = None
+        if "arms" in data:
+            t = _check_keys(data["arms"], "arms", where)
+            for k in ("m", "l"):
+                if k not in t:
+                    raise ValueError(f"[arms].{k} is required")
+            m = _arm_values(t["m"], "[arms].m", N, n)
+            n = m.shape[1] if n is None else n
+            l = _arm_values(t["l"], "[arms].l", N, n)
+            g = _num(t.get("g", 9.8), "[arms].g")
+            try:
+                params = tuple(
+                    ArmParameters.uniform_rods(mi, li, g=g) for mi, li in zip(m, l, strict=True)
+                )
+            except ValueError as exc:
+                raise ValueError(f"[arms]: {exc}") from exc
+        leader = None
+        if "leader" in data:
+            t = _check_keys(data["leader"], "leader", where)
+            if "amp" not in t or "freq" not in t:
+                raise ValueError("[leader] needs amp and freq")
+            amp = _vec(t["amp"], "[leader].amp", n)
+            nn = len(amp)
+            kind = _kinds(t.get("kind", ["sin"] * nn), "[leader].kind", nn)
+            phase = np.array(_vec(t.get("phase", [0.0] * nn), "[leader].phase", nn))
+            phase = phase + np.array([np.pi / 2 if k == "cos" else 0.0 for k in kind])
+            leader = SinusoidLeader(
+                amp=amp,
+                freq=_vec(t["freq"], "[leader].freq", nn),
+                phase=phase,
+                offset=_vec(t.get("offset", [0.0] * nn), "[leader].offset", nn),
+            )
+        dist = None
+        if "disturbance" in data:
+            t = _check_keys(data["disturbance"], "disturbance", where)
+            missing = KEYS["disturbance"] - set(t)
+            if missing:
+                raise ValueError(f"[disturbance] needs {sorted(missing)}")
+            amp = _vec(t["amp"], "[disturbance].amp", n)
+            nn = len(amp)
+            dist = DisturbanceSpec(
+                scale=_num(t["scale"], "[disturbance].scale"),
+                amp=tuple(amp),
+                freq=tuple(_vec(t["freq"], "[disturbance].freq", nn)),
+                phase_per_agent=tuple(
+                    _vec(t["phase_per_agent"], "[disturbance].phase_per_agent", nn)
+                ),
+                kind=_kinds(t["kind"], "[disturbance].kind", nn),
+            )
+        initial = None
+        if "initial" in data:
+            t = _check_keys(data["initial"], "initial", where)
+            if "x0" in t and ({"q", "dq", "est"} & set(t)):
+                raise ValueError("[initial]: give either x0 or q, dq (, est)")
+            if "x0" in t:
+                initial = {"x0": np.array(_vec(t["x0"], "[initial].x0", None))}
+            else:
+                if "q" not in t or "dq" not in t:
+                    raise ValueError("[initial] needs x0, or q and dq")
+                initial = {
+                    k: _table(t[k], f"[initial].{k}", N, n if k != "est" else None)
+                    for k in ("q", "dq", "est")
+                    if k in t
+                }
+        law = None
+        if "law" in data:
+            t = _check_keys(data["law"], "law", where)
+            eq = str(t.get("equation", "3"))
+            if eq not in LAWS:
+                raise ValueError(f"[law].equation must be one of {LAWS}, got {t.get('equation')!r}")
+            law = {"equation": eq}
+            for k in ("gamma", "c1", "c2", "Gamma"):
+                if k in t:
+                    v = _num(t[k], f"[law].{k}")
+                    if v <= 0:
+                        raise ValueError(f"[law].{k} must be positive, got {v}")
+                    law[k] = v
+            coupling = t.get("coupling", "compact")
+            if coupling not in ("compact", "printed"):
+                raise ValueError(f"[law].coupling must be 'compact' or 'printed', got {coupling!r}")
+            law["coupling"] = coupling
+        sim = _check_keys(data.get("simulation", {}), "simulation", where)
+        sim = _plain(sim)
+        for k, v in sim.items():
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise ValueError(f"[simulation].{k} must be a number, got {v!r}")
+        settings = RunSettings(**sim)
+        pert = _check_keys(data.get("perturbations", {}), "perturbations", where)
+        perturbations = PerturbationRanges.from_dict(_plain(pert))
+    except ValueError as exc:
+        if str(exc).startswith(f"{where}:"):
+            raise
+        raise _err(where, str(exc)) from exc
+    return _Parsed(params, leader, dist, initial, law, settings, perturbations)
+
+
+def check_sections(data: dict, where: str, N: int, n: int) -> None:
+    """Validate the simulation sections of a scenario (called by ``certify``'s loader)."""
+    parse_sections(data, where, N, n)
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationScenario:
+    """A scenario with its simulation sections.
+
+    Attributes
+    ----------
+    name : str
+    graph : LeaderGraph
+    n : int
+    problem : ExactProblem or None
+        Theorem 1's exact data when ``[gains]`` is given (as ``certify`` reads it).
+    gains : dict or None
+        Float ``K1, K2, beta, K3`` (N, n) arrays (``K3`` default 0.5).
+    params, leader, disturbance : parsed sections or None
+    initial : dict or None
+    law : dict or None
+    settings : RunSettings
+    perturbations : PerturbationRanges
+    """
+
+    name: str
+    graph: LeaderGraph
+    n: int
+    problem: Any
+    gains: dict | None
+    params: tuple[ArmParameters, ...] | None
+    leader: SinusoidLeader | None
+    disturbance: DisturbanceSpec | None
+    initial: dict | None
+    law: dict | None
+    settings: RunSettings
+    perturbations: PerturbationRanges
+
+    @property
+    def N(self) -> int:
+        """Agents."""
+        return self.graph.N
+
+    def law_spec(self, equation: str | None = None) -> LawSpec:
+        """The law (``equation`` overrides ``[law].equation``) with its gains."""
+        base = dict(self.law or {"equation": "3"})
+        eq = str(equation) if equation is not None else base.pop("equation")
+        base.pop("equation", None)
+        g = self.gains or {}
+        spec = LawSpec(
+            equation=eq,
+            K1=g.get("K1"),
+            K2=g.get("K2"),
+            beta=g.get("beta"),
+            K3=g.get("K3", 0.5),
+            **base,
+        )
+        spec.check()
+        return spec
+
+    def setup(
+        self, equation: str | None = None, settings: RunSettings | None = None
+    ) -> MonteCarloSetup:
+        """The :class:`~lagproof.robustness.MonteCarloSetup` (needs arms, leader, initial)."""
+        for name in ("params", "leader", "initial"):
+            if getattr(self, name) is None:
+                sec = {"params": "arms"}.get(name, name)
+                raise ValueError(f"{self.name}: section [{sec}] is required to simulate")
+        law = self.law_spec(equation)
+        N, n = self.N, self.n
+        d = planar_arm(n).numeric(self.params[0]).theta.shape[-1]
+        own = (self.law or {}).get("equation", "3")
+        p_own = d if own == "14" else n
+        if "x0" in self.initial:
+            x0 = self.initial["x0"]
+            if x0.shape != (N * (2 * n + p_own),):
+                raise ValueError(
+                    f"{self.name}: [initial].x0 must have N (2n + p) = {N * (2 * n + p_own)} "
+                    f"values for law ({own}), got {x0.size}"
+                )
+            init = InitialState.from_stacked(x0, N, n, p_own)
+        else:
+            est = self.initial.get("est", np.zeros((N, p_own)))
+            if est.shape != (N, p_own):
+                raise ValueError(f"{self.name}: [initial].est must be N x p = {N} x {p_own}")
+            init = InitialState(self.initial["q"], self.initial["dq"], est)
+        p_req = d if law.equation == "14" else n
+        same = own == law.equation or {own, law.equation} <= {"3", "12"}
+        est = init.est if same else np.zeros((N, p_req))
+        return MonteCarloSetup(
+            params=self.params,
+            graph=GraphArrays.from_leader_graph(self.graph),
+            leader=self.leader,
+            disturbance=self.disturbance,
+            initial=InitialState(init.q, init.dq, est),
+            law=law,
+            settings=settings or self.settings,
+            initial_est={own: init.est},
+        )
+
+
+def _graph_float(t: Any, where: str) -> LeaderGraph:
+    """``[graph]`` for scenarios without ``[gains]`` (floats; LeaderGraph validates)."""
+    if not isinstance(t, dict):
+        raise _err(where, "missing section [graph]")
+    allowed = {"N", "edges", "pinned", "adjacency", "pinning", "H"}
+    bad = set(t) - allowed
+    if bad:
+        raise _err(where, f"unknown key(s) {sorted(bad)} in [graph]; allowed: {sorted(allowed)}")
+    kinds = [k for k in ("edges", "adjacency", "H") if k in t]
+    if len(kinds) != 1:
+        raise _err(where, "[graph] needs exactly one of 'edges', 'adjacency', 'H'")
+    t = _plain(t)
+    try:
+        if kinds[0] == "H":
+            return LeaderGraph.from_H(np.array(t["H"], dtype=float))
+        if kinds[0] == "adjacency":
+            if "pinning" not in t:
+                raise ValueError("[graph].pinning is required with adjacency")
+            return LeaderGraph.from_adjacency(np.array(t["adjacency"], float), t["pinning"])
+        N = t.get("N")
+        if isinstance(N, bool) or not isinstance(N, int) or N < 1:
+            raise ValueError("[graph].N must be a positive integer (required with edges)")
+        edges = t["edges"]
+        if not isinstance(edges, list) or any(not isinstance(e, list) for e in edges):
+            raise ValueError("[graph].edges must be a list of [sender, receiver(, weight)]")
+        pinned = t.get("pinned", [])
+        if isinstance(pinned, dict):
+            pinned = {int(k): v for k, v in pinned.items()}
+        return LeaderGraph.from_edges(N, [tuple(e) for e in edges], pinned)
+    except (ValueError, TypeError) as exc:
+        raise _err(where, f"[graph]: {exc}") from exc
+
+
+def scenario_from_dict(
+    data: dict, where: str = "scenario", problem: Any = None
+) -> SimulationScenario:
+    """A :class:`SimulationScenario` from a TOML-like dict (numbers as float or Decimal).
+
+    ``[graph]`` and ``[gains]`` are read as floats here; pass the exact ``problem`` (as
+    ``certify`` reads it) to keep it (:func:`load_simulation_scenario` does).
+    """
+    if not isinstance(data, dict):
+        raise _err(where, "scenario must be a table")
+    allowed = {"graph", "gains", "lmi", "name", "description", *SECTIONS}
+    bad = set(data) - allowed
+    if bad:
+        raise _err(where, f"unknown key(s) {sorted(bad)} at top level; allowed: {sorted(allowed)}")
+    graph = _graph_float(data.get("graph"), where)
+    N = graph.N
+    gains = None
+    n = None
+    if "gains" in data:
+        g = data["gains"]
+        if not isinstance(g, dict):
+            raise _err(where, "[gains] must be a table")
+        bad = set(g) - {"n", "K1", "K2", "beta", "K3"}
+        if bad:
+            raise _err(where, f"unknown key(s) {sorted(bad)} in [gains]")
+        n = g.get("n")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise _err(where, "[gains].n must be a positive integer")
+        gains = {}
+        try:
+            for k in ("K1", "K2", "beta", "K3"):
+                if k not in g:
+                    if k == "K3":
+                        continue
+                    raise ValueError(f"[gains].{k} is required")
+                v = g[k]
+                scale = 1.0
+                if isinstance(v, dict):
+                    scale = _num(v.get("scale", 1), f"[gains].{k}.scale")
+                    v = v.get("values")
+                arr = scale * _table(v, f"[gains].{k}", N, n)
+                if np.any(arr <= 0):
+                    raise ValueError(f"[gains].{k}: gains must be positive")
+                gains[k] = arr
+        except ValueError as exc:
+            raise _err(where, str(exc)) from exc
+    parsed = parse_sections(data, where, N, n)
+    if n is None:
+        if parsed.params is None:
+            raise _err(where, "n is unknown: give [gains].n or [arms]")
+        n = parsed.params[0].n
+    name = data.get("name", where)
+    return SimulationScenario(
+        name=str(name),
+        graph=graph,
+        n=int(n),
+        problem=problem,
+        gains=gains,
+        params=parsed.params,
+        leader=parsed.leader,
+        disturbance=parsed.disturbance,
+        initial=parsed.initial,
+        law=parsed.law,
+        settings=parsed.settings,
+        perturbations=parsed.perturbations,
+    )
+
+
+def load_simulation_scenario(path: Path | str) -> SimulationScenario:
+    """Read a scenario file with its simulation sections (errors name the file and key).
+
+    With ``[gains]`` the exact Theorem 1 problem is read by ``certify``'s own loader
+    (:func:`lagproof.__main__.load_scenario`), so both commands see the same numbers.
+    """
+    path = Path(path)
+    where = path.name
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"), parse_float=Decimal)
+    except FileNotFoundError as exc:
+        raise _err(where, "file not found") from exc
+    except UnicodeDecodeError as exc:
+        raise _err(where, f"not UTF-8 text ({exc})") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise _err(where, f"invalid TOML ({exc})") from exc
+    problem = None
+    if "gains" in data:
+        from lagproof.__main__ import load_scenario  # certify's exact reading
+
+        problem = load_scenario(path).problem
+    sc = scenario_from_dict(data, where, problem)
+    if "name" not in data:
+        sc = SimulationScenario(**{**sc.__dict__, "name": path.stem})
+    return sc

@@ -1,0 +1,831 @@
+"""Gain synthesis for Theorem 1 with exact certificates (Sect. 3.1, Remark 1).
+
+For fixed gains, ``Φ(P) ≻ 0`` is an LMI in ``P``; the gains enter Φ polynomially
+(``K1 K2 K1`` cubic terms, ``P K1`` products), so choosing gains and ``P`` together
+is not an LMI.  This module searches the gains *around* the inner LMI: each gain
+point is one structured margin problem (:func:`lagproof.lmi.maximise_margin_barrier`,
+the fast block route), and only the final point is certified exactly
+(:func:`lagproof.certify.certify`, rational ``P``).
+
+The margin and its normalisation (stated once, used for every comparison)
+---------------------------------------------------------------------------
+``margin(K1, K2, β) = max { t : Φ(P) ⪰ tI, P ⪰ tI, Q(P) ⪰ tI }`` over symmetric ``P``
+-- the library's ``"joint"`` normalisation of P (:func:`lagproof.lmi.maximise_margin`),
+with the scenario's Φ form and Lyapunov matrix ``Q`` (``PH + HᵀP`` by default; no Q
+term for ``lyapunov = None``).  This is what ``python -m lagproof certify`` certifies:
+the certified margin is ``min(λ_min Φ, λ_min P, λ_min Q)`` bounds of the certificate.
+
+That margin is *not* comparable across gain scales: the substitution
+``(K1, K2, β, P) → (sK1, sK2, sβ, s²P)`` maps ``Φ → SΦS`` with
+``S = diag(s^{3/2} I, s^{1/2} I)`` (a time scaling ``t → st`` of the closed loop), so
+feasibility is invariant while the joint margin grows roughly like ``s³`` (measured on
+Example 1).  Gains are therefore compared **at equal controller scale**:
+
+``σ(K1, K2, β) = geometric mean of the entries of K1 + K2 and β`` (per joint, shared
+gains), and the search keeps ``σ`` equal to the reference's (the scenario's gains,
+e.g. the paper's).  Law (3) uses the gains only through ``K1 + K2``, ``β`` (and
+``K3``, which is not in Φ): the split ``K1 = θ (K1 + K2)`` is an *analysis* choice
+(the Lyapunov function's ``r = ξ̇ + K1(H ⊗ I)ξ``), free for the same controller.  The
+search therefore reports three margins on the same scale: the reference gains as
+given, the reference *controller* with its best split, and the best controller.
+
+Search method
+-------------
+Coordinates: ``log(K1 + K2)_j``, ``log β_j`` (``j = 1..n``) within a factor ``box`` of
+the reference, on the hyperplane ``Σ log = const`` (equal ``σ``), and ``θ_j`` in
+``theta_bounds``.  The margin is the optimal value of an SDP whose data move
+polynomially with the gains: continuous but nonsmooth (a minimum eigenvalue) and
+nonconvex in the gains, with a handful of variables (``2`` or ``3n``) and an inner
+solve of milliseconds at small N.  Hence a derivative-free *trust-region* method with
+bounds and the linear scale constraint, ``scipy.optimize.minimize(method="COBYQA")``,
+restarted from the reference and from seeded random points of the box (the outer
+problem is nonconvex), best point kept.  Bisection would need a monotone quantity
+(there is none in the gains) and finite-difference gradients of a nonsmooth function
+are unreliable; COBYQA's linear models need neither.
+
+Families
+--------
+``"scalar"`` (Remark 1): ``K1 = K2 = K3 = k I``, ``β I`` -- coordinates ``(k, β)``,
+the split fixed at ``θ = 1/2`` as Remark 1 prescribes.  ``"per-joint"``: diagonal
+gains shared by all agents, ``K1 = I_N ⊗ diag(K1_j)`` etc. -- coordinates
+``K1[j], K2[j], beta[j]``.  Margin/feasibility maps (:func:`margin_map`) are 2-D grids
+over two coordinates of a family, the others held at the reference.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from decimal import Decimal
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from lagproof.certify import (
+    Certificate,
+    ExactProblem,
+    certify,
+    certify_feasible,
+)
+from lagproof.lmi import Gains, maximise_margin_barrier
+
+__all__ = [
+    "FAMILIES",
+    "NORMALISATION",
+    "GainFamily",
+    "MarginMap",
+    "MarginPoint",
+    "SynthesisResult",
+    "certified_margin",
+    "compare_closed_loop",
+    "controller_scale",
+    "margin",
+    "margin_map",
+    "rescale",
+    "synthesize",
+]
+
+#: Gain families of :class:`GainFamily`.
+FAMILIES = ("scalar", "per-joint")
+#: The normalisation every margin of this module uses (written into results).
+NORMALISATION = (
+    "joint margin t = max{t : Phi(P) >= tI, P >= tI, Q(P) >= tI} (Q per the scenario's "
+    "Lyapunov form, omitted if none); gains compared at equal controller scale "
+    "sigma = geometric mean of the entries of K1 + K2 and beta"
+)
+#: Relative accuracy of the inner margin during the search (the final point is re-solved
+#: at the barrier's default 1e-7 before certification).
+SEARCH_RTOL = 1e-5
+
+
+def _sig(x: float, digits: int) -> Fraction:
+    """``x`` rounded to ``digits`` significant decimal digits, as an exact rational."""
+    return Fraction(Decimal(f"{x:.{digits}g}"))
+
+
+@dataclass(frozen=True)
+class GainFamily:
+    """A parametrised family of diagonal gains of law (3), shared by all agents.
+
+    Parameters
+    ----------
+    kind : {"scalar", "per-joint"}
+        ``"scalar"``: Remark 1's ``K1 = K2 = K3 = k``, scalar ``β`` (coordinates
+        ``("k", "beta")``); ``"per-joint"``: ``K1[j], K2[j], beta[j]`` per joint.
+    N, n : int
+        Agents and joints.
+    """
+
+    kind: str
+    N: int
+    n: int
+
+    def __post_init__(self) -> None:
+        if self.kind not in FAMILIES:
+            raise ValueError(f"family must be one of {FAMILIES}, got {self.kind!r}")
+        for name in ("N", "n"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise ValueError(f"{name} must be a positive integer, got {v!r}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Coordinate names (``"K1[1]"`` is joint 1's ``K1`` entry, 1-based)."""
+        if self.kind == "scalar":
+            return ("k", "beta")
+        return tuple(f"{g}[{j + 1}]" for g in ("K1", "K2", "beta") for j in range(self.n))
+
+    def gains(self, x: Sequence[float]) -> Gains:
+        """The gains at coordinates ``x`` (positive, in the order of :attr:`names`)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (len(self.names),):
+            raise ValueError(f"x must have {len(self.names)} entries {self.names}, got {x.shape}")
+        if not np.all(np.isfinite(x)) or np.any(x <= 0):
+            raise ValueError(f"gain coordinates must be positive and finite, got {x.tolist()}")
+        n = self.n
+        if self.kind == "scalar":
+            k, b = x
+            return Gains.shared(self.N, [k] * n, [k] * n, [b] * n, [k] * n)
+        return Gains.shared(self.N, x[:n], x[n : 2 * n], x[2 * n :])
+
+    def coordinates(self, gains: Gains) -> np.ndarray:
+        """The family's coordinates closest to ``gains``: per-joint geometric means over agents.
+
+        For ``"scalar"``: ``k = geomean((K1 + K2)/2)``, ``β = geomean(β)`` over all entries,
+        which keeps the controller scale :func:`controller_scale` of ``gains``.
+        """
+        if gains.n != self.n or gains.N != self.N:
+            raise ValueError(f"gains are N x n = {gains.N} x {gains.n}, family {self.N} x {self.n}")
+        gm = lambda a: np.exp(np.log(a).mean(axis=0))  # noqa: E731  (per joint, over agents)
+        if self.kind == "scalar":
+            S = gains.K1 + gains.K2
+            return np.array(
+                [float(np.exp(np.log(S / 2).mean())), float(np.exp(np.log(gains.beta).mean()))]
+            )
+        return np.concatenate([gm(gains.K1), gm(gains.K2), gm(gains.beta)])
+
+
+def controller_scale(gains: Gains) -> float:
+    """``σ`` = geometric mean of the entries of ``K1 + K2`` and ``β`` (the module's scale).
+
+    Law (3) sees the gains only through ``K1 + K2``, ``β`` (and ``K3``, not in Φ), and the
+    time scaling ``t → st`` multiplies both by ``s``: ``σ`` scales by ``s``.
+    """
+    S = gains.K1 + gains.K2
+    return float(np.exp(0.5 * (np.log(S).mean() + np.log(gains.beta).mean())))
+
+
+def rescale(gains: Gains, sigma: float) -> Gains:
+    """``gains`` multiplied by ``sigma / σ(gains)`` (the same shape at scale ``sigma``)."""
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise ValueError(f"sigma must be positive and finite, got {sigma!r}")
+    c = sigma / controller_scale(gains)
+    K3 = None if gains.K3 is None else gains.K3 * c
+    return Gains(gains.K1 * c, gains.K2 * c, gains.beta * c, K3)
+
+
+def margin(
+    H: Any,
+    gains: Gains,
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    rtol: float = SEARCH_RTOL,
+) -> tuple[float, np.ndarray | None]:
+    """The joint margin (module docstring) of ``gains`` in floating point, and its ``P``.
+
+    One structured barrier solve (:func:`lagproof.lmi.maximise_margin_barrier`); float
+    evidence only -- :func:`certified_margin` proves it.
+
+    Returns
+    -------
+    t : float
+        Maximal joint margin (``<= 0``: no P found, float evidence of infeasibility).
+    P : (N, N) ndarray or None
+    """
+    res = maximise_margin_barrier(np.asarray(H, float), gains, form, lyapunov, rtol=rtol)
+    t = float("-inf") if res.t is None or not np.isfinite(res.t) else float(res.t)
+    return t, res.P
+
+
+def certified_margin(problem: ExactProblem, decimals: int = 8) -> tuple[Fraction | None, Any]:
+    """Exact lower bound on the joint margin of ``problem``'s gains, and the certification.
+
+    The margin-optimal float P (:func:`margin`, barrier at its default accuracy) is
+    rounded to ``decimals`` places and certified with :func:`lagproof.certify.certify`;
+    the proven joint margin is ``min`` of the certificate's bounds on ``λ_min Φ``,
+    ``λ_min P`` and (if required) ``λ_min Q``.  When the optimum is not positive, the fast
+    feasibility route (:func:`lagproof.certify.certify_feasible`) decides feasibility
+    (margin ``None`` then means "not proven"; its refutations are in the result).
+
+    Returns
+    -------
+    margin : Fraction or None
+        ``None`` when nothing was proven.
+    result : CertificationResult or FeasibilityResult
+    """
+    res = maximise_margin_barrier(
+        problem.H_float(), problem.gains(), problem.form, problem.lyapunov
+    )
+    if res.P is not None and res.t is not None and res.t > 0:
+        out = certify(problem, res.P, decimals=decimals)
+        if out.proven:
+            return _joint(out.certificate), out
+    fres = certify_feasible(problem, decimals=decimals)
+    return (_joint(fres.certificate) if fres.proven else None), fres
+
+
+def _joint(cert: Certificate) -> Fraction:
+    vals = [cert.margin_lower_bound, cert.P_lower_bound]
+    if cert.problem.lyapunov is not None:
+        vals.append(cert.Q_lower_bound)
+    return min(vals)
+
+
+# ------------------------------------------------------------------------ maps
+@dataclass(frozen=True)
+class MarginPoint:
+    """One grid point of a :class:`MarginMap`."""
+
+    x: float
+    y: float
+    margin: float
+    feasible: bool
+    proven: bool | None
+
+
+@dataclass(frozen=True, eq=False)
+class MarginMap:
+    """Joint margins (module docstring) over a 2-D grid of a gain family.
+
+    Attributes
+    ----------
+    family : GainFamily
+    axes : tuple of str
+        The two coordinates varied (others at ``base``).
+    xs, ys : ndarray
+        Grid values.
+    margins : ndarray (len(ys), len(xs))
+        Float joint margin at ``(xs[i], ys[k])`` stored at ``[k, i]``.
+    proven : ndarray of object or None
+        Exact feasibility (``certify_feasible``) per point when requested.
+    base : ndarray
+        Coordinates of the other gains.
+    reference : tuple of float or None
+        The reference gains' coordinates on the two axes (e.g. the paper's), to mark.
+    reference_margin : float or None
+    seconds : float
+    """
+
+    family: GainFamily
+    axes: tuple[str, str]
+    xs: np.ndarray
+    ys: np.ndarray
+    margins: np.ndarray
+    proven: np.ndarray | None
+    base: np.ndarray
+    reference: tuple[float, float] | None
+    reference_margin: float | None
+    seconds: float
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """Float evidence of feasibility (``margin > 0``) per point."""
+        return self.margins > 0
+
+    @property
+    def feasible_share(self) -> float:
+        """Share of grid points with a positive float margin."""
+        return float(np.mean(self.feasible))
+
+    def best(self) -> MarginPoint:
+        """The grid point with the largest margin."""
+        k, i = np.unravel_index(int(np.argmax(self.margins)), self.margins.shape)
+        pr = None if self.proven is None else self.proven[k, i]
+        m = float(self.margins[k, i])
+        return MarginPoint(float(self.xs[i]), float(self.ys[k]), m, m > 0, pr)
+
+    def points(self) -> list[MarginPoint]:
+        """Every grid point (row-major in ``ys``)."""
+        out = []
+        for k, y in enumerate(self.ys):
+            for i, x in enumerate(self.xs):
+                m = float(self.margins[k, i])
+                pr = None if self.proven is None else self.proven[k, i]
+                out.append(MarginPoint(float(x), float(y), m, m > 0, pr))
+        return out
+
+
+def margin_map(
+    H: Any,
+    family: GainFamily,
+    axes: tuple[str, str],
+    xs: Sequence[float],
+    ys: Sequence[float],
+    base: Sequence[float] | None = None,
+    reference: Gains | None = None,
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    exact: bool = False,
+    rtol: float = 1e-4,
+) -> MarginMap:
+    """Joint margin (and optionally exact feasibility) of a family over a 2-D grid.
+
+    Parameters
+    ----------
+    H : (N, N) array
+    family : GainFamily
+    axes : (str, str)
+        Two of ``family.names`` (e.g. ``("k", "beta")``, ``("K1[1]", "beta[1]")``).
+    xs, ys : sequences of positive float
+        Grid values of the two axes.
+    base : sequence of float, optional
+        Values of all coordinates (those on ``axes`` are overwritten); default the
+        family coordinates of ``reference``.
+    reference : Gains, optional
+        Gains to mark (their coordinates, e.g. the paper's projected onto the family).
+    form, lyapunov
+        As in :func:`lagproof.lmi.maximise_margin`.
+    exact : bool
+        Also decide feasibility exactly per point (:func:`lagproof.certify.certify_feasible`;
+        gains read as the floats they are).
+    rtol : float
+        Relative accuracy of each point's margin (barrier gap bound).
+
+    Returns
+    -------
+    MarginMap
+    """
+    t0 = time.perf_counter()
+    names = family.names
+    for a in axes:
+        if a not in names:
+            raise ValueError(f"axes: {a!r} is not a coordinate of the family; choose from {names}")
+    if len(axes) != 2 or axes[0] == axes[1]:
+        raise ValueError(f"axes must name two different coordinates, got {axes!r}")
+    xs, ys = (np.asarray(v, dtype=float) for v in (xs, ys))
+    for name, v in (("xs", xs), ("ys", ys)):
+        if v.ndim != 1 or v.size < 1 or np.any(~np.isfinite(v)) or np.any(v <= 0):
+            raise ValueError(f"{name} must be a non-empty 1-D array of positive values")
+    H = np.asarray(H, dtype=float)
+    if base is None:
+        if reference is None:
+            raise ValueError("give base coordinates or reference gains")
+        base = family.coordinates(reference)
+    base = np.asarray(base, dtype=float)
+    ia, ib = names.index(axes[0]), names.index(axes[1])
+    M = np.empty((ys.size, xs.size))
+    proven = np.empty((ys.size, xs.size), dtype=object) if exact else None
+    for k, y in enumerate(ys):
+        for i, x in enumerate(xs):
+            c = base.copy()
+            c[ia], c[ib] = x, y
+            g = family.gains(c)
+            M[k, i] = margin(H, g, form, lyapunov, rtol)[0]
+            if exact:
+                prob = ExactProblem.from_floats(H, g, form, lyapunov)
+                proven[k, i] = certify_feasible(prob).proven
+    ref = ref_m = None
+    if reference is not None:
+        rc = family.coordinates(reference)
+        ref = (float(rc[ia]), float(rc[ib]))
+        ref_m = margin(H, reference, form, lyapunov, rtol)[0]
+    return MarginMap(
+        family, tuple(axes), xs, ys, M, proven, base, ref, ref_m, time.perf_counter() - t0
+    )
+
+
+# ---------------------------------------------------------------------- search
+@dataclass(frozen=True, eq=False)
+class SynthesisResult:
+    """Outcome of :func:`synthesize`.
+
+    Attributes
+    ----------
+    family : str
+    normalisation : str
+        :data:`NORMALISATION`.
+    scale : float
+        The controller scale ``σ`` kept fixed (the reference's).
+    box : float
+        Factor bounding ``K1 + K2`` and ``β`` around the reference.
+    reference : ExactProblem
+        The reference (scenario) problem.
+    reference_margin : float
+        Float joint margin of the reference gains as given.
+    reference_certified : Fraction or None
+        Its exact lower bound (``None``: not proven).
+    split_problem : ExactProblem or None
+        The reference controller (same ``K1 + K2``, ``β``) with the best ``K1/K2`` split
+        (``"per-joint"`` only).
+    split_margin, split_certified : float, Fraction or None
+    best : ExactProblem
+        The synthesised gains, rounded to ``digits`` significant digits (exact).
+    best_margin : float
+    certified : Fraction or None
+        Proven lower bound on the joint margin of ``best`` (``None``: not proven).
+    certificate : Certificate or None
+        The exact certificate of ``best`` (rational P).
+    evaluations : int
+        Inner margin solves.
+    starts : tuple of (tuple of float, float)
+        Each start's final coordinates and margin.
+    seconds : float
+    """
+
+    family: str
+    normalisation: str
+    scale: float
+    box: float
+    reference: ExactProblem
+    reference_margin: float
+    reference_certified: Fraction | None
+    split_problem: ExactProblem | None
+    split_margin: float | None
+    split_certified: Fraction | None
+    best: ExactProblem
+    best_margin: float
+    certified: Fraction | None
+    certificate: Certificate | None
+    evaluations: int
+    starts: tuple = field(default_factory=tuple)
+    seconds: float = 0.0
+
+    @property
+    def proven(self) -> bool:
+        """The synthesised gains' margin is proven exactly (positive)."""
+        return self.certified is not None and self.certified > 0
+
+    @property
+    def improvement(self) -> float | None:
+        """``certified / reference_certified`` (``None`` if either is not proven)."""
+        if self.certified is None or not self.reference_certified:
+            return None
+        return float(self.certified / self.reference_certified)
+
+    def to_json(self) -> dict:
+        """JSON-ready dictionary (rationals as exact strings, floats rounded to 6 digits)."""
+
+        def gains(p: ExactProblem | None) -> dict | None:
+            if p is None:
+                return None
+            s = lambda M: [[str(x) for x in r] for r in M]  # noqa: E731
+            S = [
+                [str(a + b) for a, b in zip(r1, r2, strict=True)]
+                for r1, r2 in zip(p.K1, p.K2, strict=True)
+            ]
+            return {"K1": s(p.K1), "K2": s(p.K2), "beta": s(p.beta), "K1+K2": S}
+
+        r6 = lambda x: None if x is None else float(f"{x:.6g}")  # noqa: E731
+        fr = lambda x: None if x is None else str(x)  # noqa: E731
+        return {
+            "format": "lagproof-synthesis-1",
+            "family": self.family,
+            "normalisation": self.normalisation,
+            "controller_scale_sigma": r6(self.scale),
+            "box_factor": self.box,
+            "reference": {
+                "gains": gains(self.reference),
+                "margin_float": r6(self.reference_margin),
+                "certified_margin": fr(self.reference_certified),
+                "certified_margin_float": r6(
+                    None if self.reference_certified is None else float(self.reference_certified)
+                ),
+            },
+            "reference_controller_best_split": None
+            if self.split_problem is None
+            else {
+                "gains": gains(self.split_problem),
+                "margin_float": r6(self.split_margin),
+                "certified_margin": fr(self.split_certified),
+            },
+            "best": {
+                "gains": gains(self.best),
+                "margin_float": r6(self.best_margin),
+                "certified_margin": fr(self.certified),
+                "certified_margin_float": r6(
+                    None if self.certified is None else float(self.certified)
+                ),
+                "ratio_to_reference": r6(self.improvement),
+            },
+            "proven": self.proven,
+            "certificate": None if self.certificate is None else self.certificate.to_json(),
+            "evaluations": self.evaluations,
+        }
+
+
+def _per_joint_mean(M: Sequence[Sequence[Fraction]]) -> np.ndarray:
+    a = np.array([[float(x) for x in r] for r in M])
+    return np.exp(np.log(a).mean(axis=0))
+
+
+class _Search:
+    """Coordinates ``u = [log S_j, log β_j, θ_j]`` (per-joint) or ``[log k, log β]`` (scalar)."""
+
+    def __init__(self, family: GainFamily, H: np.ndarray, form: str, lyapunov: str | None):
+        self.family, self.H, self.form, self.lyapunov = family, H, form, lyapunov
+        self.evaluations = 0
+
+    def gains(self, u: np.ndarray) -> Gains:
+        n, fam = self.family.n, self.family
+        if fam.kind == "scalar":
+            return fam.gains(np.exp(u))
+        S, b, th = np.exp(u[:n]), np.exp(u[n : 2 * n]), u[2 * n :]
+        return fam.gains(np.concatenate([th * S, (1 - th) * S, b]))
+
+    def value(self, u: np.ndarray) -> float:
+        self.evaluations += 1
+        try:
+            return margin(self.H, self.gains(u), self.form, self.lyapunov)[0]
+        except (ValueError, np.linalg.LinAlgError):
+            return float("-inf")
+
+
+def _optimise(
+    search: _Search,
+    starts: list[np.ndarray],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    A: np.ndarray | None,
+    b: float | None,
+    max_evals: int,
+) -> list[tuple[np.ndarray, float]]:
+    """COBYQA from each start (bounds, optional linear equality ``A u = b``)."""
+    from scipy.optimize import Bounds, LinearConstraint, minimize
+
+    out = []
+    cons = [] if A is None else [LinearConstraint(A[None, :], b, b)]
+    for u0 in starts:
+        best = [u0, float("-inf")]
+
+        def f(u: np.ndarray, best: list = best) -> float:
+            if A is not None:  # evaluate on the hyperplane exactly (COBYQA is only ~feasible)
+                u = u + (b - float(A @ u)) / float(A @ A) * A
+            v = search.value(u)
+            if np.all(u >= lo - 1e-9) and np.all(u <= hi + 1e-9) and v > best[1]:
+                best[0], best[1] = np.array(u, float), v
+            return -v if np.isfinite(v) else 1e6
+
+        f(u0)
+        minimize(
+            f,
+            u0,
+            method="COBYQA",
+            bounds=Bounds(lo, hi),
+            constraints=cons,
+            options={"maxfev": max_evals, "initial_tr_radius": 0.3, "final_tr_radius": 1e-4},
+        )
+        out.append((best[0], best[1]))
+    return out
+
+
+def _exact(problem: ExactProblem, gains: Gains, digits: int) -> ExactProblem:
+    """``gains`` rounded to ``digits`` significant digits, with ``problem``'s H, form, Q."""
+    r = lambda a: [[_sig(float(x), digits) for x in row] for row in a]  # noqa: E731
+    return ExactProblem(
+        problem.H, r(gains.K1), r(gains.K2), r(gains.beta), problem.form, problem.lyapunov
+    )
+
+
+def synthesize(
+    problem: ExactProblem,
+    family: str = "per-joint",
+    box: float = 4.0,
+    theta_bounds: tuple[float, float] = (0.05, 0.95),
+    starts: int = 4,
+    seed: int = 0,
+    max_evals: int = 150,
+    digits: int = 4,
+    decimals: int = 8,
+) -> SynthesisResult:
+    """Gains of law (3) maximising the certified joint margin at the reference's scale.
+
+    See the module docstring for the margin, the normalisation and the method.
+
+    Parameters
+    ----------
+    problem : ExactProblem
+        The reference: exact ``H``, gains (e.g. the paper's), Φ form and Lyapunov form.
+    family : {"scalar", "per-joint"}
+    box : float
+        ``K1 + K2`` and ``β`` stay within ``[ref / box, ref · box]`` per joint (> 1).
+    theta_bounds : (float, float)
+        Bounds of the split ``θ_j = K1_j / (K1 + K2)_j`` (``"per-joint"``), in (0, 1).
+    starts : int
+        Number of trust-region runs: from the reference, then seeded random points.
+    seed : int
+        Seed of the random starts (``np.random.default_rng``).
+    max_evals : int
+        Inner margin solves per run.
+    digits : int
+        Significant digits of the reported (exact, rational) gains.
+    decimals : int
+        Rounding of P before the exact proof.
+
+    Returns
+    -------
+    SynthesisResult
+    """
+    t0 = time.perf_counter()
+    if not isinstance(problem, ExactProblem):
+        raise ValueError(f"problem must be an ExactProblem, got {type(problem).__name__}")
+    if family not in FAMILIES:
+        raise ValueError(f"family must be one of {FAMILIES}, got {family!r}")
+    if not (np.isfinite(box) and box > 1):
+        raise ValueError(f"box must be a finite factor > 1, got {box!r}")
+    lo_t, hi_t = theta_bounds
+    if not 0 < lo_t < hi_t < 1:
+        raise ValueError(f"theta_bounds must satisfy 0 < lo < hi < 1, got {theta_bounds!r}")
+    for name, v in (("starts", starts), ("max_evals", max_evals), ("digits", digits)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    N, n = problem.N, problem.n
+    H = problem.H_float()
+    fam = GainFamily(family, N, n)
+    ref_gains = problem.gains()
+    sigma = controller_scale(ref_gains)
+    search = _Search(fam, H, problem.form, problem.lyapunov)
+    ref_margin = margin(H, ref_gains, problem.form, problem.lyapunov)[0]
+    ref_cert, _ = certified_margin(problem, decimals)
+    rng = np.random.default_rng(seed)
+    L = math.log(box)
+    S_ref = _per_joint_mean(problem.K1) + _per_joint_mean(problem.K2)
+    b_ref = _per_joint_mean(problem.beta)
+    theta_ref = np.clip(_per_joint_mean(problem.K1) / S_ref, lo_t, hi_t)
+    split_problem = split_margin = split_cert = None
+    if family == "scalar":
+        c = fam.coordinates(ref_gains)
+        u_ref = np.log(c)
+        lo, hi = u_ref - L, u_ref + L
+        # σ = sqrt(2k β): log k + log β fixed
+        A = np.array([1.0, 1.0])
+    else:
+        u_ref = np.concatenate([np.log(S_ref), np.log(b_ref), theta_ref])
+        lo = np.concatenate([u_ref[: 2 * n] - L, np.full(n, lo_t)])
+        hi = np.concatenate([u_ref[: 2 * n] + L, np.full(n, hi_t)])
+        A = np.concatenate([np.ones(2 * n), np.zeros(n)])
+        # the reference controller's best split: only θ moves
+        fixed = u_ref.copy()
+        lo_s, hi_s = fixed.copy(), fixed.copy()
+        lo_s[2 * n :], hi_s[2 * n :] = lo_t, hi_t
+        split = _optimise(search, [fixed], lo_s, hi_s, None, None, max_evals)
+        u_split, split_margin = max(split, key=lambda r: r[1])
+        split_problem = _exact(problem, search.gains(u_split), digits)
+        split_margin = margin(H, split_problem.gains(), problem.form, problem.lyapunov)[0]
+        split_cert, _ = certified_margin(split_problem, decimals)
+    b_eq = float(A @ u_ref)
+    start_points = [u_ref]
+    if family == "per-joint":
+        # the scalar family (θ = 1/2, equal joints) is a subset of the per-joint one: its
+        # optimum, embedded exactly (same σ), is a start, so per-joint >= scalar always
+        sc = _Search(GainFamily("scalar", N, n), H, problem.form, problem.lyapunov)
+        cs = GainFamily("scalar", N, n).coordinates(ref_gains)
+        us = np.log(cs)
+        runs_s = _optimise(
+            sc, [us], us - L, us + L, np.array([1.0, 1.0]), float(us.sum()), max_evals
+        )
+        search.evaluations += sc.evaluations
+        (lk, lb), _ = max(runs_s, key=lambda r: r[1])
+        emb = np.concatenate([np.full(n, lk + math.log(2)), np.full(n, lb), np.full(n, 0.5)])
+        if np.all(emb >= lo) and np.all(emb <= hi):
+            start_points.append(emb)
+    while len(start_points) < starts:
+        u = rng.uniform(lo, hi)
+        # move the log-scale coordinates onto the equal-σ hyperplane (A u = b_eq)
+        k = A > 0
+        u[k] += (b_eq - float(A @ u)) / k.sum()
+        start_points.append(np.clip(u, lo, hi))
+    runs = _optimise(search, start_points, lo, hi, A, b_eq, max_evals)
+    u_best, _ = max(runs, key=lambda r: r[1])
+    g = search.gains(u_best)
+    best = _exact(problem, g, digits)
+    best_margin = margin(H, best.gains(), problem.form, problem.lyapunov, rtol=1e-7)[0]
+    cert_m, out = certified_margin(best, decimals)
+    certificate = getattr(out, "certificate", None) if cert_m is not None else None
+    return SynthesisResult(
+        family=family,
+        normalisation=NORMALISATION,
+        scale=sigma,
+        box=float(box),
+        reference=problem,
+        reference_margin=ref_margin,
+        reference_certified=ref_cert,
+        split_problem=split_problem,
+        split_margin=split_margin,
+        split_certified=split_cert,
+        best=best,
+        best_margin=best_margin,
+        certified=cert_m,
+        certificate=certificate,
+        evaluations=search.evaluations,
+        starts=tuple((tuple(float(v) for v in u), float(m)) for u, m in runs),
+        seconds=time.perf_counter() - t0,
+    )
+
+
+# ----------------------------------------------------------- closed loop
+def compare_closed_loop(setup: Any, candidates: dict[str, Gains]) -> dict[str, Any]:
+    """Simulate law (3) with each candidate's gains on the same network, side by side.
+
+    The candidates are independent copies of ``setup``'s network stacked into one
+    block-diagonal network (:mod:`lagproof.robustness`), so the comparison costs about one
+    run.  Law (3) sees ``K1 + K2``, ``β`` and ``setup.law.K3`` (not in Φ, kept); sampled
+    data at ``setup.settings.sample_period``.  What a larger margin buys (or not) is read
+    off the returned :class:`~lagproof.robustness.ClosedLoopMetrics`: residual tracking
+    error, settling time, chattering index and peak torque.
+
+    Parameters
+    ----------
+    setup : lagproof.robustness.MonteCarloSetup
+        Network, leader, disturbance, initial state, law (3) settings and run settings.
+    candidates : dict of name -> Gains
+        ``(N, n)`` gains per candidate (e.g. ``{"paper": ..., "synthesised": ...}``).
+
+    Returns
+    -------
+    dict of name -> ClosedLoopMetrics or str
+        A string (``"diverged at t = ..."``) for a candidate whose run blew up.
+    """
+    import scipy.sparse
+
+    from lagproof.controllers import Eq3Gains, Eq3Law, GraphArrays
+    from lagproof.models import planar_arm
+    from lagproof.robustness import (
+        ImperfectController,
+        ReplicaDisturbance,
+        closed_loop_metrics,
+    )
+    from lagproof.simulate import InitialState, Network, SimulationDiverged, simulate
+
+    if not candidates:
+        raise ValueError("candidates is empty")
+    N, n = setup.N, setup.n
+    for name, g in candidates.items():
+        if not isinstance(g, Gains) or g.N != N or g.n != n:
+            raise ValueError(f"candidate {name!r} must be Gains of shape N x n = {N} x {n}")
+    st, law = setup.settings, setup.law
+    names = list(candidates)
+    out: dict[str, Any] = {}
+    while names:
+        R = len(names)
+        A = scipy.sparse.block_diag([setup.graph.adjacency] * R, format="csr").toarray()
+        graph = GraphArrays(A, np.tile(setup.graph.pinning, R))
+        dist = None
+        if setup.disturbance is not None:
+            parts = setup.disturbance.arrays(N)
+            dist = ReplicaDisturbance(*(np.tile(p, (R, 1)) for p in parts))
+        net = Network(planar_arm(n).numeric(list(setup.params) * R), graph, dist)
+        stack = lambda key: np.vstack([getattr(candidates[k], key) for k in names])  # noqa: E731
+        K3 = np.asarray(law.K3, float)
+        inner = Eq3Law(
+            Eq3Gains(
+                K1=stack("K1"),
+                K2=stack("K2"),
+                K3=np.tile(K3, (R, 1)) if K3.ndim == 2 else K3,
+                beta=stack("beta"),
+                gamma=float(law.gamma),
+                coupling=law.coupling,
+            )
+        )
+        M = R * N
+        z = np.zeros(M)
+        ctrl = ImperfectController(
+            inner, None, z, z, z.astype(int), np.ones(M, int), np.zeros(M, np.uint64), graph
+        )
+        init = InitialState.stack([setup.initial] * R)
+        try:
+            res = simulate(
+                net,
+                ctrl,
+                setup.leader,
+                init,
+                st.horizon,
+                mode="sampled",
+                sample_period=st.sample_period,
+                substeps=st.substeps,
+                record_every=st.record_every,
+                fine_window=st.fine_window,
+                state_bound=st.state_bound,
+            )
+        except SimulationDiverged as exc:
+            bad = names[exc.agent // N]
+            out[bad] = f"diverged at t = {exc.t:.6g} s"
+            names.remove(bad)
+            continue
+        for k, name in enumerate(names):
+            sl = slice(k * N, (k + 1) * N)
+            out[name] = closed_loop_metrics(
+                res.t,
+                res.position_error[:, sl],
+                res.velocity_error[:, sl],
+                res.t_fine,
+                res.tau_fine[:, sl],
+                float(ctrl.peak[sl].max()),
+                st.settle_q,
+                st.residual_fraction,
+                st.f_cut,
+            )
+        break
+    return {k: out[k] for k in candidates}
