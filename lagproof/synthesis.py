@@ -672,7 +672,15 @@ def synthesize(
         lo_s[2 * n :], hi_s[2 * n :] = lo_t, hi_t
         split = _optimise(search, [fixed], lo_s, hi_s, None, None, max_evals)
         u_split, split_margin = max(split, key=lambda r: r[1])
-        split_problem = _exact(problem, search.gains(u_split), digits)
+        rounded = _exact(problem, search.gains(u_split), digits)
+        # K2 = (K1 + K2) - K1 exactly: the same controller as the reference, only the split moves
+        K2 = [
+            [a + b - c for a, b, c in zip(r1, r2, r3, strict=True)]
+            for r1, r2, r3 in zip(problem.K1, problem.K2, rounded.K1, strict=True)
+        ]
+        split_problem = ExactProblem(
+            problem.H, rounded.K1, K2, problem.beta, problem.form, problem.lyapunov
+        )
         split_margin = margin(H, split_problem.gains(), problem.form, problem.lyapunov)[0]
         split_cert, _ = certified_margin(split_problem, decimals)
     b_eq = float(A @ u_ref)
