@@ -44,6 +44,8 @@ from lagproof.properties import (
     check_property2,
     check_property3,
 )
+from lagproof.robustness import MonteCarloResult, PerturbationRanges, monte_carlo
+from lagproof.scenario import load_simulation_scenario
 from lagproof.simulate import (
     InitialState,
     Network,
@@ -53,6 +55,7 @@ from lagproof.simulate import (
     simulate,
 )
 from lagproof.symbolic import compare_matrices, trig_is_zero
+from lagproof.synthesis import GainFamily, SynthesisResult, margin_map, synthesize
 
 __version__ = "0.1.0"
 
@@ -68,13 +71,16 @@ __all__ = [
     "Eq14Law",
     "FeasibilityResult",
     "FunctionLeader",
+    "GainFamily",
     "Gains",
     "GraphReport",
     "InitialState",
     "LMIResult",
     "LeaderGraph",
+    "MonteCarloResult",
     "Network",
     "NumericArm",
+    "PerturbationRanges",
     "PlanarArm",
     "PropertyResult",
     "Regressor",
@@ -82,6 +88,7 @@ __all__ = [
     "SimulationResult",
     "SinusoidDisturbance",
     "SinusoidLeader",
+    "SynthesisResult",
     "ThresholdResult",
     "__version__",
     "alternative_coriolis",
@@ -94,8 +101,11 @@ __all__ = [
     "check_property2",
     "check_property3",
     "compare_matrices",
+    "load_simulation_scenario",
+    "margin_map",
     "maximise_margin",
     "minimise_threshold",
+    "monte_carlo",
     "phi",
     "phi_blocks",
     "planar_arm",
@@ -104,6 +114,7 @@ __all__ = [
     "residual_error",
     "settling_time",
     "simulate",
+    "synthesize",
     "theorem2_threshold",
     "trig_is_zero",
 ]

@@ -37,11 +37,15 @@ def register(sub: Any) -> None:
         "exit status: 0 done / proven, 1 not proven (synthesize) or some task failed (sweep), "
         "2 bad input, 3 internal error"
     )
-    s = sub.add_parser("synthesize", help="gains maximising the certified margin", description=codes)
+    s = sub.add_parser(
+        "synthesize", help="gains maximising the certified margin", description=codes
+    )
     s.add_argument("scenario", help="scenario TOML file (the certify format)")
     s.add_argument("--family", choices=("scalar", "per-joint"), default="per-joint")
     s.add_argument("--out", help="result JSON (default: SCENARIO.synthesis.json)")
-    s.add_argument("--box", type=float, default=4.0, help="factor bounding gains around the scenario's")
+    s.add_argument(
+        "--box", type=float, default=4.0, help="factor bounding gains around the scenario's"
+    )
     s.add_argument("--starts", type=int, default=4, help="trust-region runs (multi-start)")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument(
@@ -98,7 +102,9 @@ def _synthesize(args: argparse.Namespace) -> int:
 
     sc = _load(args.scenario)
     if sc.problem is None:
-        raise _BadInput(f"{Path(args.scenario).name}: missing section [gains] (nothing to synthesize)")
+        raise _BadInput(
+            f"{Path(args.scenario).name}: missing section [gains] (nothing to synthesize)"
+        )
     if not (args.box > 1):
         raise _BadInput(f"--box must be > 1, got {args.box}")
     if args.starts < 1:
@@ -165,7 +171,9 @@ def _montecarlo(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise _BadInput(str(exc)) from exc
     eq = setup.law.equation
-    print(f"scenario {sc.name}: N = {sc.N}, law ({eq}), {args.replicas} replicas, {args.horizon:g} s")
+    print(
+        f"scenario {sc.name}: N = {sc.N}, law ({eq}), {args.replicas} replicas, {args.horizon:g} s"
+    )
     with tqdm(total=args.replicas, desc="replicas", unit="rep", file=sys.stderr) as bar:
         try:
             res = monte_carlo(
@@ -182,7 +190,8 @@ def _montecarlo(args: argparse.Namespace) -> int:
     paths = write_montecarlo(res, args.out)
     c = res.summary["laws"][eq]["counts"]
     print(
-        f"law ({eq}): " + ", ".join(f"{k} {v}" for k, v in c.items())
+        f"law ({eq}): "
+        + ", ".join(f"{k} {v}" for k, v in c.items())
         + f"; wall {res.summary['wall_seconds']:g} s, CPU {res.summary['cpu_seconds']:g} s"
     )
     for p in paths:

@@ -933,7 +933,7 @@ def _run_chunk(
     built: tuple | None = None
 
     def rows_of(idx: list[int]) -> np.ndarray:
-        return np.concatenate([np.arange(i * N, (i + 1) * N) for i in idx])
+        return np.concatenate([np.arange(i * N, (i + 1) * N) for i in idx] or [np.zeros(0, int)])
 
     def build(idx: list[int]) -> tuple[Network, ImperfectController, np.ndarray]:
         ds = [draws[i] for i in idx]

@@ -1,0 +1,347 @@
+"""Tests for lagproof.robustness and the extended scenario format (lagproof.scenario)."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from lagproof.__main__ import main
+from lagproof.controllers import GraphArrays
+from lagproof.graphs import LeaderGraph
+from lagproof.leaders import LeaderSignals
+from lagproof.models import planar_arm
+from lagproof.robustness import (
+    ImperfectController,
+    PerturbationRanges,
+    ReplicaDisturbance,
+    RunSettings,
+    _DelayedGraph,
+    _hash_normal,
+    _noise_keys,
+    closed_loop_metrics,
+    monte_carlo,
+    write_montecarlo,
+)
+from lagproof.scenario import load_simulation_scenario, scenario_from_dict
+from lagproof.simulate import FastPlant, Network, simulate
+from paper_repro import ROOT
+from paper_repro.examples import example1, example2
+
+SCEN = ROOT / "scenarios"
+SHORT = RunSettings(horizon=1.0, record_every=10, fine_window=0.5, segment=0.4)
+
+
+def _same(a: dict, b: dict, rel: float = 1e-9) -> bool:
+    """Rows equal up to floating-point rounding (stacked and single runs may sum in
+    another order: dense coupling products over more agents)."""
+    for k in a:
+        x, y = a[k], b[k]
+        if isinstance(x, float) and math.isnan(x):
+            if not (isinstance(y, float) and math.isnan(y)):
+                return False
+        elif isinstance(x, float) and k != "t_fail":
+            if x != pytest.approx(y, rel=rel, abs=1e-12):
+                return False
+        elif x != y and k != "message":
+            return False
+    return set(a) == set(b)
+
+
+@pytest.fixture(scope="module")
+def ex1():
+    return load_simulation_scenario(SCEN / "example1.toml")
+
+
+@pytest.mark.parametrize(
+    ("path", "build"), [("example1.toml", example1), ("example2.toml", example2)]
+)
+def test_scenarios_match_paper_data(path, build):
+    """scenarios/example{1,2}.toml describe the same networks as paper_repro.examples."""
+    sc = load_simulation_scenario(SCEN / path)
+    s = sc.setup()
+    ex = build()
+    phys = lambda ps: np.array([list(p.as_dict().values()) for p in ps])  # noqa: E731
+    assert np.allclose(phys(s.params), phys(ex.network.plant.params), rtol=1e-14)
+    t = np.linspace(0, 20, 11)
+    a, b = s.leader.signals(t), ex.leader.signals(t)
+    assert np.allclose(a.q0, b.q0) and np.allclose(a.dq0, b.dq0) and np.allclose(a.ddq0, b.ddq0)
+    assert np.array_equal(s.graph.H, ex.network.graph.H)
+    assert np.array_equal(s.initial.q, ex.initial.q) and np.array_equal(s.initial.dq, ex.initial.dq)
+    assert np.array_equal(s.initial.est, ex.initial.est)
+    if ex.network.disturbance is None:
+        assert s.disturbance is None
+    else:
+        d = ReplicaDisturbance(*s.disturbance.arrays(4))
+        for tt in (0.0, 1.3, 7.7):
+            assert np.allclose(d(tt), ex.network.disturbance(tt), rtol=1e-14, atol=1e-15)
+    g = ex.law.gains
+    if s.law.equation == "14":
+        assert (s.law.c1, s.law.Gamma) == (g.c1, float(g.Gamma))
+    else:
+        for k in ("K1", "K2", "beta", "K3"):
+            assert np.allclose(getattr(s.law, k), np.broadcast_to(getattr(g, k), (4, 2)))
+        assert s.law.gamma == g.gamma
+
+
+def test_unperturbed_replica_is_the_nominal_run(ex1):
+    setup = ex1.setup("3", SHORT)
+    res = monte_carlo(setup, PerturbationRanges(), 1, seed=0)
+    row = res.rows[0]
+    s = example1()
+    r = simulate(
+        Network(planar_arm(2).numeric(list(setup.params)), setup.graph, s.network.disturbance),
+        s.law,
+        s.leader,
+        s.initial,
+        1.0,
+        mode="sampled",
+        record_every=1,
+        fine_window=0.5,
+    )
+    sub = slice(None, None, 10)
+    m = closed_loop_metrics(
+        r.t[sub],
+        r.position_error[sub],
+        r.velocity_error[sub],
+        r.t_fine,
+        r.tau_fine,
+        np.abs(r.tau).max(),
+        settle_q=SHORT.settle_q,
+    )
+    for k, v in m.__dict__.items():
+        assert row[k] == pytest.approx(v, rel=1e-9), k
+    assert row["status"] in ("ok", "not_settled")
+    assert res.summary["laws"]["3"]["counts"][row["status"]] == 1
+
+
+def test_replicas_do_not_depend_on_chunking(ex1):
+    """A replica's outcome is a function of (seed, replica): chunks of 3 == one at a time."""
+    setup = ex1.setup("3", SHORT)
+    pr = replace(ex1.perturbations, delay=(0, 3))
+    a = monte_carlo(setup, pr, 3, seed=5, chunk_size=3).rows
+    b = monte_carlo(setup, pr, 3, seed=5, chunk_size=1).rows
+    assert all(_same(x, y) for x, y in zip(a, b, strict=True))
+    c = monte_carlo(setup, pr, 3, seed=6, chunk_size=3).rows
+    assert not _same(a[0], c[0])
+    # the draws use the ranges: every drawn quantity lies in its range
+    for r in a:
+        assert 1 <= r["hold"] <= 5 and 0 <= r["delay"] <= 3
+        assert 1.0 <= r["disturbance_scale"] <= 3.0 and 0.5 <= r["disturbance_freq"] <= 2.0
+        assert r["plant_error_max"] <= 0.1 and r["model_error_max"] <= 0.1
+        assert r["sample_period"] == pytest.approx(r["hold"] * 1e-3)
+
+
+def test_failures_are_counted_not_dropped(ex1):
+    """Replicas that blow up are rows with their time; the others are unaffected."""
+    setup = ex1.setup("3", replace(SHORT, state_bound=3.0))
+    pr = PerturbationRanges(initial_dq=3.0)
+    res = monte_carlo(setup, pr, 4, seed=2, chunk_size=4)
+    st = [r["status"] for r in res.rows]
+    assert "diverged" in st and len(st) == 4
+    assert any(s != "diverged" for s in st)
+    counts = res.summary["laws"]["3"]["counts"]
+    assert sum(counts.values()) == 4 and counts["diverged"] == st.count("diverged")
+    for r in res.rows:
+        if r["status"] == "diverged":
+            assert 0 <= r["t_fail"] <= 1.0 and "diverged" in r["message"]
+            assert math.isnan(r["residual_q"])
+    alone = monte_carlo(setup, pr, 4, seed=2, chunk_size=1).rows
+    assert all(_same(x, y) for x, y in zip(res.rows, alone, strict=True))
+
+
+def test_delayed_coupling():
+    """e_i = Σ_j a_ij (x_i(t) − x_j(t − d_i)) + b_i (x_i(t) − x0(t − d_i)), history held."""
+    g = GraphArrays.from_leader_graph(LeaderGraph.from_edges(3, [(0, 1), (1, 2), (2, 3), (1, 3)]))
+    d = np.array([0, 2, 1])
+    dg = _DelayedGraph(g, d)
+    xs = [np.arange(6.0).reshape(3, 2) * (k + 1) for k in range(5)]
+    x0s = [np.array([0.5, -0.5]) * (k + 2) for k in range(5)]
+    A, b = g.adjacency, g.pinning
+    for k in range(5):
+        dg.begin(k)
+        e = dg.consensus_error(xs[k], x0s[k])
+        for i in range(3):
+            kd = max(k - d[i], 0)
+            want = (A[i].sum() + b[i]) * xs[k][i] - A[i] @ xs[kd] - b[i] * x0s[kd]
+            assert np.allclose(e[i], want)
+    # zero delay is the graph's own coupling
+    dz = _DelayedGraph(g, np.zeros(3, int))
+    dz.begin(0)
+    assert np.allclose(dz.consensus_error(xs[1], x0s[1]), g.consensus_error(xs[1], x0s[1]))
+
+
+def test_hash_noise():
+    keys = _noise_keys(7, np.arange(50), 4)
+    z = np.concatenate([_hash_normal(keys, k, 2) for k in range(200)])
+    assert abs(z.mean()) < 0.02 and abs(z.std() - 1) < 0.02
+    assert np.array_equal(_hash_normal(keys, 3, 2), _hash_normal(keys, 3, 2))
+    # a replica's noise does not depend on the other replicas in its chunk
+    part = _noise_keys(7, np.array([10, 11]), 4)
+    assert np.array_equal(_hash_normal(part, 9, 2), _hash_normal(keys[40:48], 9, 2))
+
+
+def test_imperfect_controller_passes_through(ex1):
+    """No noise, no delay, the plant as model: exactly the inner law."""
+    s = example1()
+    net = s.network
+    N = net.N
+    z = np.zeros(N)
+    ctrl = ImperfectController(
+        s.law,
+        FastPlant(net.plant),
+        z,
+        z,
+        z.astype(int),
+        np.ones(N, int),
+        _noise_keys(0, [0], N),
+        net.graph,
+    )
+    rng = np.random.default_rng(1)
+    q, dq = rng.normal(size=(N, 2)), rng.normal(size=(N, 2))
+    est = rng.normal(size=(N, 2))
+    lead = LeaderSignals(*(rng.normal(size=2) for _ in range(3)))
+    terms = net.fast.terms(q, dq)
+    a = ctrl.evaluate(0.0, q, dq, est, lead, net.graph, terms, net.fast)
+    b = s.law.evaluate(0.0, q, dq, est, lead, net.graph, terms, net.fast)
+    assert np.allclose(a[0], b[0], rtol=1e-13) and np.allclose(a[1], b[1])
+    assert np.allclose(ctrl.peak, np.abs(a[0]).max(axis=1))
+
+
+def test_model_error_changes_law3_only(ex1):
+    setup = ex1.setup("3", SHORT)
+    base = monte_carlo(setup, PerturbationRanges(), 1).rows[0]
+    mod = monte_carlo(setup, PerturbationRanges(model=0.3), 1).rows[0]
+    assert mod["model_error_max"] > 0 and mod["residual_q"] != base["residual_q"]
+
+
+def test_law14_montecarlo_example2():
+    sc = load_simulation_scenario(SCEN / "example2.toml")
+    setup = sc.setup(None, replace(SHORT, settle_q=0.1))
+    res = monte_carlo(setup, sc.perturbations, 2, seed=1)
+    assert [r["law"] for r in res.rows] == ["14", "14"]
+    assert all(r["status"] in ("ok", "not_settled", "diverged") for r in res.rows)
+    # law (3) on example2 has no gains
+    with pytest.raises(ValueError, match=r"\[gains\]\.K1"):
+        sc.setup("3")
+
+
+def test_write_montecarlo(ex1, tmp_path):
+    import pyarrow.parquet as pq
+
+    res = monte_carlo(ex1.setup("3", SHORT), ex1.perturbations, 2, seed=3)
+    pq_path, js = write_montecarlo(res, tmp_path / "mc")
+    t = pq.read_table(pq_path)
+    assert t.num_rows == 2 and "residual_q" in t.column_names and "status" in t.column_names
+    s = json.loads(js.read_text())
+    assert s["replicas"] == 2 and sum(s["laws"]["3"]["counts"].values()) == 2
+    assert s["laws"]["3"]["distributions"]["peak_torque"]["n"] >= 0
+
+
+def test_perturbation_ranges_validation():
+    with pytest.raises(ValueError, match="hold"):
+        PerturbationRanges(hold=(0, 2))
+    with pytest.raises(ValueError, match="disturbance_scale"):
+        PerturbationRanges(disturbance_scale=(3, 1))
+    with pytest.raises(ValueError, match="plant"):
+        PerturbationRanges(plant=1.5)
+    with pytest.raises(ValueError, match="delay"):
+        PerturbationRanges(delay=(0, 1.5))
+    with pytest.raises(ValueError, match="unknown key"):
+        PerturbationRanges.from_dict({"noise": 1})
+
+
+BASE = (SCEN / "example1.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ("\n[leader2]\nx = 1\n", "leader2"),
+        ("", None),
+    ],
+)
+def test_unknown_sections_rejected_by_certify(tmp_path, capsys, extra, message):
+    p = tmp_path / "s.toml"
+    p.write_text(BASE + extra)
+    rc = main(["certify", str(p), "--out", str(tmp_path / "c.json")])
+    if message is None:
+        assert rc == 0
+    else:
+        assert rc == 2 and message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("amp = [0.21, 0.26]", "amp = [0.21, 0.26]\nwobble = 1", "[leader]"),
+        ("initial_q = 0.2 ", "initial_qq = 0.2 ", "initial_qq"),
+        (
+            'kind = ["sin", "cos"]\n\n[initial]',
+            'kind = ["sin", "tan"]\n\n[initial]',
+            "[disturbance].kind",
+        ),
+        ("hold = [1, 5]", "hold = [1, 2.5]", "hold"),
+        ('equation = "3"', 'equation = "7"', "[law].equation"),
+        ("record_every = 50", "record_every = 0", "[simulation].record_every"),
+        ("m = { base = [1.2, 1.4]", "m = { base = [1.2, 1.4, 3.0]", "[arms].m.base"),
+    ],
+)
+def test_bad_simulation_sections_name_the_key(tmp_path, capsys, old, new, message):
+    assert old in BASE
+    p = tmp_path / "s.toml"
+    p.write_text(BASE.replace(old, new, 1))
+    # certify checks the simulation sections too (every key), and so does montecarlo
+    assert main(["certify", str(p), "--out", str(tmp_path / "c.json")]) == 2
+    assert message in capsys.readouterr().err
+    args = [
+        "montecarlo",
+        str(p),
+        "--replicas",
+        "1",
+        "--horizon",
+        "0.1",
+        "--out",
+        str(tmp_path / "o"),
+    ]
+    assert main(args) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_scenario_from_dict_without_gains():
+    sc = scenario_from_dict(
+        {
+            "graph": {"N": 2, "edges": [[0, 1], [1, 2]]},
+            "arms": {"m": [1.0, 1.0], "l": [1.0, 1.0]},
+            "leader": {"amp": [0.1, 0.1], "freq": [1.0, 1.0]},
+            "initial": {"q": [[0, 0], [0, 0]], "dq": [[0, 0], [0, 0]]},
+            "law": {"equation": "14", "c1": 1.0, "Gamma": 2.0},
+        }
+    )
+    assert sc.n == 2 and sc.gains is None
+    s = sc.setup()
+    assert s.initial.est.shape == (2, 5)
+    with pytest.raises(ValueError, match="no spanning tree"):
+        scenario_from_dict({"graph": {"N": 2, "edges": [[1, 2]]}, "arms": {"m": [1.0], "l": [1.0]}})
+
+
+def test_cli_montecarlo(ex1, tmp_path, capsys):
+    import pyarrow.parquet as pq
+
+    out = tmp_path / "mc"
+    args = ["montecarlo", str(SCEN / "example1.toml"), "--replicas", "3", "--horizon", "0.5"]
+    assert main([*args, "--seed", "4", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "law (3)" in text
+    t = pq.read_table(out / "replicas.parquet").to_pylist()
+    assert [r["replica"] for r in t] == [0, 1, 2]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["settings"]["horizon"] == 0.5 and s["seed"] == 4
+    # law (14) needs c1, Gamma: bad input naming the key
+    assert main([*args, "--law", "14", "--out", str(tmp_path / "x")]) == 2
+    assert "[law].c1" in capsys.readouterr().err
+    # the horizon must be whole sample periods
+    assert main([*args[:-1], "0.0005", "--out", str(tmp_path / "y")]) == 2
