@@ -360,7 +360,17 @@ class ReplicaDisturbance:
             raise ValueError(f"gain, freq, phase must share one (M, n) shape, got {shapes}")
 
     def __call__(self, t: float) -> np.ndarray:
-        return self.gain * np.sin(self.freq * t + self.phase)
+        # the last two values are cached: RK4 evaluates t + h/2 twice, and each sample's
+        # first stage is the previous sample's last (2 evaluations per step instead of 4)
+        cache = self.__dict__.setdefault("_cache", {})
+        v = cache.get(t)
+        if v is None:
+            v = self.gain * np.sin(self.freq * t + self.phase)
+            v.setflags(write=False)
+            if len(cache) >= 2:
+                cache.pop(next(iter(cache)))
+            cache[t] = v
+        return v
 
     def select(self, rows: np.ndarray) -> ReplicaDisturbance:
         """The disturbance of some agents (rows)."""
@@ -581,34 +591,39 @@ class MonteCarloSetup:
 
 
 # ----------------------------------------------------------- the controller
-_M1, _M2 = np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
-_GOLD = np.uint64(0x9E3779B97F4A7C15)
+#: Samples of measurement noise generated at once per replica (memory: block · agents · 2n).
+NOISE_BLOCK = 500
 
 
-def _mix(z: np.ndarray) -> np.ndarray:
-    """splitmix64 finaliser on a uint64 array (wrapping arithmetic)."""
-    z = (z ^ (z >> np.uint64(30))) * _M1
-    z = (z ^ (z >> np.uint64(27))) * _M2
-    return z ^ (z >> np.uint64(31))
+class _BlockNoise:
+    """Standard normals for (replica, agent, sample), a function of ``(seed, r, k)`` only.
 
+    Block ``b = k // block`` of replica ``r`` is ``default_rng([seed, r, b])``'s
+    ``standard_normal((block, N, m))``: cheap (one generator call per replica and block,
+    not per sample) and independent of which other replicas share the chunk.
+    """
 
-def _noise_keys(seed: int, replicas: np.ndarray, N: int) -> np.ndarray:
-    """One uint64 key per agent row, a function of (seed, replica, agent) only."""
-    r = np.repeat(np.asarray(replicas, dtype=np.uint64), N)
-    a = np.tile(np.arange(N, dtype=np.uint64), len(replicas))
-    s = _mix(np.array([seed & 0xFFFFFFFFFFFFFFFF], dtype=np.uint64))
-    with np.errstate(over="ignore"):
-        return _mix(_mix(s ^ (r * _GOLD)) + a * _GOLD + np.uint64(1))
+    def __init__(
+        self, seed: int, replicas: Sequence[int], N: int, m: int, block: int = NOISE_BLOCK
+    ):
+        self.seed, self.replicas, self.N, self.m, self.block = seed, list(replicas), N, m, block
+        self.b: int | None = None
+        self.buf: np.ndarray | None = None
 
-
-def _hash_normal(keys: np.ndarray, k: int, m: int) -> np.ndarray:
-    """Standard normals (rows, m) for sample ``k``: Box-Muller on hashed counters."""
-    c = np.arange(2 * m, dtype=np.uint64) + np.uint64(2 * m) * np.uint64(k)
-    with np.errstate(over="ignore"):
-        z = _mix(keys[:, None] + (c[None, :] + np.uint64(1)) * _GOLD)
-    u = ((z >> np.uint64(11)).astype(np.float64) + 0.5) * 2.0**-53  # in (0, 1)
-    u1, u2 = u[:, :m], u[:, m:]
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * np.pi * u2)
+    def __call__(self, k: int) -> np.ndarray:
+        b = k // self.block
+        if b != self.b:
+            self.buf = np.concatenate(
+                [
+                    np.random.default_rng([self.seed, r, b]).standard_normal(
+                        (self.block, self.N, self.m)
+                    )
+                    for r in self.replicas
+                ],
+                axis=1,
+            )
+            self.b = b
+        return self.buf[k % self.block]
 
 
 class _DelayedGraph:
@@ -695,8 +710,8 @@ class ImperfectController(ControlLaw):
         Delay per agent in base samples.
     hold : (M,) int array
         Sampling period per agent in base samples (for the peak torque).
-    keys : (M,) uint64 array
-        Noise keys per agent (:func:`_noise_keys`).
+    noise : _BlockNoise or None
+        Source of the standard normals (``None``: no noise).
     graph : GraphArrays
         The stacked graph (for the delayed coupling).
     """
@@ -711,7 +726,7 @@ class ImperfectController(ControlLaw):
         noise_dq: np.ndarray,
         delay: np.ndarray,
         hold: np.ndarray,
-        keys: np.ndarray,
+        noise: _BlockNoise | None,
         graph: GraphArrays,
     ):
         self.inner, self.model = inner, model
@@ -719,9 +734,12 @@ class ImperfectController(ControlLaw):
         self.estimate_name = inner.estimate_name
         self.noise_q = np.asarray(noise_q, float)[:, None]
         self.noise_dq = np.asarray(noise_dq, float)[:, None]
-        self.noisy = bool(np.any(self.noise_q > 0) or np.any(self.noise_dq > 0))
+        self.noisy = noise is not None and bool(
+            np.any(self.noise_q > 0) or np.any(self.noise_dq > 0)
+        )
         self.hold = np.asarray(hold, dtype=int)
-        self.keys = keys
+        self.every_sample = bool(np.all(self.hold == 1))
+        self.noise = noise
         self.delayed = _DelayedGraph(graph, delay) if np.any(np.asarray(delay) > 0) else None
         self.k = 0
         self.cache: tuple | None = None
@@ -748,7 +766,7 @@ class ImperfectController(ControlLaw):
             return c[3], c[4]
         k = self.k
         if self.noisy:
-            z = _hash_normal(self.keys, k, 2 * q.shape[1])
+            z = self.noise(k)
             n = q.shape[1]
             qm = q + self.noise_q * z[:, :n]
             dqm = dq + self.noise_dq * z[:, n:]
@@ -762,8 +780,11 @@ class ImperfectController(ControlLaw):
             self.delayed.begin(k)
             g = self.delayed
         tau, dest = self.inner.evaluate(t, qm, dqm, est, leader, g, terms, model)
-        due = (k % self.hold) == 0
-        self.peak[due] = np.maximum(self.peak[due], np.abs(tau[due]).max(axis=1))
+        if self.every_sample:
+            np.maximum(self.peak, np.abs(tau).max(axis=1), out=self.peak)
+        else:  # only the agents sampling now apply the new torque
+            due = (k % self.hold) == 0
+            self.peak[due] = np.maximum(self.peak[due], np.abs(tau[due]).max(axis=1))
         self.cache = (t, q.copy(), dq.copy(), tau, dest)
         self.k = k + 1
         return tau, dest
@@ -920,8 +941,6 @@ def _run_chunk(
     law_spec = setup.law.with_equation(equation)
     est_kind = "d" if equation == "14" else "n"
     est_nom = setup.est0(equation)
-    ids = np.array([dr.replica for dr in draws])
-    keys_all = _noise_keys(seed, ids, N)
     h = st.sample_period
     alive = list(range(len(draws)))
     fails: dict[int, tuple[str, float, str]] = {}
@@ -961,7 +980,7 @@ def _run_chunk(
             rep([d.noise_dq for d in ds]),
             rep([d.delay for d in ds]).astype(int),
             hold,
-            keys_all[rows_of(idx)],
+            _BlockNoise(seed, [d.replica for d in ds], N, 2 * n),
             graph,
         )
         return net, ctrl, hold
@@ -1009,7 +1028,16 @@ def _run_chunk(
                 if progress is not None:
                     progress(1)
                 continue
-            rec.append((list(alive), res))
+            rec.append(
+                (
+                    list(alive),
+                    res.t,
+                    res.position_error,
+                    res.velocity_error,
+                    res.t_fine,
+                    res.tau_fine,
+                )
+            )
             q, dq, est = res.q[-1], res.dq[-1], res.estimates[-1]
             ctrl_state = (ctrl.state(), np.arange(q.shape[0]))
             break
@@ -1033,17 +1061,18 @@ def _run_chunk(
             out.append(row)
             continue
         ts, eq, edq, tf, tauf = [], [], [], [], []
-        for idx, res in rec:
+        for idx, t_r, eq_r, edq_r, tf_r, tauf_r in rec:
             j = idx.index(i)
             sl = slice(j * N, (j + 1) * N)
-            first = 1 if ts and np.isclose(res.t[0], ts[-1][-1], rtol=0, atol=1e-9) else 0
-            ts.append(res.t[first:])
-            eq.append(res.position_error[first:, sl])
-            edq.append(res.velocity_error[first:, sl])
-            if res.t_fine is not None:
-                f0 = 1 if tf and np.isclose(res.t_fine[0], tf[-1][-1], rtol=0, atol=1e-9) else 0
-                tf.append(res.t_fine[f0:])
-                tauf.append(res.tau_fine[f0:, sl])
+            # a boundary on the record grid is recorded by both segments: keep it once
+            first = 1 if ts and np.isclose(t_r[0], ts[-1][-1], rtol=0, atol=1e-9) else 0
+            ts.append(t_r[first:])
+            eq.append(eq_r[first:, sl])
+            edq.append(edq_r[first:, sl])
+            if tf_r is not None:
+                f0 = 1 if tf and np.isclose(tf_r[0], tf[-1][-1], rtol=0, atol=1e-9) else 0
+                tf.append(tf_r[f0:])
+                tauf.append(tauf_r[f0:, sl])
         _, _, ctrl, _ = built
         j = built[0].index(i)
         m = closed_loop_metrics(

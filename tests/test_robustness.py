@@ -19,9 +19,8 @@ from lagproof.robustness import (
     PerturbationRanges,
     ReplicaDisturbance,
     RunSettings,
+    _BlockNoise,
     _DelayedGraph,
-    _hash_normal,
-    _noise_keys,
     closed_loop_metrics,
     monte_carlo,
     write_montecarlo,
@@ -174,14 +173,16 @@ def test_delayed_coupling():
     assert np.allclose(dz.consensus_error(xs[1], x0s[1]), g.consensus_error(xs[1], x0s[1]))
 
 
-def test_hash_noise():
-    keys = _noise_keys(7, np.arange(50), 4)
-    z = np.concatenate([_hash_normal(keys, k, 2) for k in range(200)])
+def test_block_noise():
+    src = _BlockNoise(7, range(50), 4, 2, block=64)
+    z = np.concatenate([src(k) for k in range(200)])
     assert abs(z.mean()) < 0.02 and abs(z.std() - 1) < 0.02
-    assert np.array_equal(_hash_normal(keys, 3, 2), _hash_normal(keys, 3, 2))
+    again = _BlockNoise(7, range(50), 4, 2, block=64)
+    assert np.array_equal(src(130), again(130)) and np.array_equal(src(3), again(3))
     # a replica's noise does not depend on the other replicas in its chunk
-    part = _noise_keys(7, np.array([10, 11]), 4)
-    assert np.array_equal(_hash_normal(part, 9, 2), _hash_normal(keys[40:48], 9, 2))
+    part = _BlockNoise(7, [10, 11], 4, 2, block=64)
+    assert np.array_equal(part(99), src(99)[40:48])
+    assert not np.array_equal(src(5), src(6))
 
 
 def test_imperfect_controller_passes_through(ex1):
@@ -197,7 +198,7 @@ def test_imperfect_controller_passes_through(ex1):
         z,
         z.astype(int),
         np.ones(N, int),
-        _noise_keys(0, [0], N),
+        None,
         net.graph,
     )
     rng = np.random.default_rng(1)
