@@ -52,6 +52,7 @@ import scipy.sparse
 from lagproof._atomic import atomic_write_text
 from lagproof.controllers import (
     ControlLaw,
+    Eq3FamilyLaw,
     Eq3Gains,
     Eq3Law,
     Eq12Law,
@@ -927,27 +928,57 @@ def _segments(settings: RunSettings, holds: Sequence[int]) -> list[tuple[int, in
     return list(itertools.pairwise(bounds))
 
 
+@dataclass(frozen=True, eq=False)
+class _Unit:
+    """One replica under one law variant: a block of N agents of a chunk."""
+
+    draw: _Draw
+    variant: str
+    law: LawSpec
+    group: str
+
+
+def _stacked_law(units: Sequence[_Unit], N: int) -> ControlLaw:
+    """One law for every unit: eqs. (3)/(12) as Eq3FamilyLaw (per-agent gains and power)."""
+    specs = [u.law for u in units]
+    if specs[0].equation == "14":
+        return specs[0].build(len(units))
+    rows = lambda key: np.concatenate(  # noqa: E731
+        [
+            np.broadcast_to(np.asarray(getattr(sp, key), float), (N, np.shape(sp.K1)[-1]))
+            for sp in specs
+        ]
+    )
+    gains = Eq3Gains(
+        K1=rows("K1"),
+        K2=rows("K2"),
+        K3=rows("K3"),
+        beta=rows("beta"),
+        gamma=float(specs[0].gamma),
+        coupling=specs[0].coupling,
+    )
+    power = np.repeat([2.0 if sp.equation == "3" else 0.0 for sp in specs], N)
+    return Eq3FamilyLaw(gains, power)
+
+
 def _run_chunk(
     setup: MonteCarloSetup,
-    equation: str,
-    draws: list[_Draw],
+    units: list[_Unit],
     seed: int,
     progress: Callable[[int], None] | None,
 ) -> list[dict]:
-    """Simulate one chunk of replicas together; one row per replica."""
+    """Simulate one chunk of units together (one block-diagonal network); one row per unit."""
     st = setup.settings
     N, n = setup.N, setup.n
     arm = planar_arm(n)
-    law_spec = setup.law.with_equation(equation)
-    est_kind = "d" if equation == "14" else "n"
-    est_nom = setup.est0(equation)
+    est_kind = "d" if units[0].law.equation == "14" else "n"
     h = st.sample_period
-    alive = list(range(len(draws)))
+    alive = list(range(len(units)))
     fails: dict[int, tuple[str, float, str]] = {}
-    q = np.concatenate([setup.initial.q + dr.q0 for dr in draws])
-    dq = np.concatenate([setup.initial.dq + dr.dq0 for dr in draws])
-    est = np.concatenate([est_nom + dr.est0[est_kind] for dr in draws])
-    rec: list[tuple[list[int], SimulationResult]] = []
+    q = np.concatenate([setup.initial.q + u.draw.q0 for u in units])
+    dq = np.concatenate([setup.initial.dq + u.draw.dq0 for u in units])
+    est = np.concatenate([setup.est0(u.law.equation) + u.draw.est0[est_kind] for u in units])
+    rec: list[tuple] = []
     ctrl_state = None
     built: tuple | None = None
 
@@ -955,7 +986,8 @@ def _run_chunk(
         return np.concatenate([np.arange(i * N, (i + 1) * N) for i in idx] or [np.zeros(0, int)])
 
     def build(idx: list[int]) -> tuple[Network, ImperfectController, np.ndarray]:
-        ds = [draws[i] for i in idx]
+        us = [units[i] for i in idx]
+        ds = [u.draw for u in us]
         R = len(ds)
         A = scipy.sparse.block_diag([setup.graph.adjacency] * R, format="csr").toarray()
         b = np.tile(setup.graph.pinning, R)
@@ -967,14 +999,14 @@ def _run_chunk(
         plant = arm.numeric([p for d in ds for p in d.plant])
         net = Network(plant, graph, dist)
         model = None
-        if equation in ("3", "12") and any(
+        if est_kind == "n" and any(
             m is not p for d in ds for m, p in zip(d.model, d.plant, strict=True)
         ):
             model = FastPlant(arm.numeric([p for d in ds for p in d.model]))
         rep = lambda v: np.repeat(np.asarray(v), N)  # noqa: E731
         hold = rep([d.hold for d in ds]).astype(int)
         ctrl = ImperfectController(
-            law_spec.build(R),
+            _stacked_law(us, N),
             model,
             rep([d.noise_q for d in ds]),
             rep([d.noise_dq for d in ds]),
@@ -985,7 +1017,7 @@ def _run_chunk(
         )
         return net, ctrl, hold
 
-    segs = _segments(st, [d.hold for d in draws])
+    segs = _segments(st, [u.draw.hold for u in units])
     K = segs[-1][1]
     k_fine = K - round(st.fine_window / h)
     for a, b in segs:
@@ -1041,23 +1073,21 @@ def _run_chunk(
             q, dq, est = res.q[-1], res.dq[-1], res.estimates[-1]
             ctrl_state = (ctrl.state(), np.arange(q.shape[0]))
             break
-    # assemble per replica
+    # assemble per unit
     out = []
-    for i, dr in enumerate(draws):
-        row = {"law": equation, **dr.row(), "sample_period": dr.hold * h}
+    for i, u in enumerate(units):
+        row = {
+            "law": u.law.equation,
+            "variant": u.variant,
+            "group": u.group,
+            **u.draw.row(),
+            "sample_period": u.draw.hold * h,
+        }
         if i in fails:
             kind, t_fail, msg = fails[i]
-            row.update(
-                status=kind,
-                t_fail=t_fail,
-                message=msg,
-                **{
-                    f: float("nan")
-                    for f in ClosedLoopMetrics.__dataclass_fields__
-                    if f != "peak_exact"
-                },
-                peak_exact=False,
-            )
+            nan = {f: float("nan") for f in ClosedLoopMetrics.__dataclass_fields__}
+            row.update(status=kind, t_fail=t_fail, message=msg, **nan)
+            row["peak_exact"] = False
             out.append(row)
             continue
         ts, eq, edq, tf, tauf = [], [], [], [], []
@@ -1096,28 +1126,39 @@ def _run_chunk(
 
 def monte_carlo(
     setup: MonteCarloSetup,
-    ranges: PerturbationRanges,
+    ranges: PerturbationRanges | Sequence[PerturbationRanges],
     replicas: int,
     laws: Sequence[str] | None = None,
     seed: int = 0,
     chunk_size: int = 500,
     progress: Callable[[int], None] | None = None,
+    variants: dict[str, LawSpec] | None = None,
+    groups: Sequence[str] | None = None,
 ) -> MonteCarloResult:
     """Run ``replicas`` perturbed replicas of ``setup`` under each law (module docstring).
 
     Parameters
     ----------
     setup : MonteCarloSetup
-    ranges : PerturbationRanges
+    ranges : PerturbationRanges or sequence of them
+        One for all replicas, or one per replica (e.g. one perturbation family per group).
     replicas : int
     laws : sequence of {"3", "12", "14"}, optional
         Default: the setup's law.  Every law sees the same draws (common random numbers).
     seed : int
+        Non-negative.
     chunk_size : int
         Replicas simulated together as one block-diagonal network (memory: the dense
-        adjacency of ``chunk_size · N`` agents).  ``1`` runs them one after another.
+        adjacency of ``chunk_size · variants · N`` agents).  ``1``: one after another.
     progress : callable, optional
-        Called with the number of replicas finished.
+        Called with the number of rows finished.
+    variants : dict of name -> LawSpec, optional
+        Instead of ``laws``: named laws with their own gains (e.g. the paper's and
+        synthesised gains under laws (3) and (12)).  All eqs. (3)/(12) variants of a chunk
+        run in *one* network (:class:`lagproof.controllers.Eq3FamilyLaw`, per-agent gains and
+        exponent); law (14) variants run separately.
+    groups : sequence of str, optional
+        A label per replica (e.g. its perturbation family), copied into the rows.
 
     Returns
     -------
@@ -1127,26 +1168,56 @@ def monte_carlo(
         raise ValueError(f"replicas must be a positive integer, got {replicas!r}")
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    laws = [setup.law.equation] if laws is None else [str(x) for x in laws]
-    for eq in laws:
-        if eq not in LAWS:
-            raise ValueError(f"law must be one of {LAWS}, got {eq!r}")
-        spec = setup.law.with_equation(eq)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    per = [ranges] * replicas if isinstance(ranges, PerturbationRanges) else list(ranges)
+    if len(per) != replicas or not all(isinstance(r, PerturbationRanges) for r in per):
+        raise ValueError(f"ranges must be PerturbationRanges or {replicas} of them")
+    groups = [""] * replicas if groups is None else [str(g) for g in groups]
+    if len(groups) != replicas:
+        raise ValueError(f"groups must have {replicas} labels, got {len(groups)}")
+    if variants is None:
+        laws = [setup.law.equation] if laws is None else [str(x) for x in laws]
+        for eq in laws:
+            if eq not in LAWS:
+                raise ValueError(f"law must be one of {LAWS}, got {eq!r}")
+        variants = {eq: setup.law.with_equation(eq) for eq in laws}
+    elif laws is not None:
+        raise ValueError("give laws or variants, not both")
+    if not variants:
+        raise ValueError("variants is empty")
+    for name, spec in variants.items():
+        if not isinstance(spec, LawSpec):
+            raise ValueError(f"variant {name!r} must be a LawSpec")
         spec.check()
-        if eq in ("3", "12") and spec.coupling == "printed" and ranges.delay[1] > 0:
+        if spec.equation != "14" and spec.coupling == "printed" and any(r.delay[1] for r in per):
             raise ValueError("delay: the printed coupling reading has no delayed form")
+    fam = [(k, v) for k, v in variants.items() if v.equation != "14"]
+    if len({(v.gamma, v.coupling) for _, v in fam}) > 1:
+        raise ValueError("eqs. (3)/(12) variants must share gamma and coupling")
+    # chunk groups: all (3)/(12) variants together, each (14) variant on its own
+    batches = ([fam] if fam else []) + [[(k, v)] for k, v in variants.items() if v.equation == "14"]
     t0, c0 = time.perf_counter(), time.process_time()
-    draws = [_draw(setup, ranges, seed, r) for r in range(replicas)]
+    draws = [_draw(setup, per[r], seed, r) for r in range(replicas)]
     rows: list[dict] = []
-    for eq in laws:
+    for batch in batches:
         for s in range(0, replicas, chunk_size):
-            rows += _run_chunk(setup, eq, draws[s : s + chunk_size], seed, progress)
+            units = [
+                _Unit(d, name, spec, groups[d.replica])
+                for d in draws[s : s + chunk_size]
+                for name, spec in batch
+            ]
+            rows += _run_chunk(setup, units, seed, progress)
+    order = {k: i for i, k in enumerate(variants)}
+    rows.sort(key=lambda r: (order[r["variant"]], r["replica"]))
     summary = summarise(rows)
     summary.update(
         replicas=replicas,
         seed=seed,
         chunk_size=chunk_size,
-        perturbations=ranges.to_dict(),
+        perturbations=per[0].to_dict()
+        if len({id(r) for r in per}) == 1
+        else [r.to_dict() for r in per],
         settings=asdict(setup.settings),
         wall_seconds=round(time.perf_counter() - t0, 3),
         cpu_seconds=round(time.process_time() - c0, 3),
@@ -1165,28 +1236,38 @@ _METRICS = (
 _QUANTILES = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
 
 
+def _dist(rs: Sequence[dict]) -> dict:
+    counts = {s: sum(r["status"] == s for r in rs) for s in STATUSES}
+    fin = [r for r in rs if r["status"] in ("ok", "not_settled")]
+    dist = {}
+    for m in _METRICS:
+        v = np.array([r[m] for r in fin], float)
+        v = v[np.isfinite(v)]
+        dist[m] = (
+            None
+            if v.size == 0
+            else {f"q{int(q * 100):02d}": float(f"{np.quantile(v, q):.6g}") for q in _QUANTILES}
+            | {"mean": float(f"{v.mean():.6g}"), "n": int(v.size)}
+        )
+    return {"replicas": len(rs), "counts": counts, "distributions": dist}
+
+
 def summarise(rows: Sequence[dict]) -> dict:
-    """Per law: outcome counts and quantiles of each metric over the finished replicas.
+    """Per variant (law): outcome counts and quantiles of each metric over finished replicas.
 
     Settling-time quantiles are over the settled replicas (``not_settled`` counted apart);
-    nothing is dropped silently: ``counts`` always adds up to the replicas run.
+    nothing is dropped silently: ``counts`` always adds up to the replicas run.  With
+    group labels, the same per group (``"groups"``).
     """
     out: dict = {"laws": {}}
-    for law in sorted({r["law"] for r in rows}, key=LAWS.index):
-        rs = [r for r in rows if r["law"] == law]
-        counts = {s: sum(r["status"] == s for r in rs) for s in STATUSES}
-        fin = [r for r in rs if r["status"] in ("ok", "not_settled")]
-        dist = {}
-        for m in _METRICS:
-            v = np.array([r[m] for r in fin], float)
-            v = v[np.isfinite(v)]
-            dist[m] = (
-                None
-                if v.size == 0
-                else {f"q{int(q * 100):02d}": float(f"{np.quantile(v, q):.6g}") for q in _QUANTILES}
-                | {"mean": float(f"{v.mean():.6g}"), "n": int(v.size)}
-            )
-        out["laws"][law] = {"replicas": len(rs), "counts": counts, "distributions": dist}
+    for v in dict.fromkeys(r["variant"] for r in rows):
+        rs = [r for r in rows if r["variant"] == v]
+        out["laws"][v] = {"law": rs[0]["law"], **_dist(rs)}
+        labels = list(dict.fromkeys(r["group"] for r in rs))
+        if labels != [""]:
+            out.setdefault("groups", {})[v] = {
+                g: _dist([r for r in rs if r["group"] == g]) for g in labels
+            }
     return out
 
 

@@ -346,3 +346,27 @@ def test_cli_montecarlo(ex1, tmp_path, capsys):
     assert "[law].c1" in capsys.readouterr().err
     # the horizon must be whole sample periods
     assert main([*args[:-1], "0.0005", "--out", str(tmp_path / "y")]) == 2
+
+
+def test_variants_share_one_network_and_the_draws(ex1):
+    """Laws (3) and (12), paper and doubled gains, in one stacked run == separate runs."""
+    setup = ex1.setup("3", SHORT)
+    pr = [PerturbationRanges(), ex1.perturbations, ex1.perturbations]
+    law = setup.law
+    doubled = replace(law, K1=2 * np.asarray(law.K1), K2=2 * np.asarray(law.K2))
+    variants = {"eq3": law, "eq12": law.with_equation("12"), "eq3x2": doubled}
+    res = monte_carlo(setup, pr, 3, seed=9, variants=variants, groups=["nominal", "all", "all"])
+    assert [r["variant"] for r in res.rows] == ["eq3"] * 3 + ["eq12"] * 3 + ["eq3x2"] * 3
+    sep = monte_carlo(setup, pr, 3, seed=9, laws=["3", "12"], groups=["nominal", "all", "all"]).rows
+    for a, b in zip(res.rows[:6], sep, strict=True):
+        assert _same({**a, "variant": b["variant"]}, b)
+    one = monte_carlo(setup, pr, 3, seed=9, variants={"eq3x2": doubled}).rows
+    for a, b in zip(res.rows[6:], one, strict=True):
+        assert _same({**a, "group": ""}, b)
+    # the same draws for every variant (common random numbers)
+    for k in ("disturbance_scale", "hold", "noise_q", "model_error_max"):
+        assert res.rows[1][k] == res.rows[4][k] == res.rows[7][k]
+    g = res.summary["groups"]["eq12"]
+    assert g["nominal"]["replicas"] == 1 and g["all"]["replicas"] == 2
+    with pytest.raises(ValueError, match="ranges"):
+        monte_carlo(setup, pr[:2], 3)

@@ -1,0 +1,808 @@
+"""Parameter sweeps on Dask: certify / synthesize / simulate / Monte Carlo over many scenarios.
+
+``python -m lagproof sweep SPEC.toml --out DIR [--scheduler tcp://HOST:PORT] [--workers K]``
+
+Spec format (every key checked; unknown keys, empty grids and impossible graphs are
+errors naming the key)::
+
+    name = "sweep_small"
+    seed = 0                      # random sampling and per-task seeds
+    base = "example1.toml"        # optional scenario the tasks start from (relative path)
+
+    [grid]                        # cartesian product of the listed values ...
+    task = ["certify", "synthesize", "simulate"]
+    graph = ["base", "random"]
+    N = [4, 8]
+    gain_scale = [0.5, 1.0]
+
+    [random]                      # ... and/or a seeded random sample
+    samples = 20
+    task = ["certify"]            # a list: uniform choice
+    N = [8, 16, 32, 64]
+    p = {low = 0.05, high = 0.3}  # a table: uniform in [low, high] (integer = true: ints)
+
+    [options]                     # fixed task options (defaults below)
+    horizon = 2.0
+    replicas = 4
+
+Task parameters (grid/random dimensions or options):
+
+``task``
+    ``"certify"`` (fast exact feasibility, :func:`lagproof.certify.certify_feasible`),
+    ``"synthesize"`` (:func:`lagproof.synthesis.synthesize`), ``"simulate"`` (one run,
+    :class:`lagproof.robustness.ClosedLoopMetrics`), ``"montecarlo"``
+    (:func:`lagproof.robustness.monte_carlo`, ``replicas``).
+``graph``
+    ``"base"`` (the base scenario's), ``"random"`` (:func:`lagproof.graphs.random_leader_graph`
+    with ``N``, ``p``, ``n_pinned``, ``graph_seed``), ``"chain"`` (leader → 1 → 2 → … → N),
+    ``"ring"`` (directed ring, agent 1 pinned).
+``gains``
+    ``"base"`` (the base scenario's per-joint gains, for every agent) or ``"scaled"``
+    (the same gains with ``K1, K2`` scaled to the graph, see :func:`scaled_gains`);
+    ``gain_scale`` multiplies ``K1, K2, β``.
+``law``, ``horizon``, ``replicas``, ``family``, ``starts``, ``max_evals``, ``seed``
+    Law (3/12/14) of simulate / Monte Carlo tasks, their horizon and replica count,
+    the synthesis family and budget, the task's seed.
+``arms``
+    ``"base"``: the base scenario's arm parameters, repeated cyclically when ``N`` differs.
+
+Each task is keyed by a hash of its inputs (the base scenario's content included).
+Results are written incrementally -- ``DIR/parts/part-*.parquet``, one file per batch of
+finished tasks, each written atomically -- and consolidated into ``DIR/results.parquet``
+(one row per task: inputs, outputs, timings, worker, package version, or the error of a
+failed task).  Rerunning with the same ``DIR`` skips every task that already has a row
+(finished or failed), so an interrupted sweep resumes and never duplicates a task.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import socket
+import time
+import tomllib
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "GRAPHS",
+    "PARAMETERS",
+    "TASKS",
+    "SweepOutcome",
+    "SweepSpec",
+    "expand",
+    "load_spec",
+    "read_results",
+    "run_sweep",
+    "run_task",
+    "scaled_gains",
+    "spec_from_dict",
+    "task_key",
+]
+
+TASKS = ("certify", "synthesize", "simulate", "montecarlo")
+GRAPHS = ("base", "random", "chain", "ring")
+GAINS = ("base", "scaled")
+#: Parameters a task is defined by, with their defaults.
+PARAMETERS: dict[str, Any] = {
+    "task": "certify",
+    "graph": "base",
+    "N": None,
+    "p": None,
+    "n_pinned": 1,
+    "graph_seed": None,
+    "gains": "base",
+    "gain_scale": 1.0,
+    "law": None,
+    "horizon": 2.0,
+    "replicas": 4,
+    "family": "per-joint",
+    "starts": 2,
+    "max_evals": 60,
+    "seed": 0,
+    "arms": "base",
+}
+_TOP = {"name", "description", "seed", "base", "grid", "random", "options"}
+#: Finished tasks per part file (and at most this many seconds between part files).
+PART_ROWS = 25
+PART_SECONDS = 10.0
+
+
+def _version() -> str:
+    from lagproof import __version__
+
+    return __version__
+
+
+# -------------------------------------------------------------------- spec
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: the task list and where it came from.
+
+    Attributes
+    ----------
+    name : str
+    tasks : tuple of dict
+        Every task's full inputs (parameters + the base scenario), in a fixed order.
+    """
+
+    name: str
+    tasks: tuple[dict, ...]
+    description: str = ""
+    seed: int = 0
+    base_path: str | None = None
+
+
+def _check_value(key: str, v: Any, where: str) -> None:
+    ok = {
+        "task": lambda x: x in TASKS,
+        "graph": lambda x: x in GRAPHS,
+        "gains": lambda x: x in GAINS,
+        "N": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
+        "p": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and 0 <= x <= 1,
+        "n_pinned": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
+        "graph_seed": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 0,
+        "gain_scale": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and x > 0,
+        "law": lambda x: str(x) in ("3", "12", "14"),
+        "horizon": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and x > 0,
+        "replicas": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
+        "family": lambda x: x in ("scalar", "per-joint"),
+        "starts": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
+        "max_evals": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
+        "seed": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 0,
+        "arms": lambda x: x == "base",
+    }[key]
+    if not ok(v):
+        raise ValueError(f"{where}: invalid value {v!r} for {key}")
+
+
+def _plain(x: Any) -> Any:
+    from decimal import Decimal
+
+    if isinstance(x, Decimal):
+        return float(x)
+    if isinstance(x, list):
+        return [_plain(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    return x
+
+
+def _graph_of(t: dict, base: dict | None) -> Any:
+    """The LeaderGraph of a task (raises ValueError for impossible graphs)."""
+    from lagproof.graphs import LeaderGraph, random_leader_graph
+    from lagproof.scenario import scenario_from_dict
+
+    kind = t["graph"]
+    if kind == "base":
+        if base is None:
+            raise ValueError("graph = 'base' needs a base scenario")
+        return scenario_from_dict(base, "base").graph
+    N = t["N"]
+    if N is None:
+        raise ValueError(f"graph = {kind!r} needs N")
+    if kind == "random":
+        p = t["p"] if t["p"] is not None else min(0.3, 3.0 / N)
+        if t["n_pinned"] > N:
+            raise ValueError(f"n_pinned = {t['n_pinned']} exceeds N = {N}")
+        return random_leader_graph(N, int(t["graph_seed"] or 0), p=p, n_pinned=t["n_pinned"])
+    if kind == "chain":
+        return LeaderGraph.from_edges(N, [(i, i + 1) for i in range(N)])
+    edges = [(i, i % N + 1) for i in range(1, N + 1)] if N > 1 else []
+    return LeaderGraph.from_edges(N, edges, [1])
+
+
+def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> SweepSpec:
+    """Validate a spec dict and expand it into its tasks (see the module docstring)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}: spec must be a table")
+    data = _plain(data)
+    bad = set(data) - _TOP
+    if bad:
+        raise ValueError(
+            f"{where}: unknown key(s) {sorted(bad)} at top level; allowed: {sorted(_TOP)}"
+        )
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"{where}: seed must be a non-negative integer, got {seed!r}")
+    base = None
+    base_path = data.get("base")
+    if base_path is not None:
+        if not isinstance(base_path, str):
+            raise ValueError(f"{where}: base must be a path string")
+        p = Path(base_path)
+        if not p.is_absolute() and base_dir is not None:
+            p = base_dir / p
+        try:
+            base = _plain(tomllib.loads(p.read_text(encoding="utf-8")))
+        except FileNotFoundError as exc:
+            raise ValueError(f"{where}: base scenario {base_path!r} not found") from exc
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{where}: base scenario {base_path!r}: invalid TOML ({exc})") from exc
+        from lagproof.scenario import scenario_from_dict
+
+        scenario_from_dict(base, Path(base_path).name)  # validates every key
+    if "grid" not in data and "random" not in data:
+        raise ValueError(f"{where}: give [grid] and/or [random]")
+    options = data.get("options", {})
+    if not isinstance(options, dict):
+        raise ValueError(f"{where}: [options] must be a table")
+    for k, v in options.items():
+        if k not in PARAMETERS:
+            raise ValueError(
+                f"{where}: unknown key {k!r} in [options]; allowed: {sorted(PARAMETERS)}"
+            )
+        _check_value(k, v, f"{where}: [options].{k}")
+    points: list[dict] = []
+    if "grid" in data:
+        g = data["grid"]
+        if not isinstance(g, dict) or not g:
+            raise ValueError(f"{where}: [grid] must be a non-empty table of lists")
+        for k, vals in g.items():
+            if k not in PARAMETERS:
+                raise ValueError(
+                    f"{where}: unknown key {k!r} in [grid]; allowed: {sorted(PARAMETERS)}"
+                )
+            if not isinstance(vals, list):
+                raise ValueError(f"{where}: [grid].{k} must be a list of values")
+            if not vals:
+                raise ValueError(f"{where}: [grid].{k} is empty (the grid has no points)")
+            for v in vals:
+                _check_value(k, v, f"{where}: [grid].{k}")
+        keys = list(g)
+        for combo in itertools.product(*(g[k] for k in keys)):
+            points.append(dict(zip(keys, combo, strict=True)))
+    if "random" in data:
+        r = data["random"]
+        if not isinstance(r, dict):
+            raise ValueError(f"{where}: [random] must be a table")
+        n = r.get("samples")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ValueError(f"{where}: [random].samples must be a positive integer, got {n!r}")
+        dims = {k: v for k, v in r.items() if k != "samples"}
+        rng = np.random.default_rng([seed, 7])
+        for k, v in dims.items():
+            if k not in PARAMETERS:
+                raise ValueError(
+                    f"{where}: unknown key {k!r} in [random]; allowed: {sorted(PARAMETERS)}"
+                )
+            if isinstance(v, list):
+                if not v:
+                    raise ValueError(f"{where}: [random].{k} is empty (nothing to choose from)")
+                for x in v:
+                    _check_value(k, x, f"{where}: [random].{k}")
+            elif isinstance(v, dict):
+                badk = set(v) - {"low", "high", "integer"}
+                if badk or "low" not in v or "high" not in v:
+                    raise ValueError(f"{where}: [random].{k} must be {{low, high(, integer)}}")
+                if not v["low"] <= v["high"]:
+                    raise ValueError(f"{where}: [random].{k}: low > high")
+            else:
+                raise ValueError(f"{where}: [random].{k} must be a list (choice) or {{low, high}}")
+        for i in range(n):
+            pt: dict = {}
+            for k, v in dims.items():
+                if isinstance(v, list):
+                    pt[k] = v[int(rng.integers(len(v)))]
+                elif v.get("integer"):
+                    pt[k] = int(rng.integers(int(v["low"]), int(v["high"]) + 1))
+                else:
+                    pt[k] = float(rng.uniform(v["low"], v["high"]))
+                _check_value(k, pt[k], f"{where}: [random].{k}")
+            # every random sample gets its own graph unless a graph seed is given
+            pt.setdefault("graph_seed", int(np.random.default_rng([seed, 11, i]).integers(2**31)))
+            points.append(pt)
+    tasks = []
+    seen: set[str] = set()
+    base_N = None
+    if base is not None:
+        from lagproof.scenario import scenario_from_dict
+
+        base_N = scenario_from_dict(base, "base").N
+    for pt in points:
+        t = {**PARAMETERS, **options, **pt}
+        if t["law"] is not None:
+            t["law"] = str(t["law"])
+        if t["graph"] == "base":  # the base graph: N is the base's, graph knobs do not apply
+            t.update(N=base_N, p=None, n_pinned=1, graph_seed=None)
+        if t["graph"] != "base" and t["N"] is None:
+            raise ValueError(
+                f"{where}: graph = {t['graph']!r} needs N (in [grid], [random] or [options])"
+            )
+        if base is None:
+            raise ValueError(f"{where}: tasks need a base scenario (top-level key 'base')")
+        try:
+            _graph_of(t, base)
+        except ValueError as exc:
+            raise ValueError(f"{where}: impossible graph {_describe(t)}: {exc}") from exc
+        t["base"] = base
+        k = task_key(t)
+        if k not in seen:  # a grid may name the same task twice (e.g. N with the base graph)
+            seen.add(k)
+            tasks.append(t)
+    name = data.get("name", where)
+    return SweepSpec(str(name), tuple(tasks), str(data.get("description", "")), seed, base_path)
+
+
+def _describe(t: dict) -> str:
+    keys = ("task", "graph", "N", "p", "n_pinned", "graph_seed")
+    return "(" + ", ".join(f"{k}={t[k]!r}" for k in keys if t.get(k) is not None) + ")"
+
+
+def spec_from_dict(data: dict, where: str = "spec", base_dir: Path | None = None) -> SweepSpec:
+    """Alias of :func:`expand` (validate + expand a spec dict)."""
+    return expand(data, where, base_dir)
+
+
+def load_spec(path: Path | str) -> SweepSpec:
+    """Read and expand a spec TOML (``base`` is relative to the spec's folder)."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise ValueError(f"{path.name}: file not found") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path.name}: invalid TOML ({exc})") from exc
+    spec = expand(data, path.name, path.parent)
+    if "name" not in data:
+        spec = SweepSpec(path.stem, spec.tasks, spec.description, spec.seed, spec.base_path)
+    return spec
+
+
+def task_key(task: dict) -> str:
+    """SHA-256 (first 16 hex digits) of the canonical JSON of a task's inputs."""
+    blob = json.dumps(task, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+# ------------------------------------------------------------------- tasks
+def scaled_gains(H: np.ndarray, K1: Any, K2: Any, beta: Any, H_ref: np.ndarray) -> tuple:
+    """Per-joint gains scaled to a graph: ``K1, K2`` times ``λ_max(sym H_ref) / λ_max(sym H)``.
+
+    The ``(r, r)`` block of Φ is ``sym(β − (K1 + K2)H)`` (independent of P), so gains
+    tuned on ``H_ref`` keep that block positive on a graph with a larger ``sym H`` only if
+    ``K1 + K2`` shrinks with it; ``β`` is kept.  A heuristic, not a guarantee: the sweep
+    certifies each graph exactly.
+    """
+    # TODO: replace by lagproof.models.<recipe> after merge (random network with gains
+    # scaled to the graph, added to lagproof/models.py by another branch)
+    lam = lambda M: float(np.linalg.eigvalsh((M + M.T) / 2).max())  # noqa: E731
+    s = lam(np.asarray(H_ref, float)) / lam(np.asarray(H, float))
+    return np.asarray(K1, float) * s, np.asarray(K2, float) * s, np.asarray(beta, float)
+
+
+def _scenario_dict(t: dict) -> dict:
+    """A scenario dict for a task: the base scenario with the task's graph and gains."""
+    from lagproof.scenario import scenario_from_dict
+
+    base = t["base"]
+    sc = scenario_from_dict(base, "base")
+    G = _graph_of(t, base)
+    N, n = G.N, sc.n
+    out = {k: v for k, v in base.items() if k not in ("graph", "name", "description")}
+    out["graph"] = {"adjacency": G.adjacency.tolist(), "pinning": G.pinning.tolist()}
+    if sc.gains is not None:
+        K1, K2, beta = (sc.gains[k][0] for k in ("K1", "K2", "beta"))  # per joint (agent 1)
+        if t["gains"] == "scaled":
+            K1, K2, beta = scaled_gains(G.H, K1, K2, beta, sc.graph.H)
+        s = float(t["gain_scale"])
+        g = {"n": n, "K1": (s * np.asarray(K1)).tolist(), "K2": (s * np.asarray(K2)).tolist()}
+        g["beta"] = (s * np.asarray(beta)).tolist()
+        if "K3" in sc.gains:
+            g["K3"] = sc.gains["K3"][0].tolist()
+        out["gains"] = g
+    if N != sc.N:
+        # arms, initial conditions, per-agent tables: repeat the base agents cyclically
+        idx = [i % sc.N for i in range(N)]
+        if sc.params is not None:
+            out["arms"] = {
+                "g": sc.params[0].g,
+                "m": [list(sc.params[i].m) for i in idx],
+                "l": [list(sc.params[i].l) for i in idx],
+            }
+        if sc.initial is not None and sc.params is not None and sc.leader is not None:
+            setup = sc.setup()
+            out["initial"] = {
+                "q": setup.initial.q[idx].tolist(),
+                "dq": setup.initial.dq[idx].tolist(),
+                "est": setup.initial.est[idx].tolist(),
+            }
+    return out
+
+
+def _forms(t: dict) -> tuple[str, str | None]:
+    """Φ form and Lyapunov condition of the base scenario's ``[lmi]`` (certify's defaults)."""
+    lmi = (t["base"] or {}).get("lmi", {})
+    lyap = lmi.get("lyapunov", "PH")
+    return lmi.get("form", "derived"), None if lyap == "none" else lyap
+
+
+def _certify_task(t: dict) -> dict:
+    from lagproof.certify import ExactProblem, certify_feasible
+    from lagproof.scenario import scenario_from_dict
+
+    sc = scenario_from_dict(_scenario_dict(t), "task")
+    if sc.gains is None:
+        raise ValueError("certify needs gains (the base scenario has no [gains])")
+    from lagproof.lmi import Gains
+
+    g = Gains(sc.gains["K1"], sc.gains["K2"], sc.gains["beta"])
+    prob = ExactProblem.from_floats(sc.graph.H, g, *_forms(t))
+    res = certify_feasible(prob)
+    c = res.certificate
+    return {
+        "status": res.status,
+        "proven": res.proven,
+        "route": res.route,
+        "margin_lower_bound": None if c is None else float(c.margin_lower_bound),
+        "P_lower_bound": None if c is None else float(c.P_lower_bound),
+        "N_agents": sc.N,
+    }
+
+
+def _synthesize_task(t: dict) -> dict:
+    from lagproof.certify import ExactProblem
+    from lagproof.lmi import Gains
+    from lagproof.scenario import scenario_from_dict
+    from lagproof.synthesis import synthesize
+
+    sc = scenario_from_dict(_scenario_dict(t), "task")
+    if sc.gains is None:
+        raise ValueError("synthesize needs gains (the base scenario has no [gains])")
+    g = Gains(sc.gains["K1"], sc.gains["K2"], sc.gains["beta"])
+    prob = ExactProblem.from_floats(sc.graph.H, g, *_forms(t))
+    res = synthesize(
+        prob, t["family"], starts=t["starts"], max_evals=t["max_evals"], seed=t["seed"]
+    )
+    f = lambda x: None if x is None else float(x)  # noqa: E731
+    return {
+        "status": "proven" if res.proven else "not_proven",
+        "proven": res.proven,
+        "reference_certified": f(res.reference_certified),
+        "best_certified": f(res.certified),
+        "ratio": res.improvement,
+        "best_gains": json.dumps(res.to_json()["best"]["gains"]),
+        "N_agents": sc.N,
+    }
+
+
+def _setup_of(t: dict) -> Any:
+    from dataclasses import replace
+
+    from lagproof.scenario import scenario_from_dict
+
+    sc = scenario_from_dict(_scenario_dict(t), "task")
+    settings = replace(sc.settings, horizon=float(t["horizon"]))
+    settings = replace(settings, fine_window=min(settings.fine_window, settings.horizon / 2))
+    settings = replace(settings, segment=max(settings.segment, settings.horizon))
+    return sc, sc.setup(t["law"], settings)
+
+
+def _simulate_task(t: dict) -> dict:
+    from lagproof.robustness import PerturbationRanges, monte_carlo
+
+    sc, setup = _setup_of(t)
+    row = monte_carlo(setup, PerturbationRanges(), 1, seed=t["seed"]).rows[0]
+    keep = (
+        "status",
+        "residual_q",
+        "residual_dq",
+        "settling_time",
+        "chattering_tv",
+        "chattering_hf",
+        "peak_torque",
+    )
+    return {"law": setup.law.equation, **{k: row[k] for k in keep}, "N_agents": sc.N}
+
+
+def _montecarlo_task(t: dict) -> dict:
+    from lagproof.robustness import monte_carlo
+
+    sc, setup = _setup_of(t)
+    res = monte_carlo(setup, sc.perturbations, int(t["replicas"]), seed=t["seed"])
+    law = setup.law.equation
+    s = res.summary["laws"][law]
+    med = lambda m: None if s["distributions"][m] is None else s["distributions"][m]["q50"]  # noqa: E731
+    return {
+        "law": law,
+        "status": "done",
+        **{f"n_{k}": v for k, v in s["counts"].items()},
+        "residual_q": med("residual_q"),
+        "settling_time": med("settling_time"),
+        "chattering_tv": med("chattering_tv"),
+        "peak_torque": med("peak_torque"),
+        "N_agents": sc.N,
+    }
+
+
+def run_task(task: dict) -> dict:
+    """Run one task; never raises: a failure is a row with its error message.
+
+    Returns
+    -------
+    dict
+        ``key``, ``ok``, ``outputs`` (JSON string), ``error``, ``wall_seconds``,
+        ``cpu_seconds``, ``worker``, ``version``, ``finished`` (UNIX time).
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
+    fn = {
+        "certify": _certify_task,
+        "synthesize": _synthesize_task,
+        "simulate": _simulate_task,
+        "montecarlo": _montecarlo_task,
+    }[task["task"]]
+    try:
+        from lagproof.lmi import blas_threads
+
+        with blas_threads(1):
+            out, err = fn(task), ""
+    except Exception as exc:  # recorded, never lost: the row carries the message
+        out = {}
+        err = f"{type(exc).__name__}: {exc}\n" + "".join(traceback.format_exc(limit=3))[-1500:]
+    return {
+        "key": task_key(task),
+        "ok": not err,
+        "outputs": json.dumps(out, default=_json_default),
+        "error": err,
+        "wall_seconds": time.perf_counter() - t0,
+        "cpu_seconds": time.process_time() - c0,
+        "worker": f"{socket.gethostname()}:{os.getpid()}",
+        "version": _version(),
+        "finished": time.time(),
+    }
+
+
+def _json_default(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        return x.item()
+    return str(x)
+
+
+# ------------------------------------------------------------------ results
+_INPUT_COLS = ("task", "graph", "N", "p", "n_pinned", "graph_seed", "gains", "gain_scale", "law")
+
+
+def _row(task: dict, res: dict) -> dict:
+    inputs = {k: v for k, v in task.items() if k != "base"}
+    row = {k: (None if task[k] is None else task[k]) for k in _INPUT_COLS}
+    row = {k: (str(v) if k == "law" and v is not None else v) for k, v in row.items()}
+    for k in ("p", "gain_scale"):
+        row[k] = None if row[k] is None else float(row[k])
+    out = json.loads(res["outputs"])
+    return {
+        "key": res["key"],
+        **row,
+        "status": "done" if res["ok"] else "failed",
+        "inputs": json.dumps(inputs, sort_keys=True, default=_json_default),
+        "outputs": res["outputs"],
+        "result": None if not res["ok"] else str(out.get("status", "")),
+        "error": res["error"],
+        "wall_seconds": float(res["wall_seconds"]),
+        "cpu_seconds": float(res["cpu_seconds"]),
+        "worker": res["worker"],
+        "version": res["version"],
+        "finished": float(res["finished"]),
+    }
+
+
+def _schema() -> Any:
+    import pyarrow as pa
+
+    s, f, i = pa.string(), pa.float64(), pa.int64()
+    return pa.schema(
+        [
+            ("key", s),
+            ("task", s),
+            ("graph", s),
+            ("N", i),
+            ("p", f),
+            ("n_pinned", i),
+            ("graph_seed", i),
+            ("gains", s),
+            ("gain_scale", f),
+            ("law", s),
+            ("status", s),
+            ("inputs", s),
+            ("outputs", s),
+            ("result", s),
+            ("error", s),
+            ("wall_seconds", f),
+            ("cpu_seconds", f),
+            ("worker", s),
+            ("version", s),
+            ("finished", f),
+        ]
+    )
+
+
+def _write_table(rows: Sequence[dict], target: Path) -> Path:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    schema = _schema()
+    table = pa.Table.from_pylist(list(rows), schema=schema)
+    tmp = target.with_name(f".{target.name}.tmp")
+    pq.write_table(table, tmp)
+    tmp.replace(target)
+    return target
+
+
+def read_results(outdir: Path | str) -> list[dict]:
+    """Every row recorded in ``outdir`` (``results.parquet`` and part files), one per key."""
+    import pyarrow.parquet as pq
+
+    outdir = Path(outdir)
+    rows: dict[str, dict] = {}
+    files = []
+    if (outdir / "results.parquet").exists():
+        files.append(outdir / "results.parquet")
+    files += (
+        sorted((outdir / "parts").glob("part-*.parquet")) if (outdir / "parts").exists() else []
+    )
+    for f in files:
+        for r in pq.read_table(f).to_pylist():
+            rows.setdefault(r["key"], r)
+    return sorted(rows.values(), key=lambda r: r["finished"])
+
+
+@dataclass
+class SweepOutcome:
+    """What :func:`run_sweep` did.
+
+    Attributes
+    ----------
+    path : Path
+        ``results.parquet``.
+    done, failed : int
+        Tasks finished (successfully / with an error row) in this run.
+    skipped : int
+        Tasks already recorded in the output directory (resume).
+    seconds : float
+        Wall time of this run.
+    rows : list of dict
+        All rows (this run and earlier ones).
+    """
+
+    path: Path
+    done: int
+    failed: int
+    skipped: int
+    seconds: float
+    rows: list = field(default_factory=list)
+
+
+def run_sweep(
+    spec: SweepSpec,
+    outdir: Path | str,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: bool = True,
+    stop_after: int | None = None,
+    on_result: Callable[[dict], None] | None = None,
+) -> SweepOutcome:
+    """Run (or resume) a sweep on Dask and write ``outdir/results.parquet``.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    outdir : path
+        Output directory; rerunning with the same one skips recorded tasks.
+    scheduler : str, optional
+        ``tcp://HOST:PORT`` of an existing Dask scheduler; default an in-process
+        ``distributed.LocalCluster`` with ``workers`` single-threaded worker processes.
+    workers : int
+    progress : bool
+        Show a progress bar (done / failed / remaining).
+    stop_after : int, optional
+        Stop after this many tasks have finished in this run (simulates an interruption:
+        the finished ones are on disk, the rest is not).
+    on_result : callable, optional
+        Called with every new row.
+
+    Returns
+    -------
+    SweepOutcome
+    """
+    from distributed import Client, LocalCluster, as_completed
+
+    t_start = time.perf_counter()
+    outdir = Path(outdir)
+    (outdir / "parts").mkdir(parents=True, exist_ok=True)
+    recorded = {r["key"] for r in read_results(outdir)}
+    keyed = {}
+    for t in spec.tasks:
+        keyed.setdefault(task_key(t), t)  # identical tasks are one task
+    todo = [(k, t) for k, t in keyed.items() if k not in recorded]
+    skipped = len(keyed) - len(todo)
+    done = failed = 0
+    n_parts = len(list((outdir / "parts").glob("part-*.parquet")))
+    buf: list[dict] = []
+    last_flush = time.perf_counter()
+
+    def flush() -> None:
+        nonlocal buf, n_parts, last_flush
+        if buf:
+            n_parts += 1
+            _write_table(buf, outdir / "parts" / f"part-{n_parts:05d}-{os.getpid()}.parquet")
+            buf = []
+        last_flush = time.perf_counter()
+
+    cluster = None
+    if scheduler is None and todo:
+        import logging
+
+        logging.getLogger("distributed").setLevel(logging.WARNING)
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.WARNING,
+            env={"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
+        )
+    bar = None
+    try:
+        if todo:
+            client = Client(cluster if cluster is not None else scheduler, timeout=30)
+            try:
+                futures = {
+                    client.submit(run_task, t, key=f"lagproof-{k}", pure=False): t for k, t in todo
+                }
+                if progress:
+                    from tqdm.auto import tqdm
+
+                    bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="task")
+                for fut in as_completed(futures):
+                    task = futures[fut]
+                    try:
+                        res = fut.result()
+                    except Exception as exc:  # the worker died: still a row
+                        res = {
+                            "key": task_key(task),
+                            "ok": False,
+                            "outputs": "{}",
+                            "error": f"{type(exc).__name__}: {exc}",
+                            "wall_seconds": math.nan,
+                            "cpu_seconds": math.nan,
+                            "worker": "",
+                            "version": _version(),
+                            "finished": time.time(),
+                        }
+                    row = _row(task, res)
+                    buf.append(row)
+                    done += row["status"] == "done"
+                    failed += row["status"] == "failed"
+                    if on_result is not None:
+                        on_result(row)
+                    if bar is not None:
+                        bar.update(1)
+                        bar.set_postfix(
+                            done=done, failed=failed, remaining=len(todo) - done - failed
+                        )
+                    if len(buf) >= PART_ROWS or time.perf_counter() - last_flush > PART_SECONDS:
+                        flush()
+                    if stop_after is not None and done + failed >= stop_after:
+                        for f in futures:
+                            f.cancel()
+                        break
+            finally:
+                flush()
+                client.close()
+    finally:
+        if bar is not None:
+            bar.close()
+        if cluster is not None:
+            cluster.close()
+    rows = read_results(outdir)
+    target = _write_table(rows, outdir / "results.parquet")
+    for p in (outdir / "parts").glob("part-*.parquet"):
+        p.unlink()  # consolidated into results.parquet (written first, atomically)
+    return SweepOutcome(target, done, failed, skipped, time.perf_counter() - t_start, rows)
