@@ -54,6 +54,7 @@ from lagproof.simulate import (
     SinusoidDisturbance,
     simulate,
 )
+from lagproof.sweep import run_sweep
 from lagproof.symbolic import compare_matrices, trig_is_zero
 from lagproof.synthesis import GainFamily, SynthesisResult, margin_map, synthesize
 
@@ -112,6 +113,7 @@ __all__ = [
     "random_leader_graph",
     "refute",
     "residual_error",
+    "run_sweep",
     "settling_time",
     "simulate",
     "synthesize",
