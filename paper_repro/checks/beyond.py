@@ -1,0 +1,458 @@
+"""Ledger entries decided by computations beyond the paper: gain synthesis, LMI maps, Monte Carlo.
+
+Claims of the paper about gain selection (Remark 1), robustness (Abstract, Sect. 5)
+and chattering robustness (Remark 2) are decided here by :mod:`lagproof.synthesis`
+and :mod:`lagproof.robustness` on Example 1.  The sizes are reduced so that
+``python -m paper_repro`` stays within its time budget (full-size runs are the
+``python -m lagproof synthesize / montecarlo / sweep`` commands' job):
+
+* margin map: Remark 1's scalar family ``K1 = K2 = K3 = k``, ``β`` on a
+  :data:`MAP_SIZE` × :data:`MAP_SIZE` log grid (``k`` in :data:`MAP_K`, ``β`` in
+  :data:`MAP_BETA`), every point decided exactly (``certify_feasible``);
+* synthesis: per-joint family, :data:`SYNTH` (the CLI default uses 4 starts, 150 solves);
+* Monte Carlo: :data:`MC_REPLICAS` replicas per perturbation family of
+  :data:`FAMILIES` plus the nominal replica, each under law (3) with the paper's
+  gains, law (12) with the paper's gains and law (3) with the synthesised gains, all in
+  one stacked network; horizon :data:`MC_HORIZON` s, base sampling :data:`MC_SAMPLE` s
+  (ZOH, ``hold`` multiples of it), residual over the last 10 %.
+
+Every computation is cached per process (the figures ``fig9``/``fig10`` and the ledger
+share it).
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from lagproof.certify import ExactProblem
+from lagproof.lmi import Gains
+from lagproof.report import fmt
+from lagproof.robustness import (
+    DisturbanceSpec,
+    LawSpec,
+    MonteCarloSetup,
+    PerturbationRanges,
+    RunSettings,
+    monte_carlo,
+)
+from lagproof.synthesis import GainFamily, margin_map, synthesize
+from paper_repro.checks.simulation import QUALITATIVE_REL
+from paper_repro.data import EXAMPLE1
+from paper_repro.examples import example1, paper_graph
+from paper_repro.ledger import Claim, Reading, verdict
+
+__all__ = [
+    "FAMILIES",
+    "MAP_BETA",
+    "MAP_K",
+    "MAP_SIZE",
+    "MC_HORIZON",
+    "MC_REPLICAS",
+    "MC_SAMPLE",
+    "ROBUST_FACTOR",
+    "SYNTH",
+    "claims",
+    "example1_problem",
+    "example1_setup",
+    "margin_map_ex1",
+    "montecarlo_ex1",
+    "synthesis_ex1",
+]
+
+NB7 = "notebooks/07_gain_synthesis.ipynb"
+NB8 = "notebooks/08_robustness.ipynb"
+TSY = "tests/test_synthesis.py"
+TRO = "tests/test_robustness.py"
+ROUND = 6
+
+#: Margin map grid (Remark 1's scalar family), log-spaced.
+MAP_SIZE = 8
+MAP_K = tuple(float(x) for x in np.geomspace(0.02, 0.6, MAP_SIZE))
+MAP_BETA = tuple(float(x) for x in np.geomspace(0.3, 10.0, MAP_SIZE))
+#: Synthesis budget in paper_repro (reference + embedded scalar optimum as starts).
+SYNTH = {"family": "per-joint", "starts": 2, "max_evals": 30}
+#: Monte Carlo sizes in paper_repro.
+MC_REPLICAS = 5
+MC_HORIZON = 40.0
+MC_SAMPLE = 2e-3
+#: A perturbed replica tracks robustly when it does not blow up and its residual error is at
+#: most this factor times the nominal replica's at the same (short) horizon: bounded
+#: degradation (the nominal run itself is still converging at MC_HORIZON).
+ROBUST_FACTOR = 2.0
+#: Perturbation families of the Monte Carlo (each varies one thing; "all" varies everything).
+FAMILIES = {
+    "initial conditions": PerturbationRanges(initial_q=0.5, initial_dq=0.5, initial_est=0.5),
+    "model and plant": PerturbationRanges(plant=0.1, model=0.2),
+    "disturbance": PerturbationRanges(disturbance_scale=(1.0, 5.0), disturbance_freq=(0.5, 3.0)),
+    "sampling": PerturbationRanges(hold=(1, 5)),
+    "noise": PerturbationRanges(noise_q=(0.0, 2e-3), noise_dq=(0.0, 2e-2)),
+    "all": PerturbationRanges(
+        initial_q=0.2,
+        initial_dq=0.2,
+        plant=0.1,
+        model=0.1,
+        disturbance_scale=(1.0, 3.0),
+        disturbance_freq=(0.5, 2.0),
+        hold=(1, 3),
+        noise_q=(0.0, 1e-3),
+        noise_dq=(0.0, 1e-2),
+    ),
+}
+
+
+def _r(x: float | None) -> float | None:
+    if x is None:
+        return None
+    x = float(x)
+    return x if not np.isfinite(x) else float(fmt(x, ROUND))
+
+
+def example1_problem() -> ExactProblem:
+    """Example 1's exact Theorem 1 data: printed H, the paper's gains as typed (per joint)."""
+    s = example1()
+    g = s.law.gains
+    N, n = 4, 2
+    # the gains as the paper types them: scale * value, exactly (0.08 * 1.4 = 14/125)
+    from fractions import Fraction
+
+    def exact(name: str) -> list[list[Fraction]]:
+        scale, vals = EXAMPLE1[name]
+        return [[Fraction(str(scale)) * Fraction(str(v)) for v in vals] for _ in range(N)]
+
+    prob = ExactProblem(
+        [[Fraction(str(x)) for x in row] for row in paper_graph().H],
+        exact("K1"),
+        exact("K2"),
+        exact("beta"),
+    )
+    # the same numbers as the simulation's gains (the exact reading of what is simulated)
+    if not all(
+        np.allclose(getattr(prob.gains(), k), np.broadcast_to(getattr(g, k), (N, n)))
+        for k in ("K1", "K2", "beta")
+    ):
+        raise RuntimeError("Example 1's simulated gains differ from the exact per-joint reading")
+    return prob
+
+
+@cache
+def synthesis_ex1():
+    """Per-joint synthesis for Example 1 at the paper's controller scale (:data:`SYNTH`)."""
+    return synthesize(example1_problem(), **SYNTH)
+
+
+@cache
+def margin_map_ex1():
+    """Remark 1's scalar family on Example 1's graph, every grid point decided exactly."""
+    prob = example1_problem()
+    fam = GainFamily("scalar", 4, 2)
+    return margin_map(
+        prob.H_float(), fam, ("k", "beta"), MAP_K, MAP_BETA, reference=prob.gains(), exact=True
+    )
+
+
+def example1_setup(settings: RunSettings | None = None) -> MonteCarloSetup:
+    """Example 1 (:func:`paper_repro.examples.example1`) as a Monte Carlo setup."""
+    s = example1()
+    net, g = s.network, s.law.gains
+    d = EXAMPLE1["disturbance"]
+    N, n = net.N, net.n
+    return MonteCarloSetup(
+        params=net.plant.params,
+        graph=net.graph,
+        leader=s.leader,
+        disturbance=DisturbanceSpec(
+            d["scale"],
+            tuple(d["amp"]),
+            tuple(d["freq"]),
+            tuple(d["phase_per_agent"]),
+            tuple(d["kind"]),
+        ),
+        initial=s.initial,
+        law=LawSpec(
+            "3",
+            K1=np.broadcast_to(g.K1, (N, n)),
+            K2=np.broadcast_to(g.K2, (N, n)),
+            beta=np.broadcast_to(g.beta, (N, n)),
+            K3=np.broadcast_to(g.K3, (N, n)),
+            gamma=g.gamma,
+            coupling=g.coupling,
+        ),
+        settings=settings
+        or RunSettings(
+            horizon=MC_HORIZON,
+            sample_period=MC_SAMPLE,
+            record_every=25,
+            fine_window=5.0,
+            segment=MC_HORIZON,
+        ),
+    )
+
+
+@cache
+def montecarlo_ex1():
+    """Rows of the Example 1 Monte Carlo (nominal + :data:`FAMILIES`, three law variants)."""
+    setup = example1_setup()
+    syn: Gains = synthesis_ex1().best.gains()
+    law = setup.law
+    variants = {
+        "eq3-paper": law,
+        "eq12-paper": law.with_equation("12"),
+        "eq3-synthesised": LawSpec(
+            "3",
+            K1=syn.K1,
+            K2=syn.K2,
+            beta=syn.beta,
+            K3=law.K3,
+            gamma=law.gamma,
+            coupling=law.coupling,
+        ),
+    }
+    ranges = [PerturbationRanges()]
+    groups = ["nominal"]
+    for name, r in FAMILIES.items():
+        ranges += [r] * MC_REPLICAS
+        groups += [name] * MC_REPLICAS
+    return monte_carlo(setup, ranges, len(ranges), seed=2024, variants=variants, groups=groups)
+
+
+def _rows(variant: str, group: str | None = None) -> list[dict]:
+    return [
+        r
+        for r in montecarlo_ex1().rows
+        if r["variant"] == variant and (group is None or r["group"] == group)
+    ]
+
+
+def _amplitude() -> float:
+    """Smallest leader amplitude (rad) of Example 1 (half peak-to-peak, per joint)."""
+    return float(min(EXAMPLE1["leader"]["amp"]))
+
+
+def _tracks(r: dict) -> bool:
+    return (
+        r["status"] in ("ok", "not_settled") and r["residual_q"] <= QUALITATIVE_REL * _amplitude()
+    )
+
+
+def _remark1_lmi_claim() -> Claim:
+    mp = margin_map_ex1()
+    pts = mp.points()
+    found = [p for p in pts if p.margin > 0]
+    proven = [p for p in pts if p.proven]
+    missed = [p for p in pts if p.proven and p.margin <= 0]  # feasible, solver did not find it
+    unproven = [p for p in found if not p.proven]  # solver's P could not be certified
+    holds = not missed and not unproven
+    return Claim(
+        id="remark1-lmi-tools-find-feasible",
+        paper_ref="Sect. 3.1, Remark 1",
+        statement="If Φ > 0 has a feasible solution, LMI tools always find it (decided on Remark "
+        "1's scalar family on Example 1's graph: every exactly feasible grid point is found by "
+        "the interior-point solver, and every solver solution is certified exactly).",
+        status=verdict(holds, partial=bool(unproven) and not missed),
+        paper_value="the feasible solution can always be found out by the use of the LMI tools",
+        reproduced_value={
+            "grid_points": len(pts),
+            "solver_feasible": len(found),
+            "exactly_proven": len(proven),
+            "feasible_not_found": len(missed),
+            "found_not_certified": len(unproven),
+            "k_range": [MAP_K[0], MAP_K[-1]],
+            "beta_range": [MAP_BETA[0], MAP_BETA[-1]],
+            "smallest_positive_margin": _r(min((p.margin for p in found), default=None)),
+        },
+        evidence=(f"{TSY}::test_margin_map", f"{TSY}::test_margin_matches_conic_solver", NB7),
+        notes=(
+            'Quote: "Explicitly, if Φ > 0 contains feasible solution, then the feasible solution '
+            'can always be found out by the use of the LMI tools". '
+            f"On the {MAP_SIZE} x {MAP_SIZE} grid k in [{MAP_K[0]:g}, {MAP_K[-1]:g}], beta in "
+            f"[{MAP_BETA[0]:g}, {MAP_BETA[-1]:g}] (K1 = K2 = K3 = k): {len(found)} points with a "
+            f"positive float margin (structured barrier solver, joint normalisation), "
+            f"{len(proven)} proven feasible exactly (rational P), {len(missed)} feasible points "
+            f"the solver missed, {len(unproven)} solver solutions that could not be certified. "
+            "For a fixed gain the LMI is convex, so an interior-point method finds a strictly "
+            "feasible P whenever one exists up to its tolerance; points with margins below that "
+            "tolerance are where 'always' can fail numerically."
+        ),
+    )
+
+
+def _gains_exist_claim() -> Claim:
+    res = synthesis_ex1()
+    f = lambda x: None if x is None else _r(float(x))  # noqa: E731
+    S = res.best.gains()
+    return Claim(
+        id="remark1-gains-exist",
+        paper_ref="Sect. 3.1, Remark 1; Sect. 4, Example 1",
+        statement="There exist control gains and P > 0 such that Φ > 0 (gains synthesised for "
+        "Example 1 and certified exactly; the paper's gains compared on the same scale).",
+        status=verdict(res.proven),
+        paper_value="there exist control gains and P > 0, such that Φ > 0",
+        reproduced_value={
+            "normalisation": res.normalisation,
+            "controller_scale_sigma": _r(res.scale),
+            "paper_gains_certified_margin": f(res.reference_certified),
+            "paper_controller_best_split_certified_margin": f(res.split_certified),
+            "synthesised_certified_margin": f(res.certified),
+            "ratio_synthesised_to_paper": _r(res.improvement),
+            "synthesised_K1_plus_K2": [_r(v) for v in (S.K1 + S.K2)[0]],
+            "synthesised_beta": [_r(v) for v in S.beta[0]],
+            "synthesised_K1": [_r(v) for v in S.K1[0]],
+            "box_factor": res.box,
+        },
+        evidence=(f"{TSY}::test_synthesize_per_joint_improves_and_certifies", NB7),
+        notes=(
+            'Quote: "thus, there exist control gains and P > 0, such that Φ > 0". '
+            "Certified joint margins (min of the exact bounds on λ_min Φ, λ_min P, "
+            "λ_min(PH + HᵀP)) "
+            f"at the paper's controller scale σ = {res.scale:.4g}: paper's gains "
+            f"{f(res.reference_certified)}, the same controller with its best K1/K2 split "
+            f"{f(res.split_certified)} (law (3) sees only K1 + K2), synthesised gains "
+            f"{f(res.certified)} (x{_r(res.improvement)}). Search: {SYNTH['starts']} COBYQA runs "
+            f"of at most {SYNTH['max_evals']} margin solves (reduced for paper_repro)."
+        ),
+    )
+
+
+def _closed_loop_claim() -> Claim:
+    nom = {v: _rows(v, "nominal")[0] for v in ("eq3-paper", "eq3-synthesised")}
+    keys = ("residual_q", "settling_time", "chattering_tv", "chattering_hf", "peak_torque")
+    val = {v: {k: _r(r[k]) for k in keys} | {"status": r["status"]} for v, r in nom.items()}
+    tracks = _tracks(nom["eq3-synthesised"])
+    a, b = nom["eq3-paper"], nom["eq3-synthesised"]
+    return Claim(
+        id="remark1-certified-gains-track",
+        paper_ref="Sect. 3.1, Remark 1 (with Theorem 1); Sect. 4, Example 1",
+        statement="Gains certified by Φ > 0 yield an effective adaptive tracking scheme: Example 1 "
+        "under law (3) with the synthesised (larger-margin) gains tracks the leader.",
+        status=verdict(tracks, partial=b["status"] != "ok"),
+        paper_value="thereby to yield an effective adaptive tracking scheme by Theorem 1",
+        reproduced_value={"horizon_s": MC_HORIZON, "sample_period_s": MC_SAMPLE, **val},
+        evidence=(f"{TSY}::test_compare_closed_loop_matches_direct_run", NB7),
+        notes=(
+            'Quote: "and thereby to yield an effective adaptive tracking scheme by Theorem 1". '
+            f"Nominal Example 1, {MC_HORIZON:g} s at ZOH {MC_SAMPLE * 1e3:g} ms: synthesised vs "
+            f"paper's gains -- residual max|q - q0| {b['residual_q']:.3g} vs {a['residual_q']:.3g} "
+            f"rad, settling (|q - q0| < 0.05) {b['settling_time']:.3g} vs {a['settling_time']:.3g} "
+            f"s, chattering TV {b['chattering_tv']:.3g} vs {a['chattering_tv']:.3g} N m/s, peak "
+            f"torque {b['peak_torque']:.3g} vs {a['peak_torque']:.3g} N m. A larger certified "
+            "margin buys faster convergence here, not a smaller residual or less chattering."
+        ),
+    )
+
+
+def _robust(r: dict, nominal: dict) -> bool:
+    """Not diverged and residual at most ROBUST_FACTOR x the nominal replica's."""
+    finished = r["status"] in ("ok", "not_settled")
+    return finished and r["residual_q"] <= ROBUST_FACTOR * nominal["residual_q"]
+
+
+def _robust_claim() -> Claim:
+    nominal = _rows("eq3-paper", "nominal")[0]
+    per, readings = {}, []
+    for g in FAMILIES:
+        rs = _rows("eq3-paper", g)
+        ok = sum(_robust(r, nominal) for r in rs)
+        per[g] = {
+            "replicas": len(rs),
+            "diverged": sum(r["status"] == "diverged" for r in rs),
+            "robust": ok,
+            "residual_q_max": _r(max((r["residual_q"] for r in rs), default=None)),
+        }
+        readings.append(
+            Reading(
+                name=f"{g}: replicas tracking robustly / replicas, worst residual (rad)",
+                value=[ok, len(rs), per[g]["residual_q_max"]],
+                status=verdict(ok == len(rs), partial=0 < ok < len(rs)),
+            )
+        )
+    d = per["disturbance"]
+    dist_ok = d["robust"] == d["replicas"]
+    return Claim(
+        id="abstract-eq3-robust",
+        paper_ref="Abstract; Sect. 3.1, Remark 2; Sect. 5",
+        statement="Law (3) is robust with respect to the uncertain disturbance: under disturbances "
+        "of 1-5x the nominal amplitude (beyond the bound f*) and 0.5-3x its frequency, Example 1 "
+        "keeps tracking with bounded degradation (readings: the same test for initial "
+        "conditions, model errors, sampling and measurement noise, beyond the claim).",
+        status=verdict(dist_ok, partial=0 < d["robust"] < d["replicas"]),
+        paper_value="the adaptive control algorithm for uncertain external disturbance systems "
+        "is robust",
+        reproduced_value={
+            "nominal_residual_q": _r(nominal["residual_q"]),
+            "robust_factor": ROBUST_FACTOR,
+            "horizon_s": MC_HORIZON,
+            "replicas_per_family": MC_REPLICAS,
+            "families": per,
+        },
+        readings=readings,
+        evidence=(f"{TRO}::test_failures_are_counted_not_dropped", NB8),
+        notes=(
+            'Quote (Abstract): "the adaptive control algorithm for uncertain external disturbance '
+            'systems is robust"; (Sect. 5): "the tracking adaptive algorithm for Lagrange systems '
+            'with uncertain disturbance is robust". Monte Carlo of Example 1, law (3), paper '
+            "gains, "
+            f"{MC_HORIZON:g} s at ZOH {MC_SAMPLE * 1e3:g} ms; robust = no blow-up and residual "
+            f"max|q - q0| over the last 10 % at most {ROBUST_FACTOR:g} x the nominal replica's "
+            f"({_r(nominal['residual_q'])} rad): "
+            + "; ".join(
+                f"{g}: {v['robust']}/{v['replicas']} robust, {v['diverged']} diverged, worst "
+                f"residual {v['residual_q_max']} rad"
+                for g, v in per.items()
+            )
+            + ". The disturbance family decides the claim; law (3) cancels M, C, G, so errors in "
+            "the model it is given are outside the claim (and are where it degrades)."
+        ),
+    )
+
+
+def _chattering_claim() -> Claim:
+    a = {(r["replica"]): r for r in _rows("eq3-paper")}
+    b = {(r["replica"]): r for r in _rows("eq12-paper")}
+    fin = ("ok", "not_settled")
+    both = [k for k in a if a[k]["status"] in fin and b[k]["status"] in fin]
+    less = [k for k in both if a[k]["chattering_tv"] < b[k]["chattering_tv"]]
+    free = [k for k in both if a[k]["chattering_hf"] < 0.01]
+    ratio = [a[k]["chattering_tv"] / b[k]["chattering_tv"] for k in both]
+    holds = bool(both) and len(less) == len(both)
+    return Claim(
+        id="remark2-eq3-chattering-robust",
+        paper_ref="Sect. 3.1, Remark 2; Abstract; Sect. 5",
+        statement="Law (3) eliminates the chattering of law (12) robustly: under every perturbed "
+        "replica of Example 1, law (3)'s torque chatters less than law (12)'s (same draws), "
+        "and is chattering-free.",
+        status=verdict(holds, partial=len(free) < len(both)),
+        paper_value="the adaptive control input (3) can efficiently eliminate the chattering "
+        "phenomena during tracking",
+        reproduced_value={
+            "paired_replicas": len(both),
+            "eq3_less_tv_than_eq12": len(less),
+            "eq3_chattering_free": len(free),
+            "tv_ratio_eq3_over_eq12_median": _r(float(np.median(ratio))) if ratio else None,
+            "tv_ratio_eq3_over_eq12_max": _r(float(np.max(ratio))) if ratio else None,
+        },
+        evidence=(f"{TRO}::test_variants_share_one_network_and_the_draws", NB8),
+        notes=(
+            'Quote: "the adaptive control input (3) can efficiently eliminate the chattering '
+            "phenomena during tracking because of the smoothness of the term η∘η∘sgn(η), ... so "
+            "the proposed control algorithm guarantees robustness with respect to uncertain "
+            'disturbance". '
+            f"Paired Monte Carlo replicas (same draws for both laws): law (3) has less torque "
+            f"total variation than law (12) in {len(less)} of {len(both)}, median TV ratio "
+            f"{_r(float(np.median(ratio))) if ratio else 'n/a'}; chattering-free (energy share "
+            f"above 5 Hz < 0.01) in {len(free)} of {len(both)}: law (3) keeps the discontinuous "
+            "f̂∘sgn(M⁻¹η) term, so it reduces chattering without removing it."
+        ),
+    )
+
+
+def claims() -> list[Claim]:
+    """Ledger entries of this module (see the module docstring for the sizes)."""
+    return [
+        _remark1_lmi_claim(),
+        _gains_exist_claim(),
+        _closed_loop_claim(),
+        _robust_claim(),
+        _chattering_claim(),
+    ]
