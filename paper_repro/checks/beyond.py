@@ -58,6 +58,8 @@ __all__ = [
     "example1_setup",
     "margin_map_ex1",
     "montecarlo_ex1",
+    "robustness_claims",
+    "synthesis_claims",
     "synthesis_ex1",
 ]
 
@@ -447,12 +449,17 @@ def _chattering_claim() -> Claim:
     )
 
 
+def synthesis_claims() -> list[Claim]:
+    """The gain-selection entries of Remark 1 decided without simulation (map, synthesis)."""
+    return [_remark1_lmi_claim(), _gains_exist_claim()]
+
+
+def robustness_claims() -> list[Claim]:
+    """The entries decided by the Monte Carlo: certified gains in closed loop, robustness
+    (Abstract, Sect. 5) and chattering robustness (Remark 2)."""
+    return [_closed_loop_claim(), _robust_claim(), _chattering_claim()]
+
+
 def claims() -> list[Claim]:
     """Ledger entries of this module (see the module docstring for the sizes)."""
-    return [
-        _remark1_lmi_claim(),
-        _gains_exist_claim(),
-        _closed_loop_claim(),
-        _robust_claim(),
-        _chattering_claim(),
-    ]
+    return synthesis_claims() + robustness_claims()
