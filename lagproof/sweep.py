@@ -369,14 +369,18 @@ def scaled_gains(H: np.ndarray, K1: Any, K2: Any, beta: Any, H_ref: np.ndarray) 
 
     The ``(r, r)`` block of Φ is ``sym(β − (K1 + K2)H)`` (independent of P), so gains
     tuned on ``H_ref`` keep that block positive on a graph with a larger ``sym H`` only if
-    ``K1 + K2`` shrinks with it; ``β`` is kept.  A heuristic, not a guarantee: the sweep
-    certifies each graph exactly.
+    ``K1 + K2`` shrinks with it; ``β`` is kept.  The scaled gains are rounded to 4
+    significant digits.  A heuristic, not a guarantee: the sweep certifies each graph
+    exactly.
     """
     # TODO: replace by lagproof.models.<recipe> after merge (random network with gains
     # scaled to the graph, added to lagproof/models.py by another branch)
     lam = lambda M: float(np.linalg.eigvalsh((M + M.T) / 2).max())  # noqa: E731
     s = lam(np.asarray(H_ref, float)) / lam(np.asarray(H, float))
-    return np.asarray(K1, float) * s, np.asarray(K2, float) * s, np.asarray(beta, float)
+    # 4 significant digits: short decimals keep the exact certificate's integers small
+    # (a float product read exactly has a 17-digit denominator: ~15x slower LDL at N = 64)
+    r4 = lambda a: np.array([float(f"{x:.4g}") for x in np.ravel(a)]).reshape(np.shape(a))  # noqa: E731
+    return r4(np.asarray(K1, float) * s), r4(np.asarray(K2, float) * s), np.asarray(beta, float)
 
 
 def _scenario_dict(t: dict) -> dict:
