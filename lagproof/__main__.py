@@ -17,6 +17,11 @@
     A certificate without a Lyapunov condition reports "Q not required"; if the
     scenario requires one, the problems differ and the check fails.
 
+``python -m lagproof synthesize | montecarlo | sweep ...``
+    Gain synthesis with certificates, robustness Monte Carlo and Dask sweeps: see
+    :mod:`lagproof.commands` (same exit codes; the scenario format gains the simulation
+    sections of :mod:`lagproof.scenario`).
+
 Exit status (for CI gates)::
 
     0  proven (certificate written) / certificate valid
