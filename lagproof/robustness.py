@@ -24,6 +24,11 @@ the per-sample measurement noise from a counter-based hash of ``(seed, r, agent,
 sample)`` -- so a replica's outcome does not depend on the chunking or on which other
 replicas fail.
 
+Several *law variants* (laws (3) and (12), or the same law with other gains, e.g. the
+paper's and synthesised ones) run on the same draws (common random numbers), all
+eqs. (3)/(12) variants of a chunk in one network
+(:class:`lagproof.controllers.Eq3FamilyLaw` with per-agent gains and exponent).
+
 Failures are counted, never dropped: a replica whose state becomes non-finite or
 exceeds ``state_bound`` (:class:`lagproof.simulate.SimulationDiverged`) is recorded as
 ``"diverged"`` with the time, removed from its chunk, and the chunk's current

@@ -145,6 +145,18 @@ def test_margin_map(ex1):
         margin_map(H, fam, ("k", "K1[1]"), ks, bs, reference=ex1.gains())
 
 
+def test_per_joint_slice(ex1):
+    """A 2-D slice of the per-joint family: joint 1's K1 and beta, the others at the paper's."""
+    H, g = ex1.H_float(), ex1.gains()
+    fam = GainFamily("per-joint", 4, 2)
+    mp = margin_map(H, fam, ("K1[1]", "beta[1]"), [0.05, 0.112], [1.0, 2.425], reference=g)
+    assert mp.reference == pytest.approx((0.112, 2.425))
+    # the grid point at the paper's values is the paper's margin
+    assert mp.margins[1, 1] == pytest.approx(margin(H, g, rtol=1e-4)[0], rel=1e-3)
+    assert mp.margins[1, 1] == pytest.approx(mp.reference_margin, rel=1e-3)
+    assert mp.proven is None and mp.axes == ("K1[1]", "beta[1]")
+
+
 @pytest.mark.slow
 def test_synthesize_per_joint_improves_and_certifies(ex1):
     res = synthesize(ex1, "per-joint", starts=2, max_evals=60)
