@@ -799,9 +799,7 @@ def compare_closed_loop(setup: Any, candidates: dict[str, Gains]) -> dict[str, A
         )
         M = R * N
         z = np.zeros(M)
-        ctrl = ImperfectController(
-            inner, None, z, z, z.astype(int), np.ones(M, int), None, graph
-        )
+        ctrl = ImperfectController(inner, None, z, z, z.astype(int), np.ones(M, int), None, graph)
         init = InitialState.stack([setup.initial] * R)
         try:
             res = simulate(
