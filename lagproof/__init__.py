@@ -45,6 +45,8 @@ from lagproof.properties import (
     check_property2,
     check_property3,
 )
+from lagproof.robustness import MonteCarloResult, PerturbationRanges, monte_carlo
+from lagproof.scenario import load_simulation_scenario
 from lagproof.simulate import (
     AdaptiveSettings,
     InitialState,
@@ -57,7 +59,9 @@ from lagproof.simulate import (
     SinusoidDisturbance,
     simulate,
 )
+from lagproof.sweep import run_sweep
 from lagproof.symbolic import compare_matrices, trig_is_zero
+from lagproof.synthesis import GainFamily, SynthesisResult, margin_map, synthesize
 
 __version__ = "0.1.0"
 
@@ -74,13 +78,16 @@ __all__ = [
     "Eq14Law",
     "FeasibilityResult",
     "FunctionLeader",
+    "GainFamily",
     "Gains",
     "GraphReport",
     "InitialState",
     "LMIResult",
     "LeaderGraph",
+    "MonteCarloResult",
     "Network",
     "NumericArm",
+    "PerturbationRanges",
     "PlanarArm",
     "PropertyResult",
     "Regressor",
@@ -92,6 +99,7 @@ __all__ = [
     "SimulationResult",
     "SinusoidDisturbance",
     "SinusoidLeader",
+    "SynthesisResult",
     "ThresholdResult",
     "UncacheableInput",
     "__version__",
@@ -105,16 +113,21 @@ __all__ = [
     "check_property2",
     "check_property3",
     "compare_matrices",
+    "load_simulation_scenario",
+    "margin_map",
     "maximise_margin",
     "minimise_threshold",
+    "monte_carlo",
     "phi",
     "phi_blocks",
     "planar_arm",
     "random_leader_graph",
     "refute",
     "residual_error",
+    "run_sweep",
     "settling_time",
     "simulate",
+    "synthesize",
     "theorem2_threshold",
     "trig_is_zero",
 ]
