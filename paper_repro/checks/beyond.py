@@ -249,10 +249,14 @@ def _remark1_lmi_claim() -> Claim:
     return Claim(
         id="remark1-lmi-tools-find-feasible",
         paper_ref="Sect. 3.1, Remark 1",
-        statement="If Φ > 0 has a feasible solution, LMI tools always find it (decided on Remark "
-        "1's scalar family on Example 1's graph: every exactly feasible grid point is found by "
-        "the interior-point solver, and every solver solution is certified exactly).",
-        status=verdict(holds, partial=bool(unproven) and not missed),
+        statement="For fixed gains, LMI tools compute the feasible solution of Φ > 0 whenever "
+        "there is one (decided on Remark 1's scalar family on Example 1's graph: every exactly "
+        "feasible grid point is found by the interior-point solver, and every solver solution "
+        "is certified exactly).",
+        # a missed or uncertified point is a counterexample to "computes the feasible solution"
+        status=verdict(holds),
+        reason=f"{len(found)} of {len(pts)} grid points feasible, all found by the solver and "
+        f"all certified exactly; {len(missed)} missed (for fixed gains the LMI is convex)",
         paper_value="the feasible solution can always be found out by the use of the LMI tools",
         reproduced_value={
             "grid_points": len(pts),
@@ -328,7 +332,12 @@ def _closed_loop_claim() -> Claim:
         paper_ref="Sect. 3.1, Remark 1 (with Theorem 1); Sect. 4, Example 1",
         statement="Gains certified by Φ > 0 yield an effective adaptive tracking scheme: Example 1 "
         "under law (3) with the synthesised (larger-margin) gains tracks the leader.",
-        status=verdict(tracks, partial=b["status"] != "ok"),
+        # tracking with a non-vanishing residual is judged as ex1-eq3-tracking is: partially
+        status=verdict(tracks, partial=True),
+        quantitative=True,
+        reason=f"the synthesised gains track to a residual of {b['residual_q']:.3g} rad (paper's "
+        f"gains {a['residual_q']:.3g} rad), settling in {b['settling_time']:.3g} s instead of "
+        f"{a['settling_time']:.3g} s: bounded, not vanishing",
         paper_value="thereby to yield an effective adaptive tracking scheme by Theorem 1",
         reproduced_value={"horizon_s": MC_HORIZON, "sample_period_s": MC_SAMPLE, **val},
         evidence=(f"{TSY}::test_compare_closed_loop_matches_direct_run", NB7),
@@ -379,6 +388,10 @@ def _robust_claim() -> Claim:
         "keeps tracking with bounded degradation (readings: the same test for initial "
         "conditions, model errors, sampling and measurement noise, beyond the claim).",
         status=verdict(dist_ok, partial=0 < d["robust"] < d["replicas"]),
+        quantitative=True,
+        reason=f"under disturbances beyond the bound, {d['robust']}/{d['replicas']} replicas keep "
+        f"tracking within {ROBUST_FACTOR:g}x the nominal residual; model errors (outside the "
+        "claim) break it",
         paper_value="the adaptive control algorithm for uncertain external disturbance systems "
         "is robust",
         reproduced_value={
@@ -424,7 +437,12 @@ def _chattering_claim() -> Claim:
         statement="Law (3) eliminates the chattering of law (12) robustly: under every perturbed "
         "replica of Example 1, law (3)'s torque chatters less than law (12)'s (same draws), "
         "and is chattering-free.",
-        status=verdict(holds, partial=len(free) < len(both)),
+        # "eliminate" is decided by chattering-free replicas (as ex1-eq3-chattering-free); the
+        # reduction against law (12) is reported, it is not what the sentence says
+        status=verdict(holds and len(free) == len(both)),
+        quantitative=True,
+        reason=f"law (3) chatters less than law (12) in {len(less)}/{len(both)} paired replicas "
+        f"but is chattering-free in {len(free)}/{len(both)}: reduced, not eliminated",
         paper_value="the adaptive control input (3) can efficiently eliminate the chattering "
         "phenomena during tracking",
         reproduced_value={
