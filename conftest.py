@@ -19,6 +19,8 @@ SLOW_NOTEBOOKS = {
     "notebooks/04_theorem2_proof.ipynb": "decides every proof step of Theorem 2 (~10 s)",
     "notebooks/05_example1_simulation.ipynb": "reruns Example 1's simulations (~40 s)",
     "notebooks/06_example2_simulation.ipynb": "reruns Example 2's simulations (~15 s)",
+    "notebooks/07_gain_synthesis.ipynb": "synthesises and certifies gains, simulates them (~10 s)",
+    "notebooks/08_robustness.ipynb": "loads or reruns the Monte Carlo replicas (~10 s)",
 }
 
 
