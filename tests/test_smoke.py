@@ -97,7 +97,15 @@ def test_figure_script_smoke(name, tiny_runs, tmp_path, monkeypatch):
             assert len(lines) > 1 and len(widths) == 1, p.name
             if not p.name.endswith("_H.csv"):  # H.csv is a bare matrix, the others have a header
                 assert widths == {len(lines[0].split(","))}, p.name
-                assert np.isfinite(np.loadtxt(p, delimiter=",", skiprows=1)).all(), p.name
+                # numeric columns hold numbers (label columns, e.g. a law variant, are allowed;
+                # inf is data: a settling time that never came)
+                rows = [line.split(",") for line in lines[1:]]
+                for col in zip(*rows, strict=True):
+                    try:
+                        values = np.array([float(v) for v in col])
+                    except ValueError:
+                        continue
+                    assert not np.isnan(values).any(), p.name
 
 
 # --------------------------------------------------------------------------- small modules
