@@ -32,7 +32,15 @@ __all__ = ["register", "run"]
 
 
 def register(sub: Any) -> None:
-    """Add the subcommands to ``python -m lagproof``'s subparsers."""
+    """Add the subcommands ``synthesize``, ``montecarlo`` and ``sweep`` to the CLI.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of ``python -m lagproof``'s top-level parser (the return
+        value of :meth:`argparse.ArgumentParser.add_subparsers`); one parser per
+        subcommand is added to it, each documenting the exit statuses.
+    """
     codes = (
         "exit status: 0 done / proven, 1 not proven (synthesize) or some task failed (sweep), "
         "2 bad input, 3 internal error"
@@ -70,7 +78,21 @@ def register(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run a subcommand registered by :func:`register`; returns the exit status."""
+    """Run a subcommand registered by :func:`register` and map errors to exit statuses.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line; ``args.command`` names the subcommand (``"synthesize"``,
+        ``"montecarlo"`` or ``"sweep"``) and the other attributes are its options.
+
+    Returns
+    -------
+    int
+        Exit status: 0 done / proven, 1 not proven (``synthesize``) or some task failed
+        (``sweep``), 2 bad input (the message, printed to stderr, names what is wrong),
+        3 internal error.
+    """
     cmd = {"synthesize": _synthesize, "montecarlo": _montecarlo, "sweep": _sweep}[args.command]
     try:
         return cmd(args)

@@ -125,6 +125,8 @@ class ClosedLoopMetrics:
         ``max |τ_ij|`` over every applied sample of the run (or over the recorded samples
         when the run was not observed at full rate; see ``peak_exact``).
     peak_exact : bool
+        Whether ``peak_torque`` covers every applied sample (``False``: a lower bound
+        from the recorded samples only).
     """
 
     residual_q: float
@@ -160,11 +162,19 @@ def closed_loop_metrics(
         Full-rate applied torque over the final window (``None``: chattering not measured,
         reported as NaN).
     peak_torque : float
+        ``max |τ_ij|`` of the run, computed by the caller (see ``peak_exact``).
     settle_q, residual_fraction, f_cut : float
         Settling threshold (rad), residual window (fraction of the horizon), chattering
         cut-off (Hz).
     peak_exact : bool
         Whether ``peak_torque`` covers every applied sample.
+
+    Returns
+    -------
+    ClosedLoopMetrics
+        Residual position/velocity errors over the last ``residual_fraction`` of the
+        record, worst settling time, chattering (NaN without ``t_fine``/``tau_fine``)
+        and the peak torque.
     """
     res_q = residual_error(t, err_q, residual_fraction)
     res_dq = residual_error(t, err_dq, residual_fraction)
@@ -191,6 +201,24 @@ def result_metrics(
     """:func:`closed_loop_metrics` of a :class:`~lagproof.simulate.SimulationResult`.
 
     The peak torque is over the recorded samples (exact when ``record_every = 1``).
+
+    Parameters
+    ----------
+    r : SimulationResult
+        A finished run; its position/velocity tracking errors, full-rate final torque
+        window (``t_fine``, ``tau_fine``) and recorded torque are used.
+    settle_q : float
+        Settling threshold on ``|q_i − q0|`` (rad).
+    residual_fraction : float
+        Final fraction of the horizon over which residual errors are taken.
+    f_cut : float
+        Chattering cut-off frequency (Hz).
+
+    Returns
+    -------
+    ClosedLoopMetrics
+        The metrics; ``peak_exact`` is true only for a sampled run recorded at every
+        sample.
     """
     exact = r.mode == "sampled" and (r.t.size < 2 or np.isclose(r.t[1] - r.t[0], r.sample_period))
     return closed_loop_metrics(
@@ -354,7 +382,22 @@ class DisturbanceSpec:
 
 @dataclass(frozen=True, eq=False)
 class ReplicaDisturbance:
-    """``f(t) = gain ∘ sin(freq ∘ t + phase)`` with per-agent, per-joint arrays (M, n)."""
+    """``f(t) = gain ∘ sin(freq ∘ t + phase)`` with per-agent, per-joint arrays (M, n).
+
+    The external disturbance ``f_i(t)`` of eq. (2) for the ``M`` agent rows of a batch of
+    replicas (a cosine is a sine with phase ``π/2``, see :meth:`DisturbanceSpec.arrays`).
+    Calling it at ``t`` returns the read-only (M, n) disturbance; the last two times are
+    cached because RK4 evaluates each one twice.
+
+    Parameters
+    ----------
+    gain : (M, n) array
+        Amplitude of each agent's and joint's disturbance.
+    freq : (M, n) array
+        Angular frequency (rad/s).
+    phase : (M, n) array
+        Phase (rad).
+    """
 
     gain: np.ndarray
     freq: np.ndarray
@@ -1263,6 +1306,21 @@ def summarise(rows: Sequence[dict]) -> dict:
     Settling-time quantiles are over the settled replicas (``not_settled`` counted apart);
     nothing is dropped silently: ``counts`` always adds up to the replicas run.  With
     group labels, the same per group (``"groups"``).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Replica rows as in :attr:`MonteCarloResult.rows`: each has ``variant``, ``law``,
+        ``group``, ``status`` (one of :data:`STATUSES`) and the :class:`ClosedLoopMetrics`
+        fields.
+
+    Returns
+    -------
+    dict
+        ``{"laws": {variant: {"law", "replicas", "counts", "distributions"}}}`` where
+        ``distributions`` maps each metric to its quantiles ``q00..q100``, ``mean`` and
+        ``n`` (``None`` when no finished replica has a finite value), plus ``"groups"``
+        (the same per group label) when the rows carry group labels.
     """
     out: dict = {"laws": {}}
     for v in dict.fromkeys(r["variant"] for r in rows):
@@ -1277,7 +1335,21 @@ def summarise(rows: Sequence[dict]) -> dict:
 
 
 def write_montecarlo(result: MonteCarloResult, outdir: Path | str) -> tuple[Path, Path]:
-    """Write ``replicas.parquet`` (one row per replica and law) and ``summary.json`` atomically."""
+    """Write ``replicas.parquet`` (one row per replica and law) and ``summary.json`` atomically.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        Output of :func:`monte_carlo`.
+    outdir : path-like
+        Output directory, created if missing; existing files of the same names are
+        replaced (temp file then rename).
+
+    Returns
+    -------
+    tuple of Path
+        ``(replicas.parquet, summary.json)`` paths written.
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 

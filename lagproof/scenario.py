@@ -200,6 +200,16 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
     n : int or None
         Joints (from ``[gains]``; ``None``: read from ``[arms]``).
 
+    Returns
+    -------
+    _Parsed
+        Frozen record with fields ``params`` (tuple of :class:`ArmParameters`, one per
+        agent), ``leader`` (:class:`SinusoidLeader`), ``disturbance``
+        (:class:`DisturbanceSpec`, eq. (2)), ``initial`` (dict: ``x0`` or ``q``, ``dq``,
+        ``est`` arrays), ``law`` (dict: ``equation`` and its parameters), each ``None``
+        when its section is absent, and ``settings`` (:class:`RunSettings`) and
+        ``perturbations`` (:class:`PerturbationRanges`), defaulted when absent.
+
     Raises
     ------
     ValueError
@@ -303,7 +313,25 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
 
 
 def check_sections(data: dict, where: str, N: int, n: int) -> None:
-    """Validate the simulation sections of a scenario (called by ``certify``'s loader)."""
+    """Validate the simulation sections of a scenario (called by ``certify``'s loader).
+
+    Parameters
+    ----------
+    data : dict
+        The whole scenario as read from TOML (only the :data:`SECTIONS` are checked).
+    where : str
+        File name for messages.
+    N : int
+        Agents (from ``[graph]``).
+    n : int
+        Joints (from ``[gains]``).
+
+    Raises
+    ------
+    ValueError
+        ``"FILE: [section].key: ..."`` naming the offending key (see
+        :func:`parse_sections`).
+    """
     parse_sections(data, where, N, n)
 
 
@@ -314,17 +342,27 @@ class SimulationScenario:
     Attributes
     ----------
     name : str
+        ``name`` key of the file, else the file's stem.
     graph : LeaderGraph
+        The leader-follower graph of ``[graph]`` (float weights).
     n : int
+        Joints per agent (from ``[gains].n`` or ``[arms]``).
     problem : ExactProblem or None
         Theorem 1's exact data when ``[gains]`` is given (as ``certify`` reads it).
     gains : dict or None
         Float ``K1, K2, beta, K3`` (N, n) arrays (``K3`` default 0.5).
     params, leader, disturbance : parsed sections or None
+        Per-agent :class:`ArmParameters`, the :class:`SinusoidLeader` and the
+        :class:`~lagproof.robustness.DisturbanceSpec` of eq. (2).
     initial : dict or None
+        ``{"x0": ...}`` (the stacked state) or ``{"q", "dq"(, "est")}`` (N x n) arrays.
     law : dict or None
+        ``[law]``: ``equation`` ("3", "12" or "14"), ``coupling`` and the positive law
+        parameters given (``gamma`` of eq. (9), ``c1``, ``c2``, ``Gamma`` of eqs. (14)-(15)).
     settings : RunSettings
+        Simulation settings of ``[simulation]`` (defaults when absent).
     perturbations : PerturbationRanges
+        Monte Carlo perturbation ranges of ``[perturbations]`` (defaults when absent).
     """
 
     name: str
@@ -443,6 +481,27 @@ def scenario_from_dict(
 
     ``[graph]`` and ``[gains]`` are read as floats here; pass the exact ``problem`` (as
     ``certify`` reads it) to keep it (:func:`load_simulation_scenario` does).
+
+    Parameters
+    ----------
+    data : dict
+        The scenario: top-level keys ``graph``, ``gains``, ``lmi``, ``name``,
+        ``description`` and the :data:`SECTIONS`; any other key is an error.
+    where : str
+        File name for messages; also the scenario's name when ``data`` has no ``name``.
+    problem : ExactProblem or None
+        Theorem 1's exact data, stored as :attr:`SimulationScenario.problem` unchanged.
+
+    Returns
+    -------
+    SimulationScenario
+        The validated scenario (``gains`` as float (N, n) arrays, ``K3`` omitted when not
+        given).
+
+    Raises
+    ------
+    ValueError
+        ``"WHERE: ..."`` naming the offending section and key.
     """
     if not isinstance(data, dict):
         raise _err(where, "scenario must be a table")
@@ -509,6 +568,22 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
 
     With ``[gains]`` the exact Theorem 1 problem is read by ``certify``'s own loader
     (:func:`lagproof.__main__.load_scenario`), so both commands see the same numbers.
+
+    Parameters
+    ----------
+    path : path-like
+        The scenario TOML file (UTF-8; floats read as :class:`~decimal.Decimal`).
+
+    Returns
+    -------
+    SimulationScenario
+        The scenario, named by its ``name`` key or else the file's stem, with the exact
+        ``problem`` when ``[gains]`` is present.
+
+    Raises
+    ------
+    ValueError
+        ``"FILE: ..."`` for a missing file, non-UTF-8 text, invalid TOML or a bad key.
     """
     path = Path(path)
     where = path.name

@@ -130,8 +130,15 @@ class SweepSpec:
     Attributes
     ----------
     name : str
+        The spec's ``name`` key, else the file's stem (or ``where``).
     tasks : tuple of dict
         Every task's full inputs (parameters + the base scenario), in a fixed order.
+    description : str
+        The spec's ``description`` key (empty when absent).
+    seed : int
+        The spec's ``seed``: seeds the random sample and the per-sample graph seeds.
+    base_path : str or None
+        The ``base`` scenario path as written in the spec (relative to its folder).
     """
 
     name: str
@@ -201,7 +208,35 @@ def _graph_of(t: dict, base: dict | None) -> Any:
 
 
 def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> SweepSpec:
-    """Validate a spec dict and expand it into its tasks (see the module docstring)."""
+    """Validate a spec dict and expand it into its tasks (see the module docstring).
+
+    The grid points (cartesian product of ``[grid]``) come first, then the ``[random]``
+    samples drawn with ``np.random.default_rng([seed, 7])``; every point is completed with
+    :data:`PARAMETERS` defaults and ``[options]``, its graph is built once to reject
+    impossible ones, and duplicates (same :func:`task_key`) are dropped.
+
+    Parameters
+    ----------
+    data : dict
+        The spec as read from TOML: top-level keys ``name``, ``description``, ``seed``,
+        ``base``, ``grid``, ``random``, ``options``.
+    where : str
+        Name used in error messages and as the default spec name.
+    base_dir : Path or None
+        Folder a relative ``base`` path is resolved against (``None``: the current
+        directory).
+
+    Returns
+    -------
+    SweepSpec
+        The validated spec with its expanded tasks, each carrying the base scenario.
+
+    Raises
+    ------
+    ValueError
+        ``"WHERE: ..."`` naming the offending key (unknown key, empty grid, missing base,
+        impossible graph, ...).
+    """
     if not isinstance(data, dict):
         raise ValueError(f"{where}: spec must be a table")
     data = _plain(data)
@@ -338,12 +373,43 @@ def _describe(t: dict) -> str:
 
 
 def spec_from_dict(data: dict, where: str = "spec", base_dir: Path | None = None) -> SweepSpec:
-    """Alias of :func:`expand` (validate + expand a spec dict)."""
+    """Alias of :func:`expand` (validate + expand a spec dict).
+
+    Parameters
+    ----------
+    data : dict
+        The spec as read from TOML.
+    where : str
+        Name used in error messages and as the default spec name.
+    base_dir : Path or None
+        Folder a relative ``base`` path is resolved against.
+
+    Returns
+    -------
+    SweepSpec
+        ``expand(data, where, base_dir)``.
+    """
     return expand(data, where, base_dir)
 
 
 def load_spec(path: Path | str) -> SweepSpec:
-    """Read and expand a spec TOML (``base`` is relative to the spec's folder)."""
+    """Read and expand a spec TOML (``base`` is relative to the spec's folder).
+
+    Parameters
+    ----------
+    path : path-like
+        The spec TOML file.
+
+    Returns
+    -------
+    SweepSpec
+        The expanded spec, named by its ``name`` key or else the file's stem.
+
+    Raises
+    ------
+    ValueError
+        ``"FILE: ..."`` for a missing file, invalid TOML or a bad key (see :func:`expand`).
+    """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -358,7 +424,19 @@ def load_spec(path: Path | str) -> SweepSpec:
 
 
 def task_key(task: dict) -> str:
-    """SHA-256 (first 16 hex digits) of the canonical JSON of a task's inputs."""
+    """SHA-256 (first 16 hex digits) of the canonical JSON of a task's inputs.
+
+    Parameters
+    ----------
+    task : dict
+        A task's full inputs (an entry of :attr:`SweepSpec.tasks`, base scenario
+        included); keys are sorted and non-JSON values stringified.
+
+    Returns
+    -------
+    str
+        16 lowercase hex digits, identical for identical inputs (the resume key).
+    """
     blob = json.dumps(task, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -371,7 +449,24 @@ def scaled_gains(H: np.ndarray, K1: Any, K2: Any, beta: Any, H_ref: np.ndarray) 
     tuned on ``H_ref`` keep that block positive on a graph with a larger ``sym H`` only if
     ``K1 + K2`` shrinks with it; ``β`` is kept.  The scaled gains are rounded to 4
     significant digits.  A heuristic, not a guarantee: the sweep certifies each graph
-    exactly.
+    exactly (Theorem 1, ``Φ > 0``).
+
+    Parameters
+    ----------
+    H : (N, N) array
+        The graph's ``H = L + B`` (Laplacian plus pinning) the gains are scaled to.
+    K1, K2 : array-like
+        Per-joint gains of law (3) tuned on ``H_ref``.
+    beta : array-like
+        Per-joint ``β`` of law (3) (returned unchanged, as floats).
+    H_ref : (N_ref, N_ref) array
+        The graph the gains were tuned on.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(K1, K2, beta)``: ``K1, K2`` scaled and rounded to 4 significant digits,
+        ``beta`` as given.
     """
     # TODO: replace by lagproof.models.<recipe> after merge (random network with gains
     # scaled to the graph, added to lagproof/models.py by another branch)
@@ -530,6 +625,14 @@ def _montecarlo_task(t: dict) -> dict:
 def run_task(task: dict) -> dict:
     """Run one task; never raises: a failure is a row with its error message.
 
+    BLAS is limited to one thread while the task runs (workers run tasks in parallel).
+
+    Parameters
+    ----------
+    task : dict
+        A task's full inputs (an entry of :attr:`SweepSpec.tasks`); ``task["task"]``
+        selects certify, synthesize, simulate or montecarlo.
+
     Returns
     -------
     dict
@@ -640,7 +743,20 @@ def _write_table(rows: Sequence[dict], target: Path) -> Path:
 
 
 def read_results(outdir: Path | str) -> list[dict]:
-    """Every row recorded in ``outdir`` (``results.parquet`` and part files), one per key."""
+    """Every row recorded in ``outdir`` (``results.parquet`` and part files), one per key.
+
+    Parameters
+    ----------
+    outdir : path-like
+        A sweep's output directory (may hold neither file yet).
+
+    Returns
+    -------
+    list of dict
+        The rows (as from :func:`run_task`), the first found per ``key`` (consolidated
+        results before part files), sorted by ``finished`` time; empty when nothing is
+        recorded.
+    """
     import pyarrow.parquet as pq
 
     outdir = Path(outdir)

@@ -173,13 +173,43 @@ def controller_scale(gains: Gains) -> float:
 
     Law (3) sees the gains only through ``K1 + K2``, ``β`` (and ``K3``, not in Φ), and the
     time scaling ``t → st`` multiplies both by ``s``: ``σ`` scales by ``s``.
+
+    Parameters
+    ----------
+    gains : Gains
+        Diagonal gains of law (3); only ``K1``, ``K2`` and ``beta`` (positive entries)
+        are read.
+
+    Returns
+    -------
+    float
+        ``σ = exp(½ (mean log(K1 + K2) + mean log β))``.
     """
     S = gains.K1 + gains.K2
     return float(np.exp(0.5 * (np.log(S).mean() + np.log(gains.beta).mean())))
 
 
 def rescale(gains: Gains, sigma: float) -> Gains:
-    """``gains`` multiplied by ``sigma / σ(gains)`` (the same shape at scale ``sigma``)."""
+    """``gains`` multiplied by ``sigma / σ(gains)`` (the same shape at scale ``sigma``).
+
+    Parameters
+    ----------
+    gains : Gains
+        Diagonal gains of law (3); ``K3`` (when given) is scaled with the others.
+    sigma : float
+        Target controller scale (:func:`controller_scale`), positive and finite.
+
+    Returns
+    -------
+    Gains
+        ``c · gains`` with ``c = sigma / controller_scale(gains)``, so
+        ``controller_scale`` of the result is ``sigma``.
+
+    Raises
+    ------
+    ValueError
+        If ``sigma`` is not positive and finite.
+    """
     if not (np.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma must be positive and finite, got {sigma!r}")
     c = sigma / controller_scale(gains)
@@ -199,11 +229,26 @@ def margin(
     One structured barrier solve (:func:`lagproof.lmi.maximise_margin_barrier`); float
     evidence only -- :func:`certified_margin` proves it.
 
+    Parameters
+    ----------
+    H : (N, N) array_like
+        ``H = L + B`` of the graph (Sect. 2).
+    gains : Gains
+        Diagonal gains of law (3).
+    form : {"derived", "printed"}
+        Which Φ of Theorem 1 (see :mod:`lagproof.lmi`).
+    lyapunov : {"PH", "HP"} or None
+        Also require the Lyapunov matrix ``Q(P) ⪰ tI`` (``None``: no Q term).
+    rtol : float
+        Relative accuracy of ``t`` (barrier gap bound); :data:`SEARCH_RTOL` by default.
+
     Returns
     -------
     t : float
-        Maximal joint margin (``<= 0``: no P found, float evidence of infeasibility).
+        Maximal joint margin (``<= 0``: no P found, float evidence of infeasibility;
+        ``-inf`` when the solver returned no finite value).
     P : (N, N) ndarray or None
+        The margin-optimal ``P`` (``None`` when the solver returned none).
     """
     res = maximise_margin_barrier(np.asarray(H, float), gains, form, lyapunov, rtol=rtol)
     t = float("-inf") if res.t is None or not np.isfinite(res.t) else float(res.t)
@@ -219,12 +264,23 @@ def certified_margin(problem: ExactProblem, decimals: int = 8) -> tuple[Fraction
     ``λ_min P`` and (if required) ``λ_min Q``.  When the optimum is not positive, the fast
     feasibility route (:func:`lagproof.certify.certify_feasible`) decides feasibility
     (margin ``None`` then means "not proven"; its refutations are in the result).
+    This is the exact counterpart of Remark 1 (a feasible ``Φ > 0`` is found with LMI
+    tools, giving gains and ``P > 0`` for Theorem 1).
+
+    Parameters
+    ----------
+    problem : ExactProblem
+        Theorem 1's exact data (rational ``H`` and gains, Φ form, Lyapunov form).
+    decimals : int
+        Decimal places the float ``P`` is rounded to before exact certification.
 
     Returns
     -------
     margin : Fraction or None
-        ``None`` when nothing was proven.
+        Proven lower bound on the joint margin; ``None`` when nothing was proven.
     result : CertificationResult or FeasibilityResult
+        The certification (margin route) or, when that did not prove, the feasibility
+        result with its certificate or refutations.
     """
     res = maximise_margin_barrier(
         problem.H_float(), problem.gains(), problem.form, problem.lyapunov
@@ -247,7 +303,20 @@ def _joint(cert: Certificate) -> Fraction:
 # ------------------------------------------------------------------------ maps
 @dataclass(frozen=True)
 class MarginPoint:
-    """One grid point of a :class:`MarginMap`."""
+    """One grid point of a :class:`MarginMap`.
+
+    Attributes
+    ----------
+    x, y : float
+        The point's values of the map's two axes (``MarginMap.axes``).
+    margin : float
+        Float joint margin (module docstring) at the point.
+    feasible : bool
+        Float evidence of feasibility, ``margin > 0``.
+    proven : bool or None
+        Exact feasibility of Theorem 1's LMI (:func:`lagproof.certify.certify_feasible`);
+        ``None`` when the map was computed without ``exact``.
+    """
 
     x: float
     y: float
