@@ -864,7 +864,10 @@ def run_sweep(
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            # loopback only, and a free port for the scheduler's HTTP routes: None would still
+            # bind 8787, which a cluster closing under load may not have released yet
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
             silence_logs=logging.WARNING,
             env={"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
         )
