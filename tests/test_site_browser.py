@@ -33,7 +33,8 @@ from paper_repro.ledger import STATUSES
 from paper_repro.site import build_site, generated_pages
 from tests._site_data import make_repo
 
-pytestmark = pytest.mark.browser
+# a real browser takes ~30 s: part of the full (CI) run, not of the fast loop
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 ARTIFACTS = ROOT / "test-artifacts" / "site"
 CHROMIUM = os.environ.get("LAGPROOF_CHROMIUM") or shutil.which("chromium")

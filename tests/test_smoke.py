@@ -71,7 +71,14 @@ def tiny_runs():
     }
 
 
-@pytest.mark.parametrize("name", list(figure_modules()))
+#: Figures beyond the paper's that run reduced synthesis / Monte Carlo jobs (~15 s): slow.
+SLOW_FIGURES = {"fig9", "fig10"}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_FIGURES else n for n in figure_modules()],
+)
 def test_figure_script_smoke(name, tiny_runs, tmp_path, monkeypatch):
     mod = figure_modules()[name]
     runners = {k for k in vars(mod) if k.startswith("run_")}
