@@ -56,11 +56,11 @@ Scenario format (every key is checked; unknown keys are errors)::
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
-from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -75,16 +75,25 @@ from lagproof.certify import (
     certify_feasible,
     check_certificate,
     load_certificate,
+    problem_differences,
     save_certificate,
-    to_fraction,
 )
+from lagproof.certify.exact import h_structure_errors
+from lagproof.cost import CostError, require_affordable
 from lagproof.graphs import LeaderGraph
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS, maximise_margin
+from lagproof.numbers import MAX_INPUT_BYTES, TomlFloat, load_toml, parse_exact, short
 
 __all__ = ["GOALS", "Scenario", "load_scenario", "main"]
 
 #: ``[lmi].goal``: maximise the margin, or only prove feasibility (fast route).
 GOALS = ("margin", "feasibility")
+
+#: Magnitudes a nonzero scenario number may have: the solver works in floating point,
+#: where products of two such numbers must stay finite and nonzero.
+VALUE_MIN, VALUE_MAX = Fraction(1, 10**100), Fraction(10**100)
+
+_AGENT_KEY = re.compile(r"[1-9][0-9]{0,15}")
 
 _KEYS = {
     None: {"graph", "gains", "lmi", "name", "description"},
@@ -121,14 +130,26 @@ def _check_keys(table: dict, section: str | None, where: str) -> None:
         )
 
 
+def _is_number(x: Any) -> bool:
+    return isinstance(x, int | TomlFloat | str) and not isinstance(x, bool)
+
+
 def _number(x: Any, key: str) -> Fraction:
-    """Exact rational from a TOML number (Decimal: every typed digit kept) or string."""
-    if isinstance(x, bool) or not isinstance(x, int | float | Decimal | str):
-        raise ValueError(f"{key}: expected a number, got {x!r}")
-    try:
-        return to_fraction(x)
-    except (ValueError, ZeroDivisionError, OverflowError) as exc:
-        raise ValueError(f"{key}: not a finite number ({x!r})") from exc
+    """Exact rational of a TOML number or numeric string, as written (bounded parsing).
+
+    Every digit is kept (:func:`lagproof.numbers.parse_exact`, which also enforces the
+    digit and exponent limits); nonzero magnitudes must lie in
+    [:data:`VALUE_MIN`, :data:`VALUE_MAX`] because the solver works in floats.
+    """
+    if not _is_number(x):
+        raise ValueError(f"{key}: expected a number, got {short(x)}")
+    v = parse_exact(x, key)
+    if v and not VALUE_MIN <= abs(v) <= VALUE_MAX:
+        raise ValueError(
+            f"{key}: {short(x)} is outside the supported magnitudes 1e-100 .. 1e100 "
+            "(the solver works in floating point); rescale the problem"
+        )
+    return v
 
 
 def _matrix(x: Any, key: str) -> list[list[Fraction]]:
@@ -148,7 +169,7 @@ def _gain(x: Any, key: str, N: int, n: int) -> list[list[Fraction]]:
         scale = _number(x.get("scale", 1), f"{key}.scale")
         x = x["values"]
         key = f"{key}.values"
-    if isinstance(x, int | float | Decimal | str) and not isinstance(x, bool):
+    if _is_number(x):
         rows = [[_number(x, key)] * n for _ in range(N)]
     elif isinstance(x, list) and x and all(not isinstance(v, list) for v in x):
         if len(x) != n:
@@ -160,22 +181,29 @@ def _gain(x: Any, key: str, N: int, n: int) -> list[list[Fraction]]:
         if len(rows) != N or any(len(r) != n for r in rows):
             raise ValueError(f"{key}: per-agent gains must be N x n = {N} x {n}")
     out = [[scale * v for v in r] for r in rows]
-    if any(v <= 0 for r in out for v in r):
-        raise ValueError(f"{key}: gains must be positive definite (all entries > 0)")
+    for i, r in enumerate(out):
+        for j, v in enumerate(r):
+            if v <= 0:
+                raise ValueError(
+                    f"{key}: gains must be positive definite (all entries > 0); entry "
+                    f"[{i}][{j}] is {v}: write a positive value"
+                )
     return out
 
 
 def _vector(x: Any, key: str, N: int) -> list[Fraction]:
     if not isinstance(x, list) or any(isinstance(v, list | dict) for v in x):
-        raise ValueError(f"{key}: expected a list of {N} numbers, got {x!r}")
+        raise ValueError(f"{key}: expected a list of {N} numbers, got {short(x)}")
     if len(x) != N:
         raise ValueError(f"{key}: expected {N} values (one per follower), got {len(x)}")
     return [_number(v, f"{key}[{i}]") for i, v in enumerate(x)]
 
 
-def _agent(x: Any) -> Any:
-    """An agent id as given (ints pass; a typed 1.7 reaches from_edges as 1.7, not 1)."""
-    return float(x) if isinstance(x, Decimal) else x
+def _agent(x: Any, key: str) -> int:
+    """An agent id: a TOML integer (``1.0``, ``"1"`` or ``true`` are refused, not coerced)."""
+    if isinstance(x, bool) or not isinstance(x, int):
+        raise ValueError(f"{key}: agent ids must be integers 0..N (0 = leader), got {short(x)}")
+    return x
 
 
 def _exact_H(A: list[list[Fraction]], b: list[Fraction]) -> list[list[Fraction]]:
@@ -199,6 +227,12 @@ def _graph(t: dict, where: str) -> tuple[LeaderGraph, list[list[Fraction]]]:
     try:
         if kinds[0] == "H":
             H = _matrix(t["H"], "[graph].H")
+            if any(len(r) != len(H) for r in H):
+                raise ValueError(f"[graph].H must be square, got {len(H)} rows")
+            # exactly, before the float reconstruction (which treats |h| < 1e-12 as 0)
+            errs = h_structure_errors(H, "[graph].H")
+            if errs:
+                raise ValueError("; ".join(errs) + "; write H = L + B of your graph")
             return LeaderGraph.from_H(np.array(H, dtype=float)), H
         if kinds[0] == "adjacency":
             if "pinning" not in t:
@@ -220,30 +254,37 @@ def _graph(t: dict, where: str) -> tuple[LeaderGraph, list[list[Fraction]]]:
             if not isinstance(e, list) or len(e) not in (2, 3):
                 raise ValueError(
                     f"[graph].edges[{k}]: edges entries must be [sender, receiver(, weight)], "
-                    f"got {e!r}"
+                    f"got {short(e)}"
                 )
             if any(isinstance(v, list | dict) for v in e[:2]):
-                raise ValueError(f"[graph].edges[{k}]: agent ids must be integers, got {e!r}")
+                raise ValueError(f"[graph].edges[{k}]: agent ids must be integers, got {short(e)}")
             w = _number(e[2], f"[graph].edges[{k}] weight") if len(e) == 3 else Fraction(1)
-            exact_edges.append((_agent(e[0]), _agent(e[1]), w))
+            exact_edges.append(
+                (_agent(e[0], f"[graph].edges[{k}]"), _agent(e[1], f"[graph].edges[{k}]"), w)
+            )
         pinned = t.get("pinned", [])
         if isinstance(pinned, dict):
             pins = {}
             for k, v in pinned.items():
-                try:
-                    agent = int(k)
-                except ValueError:
-                    raise ValueError(f"[graph].pinned: key {k!r} is not an agent number") from None
-                pins[agent] = _number(v, f"[graph].pinned.{k}")
+                # canonical decimal only: "01" and "1" (or "+1", " 1", "١") would collide
+                if not _AGENT_KEY.fullmatch(k):
+                    raise ValueError(
+                        f"[graph].pinned: key {short(k)} is not an agent number; write "
+                        "agents as 1..N without sign, spaces or leading zeros"
+                    )
+                pins[int(k)] = _number(v, f"[graph].pinned.{k}")
         elif isinstance(pinned, list):
             if any(isinstance(p, list | dict) for p in pinned):
-                raise ValueError(f"[graph].pinned entries must be agent numbers, got {pinned!r}")
-            pins = {_agent(p): Fraction(1) for p in pinned}
+                raise ValueError(
+                    f"[graph].pinned entries must be agent numbers, got {short(pinned)}"
+                )
+            pins = {_agent(p, "[graph].pinned"): Fraction(1) for p in pinned}
             if len(pins) != len(pinned):  # let from_edges name the duplicate
                 pins = None
         else:
             raise ValueError(
-                f"[graph].pinned must be a list of agents or a table agent = weight, got {pinned!r}"
+                "[graph].pinned must be a list of agents or a table agent = weight, got "
+                f"{short(pinned)}"
             )
         g = LeaderGraph.from_edges(
             N,
@@ -265,31 +306,85 @@ def _graph(t: dict, where: str) -> tuple[LeaderGraph, list[list[Fraction]]]:
         raise _err(where, f"[graph]: {exc}") from exc
 
 
-def load_scenario(path: Path | str) -> Scenario:
-    """Parse and validate a scenario TOML file (errors name the offending key)."""
+def _declared_size(data: dict) -> tuple[int | None, int | None]:
+    """``(N, n)`` as declared, read without building anything (for the cost guard)."""
+    t, g = data["graph"], data["gains"]
+    N: Any = None
+    if "edges" in t:
+        N = t.get("N")
+    elif "adjacency" in t and isinstance(t["adjacency"], list):
+        N = len(t["adjacency"])
+    elif "H" in t and isinstance(t["H"], list):
+        N = len(t["H"])
+    n = g.get("n")
+    ok = lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1  # noqa: E731
+    return (N if ok(N) else None), (n if ok(n) else None)
+
+
+def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
+    """Parse and validate a scenario TOML file (errors name the offending key).
+
+    Parameters
+    ----------
+    path : path-like
+        The scenario (at most :data:`lagproof.numbers.MAX_INPUT_BYTES` bytes; numbers
+        within the limits of :func:`lagproof.numbers.parse_exact`).
+    route : {"margin", "feasibility", "check", "given-P"} or None
+        The work that will follow; before anything of size N is built, its memory and
+        time are estimated (:func:`lagproof.cost.require_affordable`) and an
+        unaffordable problem is refused.  ``None``: the scenario's own goal (``"given-P"``
+        when ``[lmi].P`` is set).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        Bad input of any kind, or too expensive (:class:`lagproof.cost.CostError`); the
+        message names the key, the value and the fix.
+    """
     path = Path(path)
     where = path.name
     try:
-        # Decimal floats: every typed digit is kept (to_fraction(Decimal) is exact)
-        data = tomllib.loads(path.read_text(encoding="utf-8"), parse_float=Decimal)
+        size = path.stat().st_size
+        if size > MAX_INPUT_BYTES:
+            raise _err(where, f"{size} bytes is larger than the limit of {MAX_INPUT_BYTES} bytes")
+        raw = path.read_bytes()
     except FileNotFoundError as exc:
         raise _err(where, "file not found") from exc
-    except UnicodeDecodeError as exc:
-        raise _err(where, f"not UTF-8 text ({exc})") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise _err(where, f"invalid TOML ({exc})") from exc
+    except IsADirectoryError as exc:
+        raise _err(where, "is a directory, not a scenario file") from exc
+    # floats kept as written (TomlFloat), ints bounded; errors already carry `where`
+    data = load_toml(raw, where)
     _check_keys(data, None, where)
     for sec in ("graph", "gains"):
         if not isinstance(data.get(sec), dict):
             raise _err(where, f"missing section [{sec}]")
+    lmi = data.get("lmi", {})
+    if not isinstance(lmi, dict):
+        raise _err(where, "[lmi] must be a table")
+    _check_keys(lmi, "lmi", where)
+    goal = lmi.get("goal", "margin")
+    if goal not in GOALS:
+        raise _err(where, f"[lmi].goal must be one of {GOALS}, got {short(goal)}")
+    # 0. cost before work: nothing of size N is built before this estimate
+    N_decl, n_decl = _declared_size(data)
+    if N_decl is not None and n_decl is not None:
+        use = route or ("given-P" if "P" in lmi else goal)
+        require_affordable(N_decl, n_decl, use, where=where)
     graph, H = _graph(data["graph"], where)
+    errs = h_structure_errors(H, "[graph] H")
+    if errs:  # edges/adjacency: weights were validated; this is the exact backstop
+        raise _err(where, "; ".join(errs))
     if not np.allclose(np.array(H, dtype=float), graph.H, rtol=1e-12, atol=1e-12):
         raise RuntimeError("exact H disagrees with LeaderGraph.H (convention mismatch)")
     g = data["gains"]
     _check_keys(g, "gains", where)
     n = g.get("n")
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise _err(where, "[gains].n must be a positive integer")
+        raise _err(where, f"[gains].n must be a positive integer, got {short(n)}")
     for key in ("K1", "K2", "beta"):
         if key not in g:
             raise _err(where, f"[gains].{key} is required")
@@ -301,29 +396,22 @@ def load_scenario(path: Path | str) -> Scenario:
         raise _err(where, str(exc)) from exc
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
-            raise _err(where, f"top-level {key} must be a string")
-    lmi = data.get("lmi", {})
-    if not isinstance(lmi, dict):
-        raise _err(where, "[lmi] must be a table")
-    _check_keys(lmi, "lmi", where)
+            raise _err(where, f"top-level {key} must be a string, got {short(data[key])}")
     form = lmi.get("form", "derived")
     if form not in FORMS:
-        raise _err(where, f"[lmi].form must be one of {FORMS}, got {form!r}")
+        raise _err(where, f"[lmi].form must be one of {FORMS}, got {short(form)}")
     lyap = lmi.get("lyapunov", "PH")
     if lyap not in (*LYAPUNOV_FORMS, "none"):
-        raise _err(where, f"[lmi].lyapunov must be 'PH', 'HP' or 'none', got {lyap!r}")
+        raise _err(where, f"[lmi].lyapunov must be 'PH', 'HP' or 'none', got {short(lyap)}")
     norm = lmi.get("normalisation", "joint")
     if norm not in NORMALISATIONS:
-        raise _err(where, f"[lmi].normalisation must be one of {NORMALISATIONS}, got {norm!r}")
+        raise _err(where, f"[lmi].normalisation must be one of {NORMALISATIONS}, got {short(norm)}")
     structured = lmi.get("structured", True)
     if not isinstance(structured, bool):
-        raise _err(where, "[lmi].structured must be true or false")
-    goal = lmi.get("goal", "margin")
-    if goal not in GOALS:
-        raise _err(where, f"[lmi].goal must be one of {GOALS}, got {goal!r}")
+        raise _err(where, f"[lmi].structured must be true or false, got {short(structured)}")
     decimals = lmi.get("decimals", 8)
     if isinstance(decimals, bool) or not isinstance(decimals, int) or not 1 <= decimals <= 30:
-        raise _err(where, "[lmi].decimals must be an integer in 1..30")
+        raise _err(where, f"[lmi].decimals must be an integer in 1..30, got {short(decimals)}")
     P = None
     if "P" in lmi:
         try:
@@ -332,8 +420,14 @@ def load_scenario(path: Path | str) -> Scenario:
             raise _err(where, str(exc)) from exc
         if len(Pm) != graph.N or any(len(r) != graph.N for r in Pm):
             raise _err(where, f"[lmi].P must be N x N = {graph.N} x {graph.N}")
-        if any(Pm[i][j] != Pm[j][i] for i in range(graph.N) for j in range(i)):
-            raise _err(where, "[lmi].P must be symmetric")
+        for i in range(graph.N):
+            for j in range(i):
+                if Pm[i][j] != Pm[j][i]:
+                    raise _err(
+                        where,
+                        f"[lmi].P must be symmetric: P[{i}][{j}] = {Pm[i][j]} but "
+                        f"P[{j}][{i}] = {Pm[j][i]}",
+                    )
         P = tuple(tuple(r) for r in Pm)
     problem = ExactProblem(
         H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
@@ -405,9 +499,28 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
     return _write_certificate(result.certificate, scenario_path, out)
 
 
+def _target(scenario_path: str, out: str | None) -> Path:
+    """Where the certificate goes; never the scenario itself, never an empty name."""
+    if out is not None and not out.strip():
+        raise ValueError("--out: empty path; give a file name such as cert.json")
+    target = Path(out) if out is not None else Path(scenario_path).with_suffix(".cert.json")
+    if target.exists() and target.is_dir():
+        raise ValueError(f"--out: {target} is a directory; give a file name such as cert.json")
+    try:
+        same = target.exists() and os.path.samefile(target, scenario_path)
+    except OSError:
+        same = False
+    if same or target.resolve() == Path(scenario_path).resolve():
+        raise ValueError(
+            f"--out: {target} is the scenario file itself; writing the certificate there "
+            "would overwrite the scenario (choose another path)"
+        )
+    return target
+
+
 def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -> int:
     prob = cert.problem
-    target = Path(out) if out else Path(scenario_path).with_suffix(".cert.json")
+    target = _target(scenario_path, out)
     save_certificate(cert, target)
     rel = ">" if cert.method == "ldl" else ">="
     rel_pq = ">" if prob.N <= LDL_MAX_SIZE or cert.method == "ldl" else ">="  # as in claim
@@ -425,23 +538,44 @@ def _ok(flag: bool | None, absent: str) -> str:
     return absent if flag is None else str(flag)
 
 
-def _cmd_check(path: str, cert: Certificate, sc: Scenario | None) -> int:
-    chk = check_certificate(cert, expected=None if sc is None else sc.problem)
+#: Printed (and exit 1) when --check ran without --scenario and without --self-consistent-ok.
+SELF_CONSISTENT_ONLY = "self-consistency only: not tied to a scenario"
+
+
+def _cmd_check(path: str, cert: Certificate, sc: Scenario | None, self_ok: bool) -> int:
+    prob = cert.problem
+    if sc is not None:
+        same = not problem_differences(prob, sc.problem)
+        print(f"problem {'matches' if same else 'DIFFERS FROM'} scenario {sc.name}")
+    est = require_affordable(prob.N, prob.n, "check", where=path)
+    print(f"checking N = {prob.N}, n = {prob.n} [{cert.method}]: estimate {est.describe()}")
+    chk = check_certificate(
+        cert,
+        expected=None if sc is None else sc.problem,
+        expected_P=None if sc is None else sc.P,
+    )
     rel = ">" if cert.method == "ldl" else ">="
+    if chk.screened:
+        print(f"{path}: {chk.message} (rejected before the exact verification)")
+        return 1
     print(
         f"{path}: {chk.message} (Phi {chk.phi_ok}, P {chk.P_ok}, "
         f"Q {_ok(chk.Q_ok, 'not required')}, "
         f"smallest_pivot {_ok(chk.pivot_ok, 'not claimed')}; {chk.method}); "
         f"claimed lambda_min(Phi) {rel} {_fmt(cert.margin_lower_bound)}"
     )
+    if not chk.valid:
+        return 1
     if sc is None:
         print(
-            "note: not compared with a scenario; use --scenario SCENARIO.toml to tie the "
-            "certificate to your network and gains"
+            f"{SELF_CONSISTENT_ONLY}: the certificate proves its own stored problem, which "
+            "was not compared with your network and gains; use --scenario SCENARIO.toml"
+            + ("" if self_ok else " (exit 1; pass --self-consistent-ok to accept)")
         )
-    else:
-        print(f"problem {'matches' if chk.problem_ok else 'DIFFERS FROM'} scenario {sc.name}")
-    return 0 if chk.valid else 1
+        return 0 if self_ok else 1
+    if sc.P is not None:
+        print("P equals the scenario's [lmi].P")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -465,7 +599,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--scenario",
         dest="against",
         metavar="SCENARIO.toml",
-        help="with --check: the certificate's problem must equal this scenario's exactly",
+        help="with --check: the certificate's problem (and P, if the scenario gives one) "
+        "must equal this scenario's exactly",
+    )
+    c.add_argument(
+        "--self-consistent-ok",
+        action="store_true",
+        help="with --check and no --scenario: exit 0 for a self-consistent certificate "
+        "(default: exit 1, since nothing ties it to your problem)",
     )
     c.add_argument(
         "--feasibility",
@@ -477,26 +618,46 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("give either SCENARIO.toml or --check CERT.json [--scenario SCENARIO.toml]")
     if args.against is not None and args.check is None:
         parser.error("--scenario is only used with --check (certify takes SCENARIO.toml)")
+    if args.self_consistent_ok and (args.check is None or args.against is not None):
+        parser.error("--self-consistent-ok is only used with --check and without --scenario")
+    if args.check is not None and (args.out is not None or args.feasibility):
+        parser.error("--out and --feasibility are not used with --check")
     # 1. parse: any failure here is bad input (exit 2), never "not proven" (exit 1)
     try:
         if args.check:
             cert = load_certificate(args.check)
-            sc = None if args.against is None else load_scenario(args.against)
+            sc = None if args.against is None else load_scenario(args.against, route="check")
         else:
-            sc = load_scenario(args.scenario)
+            sc = load_scenario(args.scenario, route="feasibility" if args.feasibility else None)
+            _target(args.scenario, args.out)  # refuse a bad --out before any work
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except (RecursionError, MemoryError) as exc:
+        print(
+            f"error: input too large or too deeply nested ({type(exc).__name__})", file=sys.stderr
+        )
+        return 2
     except Exception as exc:  # malformed input that slipped past validation
-        print(f"error: bad input ({type(exc).__name__}: {exc})", file=sys.stderr)
+        print(f"error: bad input ({type(exc).__name__}: {short(str(exc), 300)})", file=sys.stderr)
         return 2
     # 2. decide: a crash is reported as such (exit 3), never as a verdict
     try:
         if args.check:
-            return _cmd_check(args.check, cert, sc)
+            return _cmd_check(args.check, cert, sc, args.self_consistent_ok)
         return _cmd_certify(sc, args.scenario, args.out, args.feasibility)
+    except CostError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(
+            "error: out of memory; the cost estimate was too optimistic for this machine: "
+            "use --feasibility or a smaller N (please report the scenario)",
+            file=sys.stderr,
+        )
         return 2
     except Exception as exc:
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)

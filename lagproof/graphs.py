@@ -266,7 +266,10 @@ class LeaderGraph:
         if self.require_spanning_tree:
             missing = unreachable_agents(A, b)
             if missing:
-                who = ", ".join(map(str, missing))
+                # at most 10 named: an N = 20000 chain must not print 19,999 numbers
+                who = ", ".join(map(str, missing[:10])) + (
+                    f", ... ({len(missing)} agents in all)" if len(missing) > 10 else ""
+                )
                 raise ValueError(
                     "no spanning tree rooted at the leader: the leader cannot reach "
                     f"agent(s) {who} (numbered 1..N as in the paper)"
@@ -506,13 +509,27 @@ def random_leader_graph(
 
     Raises
     ------
+    TypeError
+        If ``N``, ``seed`` or ``n_pinned`` is not an integer (``2.5``, ``True``), ``p`` is not
+        a number or ``weighted`` not a bool.
     ValueError
-        If ``N < 1`` or ``p`` is outside ``[0, 1]``.
+        If ``N < 1``, ``n_pinned < 1`` or ``p`` is outside ``[0, 1]``.
     """
+    for name, v in (("N", N), ("n_pinned", n_pinned)):
+        if isinstance(v, bool) or not isinstance(v, int | np.integer):
+            raise TypeError(f"{name} must be an integer, got {v!r} ({type(v).__name__})")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise TypeError(f"seed must be an integer, got {seed!r} ({type(seed).__name__})")
+    if isinstance(p, bool) or not isinstance(p, int | float | np.integer | np.floating):
+        raise TypeError(f"p must be a number in [0, 1], got {p!r} ({type(p).__name__})")
+    if not isinstance(weighted, bool | np.bool_):
+        raise TypeError(f"weighted must be True or False, got {weighted!r}")
     if N < 1:
         raise ValueError(f"N must be >= 1, got {N}")
     if not 0 <= p <= 1:
         raise ValueError(f"p must be in [0, 1], got {p}")
+    if n_pinned < 1:
+        raise ValueError(f"n_pinned must be >= 1 (the leader must reach someone), got {n_pinned}")
     rng = np.random.default_rng(seed)
     order = rng.permutation(N)
     A = np.zeros((N, N))

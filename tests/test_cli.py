@@ -42,12 +42,12 @@ def test_example1_certify_and_check(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert data["format"] == "lagproof-certificate-1"
     assert all("/" in x or x.lstrip("-").isdigit() for r in data["P"] for x in r)
-    assert main(["certify", "--check", str(out)]) == 0
+    assert main(["certify", "--check", str(out), "--self-consistent-ok"]) == 0
     assert "valid" in capsys.readouterr().out
     # tampering with the claimed margin makes the check fail
     data["margin_lower_bound"] = "1/10"
     out.write_text(json.dumps(data))
-    assert main(["certify", "--check", str(out)]) == 1
+    assert main(["certify", "--check", str(out), "--self-consistent-ok"]) == 1
     assert "INVALID" in capsys.readouterr().out
 
 
@@ -94,7 +94,16 @@ def test_larger_scenario_subprocess(tmp_path):
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     proc = subprocess.run(
-        [sys.executable, "-m", "lagproof", "certify", "--check", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "lagproof",
+            "certify",
+            "--check",
+            str(out),
+            "--scenario",
+            str(SCEN / "network16.toml"),
+        ],
         capture_output=True,
         text=True,
         cwd="/",
@@ -155,7 +164,7 @@ def test_feasibility_goal_certifies_and_checks(tmp_path, capsys, how):
     assert main(["certify", str(path), "--out", str(out), *args]) == 0
     printed = capsys.readouterr().out
     assert "goal feasibility" in printed and "PROVEN" in printed and "candidate " in printed
-    assert main(["certify", "--check", str(out)]) == 0
+    assert main(["certify", "--check", str(out), "--self-consistent-ok"]) == 0
     assert "valid" in capsys.readouterr().out
 
 
@@ -293,14 +302,23 @@ def test_check_against_scenario(tmp_path, capsys, example1_cert):
     hp = _write(tmp_path, (SCEN / "example1.toml").read_text().replace('"PH"', '"HP"'))
     assert main(["certify", "--check", cert, "--scenario", str(hp)]) == 1
     assert "lyapunov" in capsys.readouterr().out
-    # without a scenario the output says it was not compared
-    assert main(["certify", "--check", cert]) == 0
-    assert "not compared with a scenario" in capsys.readouterr().out
+    # without a scenario only self-consistency is checked: exit 1 unless accepted explicitly
+    assert main(["certify", "--check", cert]) == 1
+    assert "self-consistency only: not tied to a scenario" in capsys.readouterr().out
+    assert main(["certify", "--check", cert, "--self-consistent-ok"]) == 0
+    assert "self-consistency only: not tied to a scenario" in capsys.readouterr().out
 
 
 def test_check_lyapunov_null_is_not_a_pass(tmp_path, capsys, example1_cert):
-    path = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None})
-    assert main(["certify", "--check", str(path)]) == 0  # self-consistent, Φ and P only
+    # the claim text must say "Q not required" too (a changed problem alone is rejected)
+    stale = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None})
+    assert main(["certify", "--check", str(stale), "--self-consistent-ok"]) == 1
+    assert "claim text" in capsys.readouterr().out
+    claim = json.loads(example1_cert.read_text())["claim"]
+    claim = claim[: claim.index("lambda_min(Q)")] + "Q not required (exact)"
+    path = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None, "claim": claim})
+    # self-consistent, Φ and P only
+    assert main(["certify", "--check", str(path), "--self-consistent-ok"]) == 0
     out = capsys.readouterr().out
     assert "Q not required" in out and "Q True" not in out
     # the scenario requires PH + H^T P > 0: the certificate does not certify it
@@ -310,7 +328,7 @@ def test_check_lyapunov_null_is_not_a_pass(tmp_path, capsys, example1_cert):
 
 def test_check_wrong_smallest_pivot_fails(tmp_path, capsys, example1_cert):
     path = _tampered(tmp_path, example1_cert, smallest_pivot="1/1000000000000")
-    assert main(["certify", "--check", str(path)]) == 1
+    assert main(["certify", "--check", str(path), "--self-consistent-ok"]) == 1
     assert "INVALID: smallest_pivot" in capsys.readouterr().out
 
 
@@ -321,7 +339,7 @@ def test_internal_error_exit_3_not_a_verdict(tmp_path, capsys, example1_cert, mo
         raise RuntimeError("simulated bug")
 
     monkeypatch.setattr(cli, "check_certificate", boom)
-    assert main(["certify", "--check", str(example1_cert)]) == 3
+    assert main(["certify", "--check", str(example1_cert), "--self-consistent-ok"]) == 3
     assert "internal error: RuntimeError: simulated bug" in capsys.readouterr().err
 
 

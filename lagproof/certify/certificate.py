@@ -20,12 +20,11 @@ from lagproof.certify.exact import (
     RMatrix,
     exact_lyapunov,
     exact_phi_blocks,
-    exact_phi_full,
     fmpq_matrix,
     fmpq_to_float,
+    h_structure_errors,
     rational_matrix,
     rationalise,
-    to_fraction,
 )
 from lagproof.certify.pd import (
     LDL_MAX_SIZE,
@@ -35,6 +34,7 @@ from lagproof.certify.pd import (
     prove_pd,
     refute,
 )
+from lagproof.numbers import MAX_INPUT_BYTES, JsonFloat, load_json, parse_exact, short
 
 __all__ = [
     "Certificate",
@@ -72,6 +72,9 @@ class Certificate:
         How Φ was proven (``"ldl"`` or ``"residual"``).
     seconds : float
         Time spent on the exact proof (volatile; not serialised for comparison).
+    stated_claim : str or None
+        The ``claim`` text as read from a stored certificate (:meth:`from_json`);
+        :func:`check_certificate` requires it to equal :attr:`claim` exactly.
     """
 
     problem: ExactProblem
@@ -82,6 +85,7 @@ class Certificate:
     Q_lower_bound: Fraction
     method: str
     seconds: float = field(default=0.0, compare=False)
+    stated_claim: str | None = field(default=None, compare=False)
 
     @property
     def claim(self) -> str:
@@ -105,7 +109,7 @@ class Certificate:
 
     def to_json(self) -> dict:
         return {
-            "format": "lagproof-certificate-1",
+            "format": FORMAT,
             "claim": self.claim,
             "problem": self.problem.to_json(),
             "P": [[str(x) for x in r] for r in self.P],
@@ -121,50 +125,118 @@ class Certificate:
         """Inverse of :meth:`to_json`; every value is type-checked, errors name the key.
 
         Numbers must be exact strings (``"p/q"``) or integers, as written by
-        :meth:`to_json`; floats are rejected so that a stored claim is never rounded.
+        :meth:`to_json`, within :mod:`lagproof.numbers`' limits; JSON floats are rejected
+        so that a stored claim is never rounded.  Unknown keys (top level or in
+        ``problem``) are rejected; ``claim`` is required and kept in
+        :attr:`stated_claim` for :func:`check_certificate` to compare.
         """
         if not isinstance(d, dict):
             raise ValueError("certificate must be a JSON object")
-        for key in (
-            "problem",
-            "P",
-            "margin_lower_bound",
-            "P_lower_bound",
-            "Q_lower_bound",
-            "method",
-        ):
+        unknown = set(d) - _CERT_KEYS
+        if unknown:
+            raise ValueError(
+                f"certificate: unknown key(s) {sorted(map(short, unknown))}; allowed: "
+                f"{sorted(_CERT_KEYS)} (a certificate may not carry unverified fields)"
+            )
+        for key in sorted(_CERT_KEYS - {"smallest_pivot"}):
             if key not in d:
                 raise ValueError(f"certificate: missing key {key!r}")
+        if d["format"] != FORMAT:
+            raise ValueError(f"certificate: format must be {FORMAT!r}, got {short(d['format'])}")
+        if not isinstance(d["claim"], str):
+            raise ValueError(f"certificate: claim must be a string, got {short(d['claim'])}")
 
         def number(key: str, optional: bool = False) -> Fraction | None:
             v = d.get(key)
             if v is None and optional:
                 return None
-            if isinstance(v, bool) or not isinstance(v, str | int):
-                raise ValueError(f"certificate: {key} must be an exact rational string, got {v!r}")
-            try:
-                return to_fraction(v)
-            except ValueError as exc:
-                raise ValueError(f"certificate: {key}: {exc}") from exc
+            if isinstance(v, bool) or not isinstance(v, str | int | JsonFloat):
+                raise ValueError(
+                    f"certificate: {key} must be an exact rational string, got {short(v)}"
+                )
+            return parse_exact(v, f"certificate: {key}", allow_float=False)
 
         if d["method"] not in ("ldl", "residual"):
             raise ValueError(
-                f"certificate: method must be 'ldl' or 'residual', got {d['method']!r}"
+                f"certificate: method must be 'ldl' or 'residual', got {short(d['method'])}"
             )
-        P = d["P"]
-        if isinstance(P, list) and any(
-            isinstance(x, float) for r in P if isinstance(r, list) for x in r
-        ):
-            raise ValueError("certificate: P entries must be exact rational strings")
+        problem = d["problem"]
+        if isinstance(problem, dict):
+            unknown = set(problem) - _PROBLEM_KEYS
+            if unknown:
+                raise ValueError(
+                    f"certificate: unknown key(s) {sorted(map(short, unknown))} in problem; "
+                    f"allowed: {sorted(_PROBLEM_KEYS)}"
+                )
+            if "lyapunov" not in problem:
+                raise ValueError(
+                    "certificate: problem: missing key 'lyapunov' (null when none is required)"
+                )
+            problem = {
+                k: (exact_matrix(f"problem.{k}", v) if k in ("H", "K1", "K2", "beta") else v)
+                for k, v in problem.items()
+            }
         return cls(
-            problem=ExactProblem.from_json(d["problem"]),
-            P=rational_matrix("certificate: P", P),
+            problem=ExactProblem.from_json(problem),
+            P=rational_matrix("certificate: P", exact_matrix("certificate: P", d["P"])),
             margin_lower_bound=number("margin_lower_bound"),
             smallest_pivot=number("smallest_pivot", optional=True),
             P_lower_bound=number("P_lower_bound"),
             Q_lower_bound=number("Q_lower_bound"),
             method=d["method"],
+            stated_claim=d["claim"],
         )
+
+
+#: Format tag of stored certificates.
+FORMAT = "lagproof-certificate-1"
+_CERT_KEYS = {
+    "format",
+    "claim",
+    "problem",
+    "P",
+    "margin_lower_bound",
+    "smallest_pivot",
+    "P_lower_bound",
+    "Q_lower_bound",
+    "method",
+}
+_PROBLEM_KEYS = {"H", "K1", "K2", "beta", "form", "lyapunov"}
+
+
+def exact_matrix(name: str, M: Any) -> Any:
+    """Entries of a stored matrix parsed exactly and boundedly (floats refused), shape kept.
+
+    Parameters
+    ----------
+    name : str
+        For messages (``"problem.H"``).
+    M : any
+        The JSON value; a non-list is returned unchanged so that
+        :func:`~lagproof.certify.exact.rational_matrix` reports the shape error.
+
+    Returns
+    -------
+    list of list of Fraction, or ``M`` unchanged when it is not a list of lists
+    """
+    if not isinstance(M, list) or not all(isinstance(r, list) for r in M):
+        return M
+    out = []
+    for i, r in enumerate(M):
+        row = []
+        for j, x in enumerate(r):
+            if isinstance(x, JsonFloat):
+                label = name.split(": ")[-1]
+                raise ValueError(
+                    f"{name}[{i}][{j}]: {label} entries must be exact rational strings (got "
+                    f'the float {short(x)}); write "p/q"'
+                )
+            if isinstance(x, str | int) and not isinstance(x, bool):
+                row.append(parse_exact(x, f"{name}[{i}][{j}]", allow_float=False))
+            else:
+                row.append(x)  # rational_matrix names the type error
+        out.append(row)
+    return out
 
 
 @dataclass(frozen=True)
@@ -290,6 +362,9 @@ class CertificateCheck:
         no pivot is claimed).
     problem_ok : bool or None
         The certificate's problem equals the expected one (``None``: not compared).
+    screened : bool
+        Rejected by a cheap comparison (problem, P, claim text, H structure, signs)
+        before any exact verification; ``phi_ok``/``P_ok`` are then ``False`` unchecked.
     method : str
     message : str
     """
@@ -302,6 +377,7 @@ class CertificateCheck:
     message: str
     pivot_ok: bool | None = None
     problem_ok: bool | None = None
+    screened: bool = False
 
 
 def problem_differences(stored: ExactProblem, expected: ExactProblem) -> list[str]:
@@ -330,74 +406,114 @@ def _smallest_block_pivot(problem: ExactProblem, P: RMatrix, margin: Fraction) -
 
 
 def check_certificate(
-    cert: Certificate, method: str = "auto", expected: ExactProblem | None = None
+    cert: Certificate,
+    method: str = "auto",
+    expected: ExactProblem | None = None,
+    expected_P: RMatrix | None = None,
 ) -> CertificateCheck:
-    """Re-verify a certificate from its exact data, independently of :func:`certify`.
+    """Re-verify everything a certificate claims, from its exact data (no solver).
 
-    Φ is rebuilt *in full* with Kronecker products (not from the joint blocks), and
-    ``Φ - margin·I``, ``P - P_margin·I`` and ``Q - Q_margin·I`` are proven positive
-    definite exactly (no solver involved).  A claimed ``smallest_pivot`` is recomputed
-    exactly from the joint blocks and must be equal.  With ``expected`` the stored
-    problem must equal it exactly (H, gains, N, n, Φ form and Lyapunov condition), so a
-    self-consistent certificate of some *other* problem fails.
+    Cheap comparisons first, so a certificate of another problem fails fast: the
+    problem against ``expected`` (H, gains, N, n, Φ form, Lyapunov condition), ``P``
+    against ``expected_P`` (a scenario's ``[lmi].P``), the stored claim text against the
+    claim the data supports (:attr:`Certificate.claim`), the exact structure
+    ``H = L + B`` with a spanning tree (:func:`~lagproof.certify.exact.h_structure_errors`)
+    and the signs of the bounds.  Then, on the same structured exact route as
+    :func:`certify` (the ``n`` joint blocks of size ``2N``, to which Φ is
+    permutation-similar, so ``λ_min(Φ)`` is their minimum): ``Φ^(j) - margin·I ≻ 0``
+    (LDLᵀ pivots, which also give the claimed ``smallest_pivot`` in the same pass, or
+    the residual bound), ``P - P_margin·I ≻ 0`` and ``Q - Q_margin·I ≻ 0``.
+
+    Parameters
+    ----------
+    cert : Certificate
+    method : {"auto", "ldl", "residual"}
+        ``"auto"``: the certificate's own method (as :func:`certify` chose it).
+    expected : ExactProblem, optional
+        The problem the certificate must be about.
+    expected_P : N × N rationals, optional
+        The P the certificate must use.
+
+    Returns
+    -------
+    CertificateCheck
     """
     prob = cert.problem
+
+    def fail(msg: str, problem_ok: bool | None) -> CertificateCheck:
+        return CertificateCheck(
+            False, False, False, None, method, "INVALID: " + msg, None, problem_ok, True
+        )
+
     problem_ok = None
-    diffs: list[str] = []
     if expected is not None:
         diffs = problem_differences(prob, expected)
-        problem_ok = not diffs
-    if cert.margin_lower_bound < 0 or cert.P_lower_bound <= 0:
-        return CertificateCheck(
-            False,
-            False,
-            False,
-            False,
-            method,
-            "INVALID: certificate claims a non-positive margin",
-            None,
+        if diffs:  # fail fast: nothing expensive for a certificate of another problem
+            return fail("problem differs from the scenario: " + ", ".join(diffs), False)
+        problem_ok = True
+    if expected_P is not None and tuple(map(tuple, expected_P)) != cert.P:
+        return fail("P differs from the scenario's [lmi].P", problem_ok)
+    if cert.stated_claim is not None and cert.stated_claim != cert.claim:
+        return fail(
+            f"claim text {short(cert.stated_claim, 200)} is not what this certificate proves "
+            f"({cert.claim!r})",
             problem_ok,
         )
-    F = exact_phi_full(prob, cert.P)
-    use = method
-    if method == "auto":
-        use = "ldl" if F.nrows() <= LDL_MAX_SIZE else "residual"
-    if use == "residual" and cert.margin_lower_bound == 0:
-        use = "ldl"
-    phi_ok = _holds(F, cert.margin_lower_bound, use)
-    P_ok = _holds(fmpq_matrix(cert.P), cert.P_lower_bound, "ldl")
+    errs = h_structure_errors(prob.H, "problem.H")
+    if errs:
+        return fail("; ".join(errs), problem_ok)
+    if cert.margin_lower_bound < 0 or cert.P_lower_bound <= 0:
+        return fail("certificate claims a non-positive margin", problem_ok)
+    if prob.lyapunov is not None and cert.Q_lower_bound <= 0:
+        return fail("certificate claims a non-positive Q margin", problem_ok)
+    if cert.method == "residual" and cert.margin_lower_bound == 0:
+        return fail(
+            "the residual route proves lambda_min >= margin, so margin 0 proves nothing", problem_ok
+        )
+    if cert.method == "residual" and cert.smallest_pivot is not None:
+        return fail("smallest_pivot is claimed, but only the ldl route has pivots", problem_ok)
+    use = cert.method if method == "auto" else method
+    strict = cert.method == "ldl"  # the claim's relation: ">" (ldl) or ">=" (residual)
+    blocks = exact_phi_blocks(prob, cert.P)
+    pivot_ok = None
+    if use == "ldl":
+        proofs = [prove_pd(B, cert.margin_lower_bound, "ldl") for B in blocks]
+        phi_ok = all(p.proven for p in proofs)
+        if cert.smallest_pivot is not None:
+            pivot_ok = phi_ok and min(p.smallest_pivot for p in proofs) == cert.smallest_pivot
+    else:
+        phi_ok = all(_holds(B, cert.margin_lower_bound, "residual", strict) for B in blocks)
+        if cert.smallest_pivot is not None:
+            pivot_ok = _smallest_block_pivot(prob, cert.P, cert.margin_lower_bound) == (
+                cert.smallest_pivot
+            )
+    # as certify chooses for P and Q (and as the claim states: ">" exactly when ldl)
+    pq = "ldl" if prob.N <= LDL_MAX_SIZE or cert.method == "ldl" else "residual"
+    pq_strict = pq == "ldl"
+    P_ok = _holds(fmpq_matrix(cert.P), cert.P_lower_bound, pq, pq_strict)
     Q_ok = None
     if prob.lyapunov is not None:
-        Q_ok = cert.Q_lower_bound > 0 and _holds(
-            exact_lyapunov(prob, cert.P), cert.Q_lower_bound, "ldl"
-        )
-    pivot_ok = None
-    if cert.smallest_pivot is not None:
-        pivot_ok = _smallest_block_pivot(prob, cert.P, cert.margin_lower_bound) == (
-            cert.smallest_pivot
-        )
-    checks = (
-        ("problem differs from the scenario: " + ", ".join(diffs), problem_ok),
-        ("Phi", phi_ok),
-        ("P", P_ok),
-        ("Q", Q_ok),
-        ("smallest_pivot", pivot_ok),
-    )
+        Q_ok = _holds(exact_lyapunov(prob, cert.P), cert.Q_lower_bound, pq, pq_strict)
+    checks = (("Phi", phi_ok), ("P", P_ok), ("Q", Q_ok), ("smallest_pivot", pivot_ok))
     failed = [name for name, ok in checks if ok is False]
     valid = not failed
     msg = "valid" if valid else "INVALID: " + "; ".join(failed)
     return CertificateCheck(valid, phi_ok, P_ok, Q_ok, use, msg, pivot_ok, problem_ok)
 
 
-def _holds(M: fmpq_mat, t: Fraction, method: str) -> bool:
-    """``M - tI ≻ 0`` proven (residual: prove at a slightly smaller shift is not allowed)."""
+def _holds(M: fmpq_mat, t: Fraction, method: str, strict: bool = True) -> bool:
+    """``λ_min(M) > t`` proven (``≥ t`` when not ``strict``; residual route needs ``t > 0``)."""
     if method == "ldl":
         return prove_pd(M, t, "ldl").proven
-    # residual: λ_min(M) ≥ s - ||E||_F must exceed t; use s slightly below λ_min
+    # residual: λ_min(M) ≥ s - ||E||_F must reach t; use s slightly below λ_min
     lam = float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
+    if not math.isfinite(lam):
+        return False
     s = max(_round_down(lam * 0.9999), t)
     p = prove_pd(M, s, "residual") if s > 0 else None
-    return bool(p is not None and p.lower_bound is not None and p.lower_bound >= t)
+    if p is None or p.lower_bound is None or not p.proven:
+        return False
+    return bool(p.lower_bound > t if strict else p.lower_bound >= t)
 
 
 def save_certificate(cert: Certificate, path: Path | str) -> Path:
@@ -406,11 +522,33 @@ def save_certificate(cert: Certificate, path: Path | str) -> Path:
 
 
 def load_certificate(path: Path | str) -> Certificate:
-    """Read a certificate written by :func:`save_certificate`."""
-    try:
-        d = json.loads(Path(path).read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from exc
-    if not isinstance(d, dict) or d.get("format") != "lagproof-certificate-1":
+    """Read a certificate written by :func:`save_certificate` (bounded, strict parsing).
+
+    Parameters
+    ----------
+    path : path-like
+        At most :data:`lagproof.numbers.MAX_INPUT_BYTES` bytes of UTF-8 JSON.
+
+    Returns
+    -------
+    Certificate
+
+    Raises
+    ------
+    ValueError
+        Unreadable, too large, not JSON, not a certificate, or any field invalid (the
+        message names the key).
+    OSError
+        The file cannot be read.
+    """
+    p = Path(path)
+    size = p.stat().st_size
+    if size > MAX_INPUT_BYTES:
+        raise ValueError(f"{path}: {size} bytes is larger than the limit of {MAX_INPUT_BYTES}")
+    d = load_json(p.read_bytes(), str(path))
+    if not isinstance(d, dict) or d.get("format") != FORMAT:
         raise ValueError(f"{path}: not a lagproof certificate (format key)")
-    return Certificate.from_json(d)
+    try:
+        return Certificate.from_json(d)
+    except RecursionError as exc:  # pragma: no cover - depth is bounded by load_json
+        raise ValueError(f"{path}: nested too deeply") from exc

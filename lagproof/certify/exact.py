@@ -19,6 +19,7 @@ import numpy as np
 from flint import fmpq, fmpq_mat
 
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, Gains, MatrixOps, phi_from_matrices
+from lagproof.numbers import parse_exact
 
 __all__ = [
     "FLINT_OPS",
@@ -32,6 +33,7 @@ __all__ = [
     "fmpq_diag",
     "fmpq_matrix",
     "fmpq_to_float",
+    "h_structure_errors",
     "kron_eye",
     "rational_matrix",
     "rationalise",
@@ -51,7 +53,8 @@ def to_fraction(x: Any) -> Fraction:
 
     * ``int``, ``Fraction``, ``fmpq``: exactly.
     * ``decimal.Decimal`` (how scenario TOML files are read, ``parse_float=Decimal``) and
-      strings such as ``"0.112"``, ``"1e-13"``, ``"14/125"``: exactly, every digit kept.
+      strings such as ``"0.112"``, ``"1e-13"``, ``"14/125"``: exactly, every digit kept,
+      within the limits of :func:`lagproof.numbers.parse_exact` (digits, exponent).
     * ``float`` (Python callers): exactly the shortest decimal that round-trips,
       ``Fraction(repr(x))`` -- what was typed (``0.112`` gives ``14/125``,
       ``0.123456789012345`` every digit, ``1e-13`` gives ``1/10**13``).  There is no
@@ -76,18 +79,80 @@ def to_fraction(x: Any) -> Fraction:
     if isinstance(x, Decimal):
         if not x.is_finite():
             raise ValueError(f"non-finite value {x!r}")
-        return Fraction(x)
+        # bounded like strings: Decimal("1e-999999999") would build 10**999999999
+        return parse_exact(str(x), "value")
     if isinstance(x, str):
-        try:
-            return Fraction(x.strip())
-        except (ValueError, ZeroDivisionError) as exc:
-            raise ValueError(f"not a number: {x!r}") from exc
+        # bounded (lagproof.numbers limits): "1e-999999999" is refused, not built
+        return parse_exact(x.strip(), "value")
     if not isinstance(x, float | np.floating):
         raise ValueError(f"not a number: {x!r} ({type(x).__name__})")
     xf = float(x)
     if not math.isfinite(xf):
         raise ValueError(f"non-finite value {x!r}")
     return Fraction(repr(xf))
+
+
+def h_structure_errors(H: Sequence[Sequence[Fraction]], name: str = "H") -> list[str]:
+    """Why an exact ``H`` is not ``L + B`` of a graph with a spanning tree (``[]``: it is).
+
+    Decided on the rationals themselves (no tolerance): ``h_ij ≤ 0`` for ``i ≠ j``
+    (``a_ij = -h_ij``), row sums ``b_i0 = Σ_j h_ij ≥ 0`` (Sect. 2: ``H = L + B``), and the
+    leader reaches every follower along arrows with ``a_ij > 0`` / ``b_i0 > 0``
+    (breadth-first search on the exact nonzero pattern; Assumption of Theorem 1).
+
+    Parameters
+    ----------
+    H : N × N rationals
+    name : str
+        Used in the messages.
+
+    Returns
+    -------
+    list of str
+        At most a few messages, each naming an entry and its exact value.
+    """
+    N = len(H)
+    errs: list[str] = []
+    for i in range(N):
+        for j in range(N):
+            if i != j and H[i][j] > 0:
+                errs.append(
+                    f"{name}[{i}][{j}] = {H[i][j]} > 0: off-diagonal entries of H = L + B are "
+                    "-a_ij <= 0"
+                )
+                break
+        if len(errs) >= 3:
+            return errs
+    b = [sum(r, Fraction(0)) for r in H]
+    for i, bi in enumerate(b):
+        if bi < 0:
+            errs.append(
+                f"{name} row {i} sums to {bi} < 0: the row sums of H = L + B are the pinning "
+                "weights b_i0 >= 0"
+            )
+            if len(errs) >= 3:
+                return errs
+    if errs:
+        return errs
+    reached = [bi > 0 for bi in b]
+    todo = [i for i in range(N) if reached[i]]
+    receivers = [[i for i in range(N) if i != j and H[i][j] < 0] for j in range(N)]
+    while todo:
+        j = todo.pop()
+        for i in receivers[j]:
+            if not reached[i]:
+                reached[i] = True
+                todo.append(i)
+    missing = [i + 1 for i in range(N) if not reached[i]]
+    if missing:
+        who = ", ".join(map(str, missing[:10])) + (
+            f", ... ({len(missing)} in all)" if len(missing) > 10 else ""
+        )
+        errs.append(
+            f"{name}: the leader cannot reach agent(s) {who} (no spanning tree; Theorem 1 "
+            "assumes one)"
+        )
+    return errs
 
 
 def rational_matrix(name: str, M: Any, shape: tuple[int, int] | None = None) -> RMatrix:

@@ -1,0 +1,253 @@
+"""Cost before work: estimate memory and time of a certification route, refuse the unaffordable.
+
+``python -m lagproof certify`` gates CI jobs, so a scenario of any size must end with an
+exit status, never an allocator abort, a kill by the OOM killer or an unbounded run.
+Before anything of size ``N`` is built, :func:`require_affordable` estimates the peak
+memory and the CPU time of the chosen route from ``N`` (followers) and ``n`` (joints) and
+refuses (:class:`CostError`, a ``ValueError``: exit 2) when the memory exceeds what the
+machine has, or the time exceeds :func:`max_seconds`, naming the estimate and the route
+that would work.
+
+Estimates (bytes ``B``, CPU seconds ``T``; ``B0`` is the interpreter with numpy,
+cvxpy and flint loaded; the coefficients are fitted to peak RSS and CPU time measured
+on the project machine (chain graphs, n = 2) and rounded *up*, see ``tests/test_cost.py``)::
+
+    margin       (cvxpy + Clarabel SDP, lagproof.lmi.maximise_margin)
+                 B = B0 + 320 n N⁴            T = 25 (n/2) (N/30)⁵
+                 cvxpy's canonicalisation of the n PSD blocks of size 2N against the
+                 N(N+1)/2 entries of P grows like n N⁴ (an N = 300 chain asked for one
+                 260 GB block).
+    feasibility  (Riccati candidates + exact LDLᵀ / residual proof, certify_feasible)
+                 B = B0 + 2000 n N²           T = 2 + exact(N, n)
+    given-P      (a P from [lmi].P: exact proof or refutation only)
+                 B = B0 + 2000 n N²           T = exact(N, n)
+    check        (--check: exact re-verification, joint blocks, no solver)
+                 B = B0 + 2000 n N²           T = exact(N, n)
+
+    exact(N, n) = n · 1.2 (2N/128)³  for 2N <= LDL_MAX_SIZE (LDLᵀ on Bareiss big integers)
+                  n · 0.3 (2N/256)³ + 2 (N/256)³   otherwise (float Cholesky, exact residual)
+
+The machine's memory is ``MemAvailable`` from ``/proc/meminfo`` (else
+``SC_PAGE_SIZE · SC_PHYS_PAGES``); the environment variable ``LAGPROOF_MEMORY_BYTES``
+overrides it and ``LAGPROOF_MAX_SECONDS`` the time bound (default 3600 s).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+__all__ = [
+    "BASE_BYTES",
+    "ROUTES",
+    "CostError",
+    "CostEstimate",
+    "available_memory",
+    "estimate",
+    "max_seconds",
+    "require_affordable",
+]
+
+#: The routes :func:`estimate` knows.
+ROUTES = ("margin", "feasibility", "given-P", "check")
+
+#: Resident size of the interpreter with numpy, scipy, cvxpy and flint imported.
+BASE_BYTES = 250 * 2**20
+
+#: Largest exact block size handled by LDLᵀ (mirrors ``lagproof.certify.LDL_MAX_SIZE``).
+_LDL_MAX = 160
+
+#: Default bound on the estimated CPU time of any route (``LAGPROOF_MAX_SECONDS``).
+DEFAULT_MAX_SECONDS = 3600.0
+
+
+class CostError(ValueError):
+    """The estimated memory or time of a route exceeds what is available (exit 2)."""
+
+
+@dataclass(frozen=True)
+class CostEstimate:
+    """Estimated peak memory and CPU time of one route.
+
+    Attributes
+    ----------
+    route : str
+    N, n : int
+    bytes : int
+        Estimated peak resident memory.
+    seconds : float
+        Estimated CPU time (single core, uncontended).
+    """
+
+    route: str
+    N: int
+    n: int
+    bytes: int
+    seconds: float
+
+    def describe(self) -> str:
+        """``"~1.2 GB, ~40 s"`` (for messages)."""
+        return f"~{_gb(self.bytes)}, ~{_secs(self.seconds)}"
+
+
+def _gb(b: float) -> str:
+    if b >= 2**40:
+        return f"{b / 2**40:.3g} TB"
+    if b >= 2**30:
+        return f"{b / 2**30:.3g} GB"
+    return f"{b / 2**20:.3g} MB"
+
+
+def _secs(t: float) -> str:
+    if t >= 86400:
+        return f"{t / 86400:.3g} days"
+    if t >= 3600:
+        return f"{t / 3600:.3g} h"
+    return f"{t:.3g} s"
+
+
+def _exact_seconds(N: int, n: int) -> float:
+    m = 2 * N
+    if m <= _LDL_MAX:
+        return n * 1.2 * (m / 128) ** 3
+    return n * 0.3 * (m / 256) ** 3 + 2.0 * (N / 256) ** 3
+
+
+def estimate(N: int, n: int, route: str) -> CostEstimate:
+    """Estimated peak memory and CPU time of ``route`` for ``N`` followers with ``n`` joints.
+
+    Parameters
+    ----------
+    N : int
+        Number of followers (``>= 1``).
+    n : int
+        Joints per agent (``>= 1``).
+    route : {"margin", "feasibility", "given-P", "check"}
+        See the module docstring for the formula of each route.
+
+    Returns
+    -------
+    CostEstimate
+
+    Raises
+    ------
+    TypeError
+        ``N`` or ``n`` not an integer.
+    ValueError
+        ``N`` or ``n`` < 1, or an unknown route.
+    """
+    for name, v in (("N", N), ("n", n)):
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise TypeError(f"{name} must be an integer, got {v!r}")
+        if v < 1:
+            raise ValueError(f"{name} must be >= 1, got {v}")
+    if route not in ROUTES:
+        raise ValueError(f"route must be one of {ROUTES}, got {route!r}")
+    # floats: N may be astronomically large (a hostile N = 10**4000 must not overflow)
+    Nf, nf = float(min(N, 10**60)), float(min(n, 10**60))
+    if route == "margin":
+        b = BASE_BYTES + 320.0 * nf * Nf**4
+        t = 25.0 * (nf / 2) * (Nf / 30) ** 5
+    else:
+        b = BASE_BYTES + 2000.0 * nf * Nf**2
+        t = _exact_seconds(Nf, nf) + (2.0 if route == "feasibility" else 0.0)
+    return CostEstimate(route, N, n, int(min(b, 1e300)), float(min(t, 1e300)))
+
+
+def available_memory() -> int:
+    """Bytes this process may use: ``LAGPROOF_MEMORY_BYTES``, else MemAvailable, else RAM.
+
+    Returns
+    -------
+    int
+    """
+    env = os.environ.get("LAGPROOF_MEMORY_BYTES")
+    if env:
+        try:
+            return int(env)
+        except ValueError:
+            raise ValueError(
+                f"LAGPROOF_MEMORY_BYTES must be an integer number of bytes, got {env!r}"
+            ) from None
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 8 * 2**30  # unknown platform: assume a small machine
+
+
+def max_seconds() -> float:
+    """The time bound: ``LAGPROOF_MAX_SECONDS`` or :data:`DEFAULT_MAX_SECONDS`.
+
+    Returns
+    -------
+    float
+    """
+    env = os.environ.get("LAGPROOF_MAX_SECONDS")
+    if not env:
+        return DEFAULT_MAX_SECONDS
+    try:
+        v = float(env)
+    except ValueError:
+        raise ValueError(f"LAGPROOF_MAX_SECONDS must be a number of seconds, got {env!r}") from None
+    if not v > 0:
+        raise ValueError(f"LAGPROOF_MAX_SECONDS must be positive, got {env!r}")
+    return v
+
+
+def _advice(N: int, n: int, route: str, mem: int, limit: float) -> str:
+    if route == "margin":
+        f = estimate(N, n, "feasibility")
+        if f.bytes <= mem and f.seconds <= limit:
+            return (
+                'use --feasibility (or goal = "feasibility" in [lmi]): any certified P, '
+                f"estimated {f.describe()}"
+            )
+    return (
+        "no route fits: reduce N (or n), or raise LAGPROOF_MEMORY_BYTES / "
+        "LAGPROOF_MAX_SECONDS on a larger machine"
+    )
+
+
+def require_affordable(N: int, n: int, route: str, where: str = "problem") -> CostEstimate:
+    """The estimate of ``route``, or :class:`CostError` if it does not fit the machine.
+
+    Parameters
+    ----------
+    N, n : int
+        Followers and joints.
+    route : str
+        One of :data:`ROUTES`.
+    where : str
+        Prefix of the message (file name).
+
+    Returns
+    -------
+    CostEstimate
+        When the estimated memory is at most :func:`available_memory` and the time at
+        most :func:`max_seconds`.
+
+    Raises
+    ------
+    CostError
+        With the estimate, the limit and the route that would work.
+    """
+    est = estimate(N, n, route)
+    mem, limit = available_memory(), max_seconds()
+    if est.bytes > mem or est.seconds > limit:
+        what = (
+            f"needs {_gb(est.bytes)} of memory but {_gb(mem)} is available"
+            if est.bytes > mem
+            else f"needs ~{_secs(est.seconds)} of CPU time, beyond the bound of {_secs(limit)}"
+        )
+        raise CostError(
+            f"{where}: route {route!r} for N = {N}, n = {n} {what} (estimate {est.describe()}); "
+            + _advice(N, n, route, mem, limit)
+        )
+    return est
