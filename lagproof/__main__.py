@@ -79,7 +79,7 @@ from lagproof.certify import (
     save_certificate,
 )
 from lagproof.certify.exact import h_structure_errors
-from lagproof.cost import CostError, require_affordable
+from lagproof.cost import CostError, entry_bits, require_affordable
 from lagproof.graphs import LeaderGraph
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS, maximise_margin
 from lagproof.numbers import MAX_INPUT_BYTES, TomlFloat, load_toml, parse_exact, short
@@ -92,6 +92,10 @@ GOALS = ("margin", "feasibility")
 #: Magnitudes a nonzero scenario number may have: the solver works in floating point,
 #: where products of two such numbers must stay finite and nonzero.
 VALUE_MIN, VALUE_MAX = Fraction(1, 10**100), Fraction(10**100)
+
+#: Digits a scenario rational may have in its numerator and denominator (exact value).
+SCENARIO_DIGITS = 200
+_MAX_SCENARIO_BITS = int(SCENARIO_DIGITS * 3.3219280948873626) + 1
 
 _AGENT_KEY = re.compile(r"[1-9][0-9]{0,15}")
 
@@ -144,6 +148,11 @@ def _number(x: Any, key: str) -> Fraction:
     if not _is_number(x):
         raise ValueError(f"{key}: expected a number, got {short(x)}")
     v = parse_exact(x, key)
+    if max(v.numerator.bit_length(), v.denominator.bit_length()) > _MAX_SCENARIO_BITS:
+        raise ValueError(
+            f"{key}: {short(x)} has more than {SCENARIO_DIGITS} digits in its numerator or "
+            "denominator; round it (exact arithmetic cost grows with the digits)"
+        )
     if v and not VALUE_MIN <= abs(v) <= VALUE_MAX:
         raise ValueError(
             f"{key}: {short(x)} is outside the supported magnitudes 1e-100 .. 1e100 "
@@ -372,7 +381,7 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     # 0. cost before work: nothing of size N is built before this estimate
     N_decl, n_decl = _declared_size(data)
     if N_decl is not None and n_decl is not None:
-        use = route or ("given-P" if "P" in lmi else goal)
+        use = "given-P" if "P" in lmi and route != "check" else (route or goal)
         require_affordable(N_decl, n_decl, use, where=where)
     graph, H = _graph(data["graph"], where)
     errs = h_structure_errors(H, "[graph] H")
@@ -432,6 +441,9 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     problem = ExactProblem(
         H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
     )
+    if N_decl is not None and n_decl is not None:  # now with the actual rationals' sizes
+        bits = entry_bits(H, *(gains[k] for k in ("K1", "K2", "beta")), *([P] if P else []))
+        require_affordable(N_decl, n_decl, use, where=where, bits=bits)
     name = data.get("name", path.stem)
     return Scenario(str(name), graph, problem, norm, structured, decimals, P, goal)
 
@@ -455,6 +467,10 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
         f"scenario {sc.name}: N = {prob.N}, n = {prob.n}, Φ {prob.form}, "
         f"Lyapunov {prob.lyapunov or 'none'}, goal {goal}"
     )
+    prob_bits = entry_bits(prob.H, prob.K1, prob.K2, prob.beta, *([sc.P] if sc.P else []))
+    route = "given-P" if sc.P is not None else goal
+    est = require_affordable(prob.N, prob.n, route, sc.name, bits=prob_bits)
+    print(f"cost estimate ({route} route): {est.describe()}")
     if sc.P is None and goal == "feasibility":
         fres = certify_feasible(prob, decimals=sc.decimals)
         for a in fres.attempts:
@@ -547,7 +563,8 @@ def _cmd_check(path: str, cert: Certificate, sc: Scenario | None, self_ok: bool)
     if sc is not None:
         same = not problem_differences(prob, sc.problem)
         print(f"problem {'matches' if same else 'DIFFERS FROM'} scenario {sc.name}")
-    est = require_affordable(prob.N, prob.n, "check", where=path)
+    bits = entry_bits(prob.H, prob.K1, prob.K2, prob.beta, cert.P)
+    est = require_affordable(prob.N, prob.n, "check", path, exact=cert.method, bits=bits)
     print(f"checking N = {prob.N}, n = {prob.n} [{cert.method}]: estimate {est.describe()}")
     chk = check_certificate(
         cert,

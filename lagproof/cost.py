@@ -13,19 +13,30 @@ cvxpy and flint loaded; the coefficients are fitted to peak RSS and CPU time mea
 on the project machine (chain graphs, n = 2) and rounded *up*, see ``tests/test_cost.py``)::
 
     margin       (cvxpy + Clarabel SDP, lagproof.lmi.maximise_margin)
-                 B = B0 + 320 n N⁴            T = 25 (n/2) (N/30)⁵
+                 B = B0 + 350 n N⁴            T = 25 (n/2) (N/30)⁵
                  cvxpy's canonicalisation of the n PSD blocks of size 2N against the
                  N(N+1)/2 entries of P grows like n N⁴ (an N = 300 chain asked for one
                  260 GB block).
     feasibility  (Riccati candidates + exact LDLᵀ / residual proof, certify_feasible)
-                 B = B0 + 2000 n N²           T = 2 + exact(N, n)
+                 B = B0 + 2000 n N²           T = 3 (n/2) (N/120)³ + exact(N, n)
     given-P      (a P from [lmi].P: exact proof or refutation only)
                  B = B0 + 2000 n N²           T = exact(N, n)
     check        (--check: exact re-verification, joint blocks, no solver)
                  B = B0 + 2000 n N²           T = exact(N, n)
 
     exact(N, n) = n · 1.2 (2N/128)³  for 2N <= LDL_MAX_SIZE (LDLᵀ on Bareiss big integers)
-                  n · 0.3 (2N/256)³ + 2 (N/256)³   otherwise (float Cholesky, exact residual)
+                  n · 0.6 (2N/256)³ + 2 (N/256)³   otherwise (float Cholesky, exact residual)
+
+Measured (CPU s / peak RSS, contended 2-core machine, chain graph, n = 2): margin N = 20:
+4.4 s / 263 MB, N = 30: 23 s / 615 MB, N = 40: 105 s / 1.56 GB; feasibility N = 120:
+5.6 s / 155 MB; check N = 60 (ldl): 2.1 s, N = 120 (residual): 2.5 s (including ~1 s of
+start-up).
+
+Exact arithmetic also grows with the size of the rationals: every time above is
+multiplied by ``max(1, bits/128)^1.5``, where ``bits`` (:func:`entry_bits`) bounds the
+bit length of the integer-scaled entries (common denominator plus the largest
+numerator), so a P whose entries all have different
+100-digit denominators is refused instead of running for days.
 
 The machine's memory is ``MemAvailable`` from ``/proc/meminfo`` (else
 ``SC_PAGE_SIZE · SC_PHYS_PAGES``); the environment variable ``LAGPROOF_MEMORY_BYTES``
@@ -34,8 +45,10 @@ overrides it and ``LAGPROOF_MAX_SECONDS`` the time bound (default 3600 s).
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass
+from typing import Any
 
 __all__ = [
     "BASE_BYTES",
@@ -43,6 +56,7 @@ __all__ = [
     "CostError",
     "CostEstimate",
     "available_memory",
+    "entry_bits",
     "estimate",
     "max_seconds",
     "require_affordable",
@@ -52,10 +66,13 @@ __all__ = [
 ROUTES = ("margin", "feasibility", "given-P", "check")
 
 #: Resident size of the interpreter with numpy, scipy, cvxpy and flint imported.
-BASE_BYTES = 250 * 2**20
+BASE_BYTES = 180 * 2**20
 
 #: Largest exact block size handled by LDLᵀ (mirrors ``lagproof.certify.LDL_MAX_SIZE``).
 _LDL_MAX = 160
+
+#: Cap of :func:`entry_bits`' common-denominator computation.
+MAX_LCM_BITS = 100_000
 
 #: Default bound on the estimated CPU time of any route (``LAGPROOF_MAX_SECONDS``).
 DEFAULT_MAX_SECONDS = 3600.0
@@ -106,14 +123,44 @@ def _secs(t: float) -> str:
     return f"{t:.3g} s"
 
 
-def _exact_seconds(N: int, n: int) -> float:
+def _exact_seconds(N: float, n: float, exact: str = "auto") -> float:
     m = 2 * N
-    if m <= _LDL_MAX:
+    if exact == "ldl" or (exact == "auto" and m <= _LDL_MAX):
         return n * 1.2 * (m / 128) ** 3
-    return n * 0.3 * (m / 256) ** 3 + 2.0 * (N / 256) ** 3
+    return n * 0.6 * (m / 256) ** 3 + 2.0 * (N / 256) ** 3
 
 
-def estimate(N: int, n: int, route: str) -> CostEstimate:
+def entry_bits(*matrices: Any) -> int:
+    """Upper bound on the bit length of the integer-scaled entries of exact matrices.
+
+    ``bits(lcm of the denominators) + max bits(numerator)``; the lcm is accumulated only
+    while it stays below :data:`MAX_LCM_BITS` (then that cap is returned, which no time
+    bound accepts), so this costs at most a few hundred big-integer gcds.
+
+    Parameters
+    ----------
+    *matrices : sequences of sequences of Fraction
+
+    Returns
+    -------
+    int
+    """
+    lcm, num = 1, 0
+    for M in matrices:
+        for row in M:
+            for x in row:
+                d = x.denominator
+                if lcm % d:
+                    lcm = lcm * d // math.gcd(lcm, d)
+                    if lcm.bit_length() > MAX_LCM_BITS:
+                        return MAX_LCM_BITS + num
+                num = max(num, abs(x.numerator).bit_length())
+    return lcm.bit_length() + num
+
+
+def estimate(
+    N: int, n: int, route: str, exact: str = "auto", bits: int | None = None
+) -> CostEstimate:
     """Estimated peak memory and CPU time of ``route`` for ``N`` followers with ``n`` joints.
 
     Parameters
@@ -124,6 +171,10 @@ def estimate(N: int, n: int, route: str) -> CostEstimate:
         Joints per agent (``>= 1``).
     route : {"margin", "feasibility", "given-P", "check"}
         See the module docstring for the formula of each route.
+    exact : {"auto", "ldl", "residual"}
+        The exact proof method (``"auto"``: LDLᵀ up to block size 160, as ``certify``).
+    bits : int, optional
+        :func:`entry_bits` of the exact data (default: typical, 128).
 
     Returns
     -------
@@ -146,11 +197,17 @@ def estimate(N: int, n: int, route: str) -> CostEstimate:
     # floats: N may be astronomically large (a hostile N = 10**4000 must not overflow)
     Nf, nf = float(min(N, 10**60)), float(min(n, 10**60))
     if route == "margin":
-        b = BASE_BYTES + 320.0 * nf * Nf**4
+        b = BASE_BYTES + 350.0 * nf * Nf**4
         t = 25.0 * (nf / 2) * (Nf / 30) ** 5
     else:
         b = BASE_BYTES + 2000.0 * nf * Nf**2
-        t = _exact_seconds(Nf, nf) + (2.0 if route == "feasibility" else 0.0)
+        t = _exact_seconds(Nf, nf, exact)
+        if route == "feasibility":  # Riccati candidates and the phase-I barrier
+            t += 3.0 * (nf / 2) * (Nf / 120) ** 3
+    if exact not in ("auto", "ldl", "residual"):
+        raise ValueError(f"exact must be 'auto', 'ldl' or 'residual', got {exact!r}")
+    if bits is not None and bits > 128:
+        t *= (min(float(bits), 1e60) / 128) ** 1.5
     return CostEstimate(route, N, n, int(min(b, 1e300)), float(min(t, 1e300)))
 
 
@@ -215,7 +272,14 @@ def _advice(N: int, n: int, route: str, mem: int, limit: float) -> str:
     )
 
 
-def require_affordable(N: int, n: int, route: str, where: str = "problem") -> CostEstimate:
+def require_affordable(
+    N: int,
+    n: int,
+    route: str,
+    where: str = "problem",
+    exact: str = "auto",
+    bits: int | None = None,
+) -> CostEstimate:
     """The estimate of ``route``, or :class:`CostError` if it does not fit the machine.
 
     Parameters
@@ -226,6 +290,8 @@ def require_affordable(N: int, n: int, route: str, where: str = "problem") -> Co
         One of :data:`ROUTES`.
     where : str
         Prefix of the message (file name).
+    exact, bits
+        As in :func:`estimate`.
 
     Returns
     -------
@@ -238,7 +304,7 @@ def require_affordable(N: int, n: int, route: str, where: str = "problem") -> Co
     CostError
         With the estimate, the limit and the route that would work.
     """
-    est = estimate(N, n, route)
+    est = estimate(N, n, route, exact, bits)
     mem, limit = available_memory(), max_seconds()
     if est.bytes > mem or est.seconds > limit:
         what = (
