@@ -90,8 +90,8 @@ __all__ = ["GOALS", "Scenario", "load_scenario", "main"]
 GOALS = ("margin", "feasibility")
 
 #: Magnitudes a nonzero scenario number may have: the solver works in floating point,
-#: where products of two such numbers must stay finite and nonzero.
-VALUE_MIN, VALUE_MAX = Fraction(1, 10**100), Fraction(10**100)
+#: where products of a few such numbers (Φ has cubic terms) must stay finite and nonzero.
+VALUE_MIN, VALUE_MAX = Fraction(1, 10**30), Fraction(10**30)
 
 #: Digits a scenario rational may have in its numerator and denominator (exact value).
 SCENARIO_DIGITS = 200
@@ -155,7 +155,7 @@ def _number(x: Any, key: str) -> Fraction:
         )
     if v and not VALUE_MIN <= abs(v) <= VALUE_MAX:
         raise ValueError(
-            f"{key}: {short(x)} is outside the supported magnitudes 1e-100 .. 1e100 "
+            f"{key}: {short(x)} is outside the supported magnitudes 1e-30 .. 1e30 "
             "(the solver works in floating point); rescale the problem"
         )
     return v

@@ -354,3 +354,104 @@ def test_help_documents_exit_codes(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["certify", str(SCEN / "example1.toml"), "--scenario", "x.toml"])
     assert exc.value.code == 2
+
+
+# ---------------------------------------------------------------- hostile input (issue)
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda s: s.replace("scale = 0.08", "scale = 1e-999999999"), "[gains].K1.scale"),
+        (lambda s: s.replace("scale = 0.08", "scale = 1e5000"), "exponent beyond"),
+        (lambda s: s.replace("scale = 0.08", "scale = 1e-5000"), "exponent beyond"),
+        (lambda s: s.replace("scale = 0.08", "scale = 1e40"), "outside the supported"),
+        (lambda s: s.replace("N = 4", 'N = 4\npinned = {"1" = 1, "01" = 2}'), "leading zeros"),
+        (lambda s: s.replace("[0, 1], ", "[0, 1.0], "), "agent ids must be integers"),
+        (lambda s: s.replace("N = 4", "N = 300"), "use --feasibility"),
+    ],
+)
+def test_hostile_scenarios_exit_2_fast(tmp_path, capsys, edit, message, monkeypatch):
+    import time
+
+    monkeypatch.setenv("LAGPROOF_MEMORY_BYTES", str(16 * 2**30))
+    path = _write(tmp_path, edit(EXAMPLE))
+    t0 = time.process_time()
+    assert main(["certify", str(path), "--out", str(tmp_path / "c.json")]) == 2
+    assert time.process_time() - t0 < 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("entry", ["1e-13", "-1e-13"])
+def test_H_not_L_plus_B_exactly_is_refused(tmp_path, capsys, entry):
+    # +1e-13 off the diagonal, or a row summing to -1e-13: not L + B, although the float
+    # validation (|h| < 1e-12 is 0) would accept it
+    row = f"[{entry}, 0, 0, 0]" if entry.startswith("-") else f"[1, {entry}, 0, 0]"
+    text = (SCEN / "example1_printed_P.toml").read_text()
+    text = text.replace("H = [[1, 0, 0, 0]", f"H = [{row}").split("[lmi]")[0]
+    assert main(["certify", str(_write(tmp_path, text))]) == 2
+    err = capsys.readouterr().err
+    assert ("> 0" in err or "< 0" in err) and "L + B" in err
+
+
+def test_out_path_refusals(tmp_path, capsys):
+    scen = _write(tmp_path, EXAMPLE)
+    before = scen.read_text()
+    assert main(["certify", str(scen), "--out", ""]) == 2
+    assert "--out: empty path" in capsys.readouterr().err
+    assert main(["certify", str(scen), "--out", str(scen)]) == 2
+    assert "scenario file itself" in capsys.readouterr().err
+    assert scen.read_text() == before
+
+
+def test_check_verifies_scenario_P_claim_and_fields(tmp_path, capsys, example1_cert):
+    cert = str(example1_cert)
+    # the scenario's own [lmi].P is refuted; a certificate of the solved P must not pass
+    assert (
+        main(["certify", "--check", cert, "--scenario", str(SCEN / "example1_printed_P.toml")]) == 1
+    )
+    assert "P differs from the scenario's [lmi].P" in capsys.readouterr().out
+    bad_claim = _tampered(tmp_path, example1_cert, claim="lambda_min(Phi) > 1000")
+    assert (
+        main(["certify", "--check", str(bad_claim), "--scenario", str(SCEN / "example1.toml")]) == 1
+    )
+    assert "claim text" in capsys.readouterr().out
+    extra = _tampered(tmp_path, example1_cert, verified_by="me")
+    assert main(["certify", "--check", str(extra), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert "unknown key(s) 'verified_by'" in capsys.readouterr().err
+    flt = _tampered(tmp_path, example1_cert, **{"problem.K1": [[0.112, 0.0608]] * 4})
+    assert main(["certify", "--check", str(flt), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert "problem.K1[0][0]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("margin", ["1e-999999999", "1e99999"])
+def test_check_huge_exponent_is_fast_exit_2(tmp_path, capsys, example1_cert, margin):
+    import time
+
+    path = _tampered(tmp_path, example1_cert, margin_lower_bound=margin)
+    t0 = time.process_time()
+    assert main(["certify", "--check", str(path), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert time.process_time() - t0 < 1
+    assert "margin_lower_bound" in capsys.readouterr().err
+
+
+def test_check_different_problem_fails_fast(tmp_path, capsys, example1_cert, monkeypatch):
+    import importlib
+
+    # (lagproof.certify is also the name of a function re-exported by lagproof)
+    cc = importlib.import_module("lagproof.certify.certificate")
+
+    calls = []
+    monkeypatch.setattr(cc, "exact_phi_blocks", lambda *a: calls.append(a) or [])
+    other = _write(tmp_path, EXAMPLE.replace("[0.98, 0.86]", "[0.98, 0.87]"))
+    assert main(["certify", "--check", str(example1_cert), "--scenario", str(other)]) == 1
+    assert "rejected before the exact verification" in capsys.readouterr().out
+    assert calls == []
+
+
+def test_api_argument_types():
+    from lagproof.graphs import random_leader_graph
+    from lagproof.models import planar_arm
+
+    with pytest.raises(TypeError, match="N must be an integer"):
+        random_leader_graph(2.5, 0)
+    with pytest.raises(TypeError, match="n must be an integer"):
+        planar_arm(True)

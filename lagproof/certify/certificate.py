@@ -135,7 +135,7 @@ class Certificate:
         unknown = set(d) - _CERT_KEYS
         if unknown:
             raise ValueError(
-                f"certificate: unknown key(s) {sorted(map(short, unknown))}; allowed: "
+                f"certificate: unknown key(s) {', '.join(sorted(map(short, unknown)))}; allowed: "
                 f"{sorted(_CERT_KEYS)} (a certificate may not carry unverified fields)"
             )
         for key in sorted(_CERT_KEYS - {"smallest_pivot"}):
@@ -165,7 +165,8 @@ class Certificate:
             unknown = set(problem) - _PROBLEM_KEYS
             if unknown:
                 raise ValueError(
-                    f"certificate: unknown key(s) {sorted(map(short, unknown))} in problem; "
+                    "certificate: unknown key(s) "
+                    f"{', '.join(sorted(map(short, unknown)))} in problem; "
                     f"allowed: {sorted(_PROBLEM_KEYS)}"
                 )
             if "lyapunov" not in problem:
