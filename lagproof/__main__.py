@@ -15,18 +15,32 @@
     the Φ form and which Lyapunov condition -- must equal the scenario's exactly;
     otherwise any self-consistent certificate of some other problem would pass.
     A certificate without a Lyapunov condition reports "Q not required"; if the
-    scenario requires one, the problems differ and the check fails.
+    scenario requires one, the problems differ and the check fails.  Everything is
+    verified: the problem first (fail fast), the scenario's ``[lmi].P`` if it has one,
+    the stored claim text, H = L + B exactly, then Φ on the joint blocks (as certify),
+    P and Q.  Unknown fields and JSON floats are bad input (exit 2).
+    Without ``--scenario`` only self-consistency can be checked: the output says
+    "self-consistency only: not tied to a scenario" and the exit status is 1 (a gate
+    that forgot ``--scenario`` fails closed) unless ``--self-consistent-ok`` is given.
+
+Hostile input: numbers are parsed with bounded digits and exponents
+(:mod:`lagproof.numbers`), and the memory and time of the route are estimated before
+any work (:mod:`lagproof.cost`); an unaffordable problem is exit 2 naming the estimate
+and the route that would fit (``--feasibility``).  Limits and overrides
+(``LAGPROOF_MEMORY_BYTES``, ``LAGPROOF_MAX_SECONDS``) are documented there.
 
 Exit status (for CI gates)::
 
-    0  proven (certificate written) / certificate valid
-    1  not proven, refuted, or certificate invalid / of a different problem
+    0  proven (certificate written) / certificate valid for the given --scenario
+    1  not proven, refuted, or certificate invalid / of a different problem /
+       self-consistent only (--check without --scenario, unless --self-consistent-ok)
     2  bad input: unreadable, malformed or invalid scenario, certificate or arguments
     3  internal error while computing (a bug: please report; never a verdict)
 
 Numbers are exact: scenario TOML floats are read as decimals (``0.1176`` is
 1176/10000, ``1e-13`` is 10⁻¹³), gains ``scale * values`` and ``H = L + B`` are built
-in rational arithmetic from the weights as written.
+in rational arithmetic from the weights as written (at most 100 digits, exponents up
+to ±400, nonzero magnitudes 1e-30 .. 1e30).
 
 Scenario format (every key is checked; unknown keys are errors)::
 
