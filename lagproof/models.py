@@ -13,7 +13,6 @@ from lagproof.dynamics import ArmParameters, PlanarArm
 __all__ = ["ArmParameters", "planar_arm"]
 
 
-@cache
 def planar_arm(n: int) -> PlanarArm:
     """The ``n``-link planar revolute arm with gravity in the plane (cached: symbolic derivation).
 
@@ -37,4 +36,10 @@ def planar_arm(n: int) -> PlanarArm:
         raise TypeError(f"n must be an integer number of links, got {n!r} ({type(n).__name__})")
     if n < 1:
         raise ValueError(f"n must be >= 1, got {n}")
+    return _planar_arm(n)
+
+
+@cache
+def _planar_arm(n: int) -> PlanarArm:
+    # validated first: functools.cache would map True to a cached planar_arm(1) (True == 1)
     return PlanarArm(n)

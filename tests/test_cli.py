@@ -453,5 +453,6 @@ def test_api_argument_types():
 
     with pytest.raises(TypeError, match="N must be an integer"):
         random_leader_graph(2.5, 0)
+    planar_arm(1)  # cached: True == 1 must still not hit the cache
     with pytest.raises(TypeError, match="n must be an integer"):
         planar_arm(True)
