@@ -42,12 +42,12 @@ def test_example1_certify_and_check(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert data["format"] == "lagproof-certificate-1"
     assert all("/" in x or x.lstrip("-").isdigit() for r in data["P"] for x in r)
-    assert main(["certify", "--check", str(out)]) == 0
+    assert main(["certify", "--check", str(out), "--self-consistent-ok"]) == 0
     assert "valid" in capsys.readouterr().out
     # tampering with the claimed margin makes the check fail
     data["margin_lower_bound"] = "1/10"
     out.write_text(json.dumps(data))
-    assert main(["certify", "--check", str(out)]) == 1
+    assert main(["certify", "--check", str(out), "--self-consistent-ok"]) == 1
     assert "INVALID" in capsys.readouterr().out
 
 
@@ -94,7 +94,16 @@ def test_larger_scenario_subprocess(tmp_path):
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     proc = subprocess.run(
-        [sys.executable, "-m", "lagproof", "certify", "--check", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "lagproof",
+            "certify",
+            "--check",
+            str(out),
+            "--scenario",
+            str(SCEN / "network16.toml"),
+        ],
         capture_output=True,
         text=True,
         cwd="/",
@@ -155,7 +164,7 @@ def test_feasibility_goal_certifies_and_checks(tmp_path, capsys, how):
     assert main(["certify", str(path), "--out", str(out), *args]) == 0
     printed = capsys.readouterr().out
     assert "goal feasibility" in printed and "PROVEN" in printed and "candidate " in printed
-    assert main(["certify", "--check", str(out)]) == 0
+    assert main(["certify", "--check", str(out), "--self-consistent-ok"]) == 0
     assert "valid" in capsys.readouterr().out
 
 
@@ -293,14 +302,23 @@ def test_check_against_scenario(tmp_path, capsys, example1_cert):
     hp = _write(tmp_path, (SCEN / "example1.toml").read_text().replace('"PH"', '"HP"'))
     assert main(["certify", "--check", cert, "--scenario", str(hp)]) == 1
     assert "lyapunov" in capsys.readouterr().out
-    # without a scenario the output says it was not compared
-    assert main(["certify", "--check", cert]) == 0
-    assert "not compared with a scenario" in capsys.readouterr().out
+    # without a scenario only self-consistency is checked: exit 1 unless accepted explicitly
+    assert main(["certify", "--check", cert]) == 1
+    assert "self-consistency only: not tied to a scenario" in capsys.readouterr().out
+    assert main(["certify", "--check", cert, "--self-consistent-ok"]) == 0
+    assert "self-consistency only: not tied to a scenario" in capsys.readouterr().out
 
 
 def test_check_lyapunov_null_is_not_a_pass(tmp_path, capsys, example1_cert):
-    path = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None})
-    assert main(["certify", "--check", str(path)]) == 0  # self-consistent, Φ and P only
+    # the claim text must say "Q not required" too (a changed problem alone is rejected)
+    stale = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None})
+    assert main(["certify", "--check", str(stale), "--self-consistent-ok"]) == 1
+    assert "claim text" in capsys.readouterr().out
+    claim = json.loads(example1_cert.read_text())["claim"]
+    claim = claim[: claim.index("lambda_min(Q)")] + "Q not required (exact)"
+    path = _tampered(tmp_path, example1_cert, **{"problem.lyapunov": None, "claim": claim})
+    # self-consistent, Φ and P only
+    assert main(["certify", "--check", str(path), "--self-consistent-ok"]) == 0
     out = capsys.readouterr().out
     assert "Q not required" in out and "Q True" not in out
     # the scenario requires PH + H^T P > 0: the certificate does not certify it
@@ -310,7 +328,7 @@ def test_check_lyapunov_null_is_not_a_pass(tmp_path, capsys, example1_cert):
 
 def test_check_wrong_smallest_pivot_fails(tmp_path, capsys, example1_cert):
     path = _tampered(tmp_path, example1_cert, smallest_pivot="1/1000000000000")
-    assert main(["certify", "--check", str(path)]) == 1
+    assert main(["certify", "--check", str(path), "--self-consistent-ok"]) == 1
     assert "INVALID: smallest_pivot" in capsys.readouterr().out
 
 
@@ -321,7 +339,7 @@ def test_internal_error_exit_3_not_a_verdict(tmp_path, capsys, example1_cert, mo
         raise RuntimeError("simulated bug")
 
     monkeypatch.setattr(cli, "check_certificate", boom)
-    assert main(["certify", "--check", str(example1_cert)]) == 3
+    assert main(["certify", "--check", str(example1_cert), "--self-consistent-ok"]) == 3
     assert "internal error: RuntimeError: simulated bug" in capsys.readouterr().err
 
 
@@ -336,3 +354,105 @@ def test_help_documents_exit_codes(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["certify", str(SCEN / "example1.toml"), "--scenario", "x.toml"])
     assert exc.value.code == 2
+
+
+# ---------------------------------------------------------------- hostile input (issue)
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda s: s.replace("scale = 0.08", "scale = 1e-999999999"), "[gains].K1.scale"),
+        (lambda s: s.replace("scale = 0.08", "scale = 1e5000"), "exponent beyond"),
+        (lambda s: s.replace("scale = 0.08", "scale = 1e-5000"), "exponent beyond"),
+        (lambda s: s.replace("scale = 0.08", "scale = 1e40"), "outside the supported"),
+        (lambda s: s.replace("N = 4", 'N = 4\npinned = {"1" = 1, "01" = 2}'), "leading zeros"),
+        (lambda s: s.replace("[0, 1], ", "[0, 1.0], "), "agent ids must be integers"),
+        (lambda s: s.replace("N = 4", "N = 300"), "use --feasibility"),
+    ],
+)
+def test_hostile_scenarios_exit_2_fast(tmp_path, capsys, edit, message, monkeypatch):
+    import time
+
+    monkeypatch.setenv("LAGPROOF_MEMORY_BYTES", str(16 * 2**30))
+    path = _write(tmp_path, edit(EXAMPLE))
+    t0 = time.process_time()
+    assert main(["certify", str(path), "--out", str(tmp_path / "c.json")]) == 2
+    assert time.process_time() - t0 < 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("entry", ["1e-13", "-1e-13"])
+def test_H_not_L_plus_B_exactly_is_refused(tmp_path, capsys, entry):
+    # +1e-13 off the diagonal, or a row summing to -1e-13: not L + B, although the float
+    # validation (|h| < 1e-12 is 0) would accept it
+    row = f"[{entry}, 0, 0, 0]" if entry.startswith("-") else f"[1, {entry}, 0, 0]"
+    text = (SCEN / "example1_printed_P.toml").read_text()
+    text = text.replace("H = [[1, 0, 0, 0]", f"H = [{row}").split("[lmi]")[0]
+    assert main(["certify", str(_write(tmp_path, text))]) == 2
+    err = capsys.readouterr().err
+    assert ("> 0" in err or "< 0" in err) and "L + B" in err
+
+
+def test_out_path_refusals(tmp_path, capsys):
+    scen = _write(tmp_path, EXAMPLE)
+    before = scen.read_text()
+    assert main(["certify", str(scen), "--out", ""]) == 2
+    assert "--out: empty path" in capsys.readouterr().err
+    assert main(["certify", str(scen), "--out", str(scen)]) == 2
+    assert "scenario file itself" in capsys.readouterr().err
+    assert scen.read_text() == before
+
+
+def test_check_verifies_scenario_P_claim_and_fields(tmp_path, capsys, example1_cert):
+    cert = str(example1_cert)
+    # the scenario's own [lmi].P is refuted; a certificate of the solved P must not pass
+    assert (
+        main(["certify", "--check", cert, "--scenario", str(SCEN / "example1_printed_P.toml")]) == 1
+    )
+    assert "P differs from the scenario's [lmi].P" in capsys.readouterr().out
+    bad_claim = _tampered(tmp_path, example1_cert, claim="lambda_min(Phi) > 1000")
+    assert (
+        main(["certify", "--check", str(bad_claim), "--scenario", str(SCEN / "example1.toml")]) == 1
+    )
+    assert "claim text" in capsys.readouterr().out
+    extra = _tampered(tmp_path, example1_cert, verified_by="me")
+    assert main(["certify", "--check", str(extra), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert "unknown key(s) 'verified_by'" in capsys.readouterr().err
+    flt = _tampered(tmp_path, example1_cert, **{"problem.K1": [[0.112, 0.0608]] * 4})
+    assert main(["certify", "--check", str(flt), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert "problem.K1[0][0]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("margin", ["1e-999999999", "1e99999"])
+def test_check_huge_exponent_is_fast_exit_2(tmp_path, capsys, example1_cert, margin):
+    import time
+
+    path = _tampered(tmp_path, example1_cert, margin_lower_bound=margin)
+    t0 = time.process_time()
+    assert main(["certify", "--check", str(path), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert time.process_time() - t0 < 1
+    assert "margin_lower_bound" in capsys.readouterr().err
+
+
+def test_check_different_problem_fails_fast(tmp_path, capsys, example1_cert, monkeypatch):
+    import importlib
+
+    # (lagproof.certify is also the name of a function re-exported by lagproof)
+    cc = importlib.import_module("lagproof.certify.certificate")
+
+    calls = []
+    monkeypatch.setattr(cc, "exact_phi_blocks", lambda *a: calls.append(a) or [])
+    other = _write(tmp_path, EXAMPLE.replace("[0.98, 0.86]", "[0.98, 0.87]"))
+    assert main(["certify", "--check", str(example1_cert), "--scenario", str(other)]) == 1
+    assert "rejected before the exact verification" in capsys.readouterr().out
+    assert calls == []
+
+
+def test_api_argument_types():
+    from lagproof.graphs import random_leader_graph
+    from lagproof.models import planar_arm
+
+    with pytest.raises(TypeError, match="N must be an integer"):
+        random_leader_graph(2.5, 0)
+    planar_arm(1)  # cached: True == 1 must still not hit the cache
+    with pytest.raises(TypeError, match="n must be an integer"):
+        planar_arm(True)
