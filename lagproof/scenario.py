@@ -58,6 +58,7 @@ import math
 import tomllib
 from dataclasses import dataclass
 from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -106,7 +107,11 @@ def _err(where: str, msg: str) -> ValueError:
 
 
 def _num(x: Any, key: str) -> float:
-    if isinstance(x, bool) or not isinstance(x, int | float | Decimal):
+    from lagproof.numbers import TomlFloat, parse_exact
+
+    if isinstance(x, TomlFloat):  # the certify CLI reads floats as text (lagproof.numbers)
+        x = parse_exact(x, key)
+    if isinstance(x, bool) or not isinstance(x, int | float | Decimal | Fraction):
         raise ValueError(f"{key}: expected a number, got {x!r}")
     v = float(x)
     if not math.isfinite(v):
@@ -115,8 +120,12 @@ def _num(x: Any, key: str) -> float:
 
 
 def _plain(x: Any) -> Any:
-    """Decimals to floats, recursively (the perturbation/simulation tables)."""
-    if isinstance(x, Decimal):
+    """Decimals (and bounded exact TOML floats) to floats, recursively."""
+    from lagproof.numbers import TomlFloat, parse_exact
+
+    if isinstance(x, TomlFloat):
+        return float(parse_exact(x, "number"))
+    if isinstance(x, Decimal | Fraction):
         return float(x)
     if isinstance(x, list):
         return [_plain(v) for v in x]
@@ -137,7 +146,9 @@ def _vec(x: Any, key: str, n: int | None) -> list[float]:
 
 def _table(x: Any, key: str, N: int, n: int | None) -> np.ndarray:
     """An N x n table from a number (all), n values (every agent) or N rows."""
-    if isinstance(x, int | float | Decimal) and not isinstance(x, bool):
+    from lagproof.numbers import TomlFloat
+
+    if isinstance(x, int | float | Decimal | Fraction | TomlFloat) and not isinstance(x, bool):
         if n is None:
             raise ValueError(f"{key}: give per-joint values (n is not known yet)")
         return np.full((N, n), _num(x, key))

@@ -257,10 +257,12 @@ def test_cli_synthesize(tmp_path, capsys, monkeypatch):
     assert d["certificate"]["format"] == "lagproof-certificate-1"
     assert Fraction(d["best"]["certified_margin"]) > 0
     assert Fraction(d["reference"]["certified_margin"]) > 0
-    # the certificate in the result re-verifies against the synthesised problem
+    # the certificate in the result re-verifies against the synthesised problem (its gains
+    # are not the scenario's, so only self-consistency can be checked: said explicitly)
     cert = tmp_path / "c.json"
     cert.write_text(json.dumps(d["certificate"]))
-    assert main(["certify", "--check", str(cert)]) == 0
+    assert main(["certify", "--check", str(cert)]) == 1  # fail closed without --scenario
+    assert main(["certify", "--check", str(cert), "--self-consistent-ok"]) == 0
 
 
 def test_cli_synthesize_bad_input(tmp_path, capsys, monkeypatch):
