@@ -130,7 +130,29 @@ _KEYS = {
 
 @dataclass(frozen=True)
 class Scenario:
-    """A parsed, validated scenario: graph, exact problem and LMI options."""
+    """A parsed, validated scenario: graph, exact problem and LMI options.
+
+    Attributes
+    ----------
+    name : str
+        The scenario's ``name`` key, else the file's stem.
+    graph : LeaderGraph
+        The leader-follower network of ``[graph]`` (``H = L + B``, Sect. 2).
+    problem : ExactProblem
+        Theorem 1 data in exact rationals: ``H``, the diagonal gains ``K1``, ``K2``,
+        ``beta`` of ``[gains]``, the Φ form and the Lyapunov form of ``[lmi]``.
+    normalisation : str
+        Margin normalisation passed to :func:`lagproof.lmi.maximise_margin`.
+    structured : bool
+        Whether the LMI is solved on the joint blocks of Φ.
+    decimals : int
+        Decimal places ``P`` is rounded to before the exact proof.
+    P : tuple of tuple of Fraction or None
+        A given ``P`` (``[lmi].P``) to certify instead of solving, or None.
+    goal : {"margin", "feasibility"}
+        Maximise the margin of Theorem 1's ``Φ ≻ 0``, or only prove feasibility
+        (:data:`GOALS`).
+    """
 
     name: str
     graph: LeaderGraph
@@ -620,7 +642,21 @@ def _cmd_check(path: str, cert: Certificate, sc: Scenario | None, self_ok: bool)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``python -m lagproof``; returns the exit status (0, 1, 2 or 3)."""
+    """Entry point of ``python -m lagproof``; returns the exit status (0, 1, 2 or 3).
+
+    Parameters
+    ----------
+    argv : sequence of str or None, default None
+        Command-line arguments without the program name (``["certify", "s.toml"]``);
+        None reads ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 proven / certificate valid, 1 not proven, refuted or invalid
+        (or self-consistent only), 2 bad input, 3 internal error (see the module
+        docstring).
+    """
     parser = argparse.ArgumentParser(
         prog="python -m lagproof",
         description=__doc__,

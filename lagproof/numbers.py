@@ -70,7 +70,14 @@ class NumberLimitError(ValueError):
 
 @dataclass(frozen=True)
 class TomlFloat:
-    """A TOML float kept as the text written (converted by :func:`parse_exact`)."""
+    """A TOML float kept as the text written (converted by :func:`parse_exact`).
+
+    Attributes
+    ----------
+    text : str
+        The float literal exactly as it appears in the TOML document (e.g. ``"0.112"``,
+        ``"1_000.5"``, ``"1e-13"``), so no digit is lost to binary rounding.
+    """
 
     text: str
 
@@ -80,7 +87,14 @@ class TomlFloat:
 
 @dataclass(frozen=True)
 class JsonFloat:
-    """A JSON float literal kept as its text: certificates require exact strings instead."""
+    """A JSON float literal kept as its text: certificates require exact strings instead.
+
+    Attributes
+    ----------
+    text : str
+        The number literal exactly as it appears in the JSON document (e.g.
+        ``"0.0061"``); a certificate reader rejects it with a message naming the key.
+    """
 
     text: str
 

@@ -36,10 +36,7 @@ import lagproof
 #: Modules whose docstrings are being rewritten on another branch: strict xfail, so the
 #: suite stays green now and reports XPASS (a failure) once a rewrite lands; the
 #: integrator removes the entries (and then the set) after merging.
-PENDING = {
-    "lagproof.__main__",
-    "lagproof.certify",
-}
+PENDING: set[str] = set()
 
 #: paper_repro modules held to the same rule (the rest of paper_repro is paper data).
 EXTRA_MODULES = ("paper_repro.__main__", "paper_repro.check", "paper_repro.ledger")

@@ -243,7 +243,23 @@ def exact_matrix(name: str, M: Any) -> Any:
 
 @dataclass(frozen=True)
 class CertificationResult:
-    """Result of :func:`certify`: a certificate, or refutations, and a message."""
+    """Result of :func:`certify`: a certificate, or refutations, and a message.
+
+    Attributes
+    ----------
+    proven : bool
+        Theorem 1's ``Φ(P) ≻ 0`` and ``P ≻ 0`` (and the Lyapunov matrix ``Q ≻ 0`` when
+        ``problem.lyapunov`` is set) were all proven exactly.
+    certificate : Certificate or None
+        The exact proof when ``proven``, else None.
+    refutations : tuple of Refutation
+        Exact witnesses ``ζᵀ M ζ ≤ 0`` for each matrix that failed (empty when proven).
+    lambda_min_phi_float : float
+        Smallest float eigenvalue over the joint blocks of Φ(P) (informative only, not
+        part of the proof).
+    message : str
+        One-line verdict (``"proven: lambda_min(Phi) > ..."`` or ``"not proven: ..."``).
+    """
 
     proven: bool
     certificate: Certificate | None
@@ -298,9 +314,16 @@ def certify(
     Parameters
     ----------
     problem : ExactProblem
-    P : N × N matrix (floats are rounded to ``decimals`` places if given, else read
-        as typed decimals; rationals are used as they are)
-    method : {"auto", "ldl", "residual"}
+        Theorem 1 data (``H``, gains, Φ form, Lyapunov form) in exact rationals.
+    P : N × N matrix-like
+        The candidate Lyapunov weight.  Floats are rounded to ``decimals`` places if
+        given (:func:`~lagproof.certify.exact.rationalise`), else read as typed decimals;
+        rationals are used as they are.  Must be exactly symmetric.
+    method : {"auto", "ldl", "residual"}, default "auto"
+        Proof route for the Φ blocks (:func:`~lagproof.certify.pd.prove_pd`).
+    decimals : int or None, default None
+        Round ``P`` to this many decimal places and symmetrise before proving; None uses
+        ``P`` exactly as given.
 
     Returns
     -------
@@ -383,7 +406,21 @@ class CertificateCheck:
 
 
 def problem_differences(stored: ExactProblem, expected: ExactProblem) -> list[str]:
-    """Fields in which two exact problems differ (``[]``: identical, exactly)."""
+    """Fields in which two exact problems differ (``[]``: identical, exactly).
+
+    Parameters
+    ----------
+    stored : ExactProblem
+        The problem read from a certificate.
+    expected : ExactProblem
+        The problem it should certify (e.g. built from a scenario).
+
+    Returns
+    -------
+    list of str
+        Names of the differing fields among ``N``, ``n``, ``H``, ``K1``, ``K2``,
+        ``beta``, ``form``, ``lyapunov``, in that order (compared exactly).
+    """
     diffs = [
         name
         for name, a, b in (
@@ -554,7 +591,20 @@ def _holds(M: fmpq_mat, t: Fraction, method: str, strict: bool = True) -> bool:
 
 
 def save_certificate(cert: Certificate, path: Path | str) -> Path:
-    """Write a certificate as JSON (rationals as exact strings ``"p/q"``) atomically."""
+    """Write a certificate as JSON (rationals as exact strings ``"p/q"``) atomically.
+
+    Parameters
+    ----------
+    cert : Certificate
+        The certificate to store (:meth:`Certificate.to_json`).
+    path : path-like
+        Target file; written to a temporary file first, then renamed.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
     return atomic_write_text(path, json.dumps(cert.to_json(), indent=1) + "\n")
 
 

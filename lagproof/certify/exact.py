@@ -63,6 +63,16 @@ def to_fraction(x: Any) -> Fraction:
       is: ``0.08 * 1.4`` is ``0.11199999999999999``, not ``14/125``; pass exact inputs
       (``Fraction``, ``Decimal``, strings) to keep exact data exact.
 
+    Parameters
+    ----------
+    x : int, Fraction, Decimal, fmpq, str or float
+        The number to convert (numpy integers and floats are accepted too).
+
+    Returns
+    -------
+    Fraction
+        The exact rational value of ``x`` under the rule above.
+
     Raises
     ------
     ValueError
@@ -201,7 +211,30 @@ def rational_matrix(name: str, M: Any, shape: tuple[int, int] | None = None) -> 
 
 
 def rationalise(P: Any, decimals: int = P_DECIMALS) -> RMatrix:
-    """Round a float matrix to ``decimals`` decimal places and symmetrise exactly."""
+    """Round a float matrix to ``decimals`` decimal places and symmetrise exactly.
+
+    This is how a numerically found ``P`` (Theorem 1's ``P ≻ 0`` with ``Φ(P) ≻ 0``) is
+    turned into an exact candidate before certification: every entry is rounded to the
+    nearest multiple of ``10**-decimals`` and the result is replaced by ``(R + Rᵀ) / 2``
+    in rationals, so it is exactly symmetric.
+
+    Parameters
+    ----------
+    P : square matrix-like of float
+        The matrix to round (``N × N``).
+    decimals : int, default :data:`P_DECIMALS`
+        Number of decimal places kept.
+
+    Returns
+    -------
+    tuple of tuple of Fraction
+        The rounded, exactly symmetric matrix, row by row (an :data:`RMatrix`).
+
+    Raises
+    ------
+    ValueError
+        If ``P`` is not a square two-dimensional matrix.
+    """
     P = np.asarray(P, dtype=float)
     if P.ndim != 2 or P.shape[0] != P.shape[1]:
         raise ValueError(f"P must be square, got shape {P.shape}")
@@ -426,7 +459,26 @@ class ExactProblem:
 
 
 def exact_phi_blocks(problem: ExactProblem, P: Any) -> list[fmpq_mat]:
-    """The ``n`` exact ``2N × 2N`` blocks of Φ(P) (joint-major; :func:`lagproof.lmi.phi_blocks`)."""
+    """The ``n`` exact ``2N × 2N`` blocks of Φ(P) (joint-major; :func:`lagproof.lmi.phi_blocks`).
+
+    With diagonal gains, Theorem 1's ``Φ`` (the matrix of ``-ζᵀΦζ`` in eq. (10))
+    decouples into one ``2N × 2N`` block per joint ``j``, built from ``P``, ``H`` and
+    the ``j``-th columns of ``K1``, ``K2``, ``beta``; ``Φ ≻ 0`` holds exactly when
+    every block is positive definite.
+
+    Parameters
+    ----------
+    problem : ExactProblem
+        Theorem 1 data (``H``, gains, Φ form) in exact rationals.
+    P : N × N matrix-like
+        The Lyapunov weight; converted by :meth:`ExactProblem.rational_P` (must be
+        exactly symmetric).
+
+    Returns
+    -------
+    list of fmpq_mat
+        ``problem.n`` exact ``2N × 2N`` matrices, block ``j`` for joint ``j`` (0-based).
+    """
     R = problem.rational_P(P)
     Pm, Hm = fmpq_matrix(R), fmpq_matrix(problem.H)
     out = []
@@ -448,7 +500,25 @@ def exact_phi_blocks(problem: ExactProblem, P: Any) -> list[fmpq_mat]:
 
 
 def exact_phi_full(problem: ExactProblem, P: Any) -> fmpq_mat:
-    """The exact full ``2nN × 2nN`` Φ(P) built with Kronecker products (agent-major)."""
+    """The exact full ``2nN × 2nN`` Φ(P) built with Kronecker products (agent-major).
+
+    Theorem 1's ``Φ`` (the matrix of ``-ζᵀΦζ`` in eq. (10)) assembled directly from
+    ``P ⊗ I_n``, ``H ⊗ I_n`` and the diagonal gains, as a cross-check of the joint
+    blocks of :func:`exact_phi_blocks`.
+
+    Parameters
+    ----------
+    problem : ExactProblem
+        Theorem 1 data (``H``, gains, Φ form) in exact rationals.
+    P : N × N matrix-like
+        The Lyapunov weight; converted by :meth:`ExactProblem.rational_P` (must be
+        exactly symmetric).
+
+    Returns
+    -------
+    fmpq_mat
+        The exact ``2nN × 2nN`` matrix Φ(P), acting on agent-major ``ζ = [ξ; r]``.
+    """
     R = problem.rational_P(P)
     n = problem.n
     Pn, Hn = kron_eye(R, n), kron_eye(problem.H, n)
@@ -468,7 +538,26 @@ def exact_phi_full(problem: ExactProblem, P: Any) -> fmpq_mat:
 
 
 def exact_lyapunov(problem: ExactProblem, P: Any) -> fmpq_mat:
-    """Exact ``PH + HᵀP`` or ``HP + PHᵀ`` (``problem.lyapunov``)."""
+    """Exact ``PH + HᵀP`` or ``HP + PHᵀ`` (``problem.lyapunov``).
+
+    The paper's Example 1 also requires ``Q > 0`` for the Lyapunov matrix built from
+    ``P`` and ``H``; ``problem.lyapunov`` selects which product form is used.
+
+    Parameters
+    ----------
+    problem : ExactProblem
+        Theorem 1 data in exact rationals; ``problem.lyapunov`` is ``"PH"`` (the
+        default, also used when it is None) or ``"HP"``.
+    P : N × N matrix-like
+        The Lyapunov weight; converted by :meth:`ExactProblem.rational_P` (must be
+        exactly symmetric).
+
+    Returns
+    -------
+    fmpq_mat
+        The exact symmetric ``N × N`` matrix ``PH + HᵀP`` (or ``HP + PHᵀ`` for
+        ``"HP"``).
+    """
     R = problem.rational_P(P)
     Pm, Hm = fmpq_matrix(R), fmpq_matrix(problem.H)
     if problem.lyapunov == "HP":

@@ -147,6 +147,28 @@ def prove_pd(M: fmpq_mat, shift: Fraction = Fraction(0), method: str = "auto") -
     ``method``: ``"ldl"`` (exact pivots), ``"residual"`` (float Cholesky + exact residual
     bound), or ``"auto"`` (ldl up to :data:`LDL_MAX_SIZE`, else residual).
     For ``"residual"`` the shift must be positive (the bound is ``shift - ||E||_F``).
+    This is the exact decision behind Theorem 1's ``Φ ≻ 0`` (and ``P ≻ 0``, ``Q ≻ 0``).
+
+    Parameters
+    ----------
+    M : fmpq_mat
+        Square, exactly symmetric rational matrix.
+    shift : Fraction or number, default 0
+        Prove ``λ_min(M) > shift``; converted with :func:`~lagproof.certify.exact.to_fraction`.
+    method : {"auto", "ldl", "residual"}, default "auto"
+        Which proof route to use (see above).
+
+    Returns
+    -------
+    PDProof
+        Whether ``M - shift·I ≻ 0`` was proven, by which method, with the proven lower
+        bound on ``λ_min(M)`` and timing.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``method``, ``M`` not square symmetric, or ``shift <= 0`` for
+        ``"residual"``.
     """
     if method not in ("auto", "ldl", "residual"):
         raise ValueError(f"method must be 'auto', 'ldl' or 'residual', got {method!r}")
@@ -204,7 +226,21 @@ def refute(M: fmpq_mat, which: str = "Phi") -> Refutation | None:
     First tries the float eigenvector of the smallest eigenvalue rounded to 6 decimals
     (short, readable); otherwise uses the LDLᵀ pivots: with leading block
     ``M_{k-1} ≻ 0`` and pivot ``p_k ≤ 0``, ``ζ = [-M_{k-1}⁻¹ c; 1; 0]`` gives
-    ``ζᵀMζ = p_k`` exactly.
+    ``ζᵀMζ = p_k`` exactly.  A refutation of Φ shows Theorem 1's ``Φ ≻ 0`` fails for
+    the given ``P`` and gains.
+
+    Parameters
+    ----------
+    M : fmpq_mat
+        Square, exactly symmetric rational matrix.
+    which : str, default "Phi"
+        Label stored in the result (``"Phi"``, ``"P"``, ``"Q"``).
+
+    Returns
+    -------
+    Refutation or None
+        A witness ``ζ`` with its exact value ``ζᵀ M ζ ≤ 0``, or None when ``M ≻ 0``
+        (proven by exact LDLᵀ pivots).
     """
     Mf = fmpq_to_float(M)
     w, V = np.linalg.eigh(Mf)
