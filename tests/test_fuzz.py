@@ -111,7 +111,6 @@ def _run(args: list[str], capsys) -> tuple[int, str, float]:
 
 
 COUNTS: dict[str, int] = {}
-_KNOWN_BARRIER_BUG = "internal error: TypeError: 'NoneType' object is not iterable"
 
 
 def _scenario_property(tmp_path: Path, capsys, edits: list) -> None:
@@ -121,11 +120,6 @@ def _scenario_property(tmp_path: Path, capsys, edits: list) -> None:
     rc, out, dt = _run(
         ["certify", str(path), "--feasibility", "--out", str(tmp_path / "o.json")], capsys
     )
-    if rc == 3 and _KNOWN_BARRIER_BUG in out:
-        # reported bug in lagproof/lmi/barrier.py (not owned here): huge gains make the
-        # phase-I barrier's start fail (Ls is None); exit 3 is then the honest outcome
-        COUNTS["known_barrier_bug"] = COUNTS.get("known_barrier_bug", 0) + 1
-        return
     assert rc in (0, 1, 2), out
     assert "Traceback" not in out and "internal error" not in out, out
     assert dt < BOUND, (dt, edits)
@@ -365,7 +359,6 @@ def test_soundness_near_boundary_slow(seed, scale):
     _soundness(seed, scale)
 
 
-@pytest.mark.xfail(reason="bug in lagproof/lmi/barrier.py (owned elsewhere): exit 3", strict=False)
 def test_huge_gain_feasibility_is_a_verdict(tmp_path, capsys):
     path = tmp_path / "k2.toml"
     path.write_text(TEXT.replace("scale = 0.12", "scale = 1e7"), encoding="utf-8")

@@ -398,7 +398,12 @@ def _primal_dual(
     p = np.asarray(p0, dtype=float).copy()
     lam0 = min(float(np.linalg.eigvalsh(Zk).min()) for Zk in Z_of(p, 0.0))
     t = lam0 - max(1.0, abs(lam0))
-    y, Z, LZ, Zinv = dual_step(np.zeros(m + 1), np.append(p, t), 1.0)
+    start = dual_step(np.zeros(m + 1), np.append(p, t), 1.0)
+    if start is None:
+        # no numerically positive-definite start (e.g. gains of 1e7 make the slack matrices
+        # hopelessly ill-conditioned): report the start point and its own margin, not a crash
+        return _IPMResult(p=p, t=lam0, status="stopped", iterations=0, gap_bound=math.inf)
+    y, Z, LZ, Zinv = start
     # on the central path from the start: X = μ0 Z⁻¹ with Σ tr X = 1
     mu0 = 1.0 / sum(np.trace(Zi) for Zi in Zinv)
     X = [mu0 * Zi for Zi in Zinv]
@@ -443,9 +448,7 @@ def _primal_dual(
         # predictor (affine scaling, W = 0)
         dy_a = cho_solve(cf, b, check_finite=False)
         dZ_a = A_of(dy_a)
-        dX_a = [
-            -Xk - symmetrise(Xk @ dZk @ Zi) for Xk, dZk, Zi in zip(X, dZ_a, Zinv, strict=True)
-        ]
+        dX_a = [-Xk - symmetrise(Xk @ dZk @ Zi) for Xk, dZk, Zi in zip(X, dZ_a, Zinv, strict=True)]
         ap, ad = _step_lengths(LX, dX_a, LZ, dZ_a)
         ap, ad = min(1.0, ap), min(1.0, ad)
         mu_aff = (
