@@ -65,8 +65,10 @@ __all__ = [
 #: The routes :func:`estimate` knows.
 ROUTES = ("margin", "feasibility", "given-P", "check")
 
-#: Resident size of the interpreter with numpy, scipy, cvxpy and flint imported.
-BASE_BYTES = 180 * 2**20
+#: Resident size of the interpreter with numpy, scipy, sympy, cvxpy/Clarabel and flint imported
+#: and a small problem solved: a peak of 211 MB was measured for the margin route at N = 12
+#: (the CLI imports more since the synthesis and sweep commands), so 256 MiB with margin.
+BASE_BYTES = 256 * 2**20
 
 #: Largest exact block size handled by LDLᵀ (mirrors ``lagproof.certify.LDL_MAX_SIZE``).
 _LDL_MAX = 160
