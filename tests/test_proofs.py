@@ -33,6 +33,9 @@ from lagproof.proofs.core import (
 from paper_repro.data import EXAMPLE2, H_PRINTED
 from paper_repro.examples import example2_H_P
 
+# every test here decides whole proofs on the symbolic network (~9 s to build once)
+pytestmark = pytest.mark.slow
+
 
 def _t2_steps():
     """The Theorem 2 steps as the ledger decides them (with Example 2's H and P)."""

@@ -192,6 +192,7 @@ def instance_steps():
     return {s.id: s for s in (*theorem1_steps(2, 2), *theorem2_steps(2, 2, 2))}
 
 
+@pytest.mark.slow
 def test_every_step_has_a_general_decision_and_scope(instance_steps):
     general = {g.id: g for g in G.general_steps()}
     assert set(general) == set(instance_steps)
@@ -209,6 +210,7 @@ def test_every_step_has_a_general_decision_and_scope(instance_steps):
     assert general["thm2-eq14"].verdict is None
 
 
+@pytest.mark.slow
 def test_general_verdicts_equal_instance_verdicts(instance_steps):
     checks = G.cross_check(2, 2, 2)
     assert {c.id for c in checks} == set(instance_steps)
@@ -265,6 +267,7 @@ def test_per_component_steps():
     assert G.general_step("thm2-eq21-line6").verdict == FOLLOWS
 
 
+@pytest.mark.slow
 def test_numeric_corroboration_N64():
     """Every block statement at N = 64 (n = 3, d = 2) on a random leader graph; identities
     within 1e-9 relative to Σ|terms|, printed failures above 1e-6."""
@@ -285,6 +288,7 @@ def test_numeric_corroboration_N64():
     assert max(r.normal_form_gap for r in res) <= G.NUMERIC_RTOL
 
 
+@pytest.mark.slow
 def test_claim_scope_field(instance_steps):
     from paper_repro.checks.proofs import _step_claim
 
