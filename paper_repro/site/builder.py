@@ -430,7 +430,7 @@ def _notebook_infos(root: Path) -> list[tuple[NotebookInfo, Any]]:
 
 _KNOWN_FIELDS = {
     "id", "paper_ref", "statement", "status", "paper_value", "reproduced_value", "readings",
-    "evidence", "notes", "quote", "scope", "section", "reason",
+    "evidence", "notes", "quote", "scope", "section", "reason", "kind", "quantitative",
 }  # fmt: skip
 
 
@@ -511,8 +511,11 @@ def _claim_view(
         for r in _as_list(c.get("readings"))
         if isinstance(r, Mapping)
     ]
+    # an empty depends_on says nothing; a non-empty one is shown as "rests on"
     extra = [
-        (k, _value_html(v)) for k, v in c.items() if k not in _KNOWN_FIELDS and v not in (None, "")
+        ("rests on" if k == "depends_on" else k, _value_html(v))
+        for k, v in c.items()
+        if k not in _KNOWN_FIELDS and v not in (None, "", [])
     ]
     search = " ".join(
         [c["id"], c["paper_ref"], c["statement"], c["status"], STATUS_LABELS[c["status"]]]
