@@ -267,6 +267,51 @@ def _affine_in_cos_q2(arm: PlanarArm) -> bool:
     return all(sp.Poly(e, c).degree() <= 1 for e in Mc)
 
 
+def coriolis_bound(arm: PlanarArm, params: ArmParameters) -> float:
+    """A proven constant ``k_c`` with ``‖C(q, q̇)‖₂ ≤ k_c ‖q̇‖`` for every ``q, q̇`` (Property 1).
+
+    ``C`` is linear in ``q̇``: ``C_ij = Σ_k c_ijk(q) q̇_k`` with each ``c_ijk`` a polynomial in
+    ``sin``/``cos`` of the angles, so ``|c_ijk| ≤ b_ijk``, the sum of the absolute values of its
+    numerical coefficients.  Cauchy–Schwarz gives ``|C_ij| ≤ (Σ_k b_ijk²)^{1/2} ‖q̇‖`` and
+    ``‖C‖₂ ≤ ‖C‖_F ≤ (Σ_ijk b_ijk²)^{1/2} ‖q̇‖``.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        Any planar arm (``C`` from the Christoffel symbols).
+    params : ArmParameters
+        Physical parameters substituted into ``C``.
+
+    Returns
+    -------
+    float
+        ``(Σ_ijk b_ijk²)^{1/2}``.
+
+    Raises
+    ------
+    ValueError
+        If an entry of ``C`` is not linear in ``q̇`` with coefficients that are polynomials in
+        ``sin``/``cos`` (then the bound would not be proven).
+    """
+    values = params.as_dict()
+    subs = {sym: values[name] for name, sym in arm.parameters.items() if name in values}
+    total = 0.0
+    for entry in arm.C:
+        poly = sp.Poly(sp.expand(sp.sympify(entry).subs(subs)), *arm.dq)
+        if poly.total_degree() > 1 or poly.coeff_monomial(1) != 0:
+            raise ValueError(f"C entry {entry} is not linear in the joint velocities")
+        for coeff in poly.coeffs():
+            bound = 0.0
+            for term in sp.Add.make_args(sp.expand(coeff)):
+                number, rest = term.as_coeff_Mul()
+                bare = rest.subs({a: 1 for a in rest.atoms(sp.sin, sp.cos)})
+                if bare.free_symbols or not bare.is_number or abs(float(bare)) != 1.0:
+                    raise ValueError(f"C coefficient {coeff} is not a trigonometric polynomial")
+                bound += abs(float(number))
+            total += bound**2
+    return float(np.sqrt(total))
+
+
 def check_property1(arm: PlanarArm, params: ArmParameters) -> PropertyResult:
     """Property 1 bounds for one manipulator, spectral norm ``‖·‖₂``.
 
@@ -282,7 +327,8 @@ def check_property1(arm: PlanarArm, params: ArmParameters) -> PropertyResult:
     grid of ``q2`` and unit ``q̇`` directions (a lower estimate of the sup),
     together with the Frobenius bound ``sup λmax(Gram)^{1/2}`` with
     ``Gram_ij = tr(C_iᵀ C_j)`` and ``C = Σ q̇_i C_i`` (an upper bound at each
-    grid point).  These two are sampled, not proven.
+    grid point).  These two are sampled, not proven; the constant that decides the
+    property is the proven bound of :func:`coriolis_bound`.
 
     Parameters
     ----------
@@ -296,8 +342,8 @@ def check_property1(arm: PlanarArm, params: ArmParameters) -> PropertyResult:
     PropertyResult
         ``holds`` when the lower inertia bound and ``λmin(M)`` are positive and the
         other constants finite; ``evidence`` holds ``k_m``, ``k_mbar`` (and its
-        lower bound), ``inf λmin(M)``, the sampled ``k_c`` and the Frobenius bound;
-        ``rigorous`` is ``False`` because ``k_c`` is sampled.
+        lower bound), ``inf λmin(M)``, the proven ``k_c`` bound, and the sampled ``k_c``
+        and Frobenius values that show how tight it is; ``rigorous`` is ``True``.
 
     Raises
     ------
@@ -344,7 +390,8 @@ def check_property1(arm: PlanarArm, params: ArmParameters) -> PropertyResult:
         -2,
     )
     frob = float(np.sqrt(np.linalg.eigvalsh(gram)[:, -1].max()))
-    holds = k_mbar_lower > 0 and np.isfinite(k_m) and lam_min > 0 and np.isfinite(best)
+    k_c = coriolis_bound(arm, params)  # proven (the sampled values only show how tight it is)
+    holds = k_mbar_lower > 0 and np.isfinite(k_m) and lam_min > 0 and np.isfinite(k_c)
     return PropertyResult(
         name="property1",
         holds=bool(holds),
@@ -357,10 +404,12 @@ def check_property1(arm: PlanarArm, params: ArmParameters) -> PropertyResult:
             "inf_lambda_min_M": lam_min,
             "k_c_sampled": best,
             "k_c_frobenius_bound": frob,
+            "k_c_proven_bound": k_c,
         },
         message=(
             f"{k_mbar_lower:.6g} <= ||M(q)||_2 <= {k_m:.6g}; λmin(M) >= {lam_min:.6g}; "
-            f"||C|| <= k_c||dq|| with k_c ≈ {best:.6g} (sampled) <= {frob:.6g} (Frobenius)"
+            f"||C|| <= k_c||dq|| with k_c <= {k_c:.6g} (proven); sampled {best:.6g}, "
+            f"Frobenius at the grid points {frob:.6g}"
         ),
-        rigorous=False,
+        rigorous=True,
     )

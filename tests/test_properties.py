@@ -70,6 +70,8 @@ def test_property1_examples():
             e = check_property1(arm, p).evidence
             assert 0 < e["k_mbar_lower_bound"] <= e["k_mbar"] <= e["k_m"]
             assert e["k_c_sampled"] <= e["k_c_frobenius_bound"] * (1 + 1e-12)
+            # the proven bound is above everything the grid sees
+            assert e["k_c_frobenius_bound"] <= e["k_c_proven_bound"] * (1 + 1e-12)
             # independent random spot checks of the bounds
             num = arm.numeric(p)
             q = rng.uniform(-np.pi, np.pi, (2000, 2))
@@ -80,6 +82,7 @@ def test_property1_examples():
             assert np.linalg.eigvalsh(num.M(q))[:, 0].min() >= e["inf_lambda_min_M"] * (1 - 1e-12)
             nC = np.linalg.norm(num.C(q, dq), ord=2, axis=(-2, -1)) / np.linalg.norm(dq, axis=-1)
             assert nC.max() <= e["k_c_frobenius_bound"] * (1 + 1e-9)
+            assert nC.max() <= e["k_c_proven_bound"] * (1 + 1e-12)
 
 
 def test_property1_rejects_other_n():

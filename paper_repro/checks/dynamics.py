@@ -293,14 +293,18 @@ def _property1_claims() -> list[Claim]:
                         "inf_lambda_min_M": _r(e["inf_lambda_min_M"]),
                         "k_c_sampled": _r(e["k_c_sampled"]),
                         "k_c_frobenius": _r(e["k_c_frobenius_bound"]),
+                        "k_c_proven": _r(e["k_c_proven_bound"]),
                         "min_det_M": _r(pd.evidence["min_det_value"]),
                     },
                     evidence=("tests/test_properties.py::test_property1_examples", NB),
                     notes=(
                         "spectral norm. k_m and k_m̄ rigorous (λmax of M, affine in cos q2, "
                         "is convex; k_m̄ from a subgradient bound); inf λmin(M) at "
-                        "cos q2 = ±1 (concavity); k_c sampled on a 721×721 grid (sampled "
-                        "sup ≤ true sup; Frobenius bound at the grid points)."
+                        "cos q2 = ±1 (concavity); k_c proven as (Σ b_ijk²)^½ with b_ijk the "
+                        "sum of |coefficients| of the sin/cos polynomial multiplying q̇_k in "
+                        "C_ij (lagproof.properties.coriolis_bound); the sampled sup on a "
+                        "721×721 grid and the Frobenius values at the grid points show how "
+                        "tight it is."
                     ),
                 )
             )

@@ -16,12 +16,14 @@ Quotes live in ``paper_repro/quotes.toml`` under the same ids.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import sympy as sp
 
 from lagproof.graphs import LeaderGraph
 from lagproof.models import planar_arm
-from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
+from paper_repro.data import EXAMPLE1, EXAMPLE2, EXCERPTS, H_PRINTED
 from paper_repro.ledger import Claim, verdict
 
 __all__ = ["claims"]
@@ -205,7 +207,9 @@ def gamma_dimension_ex2() -> Claim:
     """Example 2: Γ = 8.5 I_20 must be (N·d) × (N·d)."""
     d = planar_arm(EXAMPLE2["n"]).regressor().Y.shape[1]
     size = EXAMPLE2["N"] * d
-    printed = 20  # the subscript of the printed I_20, the paper's value to compare against
+    # the paper's value to compare against: the subscript of I in the printed excerpt
+    text = EXCERPTS["ex2-gamma"].text
+    printed = int(re.search(r"I_\{(\d+)\}", text).group(1))
     return Claim(
         id="ex2-gamma-dimension",
         paper_ref="Sect. 4, Example 2 (Γ = 8.5 I20)",
@@ -308,7 +312,7 @@ def thm2_pinning_hypothesis() -> Claim:
     counterexample = q_form == 0 and not depends_on_q0
     # With a spanning tree (the standing assumption of Sect. 2) the P exists: Example 2's.
     Hs = sp.Matrix(H_PRINTED.astype(int))
-    Qs = sp.Rational(23, 100) * (Hs + Hs.T)
+    Qs = sp.Rational(str(EXAMPLE2["P_scale"])) * (Hs + Hs.T)  # Example 2's P = 0.23 I
     standing_ok = all(m > 0 for m in (Qs[:k, :k].det() for k in range(1, 5)))
     status = verdict(standing_ok, corrected=counterexample)
     return Claim(
