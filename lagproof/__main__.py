@@ -65,8 +65,8 @@ Scenario format (every key is checked; unknown keys are errors)::
     [lmi]                    # optional
     form = "derived"         # or "printed" (Sect. 3.1 as printed)
     lyapunov = "PH"          # "PH" (PH + HᵀP), "HP" (HP + PHᵀ) or "none"
-    normalisation = "joint"  # see lagproof.lmi.maximise_margin
-    structured = true
+    normalisation = "joint"  # see lagproof.lmi.maximise_margin; "trace"/"unit" use cvxpy
+    structured = true        # false: the full 2nN LMI with cvxpy (route "margin-sdp")
     goal = "margin"          # or "feasibility" (fast route, any certified P)
     decimals = 8             # rounding of P before the exact proof
     P = [[...]]              # optional: certify this P instead of solving
@@ -98,15 +98,25 @@ from lagproof.certify import (
     save_certificate,
 )
 from lagproof.certify.exact import h_structure_errors
-from lagproof.cost import CostError, entry_bits, require_affordable
+from lagproof.cost import MARGIN_MAX_ITERATIONS, CostError, entry_bits, require_affordable
 from lagproof.graphs import LeaderGraph
-from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS, maximise_margin
+from lagproof.lmi import (
+    FORMS,
+    LYAPUNOV_FORMS,
+    NORMALISATIONS,
+    maximise_margin,
+    maximise_margin_barrier,
+)
 from lagproof.numbers import MAX_INPUT_BYTES, TomlFloat, load_toml, parse_exact, short
 
-__all__ = ["GOALS", "Scenario", "load_scenario", "main"]
+__all__ = ["GOALS", "Scenario", "load_scenario", "main", "margin_route"]
 
 #: ``[lmi].goal``: maximise the margin, or only prove feasibility (fast route).
 GOALS = ("margin", "feasibility")
+
+#: Relative accuracy of the margin ``t`` on the ``"margin"`` route (duality-gap bound of
+#: :func:`lagproof.lmi.maximise_margin_barrier`; floating point, the proof is exact).
+MARGIN_RTOL = 1e-8
 
 #: Magnitudes a nonzero scenario number may have: the solver works in floating point,
 #: where products of a few such numbers (Φ has cubic terms) must stay finite and nonzero.
@@ -142,9 +152,11 @@ class Scenario:
         Theorem 1 data in exact rationals: ``H``, the diagonal gains ``K1``, ``K2``,
         ``beta`` of ``[gains]``, the Φ form and the Lyapunov form of ``[lmi]``.
     normalisation : str
-        Margin normalisation passed to :func:`lagproof.lmi.maximise_margin`.
+        Margin normalisation (:data:`lagproof.lmi.NORMALISATIONS`); ``"joint"`` (the
+        default) is solved by lagproof's structured interior point, the others by cvxpy.
     structured : bool
-        Whether the LMI is solved on the joint blocks of Φ.
+        Whether the LMI is solved on the joint blocks of Φ (``False``: the full
+        ``2nN`` LMI with cvxpy).
     decimals : int
         Decimal places ``P`` is rounded to before the exact proof.
     P : tuple of tuple of Fraction or None
@@ -162,6 +174,30 @@ class Scenario:
     decimals: int
     P: tuple[tuple[Fraction, ...], ...] | None
     goal: str = "margin"
+
+
+def margin_route(normalisation: Any = "joint", structured: Any = True) -> str:
+    """The solver route of the margin goal: ``"margin"`` or ``"margin-sdp"``.
+
+    ``"margin"`` (normalisation ``"joint"`` on the joint blocks, the default) is
+    :func:`lagproof.lmi.maximise_margin_barrier`, whose only dense object is the Newton
+    matrix of the ``N(N+1)/2`` entries of P; the other normalisations and the full
+    ``2nN`` form need cvxpy + Clarabel (:func:`lagproof.lmi.maximise_margin`), whose dense
+    ``(2N²)²`` scaling blocks grow like ``n N⁴`` with a large constant (``lagproof.cost``).
+
+    Parameters
+    ----------
+    normalisation : str
+        ``[lmi].normalisation`` (unvalidated values are mapped to ``"margin-sdp"``; the
+        loader rejects them afterwards).
+    structured : bool
+        ``[lmi].structured``.
+
+    Returns
+    -------
+    str
+    """
+    return "margin" if normalisation == "joint" and structured is True else "margin-sdp"
 
 
 def _err(where: str, msg: str) -> ValueError:
@@ -425,6 +461,8 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     N_decl, n_decl = _declared_size(data)
     if N_decl is not None and n_decl is not None:
         use = "given-P" if "P" in lmi and route != "check" else (route or goal)
+        if use == "margin":
+            use = margin_route(lmi.get("normalisation", "joint"), lmi.get("structured", True))
         require_affordable(N_decl, n_decl, use, where=where)
     graph, H = _graph(data["graph"], where)
     errs = h_structure_errors(H, "[graph] H")
@@ -515,6 +553,8 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
     )
     prob_bits = entry_bits(prob.H, prob.K1, prob.K2, prob.beta, *([sc.P] if sc.P else []))
     route = "given-P" if sc.P is not None else goal
+    if route == "margin":
+        route = margin_route(sc.normalisation, sc.structured)
     est = require_affordable(prob.N, prob.n, route, sc.name, bits=prob_bits)
     print(f"cost estimate ({route} route): {est.describe()}")
     if sc.P is None and goal == "feasibility":
@@ -531,14 +571,24 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
         print("using the P given in [lmi].P")
         decimals = None
     else:
-        res = maximise_margin(
-            prob.H_float(),
-            prob.gains(),
-            form=prob.form,
-            structured=sc.structured,
-            normalisation=sc.normalisation,
-            lyapunov=prob.lyapunov,
-        )
+        if route == "margin":  # no cvxpy: the Newton matrix is the one dense object
+            res = maximise_margin_barrier(
+                prob.H_float(),
+                prob.gains(),
+                form=prob.form,
+                lyapunov=prob.lyapunov,
+                rtol=MARGIN_RTOL,
+                max_newton=MARGIN_MAX_ITERATIONS,
+            )
+        else:
+            res = maximise_margin(
+                prob.H_float(),
+                prob.gains(),
+                form=prob.form,
+                structured=sc.structured,
+                normalisation=sc.normalisation,
+                lyapunov=prob.lyapunov,
+            )
         note = f" (fallback: {res.fallback})" if res.fallback else ""
         print(
             f"solver {res.solver}{note}: status {res.status}, margin t = "

@@ -120,7 +120,8 @@ def _load(path: str) -> Any:
 
 
 def _synthesize(args: argparse.Namespace) -> int:
-    from lagproof.synthesis import compare_closed_loop, synthesize
+    from lagproof.cost import require_affordable
+    from lagproof.synthesis import compare_closed_loop, margin_solves, synthesize
 
     sc = _load(args.scenario)
     if sc.problem is None:
@@ -142,6 +143,13 @@ def _synthesize(args: argparse.Namespace) -> int:
         f"scenario {sc.name}: N = {prob.N}, n = {prob.n}, family {args.family}, "
         f"Phi {prob.form}, Lyapunov {prob.lyapunov or 'none'}"
     )
+    # cost before work: every margin solve is one structured solve (lagproof.cost)
+    solves = margin_solves(args.family, args.starts)
+    try:
+        est = require_affordable(prob.N, prob.n, "margin", Path(args.scenario).name, repeats=solves)
+    except ValueError as exc:
+        raise _BadInput(str(exc)) from exc
+    print(f"cost estimate (margin route x {solves} solves at most): {est.describe()}")
     res = synthesize(prob, args.family, box=args.box, starts=args.starts, seed=args.seed)
     f = lambda x: "not proven" if x is None else f"{float(x):.6g}"  # noqa: E731
     print(f"normalisation: {res.normalisation}")

@@ -12,11 +12,20 @@ Estimates (bytes ``B``, CPU seconds ``T``; ``B0`` is the interpreter with numpy,
 cvxpy and flint loaded; the coefficients are fitted to peak RSS and CPU time measured
 on the project machine (chain graphs, n = 2) and rounded *up*, see ``tests/test_cost.py``)::
 
-    margin       (cvxpy + Clarabel SDP, lagproof.lmi.maximise_margin)
+    margin       (lagproof's structured interior point, lagproof.lmi.maximise_margin_barrier;
+                  the default: [lmi] normalisation = "joint", structured = true)
+                 B = B0 + 2.2 N⁴ + 6000 n N² + 2000 n N²
+                 T = I (1.3e-12 N⁶ + 4e-9 n N⁴) + exact(N, n),   I = MARGIN_MAX_ITERATIONS
+                 the one dense object is the Newton matrix of the N(N+1)/2 entries of P
+                 (8 (N(N+1)/2 + 1)² bytes), factored in place; everything else is a
+                 2N × 2N joint block or an N²-sized batch of the Schur assembly.
+    margin-sdp   (cvxpy + Clarabel, lagproof.lmi.maximise_margin: [lmi] normalisation
+                  "trace"/"unit" or structured = false, which lagproof's solver does not do)
                  B = B0 + 350 n N⁴            T = 25 (n/2) (N/30)⁵
-                 cvxpy's canonicalisation of the n PSD blocks of size 2N against the
-                 N(N+1)/2 entries of P grows like n N⁴ (an N = 300 chain asked for one
-                 260 GB block).
+                 a general-purpose conic solver keeps a dense scaling block of size
+                 (2N²)² per PSD cone of size 2N (the full form: (2nN²)²) in its KKT
+                 system; cvxpy's canonicalisation of an N = 300 chain asked for one
+                 260 GB block.
     feasibility  (Riccati candidates + exact LDLᵀ / residual proof, certify_feasible)
                  B = B0 + 2000 n N²           T = 3 (n/2) (N/120)³ + exact(N, n)
     given-P      (a P from [lmi].P: exact proof or refutation only)
@@ -27,10 +36,13 @@ on the project machine (chain graphs, n = 2) and rounded *up*, see ``tests/test_
     exact(N, n) = n · 1.2 (2N/128)³  for 2N <= LDL_MAX_SIZE (LDLᵀ on Bareiss big integers)
                   n · 0.6 (2N/256)³ + 2 (N/256)³   otherwise (float Cholesky, exact residual)
 
-Measured (CPU s / peak RSS, contended 2-core machine, chain graph, n = 2): margin N = 20:
-4.4 s / 263 MB, N = 30: 23 s / 615 MB, N = 40: 105 s / 1.56 GB; feasibility N = 120:
-5.6 s / 155 MB; check N = 60 (ldl): 2.1 s, N = 120 (residual): 2.5 s (including ~1 s of
-start-up).
+Measured (CPU s / peak RSS above the interpreter, chain graph, n = 2, one BLAS thread):
+margin N = 60: 3.6 s (26 iterations) / 64 MB, N = 90: 25.7 s (30) / 205 MB, N = 120:
+73.8 s (24) / 533 MB (the Newton matrix alone: 421 MB); margin-sdp N = 20: 4.4 s / 263
+MB, N = 30: 23 s / 615 MB, N = 40: 105 s / 1.56 GB (contended machine); feasibility
+N = 120: 5.6 s / 155 MB; check N = 60 (ldl): 2.1 s, N = 120 (residual): 2.5 s (including
+~1 s of start-up).  The margin estimate assumes the iteration budget is used up (typical
+runs need 15-30 of the 60 iterations), so it bounds the run rather than predicting it.
 
 Exact arithmetic also grows with the size of the rationals: every time above is
 multiplied by ``max(1, bits/128)^1.5``, where ``bits`` (:func:`entry_bits`) bounds the
@@ -52,6 +64,7 @@ from typing import Any
 
 __all__ = [
     "BASE_BYTES",
+    "MARGIN_MAX_ITERATIONS",
     "ROUTES",
     "CostError",
     "CostEstimate",
@@ -63,7 +76,11 @@ __all__ = [
 ]
 
 #: The routes :func:`estimate` knows.
-ROUTES = ("margin", "feasibility", "given-P", "check")
+ROUTES = ("margin", "margin-sdp", "feasibility", "given-P", "check")
+
+#: Iteration budget of the structured margin solver under ``certify`` (each iteration is
+#: one in-place factorisation of the Newton matrix); the margin estimate assumes all of it.
+MARGIN_MAX_ITERATIONS = 60
 
 #: Resident size of the interpreter with numpy, scipy, sympy, cvxpy/Clarabel and flint imported
 #: and a small problem solved: a peak of 211 MB was measured for the margin route at N = 12
@@ -161,7 +178,12 @@ def entry_bits(*matrices: Any) -> int:
 
 
 def estimate(
-    N: int, n: int, route: str, exact: str = "auto", bits: int | None = None
+    N: int,
+    n: int,
+    route: str,
+    exact: str = "auto",
+    bits: int | None = None,
+    repeats: int = 1,
 ) -> CostEstimate:
     """Estimated peak memory and CPU time of ``route`` for ``N`` followers with ``n`` joints.
 
@@ -171,12 +193,15 @@ def estimate(
         Number of followers (``>= 1``).
     n : int
         Joints per agent (``>= 1``).
-    route : {"margin", "feasibility", "given-P", "check"}
+    route : {"margin", "margin-sdp", "feasibility", "given-P", "check"}
         See the module docstring for the formula of each route.
     exact : {"auto", "ldl", "residual"}
         The exact proof method (``"auto"``: LDLᵀ up to block size 160, as ``certify``).
     bits : int, optional
         :func:`entry_bits` of the exact data (default: typical, 128).
+    repeats : int
+        The route runs this many times one after the other (e.g. the margin solves of a
+        gain synthesis): the time is multiplied, the peak memory is not.
 
     Returns
     -------
@@ -189,7 +214,7 @@ def estimate(
     ValueError
         ``N`` or ``n`` < 1, or an unknown route.
     """
-    for name, v in (("N", N), ("n", n)):
+    for name, v in (("N", N), ("n", n), ("repeats", repeats)):
         if isinstance(v, bool) or not isinstance(v, int):
             raise TypeError(f"{name} must be an integer, got {v!r}")
         if v < 1:
@@ -199,6 +224,10 @@ def estimate(
     # floats: N may be astronomically large (a hostile N = 10**4000 must not overflow)
     Nf, nf = float(min(N, 10**60)), float(min(n, 10**60))
     if route == "margin":
+        b = BASE_BYTES + 2.2 * Nf**4 + 8000.0 * nf * Nf**2
+        per_iteration = 1.3e-12 * Nf**6 + 4e-9 * nf * Nf**4
+        t = MARGIN_MAX_ITERATIONS * per_iteration + _exact_seconds(Nf, nf, exact)
+    elif route == "margin-sdp":
         b = BASE_BYTES + 350.0 * nf * Nf**4
         t = 25.0 * (nf / 2) * (Nf / 30) ** 5
     else:
@@ -210,6 +239,7 @@ def estimate(
         raise ValueError(f"exact must be 'auto', 'ldl' or 'residual', got {exact!r}")
     if bits is not None and bits > 128:
         t *= (min(float(bits), 1e60) / 128) ** 1.5
+    t *= float(min(repeats, 10**60))
     return CostEstimate(route, N, n, int(min(b, 1e300)), float(min(t, 1e300)))
 
 
@@ -261,7 +291,14 @@ def max_seconds() -> float:
 
 
 def _advice(N: int, n: int, route: str, mem: int, limit: float) -> str:
-    if route == "margin":
+    if route == "margin-sdp":
+        s = estimate(N, n, "margin")
+        if s.bytes <= mem and s.seconds <= limit:
+            return (
+                'use [lmi] normalisation = "joint" and structured = true (the defaults): '
+                f"lagproof's structured solver, estimated {s.describe()}; or --feasibility"
+            )
+    if route in ("margin", "margin-sdp"):
         f = estimate(N, n, "feasibility")
         if f.bytes <= mem and f.seconds <= limit:
             return (
@@ -281,6 +318,7 @@ def require_affordable(
     where: str = "problem",
     exact: str = "auto",
     bits: int | None = None,
+    repeats: int = 1,
 ) -> CostEstimate:
     """The estimate of ``route``, or :class:`CostError` if it does not fit the machine.
 
@@ -292,7 +330,7 @@ def require_affordable(
         One of :data:`ROUTES`.
     where : str
         Prefix of the message (file name).
-    exact, bits
+    exact, bits, repeats
         As in :func:`estimate`.
 
     Returns
@@ -306,7 +344,7 @@ def require_affordable(
     CostError
         With the estimate, the limit and the route that would work.
     """
-    est = estimate(N, n, route, exact, bits)
+    est = estimate(N, n, route, exact, bits, repeats)
     mem, limit = available_memory(), max_seconds()
     if est.bytes > mem or est.seconds > limit:
         what = (
@@ -314,8 +352,9 @@ def require_affordable(
             if est.bytes > mem
             else f"needs ~{_secs(est.seconds)} of CPU time, beyond the bound of {_secs(limit)}"
         )
+        times = f" x {repeats} runs" if repeats > 1 else ""
         raise CostError(
-            f"{where}: route {route!r} for N = {N}, n = {n} {what} (estimate {est.describe()}); "
-            + _advice(N, n, route, mem, limit)
+            f"{where}: route {route!r}{times} for N = {N}, n = {n} {what} "
+            f"(estimate {est.describe()}); " + _advice(N, n, route, mem, limit)
         )
     return est

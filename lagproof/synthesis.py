@@ -84,6 +84,7 @@ __all__ = [
     "controller_scale",
     "margin",
     "margin_map",
+    "margin_solves",
     "rescale",
     "synthesize",
 ]
@@ -656,6 +657,29 @@ def _exact(problem: ExactProblem, gains: Gains, digits: int) -> ExactProblem:
     return ExactProblem(
         problem.H, r(gains.K1), r(gains.K2), r(gains.beta), problem.form, problem.lyapunov
     )
+
+
+def margin_solves(family: str = "per-joint", starts: int = 4, max_evals: int = 150) -> int:
+    """Upper bound on the float margin solves of :func:`synthesize` (for the cost guard).
+
+    Every trust-region run evaluates its start plus at most ``max_evals`` points; there
+    are ``starts`` runs, plus (``"per-joint"``) the reference's split and the scalar
+    family's run, plus the reference, the split and the best gains once more.
+
+    Parameters
+    ----------
+    family : {"scalar", "per-joint"}
+    starts : int
+        As in :func:`synthesize`.
+    max_evals : int
+        As in :func:`synthesize`.
+
+    Returns
+    -------
+    int
+    """
+    runs = starts + (2 if family == "per-joint" else 0)
+    return runs * (max_evals + 1) + 3
 
 
 def synthesize(

@@ -456,3 +456,50 @@ def test_api_argument_types():
     planar_arm(1)  # cached: True == 1 must still not hit the cache
     with pytest.raises(TypeError, match="n must be an integer"):
         planar_arm(True)
+
+
+_ROUTE_PROBE = """
+import sys
+from lagproof.__main__ import main
+rc = main(["certify", sys.argv[1], "--out", sys.argv[2]])
+print("cvxpy imported:", "cvxpy" in sys.modules)
+sys.exit(rc)
+"""
+
+
+@pytest.mark.parametrize(
+    ("lmi", "route", "solver", "cvxpy"),
+    [
+        ("", "margin", "lagproof-barrier", False),
+        ('[lmi]\nnormalisation = "trace"\n', "margin-sdp", "CLARABEL", True),
+        ("[lmi]\nstructured = false\n", "margin-sdp", "CLARABEL", True),
+    ],
+)
+def test_margin_route_builds_no_conic_solver_objects(tmp_path, lmi, route, solver, cvxpy):
+    """The default margin goal never loads cvxpy: its one dense object is the Newton matrix.
+
+    Only the normalisations the structured solver does not handle (and the full form)
+    go through cvxpy + Clarabel, under their own cost route.
+    """
+    scen = _write(tmp_path, EXAMPLE + lmi)
+    proc = subprocess.run(
+        [sys.executable, "-c", _ROUTE_PROBE, str(scen), str(tmp_path / "c.json")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f"cost estimate ({route} route)" in proc.stdout
+    assert f"solver {solver}: status optimal, margin t = " in proc.stdout
+    assert f"cvxpy imported: {cvxpy}" in proc.stdout
+
+
+def test_margin_routes_agree_on_example1(tmp_path, capsys):
+    """Structured solver and Clarabel report the same optimal joint margin (6 digits)."""
+    margins = {}
+    for lmi in ("", "[lmi]\nstructured = false\n"):
+        scen = _write(tmp_path, EXAMPLE + lmi)
+        assert main(["certify", str(scen), "--out", str(tmp_path / "c.json")]) == 0
+        line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("solver"))
+        margins[lmi] = line.split("margin t = ")[1]
+    assert len(set(margins.values())) == 1, margins

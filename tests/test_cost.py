@@ -25,7 +25,15 @@ def test_estimates_grow_and_refuse_with_advice(monkeypatch):
     with pytest.raises(CostError, match=r"use --feasibility") as exc:
         require_affordable(300, 2, "margin", where="chain300.toml")
     msg = str(exc.value)
-    assert "chain300.toml" in msg and "TB" in msg and "N = 300" in msg
+    assert "chain300.toml" in msg and "GB" in msg and "N = 300" in msg
+    # cvxpy's route (other normalisations, full form) costs n N⁴ with a large constant;
+    # refused with the structured route as the advice when that one fits
+    with pytest.raises(CostError, match=r'normalisation = "joint"') as exc:
+        require_affordable(60, 2, "margin-sdp", where="chain60.toml")
+    assert "route 'margin-sdp'" in str(exc.value)
+    assert require_affordable(60, 2, "margin").bytes < estimate(60, 2, "margin-sdp").bytes / 20
+    with pytest.raises(CostError, match="TB"):
+        require_affordable(300, 2, "margin-sdp")
     with pytest.raises(CostError, match="no route fits"):
         require_affordable(20000, 2, "feasibility")
     # astronomically large N: no overflow, still a clean refusal
@@ -67,7 +75,7 @@ print(rc, int(hwm) * 1024)
 """
 
 
-@pytest.mark.parametrize(("N", "route"), [(12, "margin"), (40, "feasibility")])
+@pytest.mark.parametrize(("N", "route"), [(40, "margin"), (40, "feasibility")])
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
 def test_estimate_bounds_measured_peak_memory(tmp_path, N, route):
     """Peak RSS of a real run (chain graph) stays below the estimate of its route."""

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.linalg import block_diag
+from scipy.linalg import block_diag, cho_solve
 
 from lagproof.graphs import random_leader_graph
 from lagproof.lmi import (
@@ -393,6 +393,59 @@ def test_barrier_budget_exhausted_is_reported():
     assert res.status == "optimal_inaccurate"
     full = maximise_margin_barrier(H_PRINTED, gains)
     assert full.status == "optimal" and full.extra["newton_steps"] > 5
+
+
+def test_barrier_factors_the_newton_matrix_in_place():
+    """One m × m buffer: the Cholesky factor is the buffer itself, also after a shift."""
+    from lagproof.lmi.barrier import _factor
+
+    rng = np.random.default_rng(3)
+    B = rng.standard_normal((40, 6))
+    singular = B @ B.T  # rank 6: numerically indefinite for Cholesky
+    buf = np.zeros((40, 40), order="F")
+    fills = []
+
+    def fill(M=singular):
+        fills.append(1)
+        buf[...] = np.triu(M)  # only the upper triangle is read
+        return buf
+
+    pd = singular + np.eye(40)
+    (c, lower), exact = _factor(lambda: fill(pd))
+    assert exact and not lower and np.shares_memory(c, buf)
+    x = cho_solve((c, lower), np.ones(40))
+    np.testing.assert_allclose(pd @ x, np.ones(40), rtol=1e-10)
+    fills.clear()
+    (c, lower), exact = _factor(fill)
+    assert not exact and np.shares_memory(c, buf) and len(fills) >= 3  # refilled per retry
+    shift = float(np.diag(c.T @ c - singular).mean())  # U^T U = M + shift I
+    assert shift > 0
+    np.testing.assert_allclose(np.triu(c.T @ c), np.triu(singular + shift * np.eye(40)), atol=1e-9)
+
+
+def test_barrier_peak_memory_is_one_newton_matrix():
+    """Peak traced memory of a solve: one Newton matrix plus O(N²), not a copy of it.
+
+    Measured at N = 48 (tracemalloc sees numpy's buffers): 31.6 MB in all,
+    the ``N(N+1)/2 + 1``-square Newton matrix being 11.1 MB; before the in-place
+    factorisation it was 53.7 MB (a copy per factorisation, and the previous factor kept).
+    """
+    import tracemalloc
+
+    N = 48
+    H, _, gains = _random_case(13, N, 2)
+    m = N * (N + 1) // 2
+    newton = 8 * (m + 1) ** 2
+    tracemalloc.start()
+    try:
+        res = maximise_margin_barrier(H, gains, lyapunov="PH")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert res.status in ("optimal", "optimal_inaccurate") and res.P is not None
+    # 12 kB per N² covers the joint blocks, the iterates and the Schur batches (~9 kB
+    # measured); a second Newton matrix would not fit
+    assert peak <= newton + 12_000 * N**2 < 2 * newton + 9_000 * N**2, (peak, newton)
 
 
 def _bench_case(N: int, seed: int | None = None, degree: float = 2.0):

@@ -265,6 +265,12 @@ def test_cli_synthesize(tmp_path, capsys, monkeypatch):
     assert main(["certify", "--check", str(cert), "--self-consistent-ok"]) == 0
 
 
+def syn_solves() -> int:
+    from lagproof.synthesis import margin_solves
+
+    return margin_solves("per-joint", 4)
+
+
 def test_cli_synthesize_bad_input(tmp_path, capsys, monkeypatch):
     assert main(["synthesize", str(tmp_path / "missing.toml")]) == 2
     assert "file not found" in capsys.readouterr().err
@@ -277,6 +283,13 @@ def test_cli_synthesize_bad_input(tmp_path, capsys, monkeypatch):
     with pytest.raises(SystemExit) as e:
         main(["synthesize", str(SCEN / "example1.toml"), "--family", "nope"])
     assert e.value.code == 2
+    # cost before work: the margin solves of the search are estimated first; a single
+    # solve of example 1 is affordable, ~900 of them are not under a 0.01 s bound
+    monkeypatch.setenv("LAGPROOF_MAX_SECONDS", "0.01")
+    assert main(["synthesize", str(SCEN / "example1.toml")]) == 2
+    err = capsys.readouterr().err
+    assert f"x {syn_solves()} runs" in err and "CPU time" in err
+    monkeypatch.delenv("LAGPROOF_MAX_SECONDS")
     import lagproof.synthesis as syn
 
     def boom(*a, **k):

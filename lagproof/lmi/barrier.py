@@ -46,6 +46,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -278,19 +279,27 @@ def _inner(A: Sequence[np.ndarray], B: Sequence[np.ndarray]) -> float:
     return float(sum(np.sum(a * b) for a, b in zip(A, B, strict=True)))
 
 
-def _factor(M: np.ndarray) -> tuple[Any, bool] | None:
-    """Cholesky factor of a symmetric positive (semi)definite M; ``(factor, exact)``.
+def _factor(fill: Any) -> tuple[Any, bool] | None:
+    """Cholesky factor, in place, of the symmetric positive (semi)definite matrix ``fill()``.
 
-    Only the upper triangle of ``M`` is read.
-    Round-off can make the ill-conditioned Newton matrices of the last iterations
-    numerically indefinite; then a tiny diagonal shift is added (``exact = False``).
+    ``fill()`` writes the upper triangle of the Newton matrix into one preallocated
+    Fortran-ordered buffer and returns it; LAPACK factors that buffer in place (no copy:
+    at ``N = 120`` the matrix alone is 421 MB, and a copy per factorisation plus the
+    previous factor used to quadruple the peak).  Round-off can make the ill-conditioned
+    Newton matrices of the last iterations numerically indefinite; a failed in-place
+    factorisation has overwritten part of the buffer, so it is refilled (assembly is
+    ``O(N⁴)``, cheaper than the ``O(N⁶)`` factorisation) and a tiny diagonal shift is added
+    in place (``exact = False``).  Returns ``(factor, exact)`` or None.
     """
     shift = 0.0
     for _ in range(5):
+        M = fill()
+        if shift:
+            M.flat[:: M.shape[0] + 1] += shift  # the diagonal, without an m × m identity
         try:
-            S = M if shift == 0.0 else M + shift * np.eye(M.shape[0])
-            return cho_factor(S, lower=False, check_finite=False), shift == 0.0
+            return cho_factor(M, lower=False, overwrite_a=True, check_finite=False), shift == 0.0
         except np.linalg.LinAlgError:
+            M = fill()
             shift = max(100 * shift, 1e-14 * float(np.abs(np.diag(M)).max()))
     return None
 
@@ -330,12 +339,15 @@ def _primal_dual(
     def At(W: Sequence[np.ndarray]) -> np.ndarray:
         return np.append(op.adjoint(W), -sum(np.trace(w) for w in W))
 
+    # the one m × m object of the method (Fortran order: LAPACK factors it in place)
+    newton = np.zeros((m + 1, m + 1), order="F")
+
     def newton_matrix(X: Sequence[np.ndarray], Y: Sequence[np.ndarray]) -> np.ndarray:
-        """``Aᵀ(X A(·) Y)`` with the ``t`` row and column (``A_t = -I``)."""
+        """``Aᵀ(X A(·) Y)`` with the ``t`` row and column (``A_t = -I``), into ``newton``."""
         XY = [symmetrise(Xk @ Yk) for Xk, Yk in zip(X, Y, strict=True)]
-        M = np.zeros((m + 1, m + 1))
+        M = newton
         op.schur(X, Y, out=M[:m, :m])
-        M[:m, m] = M[m, :m] = -op.adjoint(XY)
+        M[:m, m] = -op.adjoint(XY)
         M[m, m] = sum(np.trace(w) for w in XY)
         return M  # upper triangle is what the factorisation reads
 
@@ -355,7 +367,7 @@ def _primal_dual(
         nonlocal y, Z, LZ, Zinv
         bound, used = math.inf, 0
         for k in range(steps):
-            fac = _factor(newton_matrix(Zinv, Zinv))
+            fac = _factor(partial(newton_matrix, Zinv, Zinv))
             used += 1
             if fac is None or not fac[1]:
                 return math.inf, used
@@ -439,7 +451,8 @@ def _primal_dual(
                 it += used
                 status = "optimal" if gap <= target else status
             break
-        fac = _factor(newton_matrix(X, Zinv))  # Aᵀ(X A(·) Z⁻¹), symmetric positive definite
+        # Aᵀ(X A(·) Z⁻¹), symmetric positive definite
+        fac = _factor(partial(newton_matrix, X, Zinv))
         if fac is None:
             break
         cf = fac[0]
