@@ -21,7 +21,7 @@ on the project machine (chain graphs, n = 2) and rounded *up*, see ``tests/test_
                  2N × 2N joint block or an N²-sized batch of the Schur assembly.
     margin-sdp   (cvxpy + Clarabel, lagproof.lmi.maximise_margin: [lmi] normalisation
                   "trace"/"unit" or structured = false, which lagproof's solver does not do)
-                 B = B0 + 350 n N⁴            T = 25 (n/2) (N/30)⁵
+                 B = B0 + 350 n N⁴            T = 35 (n/2) (N/30)⁵
                  a general-purpose conic solver keeps a dense scaling block of size
                  (2N²)² per PSD cone of size 2N (the full form: (2nN²)²) in its KKT
                  system; cvxpy's canonicalisation of an N = 300 chain asked for one
@@ -36,13 +36,16 @@ on the project machine (chain graphs, n = 2) and rounded *up*, see ``tests/test_
     exact(N, n) = n · 1.2 (2N/128)³  for 2N <= LDL_MAX_SIZE (LDLᵀ on Bareiss big integers)
                   n · 0.6 (2N/256)³ + 2 (N/256)³   otherwise (float Cholesky, exact residual)
 
-Measured (CPU s / peak RSS above the interpreter, chain graph, n = 2, one BLAS thread):
-margin N = 60: 3.6 s (26 iterations) / 64 MB, N = 90: 25.7 s (30) / 205 MB, N = 120:
-73.8 s (24) / 533 MB (the Newton matrix alone: 421 MB); margin-sdp N = 20: 4.4 s / 263
-MB, N = 30: 23 s / 615 MB, N = 40: 105 s / 1.56 GB (contended machine); feasibility
-N = 120: 5.6 s / 155 MB; check N = 60 (ldl): 2.1 s, N = 120 (residual): 2.5 s (including
-~1 s of start-up).  The margin estimate assumes the iteration budget is used up (typical
-runs need 15-30 of the 60 iterations), so it bounds the run rather than predicting it.
+Measured (``benchmarks/bench_margin_route.py``: CPU s / peak RSS of the whole CLI run,
+chain graph, n = 2, one BLAS thread, times include ~1 s of interpreter start-up that the
+estimates leave out): margin N = 40: 2.1 s / 153 MiB, N = 60: 5.7 s / 191 MiB, N = 90:
+27.6 s / 331 MiB, N = 120: 75.7 s / 661 MiB (the Newton matrix alone: 402 MiB), N = 150:
+245 s / 1.28 GiB (estimate 1130 s / 1.51 GiB); margin-sdp N = 20: 5.7 s / 264 MiB,
+N = 30: 32.3 s / 617 MiB (and N = 40: 105 s / 1.56 GB on a contended machine);
+feasibility N = 120: 5.6 s / 155 MB; check N = 60 (ldl): 2.1 s, N = 120 (residual):
+2.5 s, N = 150: 4.1 s.  The margin estimate assumes the iteration budget is used up
+(typical runs need 15-30 of the 60 iterations), so it bounds the run rather than
+predicting it.
 
 Exact arithmetic also grows with the size of the rationals: every time above is
 multiplied by ``max(1, bits/128)^1.5``, where ``bits`` (:func:`entry_bits`) bounds the
@@ -229,7 +232,7 @@ def estimate(
         t = MARGIN_MAX_ITERATIONS * per_iteration + _exact_seconds(Nf, nf, exact)
     elif route == "margin-sdp":
         b = BASE_BYTES + 350.0 * nf * Nf**4
-        t = 25.0 * (nf / 2) * (Nf / 30) ** 5
+        t = 35.0 * (nf / 2) * (Nf / 30) ** 5
     else:
         b = BASE_BYTES + 2000.0 * nf * Nf**2
         t = _exact_seconds(Nf, nf, exact)
