@@ -53,7 +53,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve, eigvalsh, solve_triangular
 
 from lagproof.lmi.gains import Gains
-from lagproof.lmi.phi import FORMS, phi, phi_blocks, symmetrise
+from lagproof.lmi.phi import FORMS, phi_blocks, symmetrise
 from lagproof.lmi.sdp import LMIResult
 from lagproof.lmi.threads import blas_threads
 from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix
@@ -576,7 +576,10 @@ def maximise_margin_barrier(
             feasible=bool(res.t > 0),
             t=res.t,
             P=P,
-            lambda_min_phi=float(np.linalg.eigvalsh(phi(P, H, gains, form)).min()),
+            # Φ is permutation-similar to its joint blocks: no 2nN × 2nN matrix is built
+            lambda_min_phi=min(
+                float(np.linalg.eigvalsh(B).min()) for B in phi_blocks(P, H, gains, form)
+            ),
             lambda_min_P=float(np.linalg.eigvalsh(P).min()),
             lambda_min_Q=None
             if lyapunov is None
