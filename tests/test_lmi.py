@@ -417,7 +417,7 @@ def test_barrier_factors_the_newton_matrix_in_place():
     np.testing.assert_allclose(pd @ x, np.ones(40), rtol=1e-10)
     fills.clear()
     (c, lower), exact = _factor(fill)
-    assert not exact and np.shares_memory(c, buf) and len(fills) >= 3  # refilled per retry
+    assert not exact and np.shares_memory(c, buf) and len(fills) >= 2  # refilled per retry
     shift = float(np.diag(c.T @ c - singular).mean())  # U^T U = M + shift I
     assert shift > 0
     np.testing.assert_allclose(np.triu(c.T @ c), np.triu(singular + shift * np.eye(40)), atol=1e-9)

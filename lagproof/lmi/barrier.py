@@ -291,16 +291,17 @@ def _factor(fill: Any) -> tuple[Any, bool] | None:
     ``O(N⁴)``, cheaper than the ``O(N⁶)`` factorisation) and a tiny diagonal shift is added
     in place (``exact = False``).  Returns ``(factor, exact)`` or None.
     """
-    shift = 0.0
-    for _ in range(5):
+    shift, scale = 0.0, 0.0
+    for attempt in range(5):
         M = fill()
+        if attempt == 0:
+            scale = float(np.abs(np.diag(M)).max())  # before the factorisation overwrites it
         if shift:
             M.flat[:: M.shape[0] + 1] += shift  # the diagonal, without an m × m identity
         try:
             return cho_factor(M, lower=False, overwrite_a=True, check_finite=False), shift == 0.0
         except np.linalg.LinAlgError:
-            M = fill()
-            shift = max(100 * shift, 1e-14 * float(np.abs(np.diag(M)).max()))
+            shift = max(100 * shift, 1e-14 * scale)
     return None
 
 
