@@ -40,7 +40,7 @@ Measured (``benchmarks/bench_margin_route.py``: CPU s / peak RSS of the whole CL
 chain graph, n = 2, one BLAS thread, times include ~1 s of interpreter start-up that the
 estimates leave out): margin N = 40: 2.1 s / 153 MiB, N = 60: 5.7 s / 191 MiB, N = 90:
 27.6 s / 331 MiB, N = 120: 75.7 s / 661 MiB (the Newton matrix alone: 402 MiB), N = 150:
-245 s / 1.28 GiB (estimate 1130 s / 1.51 GiB); margin-sdp N = 20: 5.7 s / 264 MiB,
+245 s / 1.28 GiB (estimate 1130 s / 1.62 GiB); margin-sdp N = 20: 5.7 s / 264 MiB,
 N = 30: 32.3 s / 617 MiB (and N = 40: 105 s / 1.56 GB on a contended machine);
 feasibility N = 120: 5.6 s / 155 MB; check N = 60 (ldl): 2.1 s, N = 120 (residual):
 2.5 s, N = 150: 4.1 s.  The margin estimate assumes the iteration budget is used up
