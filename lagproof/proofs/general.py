@@ -459,6 +459,41 @@ def _detail_block(extra: str = "") -> str:
     return base + (" " + extra if extra else "")
 
 
+def _misprint_step(
+    step_id: str,
+    label: str,
+    detail: str,
+    paper: BExpr,
+    fixed: BExpr,
+    true: BExpr,
+    form: BExpr,
+    extra: Mapping[str, object] | None = None,
+    more: tuple[NumericCase, ...] = (),
+) -> GeneralStep:
+    """A printed line with a misprint: its decision, the corrected line's, the residual.
+
+    ``paper`` is the line as printed, ``fixed`` the corrected one, ``true`` what the
+    previous line gives, ``form`` the residual the printed line should leave
+    (``paper - true``); numeric corroboration of both (``label`` names them).
+    """
+    p = decide_identity(paper, true)
+    return GeneralStep(
+        id=step_id,
+        kind=GENERAL,
+        detail=_detail_block(detail),
+        printed=_printed(p),
+        corrected=decide_identity(fixed, true),
+        residual_identified=_ident_check(p, form),
+        residual_form=str(form),
+        extra={} if extra is None else dict(extra),
+        numeric=(
+            NumericCase(f"{label} printed", paper, true, "!="),
+            NumericCase(f"{label} corrected", fixed, true, "=="),
+            *more,
+        ),
+    )
+
+
 # ---------------------------------------------------------------------------------------
 # Theorem 1
 # ---------------------------------------------------------------------------------------
@@ -621,20 +656,15 @@ def _g_eq8_line1() -> GeneralStep:
     common = V1dot + _dot(eta, _e(s.K2) * T["Hk"] * _e(s.dxi) + rdot)
     paper = common - _dot(ftil, dftil) / s.gamma
     fixed = common + _dot(ftil, dftil) / s.gamma
-    p = decide_identity(paper, true)
     form = 2 * _dot(ftil, _e(s.dfhat)) / s.gamma
-    return GeneralStep(
-        id="thm1-eq8-line1",
-        kind=GENERAL,
-        detail=_detail_block("Product rule on V2 (7); residual (2/γ)f̃ᵀ(d f̂/dt) identified."),
-        printed=_printed(p),
-        corrected=decide_identity(fixed, true),
-        residual_identified=_ident_check(p, form),
-        residual_form=str(form),
-        numeric=(
-            NumericCase("eq8 line 1 printed", paper, true, "!="),
-            NumericCase("eq8 line 1 corrected", fixed, true, "=="),
-        ),
+    return _misprint_step(
+        "thm1-eq8-line1",
+        "eq8 line 1",
+        "Product rule on V2 (7); residual (2/γ)f̃ᵀ(d f̂/dt) identified.",
+        paper,
+        fixed,
+        true,
+        form,
     )
 
 
@@ -644,20 +674,15 @@ def _g_eq8_line2() -> GeneralStep:
     true = T["eta_xi"].ddt({s.xi: _e(s.dxi), s.dxi: _e(s.ddxi)})
     base = T["Kt"] * T["Hk"] * _e(s.dxi) - _e(s.dv0)
     paper, fixed = base + T["qd"], base + T["qdd"]
-    p = decide_identity(paper, true)
     form = T["qd"] - T["qdd"]
-    return GeneralStep(
-        id="thm1-eq8-line2",
-        kind=GENERAL,
-        detail=_detail_block("η̇ by the product rule (constant gains); residual q̇ − q̈."),
-        printed=_printed(p),
-        corrected=decide_identity(fixed, true),
-        residual_identified=_ident_check(p, form),
-        residual_form=str(form),
-        numeric=(
-            NumericCase("eq8 line 2 printed", paper, true, "!="),
-            NumericCase("eq8 line 2 corrected", fixed, true, "=="),
-        ),
+    return _misprint_step(
+        "thm1-eq8-line2",
+        "eq8 line 2",
+        "η̇ by the product rule (constant gains); residual q̇ − q̈.",
+        paper,
+        fixed,
+        true,
+        form,
     )
 
 
@@ -973,27 +998,20 @@ def _g_eq10_line3() -> GeneralStep:
     printed_prev = _line_after_law(True, None)
     paper = -_zeta_phi_zeta(False)
     fixed = -_zeta_phi_zeta(True)
-    p = decide_identity(paper, true)
     xi = _e(s.xi)
     comm = _dot(xi, (T["Pk"] * _e(s.K1) - _e(s.K1) * T["Pk"]) * T["Hk"] * xi)
     fp = decide_identity(paper, printed_prev)
-    return GeneralStep(
-        id="thm1-eq10-line3",
-        kind=GENERAL,
-        detail=_detail_block(
-            "−ζᵀΦζ expanded with the printed and the corrected A (B, D as printed); the "
-            "only residual is the eq. (6) commutator ξᵀ[(P⊗I)K1 − K1(P⊗I)](H⊗I)ξ."
-        ),
-        printed=_printed(p),
-        corrected=decide_identity(fixed, true),
-        residual_identified=_ident_check(p, comm),
-        residual_form=str(comm),
+    return _misprint_step(
+        "thm1-eq10-line3",
+        "eq10 −ζᵀΦζ",
+        "−ζᵀΦζ expanded with the printed and the corrected A (B, D as printed); the "
+        "only residual is the eq. (6) commutator ξᵀ[(P⊗I)K1 − K1(P⊗I)](H⊗I)ξ.",
+        paper,
+        fixed,
+        true,
+        comm,
         extra={"follows_from_printed_previous_line": fp.holds},
-        numeric=(
-            NumericCase("eq10 −ζᵀΦζ printed", paper, true, "!="),
-            NumericCase("eq10 −ζᵀΦζ corrected", fixed, true, "=="),
-            NumericCase("eq10 from printed previous line", paper, printed_prev, "=="),
-        ),
+        more=(NumericCase("eq10 from printed previous line", paper, printed_prev, "=="),),
     )
 
 
@@ -1355,20 +1373,15 @@ def _g_eq16_line1() -> GeneralStep:
     true = M * qdd + C * qd + G
     paper = M * dz + M * T["vstar"] + C * z + C * T["vstar"] + G
     fixed = M * dz + M * T["dvstar"] + C * z + C * T["vstar"] + G
-    p = decide_identity(paper, true)
     form = M * (T["vstar"] - T["dvstar"])
-    return GeneralStep(
-        id="thm2-eq16-line1",
-        kind=GENERAL,
-        detail=_detail_block("q̇ = z + v*, q̈ = ż + v̇*; residual M(v* − v̇*)."),
-        printed=_printed(p),
-        corrected=decide_identity(fixed, true),
-        residual_identified=_ident_check(p, form),
-        residual_form=str(form),
-        numeric=(
-            NumericCase("eq16 line 1 printed", paper, true, "!="),
-            NumericCase("eq16 line 1 corrected", fixed, true, "=="),
-        ),
+    return _misprint_step(
+        "thm2-eq16-line1",
+        "eq16 line 1",
+        "q̇ = z + v*, q̈ = ż + v̇*; residual M(v* − v̇*).",
+        paper,
+        fixed,
+        true,
+        form,
     )
 
 
@@ -1426,27 +1439,20 @@ def _g_eq19() -> list[GeneralStep]:
     h = sp.Rational(1, 2)
     printed = _dot(xi, Pk * z) - h * s.c1 * _dot(xi, T["Qp"] * xi)
     fixed = _dot(xi, Pk * z) - h * s.c1 * _dot(xi, T["Qc"] * xi)
-    p = decide_identity(printed, true)
     form = h * s.c1 * _dot(xi, (T["Qc"] - T["Qp"]) * xi)
     commuting = {s.P: s.p * identity("N")}
     pc = decide_identity(printed.subs(commuting), true.subs(commuting))
     out.append(
-        GeneralStep(
-            id="thm2-eq19-line4",
-            kind=GENERAL,
-            detail=_detail_block(
-                "With Q = HP + PHᵀ the residual is ½c1ξᵀ[(PH + HᵀP − HP − PHᵀ)⊗I]ξ "
-                "(= c1ξᵀ[(PH − HP)⊗I]ξ in normal form); zero for P = pI."
-            ),
-            printed=_printed(p),
-            corrected=decide_identity(fixed, true),
-            residual_identified=_ident_check(p, form),
-            residual_form=str(form),
+        _misprint_step(
+            "thm2-eq19-line4",
+            "eq19 line 4",
+            "With Q = HP + PHᵀ the residual is ½c1ξᵀ[(PH + HᵀP − HP − PHᵀ)⊗I]ξ "
+            "(= c1ξᵀ[(PH − HP)⊗I]ξ in normal form); zero for P = pI.",
+            printed,
+            fixed,
+            true,
+            form,
             extra={"holds_for_P_scalar": pc.holds},
-            numeric=(
-                NumericCase("eq19 line 4 printed", printed, true, "!="),
-                NumericCase("eq19 line 4 corrected", fixed, true, "=="),
-            ),
         )
     )
     return out
