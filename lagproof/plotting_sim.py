@@ -268,8 +268,12 @@ def save_figure(fig: plt.Figure, outdir: Path, stem: str) -> list[Path]:
     return paths
 
 
-def csv_text(header: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "%.9g") -> str:
+def csv_text(header: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "%.7g") -> str:
     """CSV text with a header line and a fixed number format (deterministic).
+
+    Seven significant digits by default: what an integration at ``rtol = 1e-8`` (the
+    library default) guarantees over a long run; more digits would store rounding noise
+    that differs between machines.
 
     Parameters
     ----------

@@ -36,12 +36,24 @@ the reference, on the hyperplane ``Σ log = const`` (equal ``σ``), and ``θ_j``
 ``theta_bounds``.  The margin is the optimal value of an SDP whose data move
 polynomially with the gains: continuous but nonsmooth (a minimum eigenvalue) and
 nonconvex in the gains, with a handful of variables (``2`` or ``3n``) and an inner
-solve of milliseconds at small N.  Hence a derivative-free *trust-region* method with
-bounds and the linear scale constraint, ``scipy.optimize.minimize(method="COBYQA")``,
-restarted from the reference and from seeded random points of the box (the outer
-problem is nonconvex), best point kept.  Bisection would need a monotone quantity
-(there is none in the gains) and finite-difference gradients of a nonsmooth function
-are unreliable; COBYQA's linear models need neither.
+solve of milliseconds at small N.  Hence a derivative-free *pattern search* on an exact
+lattice (:func:`_optimise`): coordinates move by integer multiples of
+:data:`LATTICE_UNIT` along directions that keep the scale constraint exactly, the step
+halves when no neighbour improves, and margins are compared after rounding to a grid of
+:data:`VALUE_QUANTUM` times the reference margin (a move must gain two grid steps).  The
+search is restarted from the reference, from the scalar family's optimum (per-joint) and
+from seeded random points of the box (the outer problem is nonconvex), best point kept.
+It is a *local* search: the result is the best of its starts (all reported in
+``SynthesisResult.starts``), not a global optimum.
+
+Why not a trust-region method (COBYQA, used before): its path depends on the last bits
+of every margin it is given and of its own BLAS-backed linear algebra, so two machines
+returned different gains (``K1 = [0.2161, 0.2161]`` against ``[0.2152, 0.08609]`` on
+Example 1).  On the lattice every decision compares integers derived from margins whose
+machine-to-machine noise (~1e-12) is far below the grid, so the path, the gains and the
+certificate are the same everywhere.  Bisection would need a monotone quantity (there is
+none in the gains) and finite-difference gradients of a nonsmooth function are
+unreliable; the pattern search needs neither.
 
 Families
 --------
@@ -71,6 +83,7 @@ from lagproof.certify import (
     certify_feasible,
 )
 from lagproof.lmi import Gains, maximise_margin_barrier
+from lagproof.tolerance import grid_decimals
 
 __all__ = [
     "FAMILIES",
@@ -256,11 +269,15 @@ def margin(
     return t, res.P
 
 
-def certified_margin(problem: ExactProblem, decimals: int = 8) -> tuple[Fraction | None, Any]:
+def certified_margin(
+    problem: ExactProblem, decimals: int | None = None
+) -> tuple[Fraction | None, Any]:
     """Exact lower bound on the joint margin of ``problem``'s gains, and the certification.
 
     The margin-optimal float P (:func:`margin`, barrier at its default accuracy) is
-    rounded to ``decimals`` places and certified with :func:`lagproof.certify.certify`;
+    rounded to ``decimals`` places (default: the machine-independent grid of
+    :func:`lagproof.tolerance.grid_decimals`) and certified with
+    :func:`lagproof.certify.certify`;
     the proven joint margin is ``min`` of the certificate's bounds on ``λ_min Φ``,
     ``λ_min P`` and (if required) ``λ_min Q``.  When the optimum is not positive, the fast
     feasibility route (:func:`lagproof.certify.certify_feasible`) decides feasibility
@@ -272,8 +289,10 @@ def certified_margin(problem: ExactProblem, decimals: int = 8) -> tuple[Fraction
     ----------
     problem : ExactProblem
         Theorem 1's exact data (rational ``H`` and gains, Φ form, Lyapunov form).
-    decimals : int
-        Decimal places the float ``P`` is rounded to before exact certification.
+    decimals : int, optional
+        Decimal places the float ``P`` is rounded to before exact certification
+        (default: :func:`lagproof.tolerance.grid_decimals` of the float margin, so that the
+        certified ``P`` is the same on every machine).
 
     Returns
     -------
@@ -287,10 +306,11 @@ def certified_margin(problem: ExactProblem, decimals: int = 8) -> tuple[Fraction
         problem.H_float(), problem.gains(), problem.form, problem.lyapunov
     )
     if res.P is not None and res.t is not None and res.t > 0:
-        out = certify(problem, res.P, decimals=decimals)
+        d = grid_decimals(float(res.t)) if decimals is None else decimals
+        out = certify(problem, res.P, decimals=d)
         if out.proven:
             return _joint(out.certificate), out
-    fres = certify_feasible(problem, decimals=decimals)
+    fres = certify_feasible(problem, decimals=8 if decimals is None else decimals)
     return (_joint(fres.certificate) if fres.proven else None), fres
 
 
@@ -613,41 +633,110 @@ class _Search:
             return float("-inf")
 
 
+#: Search lattice: coordinates move by integer multiples of this (a power of two, so every
+#: lattice point ``start + LATTICE_UNIT * d`` is computed the same way on every machine).
+LATTICE_UNIT = 2.0**-9
+#: First poll step of the pattern search, in lattice units (0.25 in log scale / θ).
+FIRST_STEP = 2**7
+#: Margins are compared on a grid of this relative size (of the reference margin): the
+#: inner solve is accurate to SEARCH_RTOL, and float noise between machines (~1e-12) must
+#: not decide a comparison.  A move is taken only when it gains at least two grid steps.
+VALUE_QUANTUM = 1e-5
+
+
 def _optimise(
     search: _Search,
     starts: list[np.ndarray],
     lo: np.ndarray,
     hi: np.ndarray,
-    A: np.ndarray | None,
-    b: float | None,
+    directions: Sequence[Sequence[int]],
     max_evals: int,
+    quantum: float,
 ) -> list[tuple[np.ndarray, float]]:
-    """COBYQA from each start (bounds, optional linear equality ``A u = b``)."""
-    from scipy.optimize import Bounds, LinearConstraint, minimize
+    """Deterministic pattern search on an exact lattice, from each start.
 
+    Points are ``u = start + LATTICE_UNIT · d`` with integer ``d``; each poll tries
+    ``± step · direction`` for every direction (integer vectors; those that must keep a
+    linear equality have zero sum over its coordinates), takes the best neighbour whose
+    quantised margin ``round(value / quantum)`` beats the current one by at least two
+    quanta (ties: the first in poll order), and halves ``step`` when none does, down to one
+    lattice unit or ``max_evals`` evaluations.  Every decision is a comparison of
+    integers computed from a margin with ~1e-12 float noise on a grid of ``quantum``, so
+    the path and the result are the same on every machine (up to a probability of about
+    ``noise / quantum`` per comparison near a tie).
+
+    Parameters
+    ----------
+    search : _Search
+        The objective (joint margin of the gains at ``u``).
+    starts : list of ndarray
+        Start points (need not be lattice points: the lattice is anchored at each).
+    lo, hi : ndarray
+        Bounds of ``u``.
+    directions : sequence of integer sequences
+        Poll directions.
+    max_evals : int
+        Margin solves per start.
+    quantum : float
+        Grid of the compared margins (> 0).
+
+    Returns
+    -------
+    list of (u, margin)
+        The best point of each run and its margin (as computed, not quantised).
+    """
+    D = [np.asarray(d, dtype=np.int64) for d in directions]
     out = []
-    cons = [] if A is None else [LinearConstraint(A[None, :], b, b)]
     for u0 in starts:
-        best = [u0, float("-inf")]
+        u0 = np.asarray(u0, float)
+        seen: dict[tuple[int, ...], float] = {}
 
-        def f(u: np.ndarray, best: list = best) -> float:
-            if A is not None:  # evaluate on the hyperplane exactly (COBYQA is only ~feasible)
-                u = u + (b - float(A @ u)) / float(A @ A) * A
-            v = search.value(u)
-            if np.all(u >= lo - 1e-9) and np.all(u <= hi + 1e-9) and v > best[1]:
-                best[0], best[1] = np.array(u, float), v
-            return -v if np.isfinite(v) else 1e6
+        def value(d: np.ndarray, u0: np.ndarray = u0, seen: dict = seen) -> float:
+            key = tuple(int(x) for x in d)
+            if key not in seen:
+                u = u0 + LATTICE_UNIT * d.astype(float)
+                inside = bool(np.all(u >= lo - 1e-12) and np.all(u <= hi + 1e-12))
+                seen[key] = search.value(u) if inside else float("-inf")
+            return seen[key]
 
-        f(u0)
-        minimize(
-            f,
-            u0,
-            method="COBYQA",
-            bounds=Bounds(lo, hi),
-            constraints=cons,
-            options={"maxfev": max_evals, "initial_tr_radius": 0.3, "final_tr_radius": 1e-4},
-        )
-        out.append((best[0], best[1]))
+        def q(v: float) -> float:
+            return math.floor(v / quantum + 0.5) if math.isfinite(v) else -math.inf
+
+        d_cur = np.zeros(u0.size, dtype=np.int64)
+        v_cur = value(d_cur)
+        step = FIRST_STEP
+        while step >= 1 and len(seen) < max_evals + 1:
+            best_d, best_q = None, q(v_cur) + 1  # must beat by >= 2 quanta
+            for direction in D:
+                for sign in (1, -1):
+                    if len(seen) >= max_evals + 1:
+                        break
+                    d = d_cur + sign * step * direction
+                    qv = q(value(d))
+                    if qv > best_q:
+                        best_d, best_q = d, qv
+            if best_d is None:
+                step //= 2
+            else:
+                d_cur = best_d
+                v_cur = seen[tuple(int(x) for x in d_cur)]
+        out.append((u0 + LATTICE_UNIT * d_cur.astype(float), v_cur))
+    return out
+
+
+def _directions(m: int, keep_sum: Sequence[int], free: Sequence[int]) -> list[list[int]]:
+    """Poll directions in ``R^m``: ``e_i − e_j`` for ``i < j`` in ``keep_sum`` (their sum
+    stays fixed: the equal-scale hyperplane), then ``e_k`` for each ``k`` in ``free``."""
+    out = []
+    for a, i in enumerate(keep_sum):
+        for j in keep_sum[a + 1 :]:
+            d = [0] * m
+            d[i], d[j] = 1, -1
+            out.append(d)
+    for k in free:
+        d = [0] * m
+        d[k] = 1
+        out.append(d)
     return out
 
 
@@ -662,7 +751,7 @@ def _exact(problem: ExactProblem, gains: Gains, digits: int) -> ExactProblem:
 def margin_solves(family: str = "per-joint", starts: int = 4, max_evals: int = 150) -> int:
     """Upper bound on the float margin solves of :func:`synthesize` (for the cost guard).
 
-    Every trust-region run evaluates its start plus at most ``max_evals`` points; there
+    Every pattern-search run evaluates its start plus at most ``max_evals`` points; there
     are ``starts`` runs, plus (``"per-joint"``) the reference's split and the scalar
     family's run, plus the reference, the split and the best gains once more.
 
@@ -691,7 +780,7 @@ def synthesize(
     seed: int = 0,
     max_evals: int = 150,
     digits: int = 4,
-    decimals: int = 8,
+    decimals: int | None = None,
 ) -> SynthesisResult:
     """Gains of law (3) maximising the certified joint margin at the reference's scale.
 
@@ -707,15 +796,16 @@ def synthesize(
     theta_bounds : (float, float)
         Bounds of the split ``θ_j = K1_j / (K1 + K2)_j`` (``"per-joint"``), in (0, 1).
     starts : int
-        Number of trust-region runs: from the reference, then seeded random points.
+        Number of pattern-search runs: from the reference, then seeded random points.
     seed : int
         Seed of the random starts (``np.random.default_rng``).
     max_evals : int
         Inner margin solves per run.
     digits : int
         Significant digits of the reported (exact, rational) gains.
-    decimals : int
-        Rounding of P before the exact proof.
+    decimals : int, optional
+        Rounding of P before the exact proof (default: the machine-independent grid of
+        :func:`lagproof.tolerance.grid_decimals`).
 
     Returns
     -------
@@ -741,6 +831,10 @@ def synthesize(
     sigma = controller_scale(ref_gains)
     search = _Search(fam, H, problem.form, problem.lyapunov)
     ref_margin = margin(H, ref_gains, problem.form, problem.lyapunov)[0]
+    # the grid on which margins are compared (module docstring, "Search method")
+    quantum = VALUE_QUANTUM * (
+        abs(ref_margin) if math.isfinite(ref_margin) and ref_margin else 1e-3
+    )
     ref_cert, _ = certified_margin(problem, decimals)
     rng = np.random.default_rng(seed)
     L = math.log(box)
@@ -763,7 +857,15 @@ def synthesize(
         fixed = u_ref.copy()
         lo_s, hi_s = fixed.copy(), fixed.copy()
         lo_s[2 * n :], hi_s[2 * n :] = lo_t, hi_t
-        split = _optimise(search, [fixed], lo_s, hi_s, None, None, max_evals)
+        split = _optimise(
+            search,
+            [fixed],
+            lo_s,
+            hi_s,
+            _directions(3 * n, [], range(2 * n, 3 * n)),
+            max_evals,
+            quantum,
+        )
         u_split, split_margin = max(split, key=lambda r: r[1])
         rounded = _exact(problem, search.gains(u_split), digits)
         # K2 = (K1 + K2) - K1 exactly: the same controller as the reference, only the split moves
@@ -776,7 +878,7 @@ def synthesize(
         )
         split_margin = margin(H, split_problem.gains(), problem.form, problem.lyapunov)[0]
         split_cert, _ = certified_margin(split_problem, decimals)
-    b_eq = float(A @ u_ref)
+    b_eq = math.fsum(u_ref[A > 0])
     start_points = [u_ref]
     if family == "per-joint":
         # the scalar family (θ = 1/2, equal joints) is a subset of the per-joint one: its
@@ -784,22 +886,29 @@ def synthesize(
         sc = _Search(GainFamily("scalar", N, n), H, problem.form, problem.lyapunov)
         cs = GainFamily("scalar", N, n).coordinates(ref_gains)
         us = np.log(cs)
-        runs_s = _optimise(
-            sc, [us], us - L, us + L, np.array([1.0, 1.0]), float(us.sum()), max_evals
-        )
+        runs_s = _optimise(sc, [us], us - L, us + L, _directions(2, [0, 1], []), max_evals, quantum)
         search.evaluations += sc.evaluations
-        (lk, lb), _ = max(runs_s, key=lambda r: r[1])
+        (lk, lb), _ = runs_s[0]
         emb = np.concatenate([np.full(n, lk + math.log(2)), np.full(n, lb), np.full(n, 0.5)])
         if np.all(emb >= lo) and np.all(emb <= hi):
             start_points.append(emb)
     while len(start_points) < starts:
         u = rng.uniform(lo, hi)
-        # move the log-scale coordinates onto the equal-σ hyperplane (A u = b_eq)
+        # move the log-scale coordinates onto the equal-σ hyperplane (A u = b_eq); math.fsum,
+        # not a BLAS dot product, so that every machine computes the same start
         k = A > 0
-        u[k] += (b_eq - float(A @ u)) / k.sum()
+        u[k] += (b_eq - math.fsum(u[k])) / int(k.sum())
         start_points.append(np.clip(u, lo, hi))
-    runs = _optimise(search, start_points, lo, hi, A, b_eq, max_evals)
-    u_best, _ = max(runs, key=lambda r: r[1])
+    m = u_ref.size
+    on_plane = [i for i in range(m) if A[i] > 0]
+    free = [i for i in range(m) if A[i] == 0]
+    runs = _optimise(
+        search, start_points, lo, hi, _directions(m, on_plane, free), max_evals, quantum
+    )
+    # the best run by quantised margin; ties go to the earliest start (reference first)
+    u_best, _ = max(
+        runs, key=lambda r: math.floor(r[1] / quantum + 0.5) if math.isfinite(r[1]) else -math.inf
+    )
     g = search.gains(u_best)
     best = _exact(problem, g, digits)
     best_margin = margin(H, best.gains(), problem.form, problem.lyapunov, rtol=1e-7)[0]

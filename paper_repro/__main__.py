@@ -111,17 +111,53 @@ def staging_folder(outdir: Path) -> Iterator[Path]:
         shutil.rmtree(stage, ignore_errors=True)
 
 
-def _publish(stage: Path, written: Sequence[Path], outdir: Path) -> list[Path]:
-    """Rename the files written into ``stage`` onto ``outdir``, after checking all exist."""
+def _unchanged(stage: Path, files: Sequence[str], outdir: Path) -> bool:
+    """Whether ``outdir`` already holds ``files`` as rebuilt in ``stage``, within their rules.
+
+    Data files agree under :mod:`paper_repro.tolerances` (the ledger also by its source
+    digest); images only need to exist (they plot the data just compared).  Then the
+    committed unit stays as it is, so a reproduction on another machine, whose last digits
+    differ within tolerance, leaves a clean checkout clean.
+    """
+    from paper_repro.check import compare_file
+    from paper_repro.tolerances import IMAGE_SUFFIXES
+
+    for name in files:
+        old = outdir / name
+        if not old.is_file() or old.stat().st_size == 0:
+            return False
+        if Path(name).suffix.lower() not in IMAGE_SUFFIXES and compare_file(old, stage / name):
+            return False
+    return True
+
+
+def _publish(
+    stage: Path, written: Sequence[Path], outdir: Path, force: bool = False
+) -> tuple[list[Path], bool]:
+    """Rename the files written into ``stage`` onto ``outdir``, after checking all exist.
+
+    A unit (one figure's PNG, PDF and data, or the ledger's two files) is replaced as a
+    whole, and only when it differs from what ``outdir`` holds beyond its comparison rule
+    (:func:`_unchanged`); otherwise the files in ``outdir`` are kept.
+
+    Returns
+    -------
+    paths : list of Path
+        The unit's files in ``outdir``.
+    replaced : bool
+        Whether they were replaced.
+    """
     files = sorted(p.name for p in stage.iterdir() if p.is_file() and not p.name.startswith("."))
     reported = sorted(Path(p).name for p in written)
     if any(Path(p).resolve().parent != stage.resolve() for p in written) or files != reported:
         raise RuntimeError(f"a figure script reported {reported} but wrote {files} into its folder")
+    if not force and _unchanged(stage, files, outdir):
+        return [outdir / name for name in files], False
     out = []
     for name in files:
         os.replace(stage / name, outdir / name)
         out.append(outdir / name)
-    return out
+    return out, True
 
 
 def build(
@@ -132,6 +168,7 @@ def build(
     *,
     echo: Callable[[str], None] | None = print,
     progress: bool = True,
+    force: bool = False,
 ) -> list[Path]:
     """Make the named figures and (when ``claims``) the ledger in ``outdir``, staged.
 
@@ -149,6 +186,9 @@ def build(
         Called with one line per file written and a final summary; ``None``: silent.
     progress : bool
         Show progress bars (on stderr).
+    force : bool
+        Replace every file, even where the existing one agrees within its rule (e.g. after
+        a change of the storage format).
 
     Returns
     -------
@@ -164,20 +204,22 @@ def build(
         for name in tqdm(figures, desc="figures", unit="fig", disable=not (figures and progress)):
             sub = stage / name
             sub.mkdir()
-            paths = _publish(sub, figs[name].make(sub), outdir)
+            paths, replaced = _publish(sub, figs[name].make(sub), outdir, force)
             written += paths
             if echo:
                 for p in paths:
-                    tqdm.write(f"wrote {_shown(p)}")
+                    tqdm.write(
+                        f"{'wrote' if replaced else 'unchanged (within tolerance)'} {_shown(p)}"
+                    )
         if claims:
             result = collect_claims(only, progress=progress)
             sub = stage / "ledger"
             sub.mkdir()
-            paths = _publish(sub, write_ledger(result, sub), outdir)
+            paths, replaced = _publish(sub, write_ledger(result, sub), outdir, force)
             written += paths
             if echo:
                 for p in paths:
-                    echo(f"wrote {_shown(p)}")
+                    echo(f"{'wrote' if replaced else 'unchanged (within tolerance)'} {_shown(p)}")
                 paper = [c for c in result if c.kind == "claim"]
                 n_bad = sum(c.status in ("refuted", "not_reproduced") for c in paper)
                 echo(
@@ -256,6 +298,12 @@ def _make(argv: Sequence[str]) -> int:
     parser.add_argument(
         "--outdir", type=Path, default=FIGURES, help="output folder (default: figures/)"
     )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="rewrite every file, also those that agree with the existing ones within their "
+        "comparison rule (default: keep those, so a clean checkout stays clean)",
+    )
     args = parser.parse_args(argv)
     names, want_claims, everything = _resolve_targets(parser, args, figs)
     if args.json:
@@ -264,7 +312,7 @@ def _make(argv: Sequence[str]) -> int:
         json.dump(ledger_dict(result), sys.stdout, indent=2)
         sys.stdout.write("\n")
         return 0
-    build(args.outdir, names, want_claims, args.only)
+    build(args.outdir, names, want_claims, args.only, force=args.force)
     if everything and Path(args.outdir).resolve() == FIGURES.resolve():
         # the site reads the committed locations, so only a run into figures/ updates it
         _build_site(None)

@@ -4,13 +4,17 @@
 temporary folder and calls :func:`compare_outputs` on it and ``figures/``.
 What is compared, and how:
 
-* data files (``.csv`` and any other text or binary file): byte for byte;
+* every file by its rule in :mod:`paper_repro.tolerances` (one table): CSV cell by cell,
+  numbers within the column's declared tolerance and text exactly; any other data file
+  byte for byte;
 * ``.npz`` archives: array by array (names, dtypes, shapes, values; NaN equal to
   NaN), because ``numpy.savez`` stamps the archive members with the current time,
   so two identical saves differ in bytes;
-* ``claims.json``: claim by claim with :func:`paper_repro.ledger.diff_ledgers`,
-  ignoring the machine-specific ``environment`` block (Python and package
-  versions, platform, git commit); ``CLAIMS.md`` byte for byte (it holds no
+* ``claims.json``: claim by claim with :func:`paper_repro.ledger.diff_ledgers` (statuses,
+  text and structure exactly, numbers by :data:`paper_repro.tolerances.LEDGER_RULES`),
+  ignoring the machine-specific part of the ``environment`` block (Python and package
+  versions, platform) but not its ``source_sha256``: the committed files must have been
+  produced by the code that is checked out; ``CLAIMS.md`` exactly (it holds no
   machine-specific content);
 * ``.png`` and ``.pdf``: only that each exists and is not empty.  Their bytes
   depend on the rasteriser, FreeType and zlib builds and the fonts of the
@@ -29,7 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+from lagproof.tolerance import compare_csv
 from paper_repro.ledger import diff_ledgers
+from paper_repro.tolerances import IMAGE_SUFFIXES, column_rule, rule_for_file
 
 __all__ = [
     "IMAGE_SUFFIXES",
@@ -39,8 +45,6 @@ __all__ = [
     "compare_outputs",
 ]
 
-#: Rendered figures: checked for existence only (see the module docstring).
-IMAGE_SUFFIXES = (".png", ".pdf")
 #: The ledger's files.
 LEDGER_FILES = ("claims.json", "CLAIMS.md")
 
@@ -76,11 +80,20 @@ class Difference:
 
 
 def _first_text_difference(a: bytes, b: bytes) -> str:
+    """Where two texts first differ, with the differing part of the line (not a prefix)."""
     la, lb = a.splitlines(), b.splitlines()
     for k, (x, y) in enumerate(zip(la, lb, strict=False), start=1):
         if x != y:
-            return f"line {k}: committed {x[:80]!r}, rebuilt {y[:80]!r}"
-    return f"committed has {len(la)} lines, rebuilt {len(lb)}"
+            i = next(
+                (j for j, (p, q) in enumerate(zip(x, y, strict=False)) if p != q),
+                min(len(x), len(y)),
+            )
+            lo = max(0, i - 20)
+            return (
+                f"line {k}, from character {i + 1}: committed {x[lo : i + 60]!r}, "
+                f"rebuilt {y[lo : i + 60]!r} (tolerance: exact)"
+            )
+    return f"committed has {len(la)} lines, rebuilt {len(lb)} (tolerance: exact)"
 
 
 def _npz_differences(expected: Path, actual: Path) -> list[str]:
@@ -133,7 +146,16 @@ def compare_file(expected: Path, actual: Path, *, ledger_subset: bool = False) -
         except (OSError, ValueError) as err:  # not a readable archive
             return [f"cannot read as .npz: {err}"]
     a, b = expected.read_bytes(), actual.read_bytes()
-    return [] if a == b else [_first_text_difference(a, b)]
+    if a == b:
+        return []
+    rule = rule_for_file(actual.name)
+    if suffix == ".csv" and rule is not None:
+        try:
+            ta, tb = a.decode("utf-8"), b.decode("utf-8")
+        except UnicodeDecodeError:
+            return [_first_text_difference(a, b)]
+        return [str(m) for m in compare_csv(ta, tb, lambda col: column_rule(rule, col))]
+    return [_first_text_difference(a, b)]
 
 
 def _files(folder: Path) -> set[str]:

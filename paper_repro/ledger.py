@@ -39,8 +39,9 @@ The ledger is serialised as ``{"status_rules": ..., "claims": [...], "choices": 
 (``python -m paper_repro claims --json``) and written to ``figures/claims.json`` and
 ``figures/CLAIMS.md`` by ``python -m paper_repro``.
 
-The ``environment`` block (Python, package versions, git commit) describes the
-machine that computed the ledger; :func:`diff_ledgers` ignores it when
+The ``environment`` block (Python, package versions, platform) describes the machine that
+computed the ledger, and ``source_sha256`` the code that did (:func:`source_digest`);
+:func:`diff_ledgers` ignores the former and compares the latter when
 ``python -m paper_repro check`` compares a rebuilt ledger with the committed one.
 """
 
@@ -51,7 +52,6 @@ import json
 import pkgutil
 import platform
 import re
-import subprocess
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from importlib import metadata
@@ -59,6 +59,8 @@ from pathlib import Path
 from typing import Any
 
 from lagproof._atomic import atomic_write_text
+from lagproof.tolerance import compare_json
+from paper_repro.tolerances import ledger_rule
 
 __all__ = [
     "KINDS",
@@ -75,10 +77,10 @@ __all__ = [
     "diff_ledgers",
     "environment",
     "errata_rows",
-    "git_commit",
     "ledger_dict",
     "ledger_markdown",
     "load_ledger",
+    "source_digest",
     "summary_claims",
     "verdict",
     "verdict_table",
@@ -609,44 +611,59 @@ _DISTRIBUTIONS = (
 #: Top-level ledger keys that describe the machine, not the results: ignored by
 #: :func:`diff_ledgers` (and hence by ``python -m paper_repro check``).
 MACHINE_SPECIFIC_KEYS = ("environment",)
+#: The one key of the ``environment`` block that is compared: which source made the files.
+PROVENANCE_KEY = "source_sha256"
 
 
-def git_commit(root: Path | None = None) -> str:
-    """The commit checked out in ``root``, or ``"unknown"``; never raises.
+#: What the source digest covers: every file of the two packages that can change an output.
+SOURCE_SUFFIXES = (".py", ".toml", ".j2", ".json", ".css", ".js", ".html")
+
+
+def source_digest(packages: Sequence[Path] | None = None) -> str:
+    """SHA-256 of the source that computes the outputs (``lagproof/`` and ``paper_repro/``).
+
+    The files are hashed in sorted order of their path relative to the package's parent,
+    each as ``path NUL bytes NUL``; ``__pycache__`` and hidden files are skipped.  The digest
+    is recorded in the ledger's ``environment`` block and checked by
+    ``python -m paper_repro check``: the committed outputs must come from the checked-out
+    code (a git commit cannot say that, since the files are committed after they are made).
 
     Parameters
     ----------
-    root : Path, optional
-        A folder inside the work tree; default: the repository root
-        (:data:`paper_repro.ROOT`).
+    packages : sequence of Path, optional
+        Package folders (default: the installed ``lagproof`` and ``paper_repro``).
 
     Returns
     -------
     str
-        The output of ``git rev-parse HEAD`` (40 hex digits), or ``"unknown"`` when
-        git is missing, ``root`` is not in a git work tree, or git fails or hangs.
+        64 hex digits.
     """
-    if root is None:
-        from paper_repro import ROOT
+    import hashlib
 
-        root = ROOT
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=False,
+    if packages is None:
+        import lagproof
+        import paper_repro
+
+        packages = [Path(lagproof.__file__).parent, Path(paper_repro.__file__).parent]
+    h = hashlib.sha256()
+    for pkg in packages:
+        pkg = Path(pkg)
+        files = sorted(
+            p
+            for p in pkg.rglob("*")
+            if p.is_file()
+            and p.suffix in SOURCE_SUFFIXES
+            and "__pycache__" not in p.parts
+            and not any(part.startswith(".") for part in p.relative_to(pkg).parts)
         )
-    except (OSError, subprocess.SubprocessError):  # no git, no such folder, timeout
-        return "unknown"
-    commit = out.stdout.strip()
-    return commit if out.returncode == 0 and re.fullmatch(r"[0-9a-f]{40,64}", commit) else "unknown"
+        for f in files:
+            rel = f.relative_to(pkg.parent).as_posix()
+            h.update(rel.encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 def environment() -> dict[str, str]:
-    """Versions of Python and of the packages the computations depend on, and the commit.
+    """Versions of Python and of the packages the computations depend on, and the source.
 
     Returns
     -------
@@ -654,7 +671,7 @@ def environment() -> dict[str, str]:
         ``"python"``; the installed version (or ``"not installed"``) of
         ``lagproof`` and of each key dependency: sympy, numpy, scipy, cvxpy,
         clarabel, scs, matplotlib, networkx, python-flint; ``"platform"``; and
-        ``"git_commit"`` (see :func:`git_commit`).
+        ``"source_sha256"`` (see :func:`source_digest`): what really produced the files.
     """
     env = {"python": platform.python_version()}
     for dist in _DISTRIBUTIONS:
@@ -663,7 +680,7 @@ def environment() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             env[dist] = "not installed"
     env["platform"] = platform.platform()
-    env["git_commit"] = git_commit()
+    env["source_sha256"] = source_digest()
     return env
 
 
@@ -697,13 +714,18 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
 
 
 def diff_ledgers(
-    expected: Mapping[str, Any], actual: Mapping[str, Any], *, subset: bool = False
+    expected: Mapping[str, Any],
+    actual: Mapping[str, Any],
+    *,
+    subset: bool = False,
+    provenance_optional: bool = True,
 ) -> list[str]:
     """Differences between two ledgers (as loaded from ``claims.json``), claim by claim.
 
     The keys in :data:`MACHINE_SPECIFIC_KEYS` (the ``environment`` block) are not
-    compared.  Values are compared exactly as stored in JSON (no tolerance: the
-    pipeline is deterministic on one machine, and the ledger stores what it printed).
+    compared, except its :data:`PROVENANCE_KEY`.  Statuses, ids, quotes and every string
+    are compared exactly; numbers by :func:`paper_repro.tolerances.ledger_rule` (they are
+    stored rounded to 6 significant digits, so another machine may round the other way).
 
     Parameters
     ----------
@@ -714,6 +736,9 @@ def diff_ledgers(
     subset : bool
         ``actual`` comes from some check modules only (``--only``): claims of
         ``expected`` that ``actual`` lacks, and the claims' order, are not reported.
+    provenance_optional : bool
+        Compare ``environment.source_sha256`` only when ``expected`` has it (``False``:
+        always; a committed ledger without it is then a difference).
 
     Returns
     -------
@@ -728,6 +753,15 @@ def diff_ledgers(
     for key in sorted(keys - entry_lists):
         if expected.get(key) != actual.get(key):
             out.append(f"top-level key {key!r} differs")
+    if not provenance_optional or PROVENANCE_KEY in expected.get("environment", {}):
+        got = expected.get("environment", {}).get(PROVENANCE_KEY, "missing")
+        want = actual.get("environment", {}).get(PROVENANCE_KEY, "missing")
+        if got != want:
+            out.append(
+                f"environment.{PROVENANCE_KEY}: the committed files were produced by other "
+                f"code (committed {got[:12]}, checked-out code {want[:12]}): run "
+                "python -m paper_repro and commit its outputs"
+            )
 
     def by_id(ledger: Mapping[str, Any], which: str) -> dict[str, Mapping[str, Any]]:
         entries: dict[str, Mapping[str, Any]] = {}
@@ -747,8 +781,11 @@ def diff_ledgers(
             out.append(f"claim {cid}: not in the committed ledger")
             continue
         fields = sorted(k for k in set(claim) | set(exp[cid]) if claim.get(k) != exp[cid].get(k))
-        if fields:
-            out.append(f"claim {cid}: {', '.join(fields)} differ")
+        found = {k: compare_json(exp[cid].get(k), claim.get(k), ledger_rule, k) for k in fields}
+        bad = [k for k in fields if found[k]]
+        if bad:
+            out.append(f"claim {cid}: {', '.join(bad)} differ")
+            out += [f"  {m}" for k in bad for m in found[k][:5]]
     if not subset:
         out += [
             f"claim {cid}: in the committed ledger, not produced" for cid in exp if cid not in act

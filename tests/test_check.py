@@ -22,7 +22,7 @@ import pytest
 import paper_repro.__main__ as cli
 from paper_repro import FIGURES, ROOT
 from paper_repro.check import Difference, compare_outputs
-from paper_repro.ledger import check_module_names, diff_ledgers, environment, git_commit
+from paper_repro.ledger import check_module_names, diff_ledgers, environment, source_digest
 
 # --------------------------------------------------------------------------- helpers
 
@@ -76,13 +76,16 @@ def test_claim_field_change_names_the_claim_and_field(pair):
     (committed / "claims.json").write_text(json.dumps(doctored))
     (d,) = compare_outputs(committed, rebuilt)
     assert d.name == "claims.json"
-    assert d.details == ("claim c-1: status differ",)
+    assert d.details == (
+        "claim c-1: status differ",
+        "  status: committed 'refuted', rebuilt 'reproduced' (tolerance: exact)",
+    )
     assert "claims.json: differs" in str(d) and "c-1" in str(d)
 
 
 def test_environment_block_is_ignored():
-    a = _ledger([_claim("c-1")], env={"git_commit": "a" * 40, "numpy": "1"})
-    b = _ledger([_claim("c-1")], env={"git_commit": "b" * 40, "numpy": "2"})
+    a = _ledger([_claim("c-1")], env={"platform": "a", "numpy": "1"})
+    b = _ledger([_claim("c-1")], env={"platform": "b", "numpy": "2"})
     assert diff_ledgers(a, b) == []
     b["extra"] = 1
     assert diff_ledgers(a, b) == ["top-level key 'extra' differs"]
@@ -152,19 +155,47 @@ def test_difference_str():
 # --------------------------------------------------------------------------- environment
 
 
-def test_environment_records_commit_and_key_packages():
+def test_environment_records_source_digest_and_key_packages():
     env = environment()
     for key in ("numpy", "scipy", "sympy", "cvxpy", "clarabel", "python-flint", "matplotlib"):
         assert env[key] and env[key] != "not installed", key
-    assert env["git_commit"] == git_commit()
-    assert env["git_commit"] == "unknown" or len(env["git_commit"]) == 40
+    assert env["source_sha256"] == source_digest()
+    assert len(env["source_sha256"]) == 64 and "git_commit" not in env
 
 
-def test_git_commit_never_fails(tmp_path, monkeypatch):
-    assert git_commit(tmp_path) == "unknown"  # not a work tree
-    assert git_commit(tmp_path / "missing") == "unknown"  # no such folder
-    monkeypatch.setenv("PATH", str(tmp_path))  # no git executable at all
-    assert git_commit(ROOT) == "unknown"
+def test_source_digest_follows_the_source(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "__pycache__").mkdir(parents=True)
+    (pkg / "a.py").write_text("x = 1\n")
+    d0 = source_digest([pkg])
+    (pkg / "__pycache__" / "a.cpython-311.pyc").write_bytes(b"junk")  # not source
+    (pkg / "notes.txt").write_text("not source")
+    assert source_digest([pkg]) == d0
+    (pkg / "a.py").write_text("x = 2\n")
+    assert source_digest([pkg]) != d0
+
+
+def test_provenance_is_compared():
+    a = _ledger([_claim("c-1")], env={"source_sha256": "a" * 64})
+    b = _ledger([_claim("c-1")], env={"source_sha256": "b" * 64})
+    (line,) = diff_ledgers(a, b)
+    assert "source_sha256" in line and "aaaaaaaaaaaa" in line and "bbbbbbbbbbbb" in line
+    # a committed ledger without a digest is a difference when provenance is required
+    c = _ledger([_claim("c-1")], env={})
+    assert diff_ledgers(c, b) == []
+    assert diff_ledgers(c, b, provenance_optional=False)
+
+
+def test_ledger_numbers_compare_within_their_rule_and_text_exactly():
+    a = _ledger([_claim("c-1", reproduced_value={"x": 0.123456, "s": "0.1"})])
+    b = _ledger([_claim("c-1", reproduced_value={"x": 0.123457, "s": "0.1"})])
+    assert diff_ledgers(a, b) == []  # one unit of the 6th digit: within ledger-6-digits
+    c = _ledger([_claim("c-1", reproduced_value={"x": 0.12350, "s": "0.1"})])
+    out = diff_ledgers(a, c)
+    assert out[0] == "claim c-1: reproduced_value differ"
+    assert "committed 0.123456, rebuilt 0.1235" in out[1] and "tolerance: atol" in out[1]
+    d = _ledger([_claim("c-1", reproduced_value={"x": 0.123456, "s": "0.2"})])
+    assert "exact" in diff_ledgers(a, d)[1]  # a string holding a number is text
 
 
 # --------------------------------------------------------------------------- end to end
@@ -390,9 +421,48 @@ def test_ci_runs_the_readme_test_command_verbatim():
     second = block.splitlines()[1]
     ci = [ln for ln in (ROOT / ".ci" / "run").read_text().splitlines() if ln.startswith("python")]
     assert ci == [second]
-    assert "-m paper_repro check &&" in second and second.endswith("pytest --nbval tests notebooks")
+    assert "-m paper_repro check &&" in second and "-m pytest tests &&" in second
+    # the second floating-point environment: check and the notebooks, with its own cache
+    fp2 = "OPENBLAS_CORETYPE=Prescott OPENBLAS_NUM_THREADS=1 LAGPROOF_CACHE_DIR=.lagproof-cache-fp2"
+    assert f"{fp2} .venv/bin/python -m paper_repro check &&" in second
+    assert second.endswith(f"{fp2} .venv/bin/python -m pytest --nbval notebooks")
 
 
 def test_staging_folders_are_gitignored():
     patterns = (ROOT / ".gitignore").read_text().splitlines()
     assert f"{cli.STAGING_PREFIX}*/" in patterns
+
+
+# --------------------------------------------------------------------------- publishing
+
+
+def _unit(folder: Path, value: str, image: bytes = b"\x89PNG img") -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "fig6_ex2_angles.csv").write_text(f"t,q0_1\n0,{value}\n")
+    (folder / "fig6_ex2_angles.png").write_bytes(image)
+    return sorted(folder.iterdir())
+
+
+def test_publish_keeps_a_unit_that_agrees_within_its_rule(tmp_path):
+    out = tmp_path / "figures"
+    _unit(out, "0.2500000", b"\x89PNG committed")
+    stage = tmp_path / "stage"
+    # 1e-9 apart: inside fig6's ODE rule (atol 1e-7 + rtol 1e-6)
+    paths, replaced = cli._publish(stage, _unit(stage, "0.2500000001", b"\x89PNG new"), out)
+    assert not replaced and [p.parent for p in paths] == [out, out]
+    assert (out / "fig6_ex2_angles.png").read_bytes() == b"\x89PNG committed"
+    assert (out / "fig6_ex2_angles.csv").read_text().endswith("0.2500000\n")
+
+
+def test_publish_replaces_the_whole_unit_beyond_its_rule_or_when_forced(tmp_path):
+    out = tmp_path / "figures"
+    _unit(out, "0.25", b"\x89PNG committed")
+    stage = tmp_path / "stage"
+    _, replaced = cli._publish(stage, _unit(stage, "0.26", b"\x89PNG new"), out)
+    assert replaced and (out / "fig6_ex2_angles.png").read_bytes() == b"\x89PNG new"
+    _, replaced = cli._publish(stage, _unit(stage, "0.26", b"\x89PNG again"), out, force=True)
+    assert replaced and (out / "fig6_ex2_angles.png").read_bytes() == b"\x89PNG again"
+    # a missing or empty committed image is replaced too
+    (out / "fig6_ex2_angles.png").write_bytes(b"")
+    _, replaced = cli._publish(stage, _unit(stage, "0.26"), out)
+    assert replaced

@@ -419,3 +419,43 @@ def test_reason_is_the_first_sentence_of_the_notes():
     assert reason_of({"notes": notes}) == "See Sect. 4 and eq. (3), e.g. the gains."
     assert reason_of({"notes": "", "statement": "The claim."}) == "The claim."
     assert reason_of({"notes": "No full stop"}) == "No full stop"
+
+
+def test_stale_file_removal_never_leaves_the_output_folder(tmp_path):
+    """A forged manifest listing paths outside the site, or files the build did not write,
+    deletes nothing of them (issue: '../victim', absolute paths, '../../README.md')."""
+    import hashlib
+    import json
+
+    from paper_repro.site.builder import MANIFEST, build_site
+
+    out = tmp_path / "site"
+    build_site(out)
+    victim_dir = tmp_path / "victimdir" / "sub"
+    victim_dir.mkdir(parents=True)
+    victim = victim_dir / "victim.txt"
+    victim.write_text("keep me")
+    absolute = tmp_path / "absolute.txt"
+    absolute.write_text("keep me too")
+    mine = out / "stale-but-edited.html"
+    mine.write_text("edited by the user")
+    ours = out / "stale-ours.html"
+    ours.write_text("written by a build")
+    link = out / "link.html"
+    link.symlink_to(victim)
+    digest = {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in (victim, absolute, ours)}
+    manifest = json.loads((out / MANIFEST).read_text())
+    manifest["files"].update(
+        {
+            "../victimdir/sub/victim.txt": digest[victim],
+            str(absolute): digest[absolute],
+            "stale-but-edited.html": "0" * 64,  # not the hash a build recorded
+            "stale-ours.html": digest[ours],
+            "link.html": digest[victim],
+        }
+    )
+    (out / MANIFEST).write_text(json.dumps(manifest))
+    build_site(out)
+    assert victim.read_text() == "keep me" and absolute.read_text() == "keep me too"
+    assert mine.exists() and link.is_symlink()
+    assert not ours.exists()  # provably written by a build (hash recorded): removed

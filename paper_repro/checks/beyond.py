@@ -315,7 +315,7 @@ def _gains_exist_claim() -> Claim:
             f"at the paper's controller scale σ = {res.scale:.4g}: paper's gains "
             f"{f(res.reference_certified)}, the same controller with its best K1/K2 split "
             f"{f(res.split_certified)} (law (3) sees only K1 + K2), synthesised gains "
-            f"{f(res.certified)} (x{_r(res.improvement)}). Search: {SYNTH['starts']} COBYQA runs "
+            f"{f(res.certified)} (x{_r(res.improvement)}). Search: {SYNTH['starts']} pattern-search runs "
             f"of at most {SYNTH['max_evals']} margin solves (reduced for paper_repro)."
         ),
     )

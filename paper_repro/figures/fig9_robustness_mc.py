@@ -49,7 +49,7 @@ def _cdf(ax, values, **kw) -> None:
 
 def _csv(rows: list[dict]) -> str:
     def cell(x):
-        return f"{x:.9g}" if isinstance(x, float) else str(x)
+        return f"{x:.7g}" if isinstance(x, float) else str(x)
 
     lines = [",".join(COLUMNS)]
     lines += [",".join(cell(r[c]) for c in COLUMNS) for r in rows]

@@ -925,14 +925,45 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     return dict(sorted(files.items()))
 
 
-def _previous_manifest(out_dir: Path) -> set[str] | None:
+def _previous_manifest(out_dir: Path) -> dict[str, str] | None:
+    """The previous build's manifest (site-relative path -> SHA-256), or ``None``."""
     path = out_dir / MANIFEST
     if not path.is_file():
         return None
     try:
-        return set(json.loads(path.read_text("utf-8"))["files"])
-    except (ValueError, KeyError, TypeError):
+        files = json.loads(path.read_text("utf-8"))["files"]
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError):
         return None
+    if isinstance(files, list):  # an older manifest without hashes: nothing is provably ours
+        return dict.fromkeys((f for f in files if isinstance(f, str)), "")
+    if not isinstance(files, dict):
+        return None
+    return {k: v for k, v in files.items() if isinstance(k, str) and isinstance(v, str)}
+
+
+def _owned_stale_file(out: Path, rel: str, digest: str) -> Path | None:
+    """``out / rel`` if it is provably a file an earlier build wrote, else ``None``.
+
+    A manifest is input like any other (it may be edited or forged): an entry is removed
+    only when it is a plain relative path without ``..``, the file lies inside ``out``
+    after resolving every link, is a regular file (not a link) and still has the SHA-256
+    the manifest recorded for it — so a build never deletes anything outside its folder or
+    anything it did not write.
+    """
+    parts = Path(rel).parts
+    if not rel or Path(rel).is_absolute() or ".." in parts or "\\" in rel or not digest:
+        return None
+    target = out / rel
+    try:
+        if target.is_symlink() or not target.is_file():
+            return None
+        if not target.resolve().is_relative_to(out.resolve()):
+            return None
+        if hashlib.sha256(target.read_bytes()).hexdigest() != digest:
+            return None
+    except OSError:
+        return None
+    return target
 
 
 def build_site(out_dir: Path | str | None = None, root: Path | None = None) -> list[Path]:
@@ -977,13 +1008,19 @@ def build_site(out_dir: Path | str | None = None, root: Path | None = None) -> l
             written.append(target)  # unchanged: keep the file (and its mtime)
             continue
         written.append(atomic_write_bytes(target, data))
-    for rel in sorted((previous or set()) - set(files)):
-        stale = out / rel
-        if stale.is_file():
-            stale.unlink()
+    for rel in sorted(set(previous or {}) - set(files)):
+        stale = _owned_stale_file(out, rel, (previous or {}).get(rel, ""))
+        if stale is None:
+            continue
+        stale.unlink()
         # folders emptied by the removal (never above out_dir)
         parent = stale.parent
-        while parent != out and parent.is_dir() and not any(parent.iterdir()):
+        while (
+            parent != out
+            and parent.is_relative_to(out)
+            and parent.is_dir()
+            and not any(parent.iterdir())
+        ):
             parent.rmdir()
             parent = parent.parent
     return sorted(written)
@@ -1014,7 +1051,7 @@ def compare_site(out_dir: Path | str | None = None, root: Path | None = None) ->
             problems.append(f"missing: {rel}")
         elif target.read_bytes() != data:
             problems.append(f"differs: {rel}")
-    for rel in sorted((_previous_manifest(out) or set()) - set(files)):
+    for rel in sorted(set(_previous_manifest(out) or {}) - set(files)):
         if (out / rel).exists():
             problems.append(f"extra: {rel}")
     return problems
