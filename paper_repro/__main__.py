@@ -372,10 +372,13 @@ def _check(argv: Sequence[str]) -> int:
         prog="python -m paper_repro check",
         description=(
             "Rebuild the figures' data and the ledger into a temporary folder and compare "
-            "them with the committed ones. CSV/NPZ data and CLAIMS.md must be identical, "
-            "claims.json claim by claim except its machine-specific 'environment' block; "
-            "PNG/PDF must exist (their bytes depend on the machine's rasteriser and fonts). "
-            "Exit 0 identical, 1 differences (listed), 2 usage error."
+            "them with the committed ones, each by its comparison rule "
+            "(paper_repro/tolerances.py): text, statuses and integers exactly, floats within "
+            "a declared tolerance; claims.json claim by claim, its source digest exactly, the "
+            "rest of its 'environment' block ignored; PNG/PDF must exist (their bytes depend "
+            "on the machine's rasteriser and fonts). Each difference is printed with its "
+            "location, both values, their difference and the tolerance. "
+            "Exit 0 agree, 1 differences (listed), 2 usage error."
         ),
     )
     _add_common(parser, figs)
@@ -408,8 +411,15 @@ def _check(argv: Sequence[str]) -> int:
     print(f"check: rebuilt {what} ({len(written)} files); compared with {_shown(args.against)}")
     if not diffs:
         n_img = sum(p.suffix.lower() in (".png", ".pdf") for p in written)
-        note = " (claims.json without its environment block)" if want_claims else ""
-        print(f"identical: {len(written) - n_img} data files{note}; {n_img} PNG/PDF present")
+        note = (
+            " (claims.json: source digest equal, rest of its environment block ignored)"
+            if (want_claims)
+            else ""
+        )
+        print(
+            f"agree within their comparison rules (paper_repro/tolerances.py): "
+            f"{len(written) - n_img} data files{note}; {n_img} PNG/PDF present"
+        )
         return 0
     for d in diffs:
         print(d)

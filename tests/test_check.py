@@ -212,7 +212,7 @@ def test_check_identical_then_doctored(committed_copy, capsys):
     """Two cheap figures (no simulation) rebuilt and compared with a copy of figures/."""
     args = ["check", "fig1", "fig5", "--against", str(committed_copy)]
     assert cli.main(args) == 0
-    assert "identical" in capsys.readouterr().out
+    assert "agree within their comparison rules" in capsys.readouterr().out
     csv = committed_copy / "fig5_sgn_comparison.csv"
     lines = csv.read_text().splitlines(keepends=True)
     lines[5] = "0.5,0.5,0.5\n"

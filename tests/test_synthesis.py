@@ -298,3 +298,40 @@ def test_cli_synthesize_bad_input(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(syn, "synthesize", boom)
     assert main(["synthesize", str(SCEN / "example1.toml"), "--out", str(tmp_path / "x.json")]) == 3
     assert "internal error" in capsys.readouterr().err
+
+
+_SYNTH_SCRIPT = """
+import json, sys
+from lagproof.__main__ import load_scenario
+from lagproof.synthesis import synthesize
+prob = load_scenario(sys.argv[1]).problem
+res = synthesize(prob, "per-joint", starts=2, max_evals=25)
+print(json.dumps({"K1": [[str(x) for x in r] for r in res.best.K1],
+                  "beta": [[str(x) for x in r] for r in res.best.beta],
+                  "certified": str(res.certified), "evaluations": res.evaluations}))
+"""
+
+
+@pytest.mark.slow
+def test_synthesis_is_the_same_under_another_blas_kernel():
+    """The lattice search takes the same path under another OpenBLAS kernel and thread count:
+    same gains, same certified (rational) margin, same number of solves."""
+    import os
+    import subprocess
+    import sys
+
+    def run(extra: dict) -> dict:
+        env = {**os.environ, **extra}
+        out = subprocess.run(
+            [sys.executable, "-c", _SYNTH_SCRIPT, str(SCEN / "example1.toml")],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+            check=True,
+        )
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    a = run({"OPENBLAS_NUM_THREADS": "2"})
+    b = run({"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"})
+    assert a == b
