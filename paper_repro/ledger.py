@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import math
 import pkgutil
 import platform
 import re
@@ -74,6 +75,9 @@ __all__ = [
     "attach_quotes",
     "check_module_names",
     "collect_claims",
+    "decision",
+    "decision_margins",
+    "decisions_of",
     "diff_ledgers",
     "environment",
     "errata_rows",
@@ -492,6 +496,101 @@ def summary_claims(claims: Sequence[Claim], table: Any = None) -> list[Claim]:
     return out
 
 
+#: Relative numerical error of a computed quantity that a verdict compares with a threshold:
+#: the simulations' global error bound of :mod:`paper_repro.tolerances` (``ode`` and
+#: ``sampled`` rules, rtol 1e-6).  A value closer to its threshold than this is *fragile*.
+DECISION_REL_ERROR = 1e-6
+#: Relations a :func:`decision` may test.
+RELATIONS = ("<=", "<", ">=", ">")
+
+
+def decision(
+    name: str, value: float, relation: str, threshold: float, rel_error: float = DECISION_REL_ERROR
+) -> dict[str, Any]:
+    """Record one threshold comparison that decides a verdict, with its decision margin.
+
+    Check modules put the returned record into a claim's ``reproduced_value``; the ledger
+    collects every such record (:func:`decisions_of`) and reports, per claim, the smallest
+    distance to a threshold (``decision_margin``) and whether any comparison lies within the
+    numerical error of its threshold (``fragile``: then the verdict is not decided by the
+    computation, and the ledger says so instead of deciding it silently).
+
+    Parameters
+    ----------
+    name : str
+        What is compared (e.g. ``"residual / amplitude <= strict limit"``).
+    value : float
+        The computed value (unrounded).
+    relation : {"<=", "<", ">=", ">"}
+    threshold : float
+        The threshold (non-zero).
+    rel_error : float
+        Relative numerical error of ``value``.
+
+    Returns
+    -------
+    dict
+        ``decision`` (the name), ``value`` (6 digits), ``relation``, ``threshold``,
+        ``holds``, ``margin`` (signed distance to the threshold relative to it: positive when
+        the comparison holds) and ``fragile``.
+    """
+    if relation not in RELATIONS:
+        raise ValueError(f"relation must be one of {RELATIONS}, got {relation!r}")
+    value, threshold = float(value), float(threshold)
+    if threshold == 0 or not (math.isfinite(threshold)):
+        raise ValueError(f"threshold must be finite and non-zero, got {threshold!r}")
+    holds = {
+        "<=": value <= threshold,
+        "<": value < threshold,
+        ">=": value >= threshold,
+        ">": value > threshold,
+    }[relation]
+    if not math.isfinite(value):
+        return {
+            "decision": name,
+            "value": str(value),
+            "relation": relation,
+            "threshold": threshold,
+            "holds": holds,
+            "margin": None,
+            "fragile": False,
+        }
+    signed = (threshold - value) if relation in ("<=", "<") else (value - threshold)
+    return {
+        "decision": name,
+        "value": float(f"{value:.6g}"),
+        "relation": relation,
+        "threshold": threshold,
+        "holds": holds,
+        "margin": float(f"{signed / abs(threshold):.6g}"),
+        "fragile": abs(value - threshold) <= rel_error * abs(value),
+    }
+
+
+def decisions_of(value: Any) -> list[dict[str, Any]]:
+    """Every :func:`decision` record found (recursively) in a claim's value.
+
+    Parameters
+    ----------
+    value : Any
+        A ``reproduced_value`` (dicts, lists, scalars).
+
+    Returns
+    -------
+    list of dict
+    """
+    out: list[dict[str, Any]] = []
+    if isinstance(value, Mapping):
+        if "decision" in value and "relation" in value and "margin" in value:
+            return [dict(value)]
+        for v in value.values():
+            out += decisions_of(v)
+    elif isinstance(value, list | tuple):
+        for v in value:
+            out += decisions_of(v)
+    return out
+
+
 def verdict(holds: bool, *, corrected: bool = False, partial: bool = False) -> str:
     """Map the boolean outcome of a check to a ledger status.
 
@@ -684,6 +783,47 @@ def environment() -> dict[str, str]:
     return env
 
 
+def decision_margins(entries: Sequence[Mapping[str, Any]]) -> dict[str, tuple[float, bool]]:
+    """Per entry whose verdict rests on threshold comparisons: (decision margin, fragile).
+
+    The decision margin is the smallest ``|margin|`` of the :func:`decision` records in the
+    entry's value or in the entries it rests on (``depends_on``, transitively): how far the
+    closest comparison is from flipping, relative to its threshold.  ``fragile`` is true when
+    any of them lies within the numerical error of its threshold.
+
+    Parameters
+    ----------
+    entries : sequence of mapping
+        Ledger entries as dictionaries (:meth:`Claim.to_dict`).
+
+    Returns
+    -------
+    dict of str to (float, bool)
+        Only entries with at least one finite comparison.
+    """
+    by_id = {d["id"]: d for d in entries}
+    own = {d["id"]: decisions_of(d.get("reproduced_value")) for d in entries}
+
+    def collect(cid: str, seen: set[str]) -> list[dict[str, Any]]:
+        if cid in seen or cid not in by_id:
+            return []
+        seen.add(cid)
+        out = list(own[cid])
+        for dep in by_id[cid].get("depends_on", []):
+            out += collect(dep, seen)
+        return out
+
+    result = {}
+    for d in entries:
+        found = [x for x in collect(d["id"], set()) if x["margin"] is not None]
+        if found:
+            result[d["id"]] = (
+                min(abs(x["margin"]) for x in found),
+                any(x["fragile"] for x in found),
+            )
+    return result
+
+
 def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
     """The ledger as a JSON-serialisable dictionary.
 
@@ -702,6 +842,10 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
     from paper_repro.quotes import quote_table
 
     by_kind = {k: [c.to_dict() for c in claims if c.kind == k] for k in KINDS}
+    margins = decision_margins([d for k in KINDS for d in by_kind[k]])
+    for d in (d for k in KINDS for d in by_kind[k]):
+        if d["id"] in margins:
+            d["decision_margin"], d["fragile"] = margins[d["id"]]
     return {
         "status_rules": dict(STATUS_RULES),
         "sections": dict(quote_table().sections),
@@ -887,6 +1031,29 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
         *(f"| {s} | {n} |" for s, n in counts.items() if n),
         "",
     ]
+    margins = decision_margins([c.to_dict() for c in claims])
+    quantitative = sorted(
+        (c for c in paper if c.id in margins), key=lambda c: (margins[c.id][0], c.id)
+    )
+    if quantitative:
+        lines += [
+            "## Decision margins",
+            "",
+            "Each quantitative verdict compares computed values with thresholds; its decision",
+            "margin is the distance of the closest comparison to its threshold, relative to the",
+            "threshold (own comparisons and those of the claims it rests on). A verdict within",
+            f"the numerical error ({DECISION_REL_ERROR:g} relative) of a threshold is *fragile*: "
+            "not decided.",
+            "",
+            "| id | status | decision margin | fragile |",
+            "|---|---|---|---|",
+            *(
+                f"| `{c.id}` | {c.status} | {margins[c.id][0]:.3g} | "
+                f"{'yes' if margins[c.id][1] else 'no'} |"
+                for c in quantitative
+            ),
+            "",
+        ]
     head = ["| id | status | quote | reason | evidence |", "|---|---|---|---|---|"]
     sections = dict(table.sections)
     if any(c.section not in sections for c in paper):

@@ -137,3 +137,18 @@ def test_unknown_module_is_an_error():
 
     with pytest.raises(ValueError, match="unknown check module"):
         collect_claims(["nope"])
+
+
+def test_decision_records_margin_and_fragility():
+    from paper_repro.ledger import decision, decisions_of
+
+    d = decision("x <= 0.25", 0.2, "<=", 0.25)
+    assert d["holds"] and d["margin"] == pytest.approx(0.2) and not d["fragile"]
+    d = decision("x > 0.5", 0.4, ">", 0.5)
+    assert not d["holds"] and d["margin"] == pytest.approx(-0.2) and not d["fragile"]
+    assert decision("x <= 1", 1 + 1e-9, "<=", 1.0)["fragile"]
+    assert decisions_of({"a": [{"b": d}], "c": 1}) == [d]
+    with pytest.raises(ValueError, match="relation"):
+        decision("x", 1.0, "==", 1.0)
+    with pytest.raises(ValueError, match="threshold"):
+        decision("x", 1.0, "<", 0.0)

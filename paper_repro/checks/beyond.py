@@ -41,7 +41,7 @@ from lagproof.synthesis import GainFamily, margin_map, synthesize
 from paper_repro.checks.simulation import QUALITATIVE_REL
 from paper_repro.data import EXAMPLE1
 from paper_repro.examples import example1, paper_graph
-from paper_repro.ledger import Claim, Reading, verdict
+from paper_repro.ledger import Claim, Reading, decision, verdict
 
 __all__ = [
     "FAMILIES",
@@ -315,8 +315,9 @@ def _gains_exist_claim() -> Claim:
             f"at the paper's controller scale σ = {res.scale:.4g}: paper's gains "
             f"{f(res.reference_certified)}, the same controller with its best K1/K2 split "
             f"{f(res.split_certified)} (law (3) sees only K1 + K2), synthesised gains "
-            f"{f(res.certified)} (x{_r(res.improvement)}). Search: {SYNTH['starts']} pattern-search runs "
-            f"of at most {SYNTH['max_evals']} margin solves (reduced for paper_repro)."
+            f"{f(res.certified)} (x{_r(res.improvement)}). Search: {SYNTH['starts']} "
+            f"pattern-search runs of at most {SYNTH['max_evals']} margin solves "
+            "(reduced for paper_repro)."
         ),
     )
 
@@ -326,6 +327,14 @@ def _closed_loop_claim() -> Claim:
     keys = ("residual_q", "settling_time", "chattering_tv", "chattering_hf", "peak_torque")
     val = {v: {k: _r(r[k]) for k in keys} | {"status": r["status"]} for v, r in nom.items()}
     tracks = _tracks(nom["eq3-synthesised"])
+    val["decisions"] = [
+        decision(
+            "synthesised residual <= qualitative limit x leader amplitude",
+            nom["eq3-synthesised"]["residual_q"],
+            "<=",
+            QUALITATIVE_REL * _amplitude(),
+        )
+    ]
     a, b = nom["eq3-paper"], nom["eq3-synthesised"]
     return Claim(
         id="remark1-certified-gains-track",
@@ -380,6 +389,23 @@ def _robust_claim() -> Claim:
         )
     d = per["disturbance"]
     dist_ok = d["robust"] == d["replicas"]
+    finished = [
+        r["residual_q"]
+        for r in _rows("eq3-paper", "disturbance")
+        if r["status"] in ("ok", "not_settled")
+    ]
+    robust_decisions = (
+        [
+            decision(
+                "worst disturbance replica's residual / nominal <= robust factor",
+                max(finished) / nominal["residual_q"],
+                "<=",
+                ROBUST_FACTOR,
+            )
+        ]
+        if finished
+        else []
+    )
     return Claim(
         id="abstract-eq3-robust",
         paper_ref="Abstract; Sect. 3.1, Remark 2; Sect. 5",
@@ -400,6 +426,7 @@ def _robust_claim() -> Claim:
             "horizon_s": MC_HORIZON,
             "replicas_per_family": MC_REPLICAS,
             "families": per,
+            "decisions": robust_decisions,
         },
         readings=readings,
         evidence=(f"{TRO}::test_failures_are_counted_not_dropped", NB8),
@@ -451,6 +478,17 @@ def _chattering_claim() -> Claim:
             "eq3_chattering_free": len(free),
             "tv_ratio_eq3_over_eq12_median": _r(float(np.median(ratio))) if ratio else None,
             "tv_ratio_eq3_over_eq12_max": _r(float(np.max(ratio))) if ratio else None,
+            # "chattering-free in every replica" is decided by the replica with most HF energy
+            "decisions": [
+                decision(
+                    "largest HF share of law (3) over paired replicas < 0.01",
+                    max(a[k]["chattering_hf"] for k in both),
+                    "<",
+                    0.01,
+                )
+            ]
+            if both
+            else [],
         },
         evidence=(f"{TRO}::test_variants_share_one_network_and_the_draws", NB8),
         notes=(

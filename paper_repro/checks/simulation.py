@@ -43,7 +43,7 @@ from paper_repro.examples import (
     example1,
     example2,
 )
-from paper_repro.ledger import Claim, Reading, verdict
+from paper_repro.ledger import Claim, Reading, decision, verdict
 from paper_repro.runs import LONG_HORIZON_EX2, paper_run, prefetch
 
 __all__ = [
@@ -182,6 +182,12 @@ def tracking_summary(r: SimulationResult, horizon: float | None = None) -> dict:
         },
         "strict": rel <= STRICT_REL,
         "qualitative": rel <= QUALITATIVE_REL,
+        "decisions": [
+            decision("residual / leader amplitude <= strict limit", rel, "<=", STRICT_REL),
+            decision(
+                "residual / leader amplitude <= qualitative limit", rel, "<=", QUALITATIVE_REL
+            ),
+        ],
     }
 
 
@@ -486,6 +492,20 @@ def _chattering_data() -> dict:
         "free3": c3["hf_share_max"] < SMOOTH_HF_SHARE,
         "ratio": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
         "ref_tv": _r(_reference_tv()),
+        "decisions": [
+            decision(
+                "law (12) mean HF share > chatter limit",
+                c12["hf_share_mean"],
+                ">",
+                CHATTERS_HF_SHARE,
+            ),
+            decision(
+                "law (3) max HF share < smooth limit", c3["hf_share_max"], "<", SMOOTH_HF_SHARE
+            ),
+            decision(
+                "TV/s law (3) / law (12) < 1", c3["tv_per_s_mean"] / c12["tv_per_s_mean"], "<", 1.0
+            ),
+        ],
     }
 
 
@@ -533,7 +553,7 @@ def _eq12_chatters_claim() -> Claim:
         "(same parameters as Fig. 3).",
         status=verdict(d["chatters12"]),
         paper_value="(12): chattering 'appears during tracking clearly'",
-        reproduced_value=_chattering_value(d),
+        reproduced_value={**_chattering_value(d), "decisions": [d["decisions"][0]]},
         evidence=_CHATTER_EVIDENCE,
         quantitative=True,
         reason=f"law (12)'s torque has {d['c12']['hf_share_mean']:g} of its energy above "
@@ -551,7 +571,7 @@ def _eq3_chattering_free_claim() -> Claim:
         statement="Law (3) efficiently eliminates the chattering during tracking.",
         status=verdict(d["free3"]),
         paper_value="(3): 'efficiently eliminate[s]' the chattering",
-        reproduced_value=_chattering_value(d),
+        reproduced_value={**_chattering_value(d), "decisions": [d["decisions"][1]]},
         readings=_chattering_per_h()[1],
         evidence=_CHATTER_EVIDENCE,
         quantitative=True,
@@ -1045,6 +1065,12 @@ def _fig8_claim() -> Claim:
             "max_q_error": _r(err_late),
             "max_dq_error": _r(derr_late),
             "relative_to_leader_amplitude": _r(rel_late),
+            "decisions": [
+                decision("late error / amplitude <= strict limit", rel_late, "<=", STRICT_REL),
+                decision(
+                    "late error / amplitude <= qualitative limit", rel_late, "<=", QUALITATIVE_REL
+                ),
+            ],
             "leader_semi_axes_q_rad": [_r(v) for v in semi_q],
             "leader_semi_axes_dq_rad_s": [_r(v) for v in semi_dq],
             "leader_orbit_circular": circular,

@@ -1,0 +1,68 @@
+"""No fragile verdicts: the quantitative verdicts do not change under a 1e-12 perturbation.
+
+Every float simulation input of the Examples (initial states, arm parameters, gains,
+disturbance, leader, Γ, c1, c2: :data:`paper_repro.data.PERTURBED_KEYS`) is perturbed by a
+relative 1e-12 with alternating signs (:data:`paper_repro.data.PERTURB_ENV`), the check
+modules that decide quantitative claims are rerun in a fresh interpreter, and every status
+must be what the unperturbed run gives.  The ledger's own record of how close each verdict
+is to flipping (``decision_margin``, ``fragile``) is checked against the committed ledger.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from paper_repro import ROOT
+from paper_repro.data import PERTURB_ENV
+from paper_repro.ledger import load_ledger
+
+#: The check modules whose claims are quantitative (``quantitative=True``).
+MODULES = ("simulation", "beyond")
+_SCRIPT = """
+import json, sys
+from paper_repro.ledger import collect_claims
+out = {c.id: [c.status, [r.status for r in c.readings]] for c in collect_claims(sys.argv[1:])}
+print(json.dumps(out))
+"""
+
+
+def _statuses(perturb: str | None) -> dict:
+    env = {k: v for k, v in os.environ.items() if k != PERTURB_ENV}
+    if perturb is not None:
+        env[PERTURB_ENV] = perturb
+    out = subprocess.run(
+        [sys.executable, "-c", _SCRIPT, *MODULES],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+        timeout=1200,
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("delta", ["1e-12"])
+def test_quantitative_verdicts_survive_a_1e12_perturbation(delta):
+    base, perturbed = _statuses(None), _statuses(delta)
+    assert set(base) == set(perturbed)
+    changed = {k: (base[k], perturbed[k]) for k in base if base[k] != perturbed[k]}
+    assert changed == {}
+
+
+def test_every_quantitative_claim_has_a_decision_margin_and_none_is_fragile():
+    ledger = load_ledger()
+    quantitative = [c for c in ledger["claims"] if c.get("quantitative")]
+    assert quantitative
+    missing = [c["id"] for c in quantitative if "decision_margin" not in c]
+    assert missing == []
+    # a fragile verdict (a comparison within the numerical error of its threshold) would be
+    # undecided by the computation: the ledger must show none, or this test names it
+    assert [c["id"] for c in ledger["claims"] if c.get("fragile")] == []
+    assert all(c["decision_margin"] > 0 for c in quantitative)
