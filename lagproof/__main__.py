@@ -107,7 +107,7 @@ from lagproof.lmi import (
     maximise_margin,
     maximise_margin_barrier,
 )
-from lagproof.numbers import MAX_INPUT_BYTES, TomlFloat, load_toml, parse_exact, short
+from lagproof.numbers import TomlFloat, load_toml, parse_exact, read_input, short
 
 __all__ = ["GOALS", "Scenario", "load_scenario", "main", "margin_route"]
 
@@ -436,10 +436,7 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     path = Path(path)
     where = path.name
     try:
-        size = path.stat().st_size
-        if size > MAX_INPUT_BYTES:
-            raise _err(where, f"{size} bytes is larger than the limit of {MAX_INPUT_BYTES} bytes")
-        raw = path.read_bytes()
+        raw = read_input(path, where)
     except FileNotFoundError as exc:
         raise _err(where, "file not found") from exc
     except IsADirectoryError as exc:

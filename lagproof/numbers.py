@@ -26,10 +26,12 @@ a 160 × 160 block has about 1000 digits).
 from __future__ import annotations
 
 import json
+import os
 import re
 import tomllib
 from dataclasses import dataclass
 from fractions import Fraction
+from pathlib import Path
 from typing import Any
 
 __all__ = [
@@ -44,6 +46,7 @@ __all__ = [
     "load_json",
     "load_toml",
     "parse_exact",
+    "read_input",
     "short",
 ]
 
@@ -368,4 +371,72 @@ def load_json(source: str | bytes, where: str) -> Any:
     except RecursionError as exc:
         raise NumberLimitError(f"{where}: nested deeper than {MAX_DEPTH} levels") from exc
     _check_tree(data, where)
+    return data
+
+
+def read_input(path: str | Path, where: str | None = None) -> bytes:
+    """The bytes of an input file, read safely: regular files only, bounded size.
+
+    The file is opened non-blocking (a FIFO given as input returns at once instead of
+    waiting for a writer), checked to be a regular file after opening (``fstat``: no FIFO,
+    device, socket or directory; ``/dev/zero`` reports size 0 and would otherwise be read
+    forever), and read to at most :data:`MAX_INPUT_BYTES` + 1 bytes, so the limit applies to
+    the bytes actually read, not to a size the file system reports.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    where : str, optional
+        Name for messages (default: the file name).
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    NumberLimitError
+        Not a regular file, or larger than the limit (a :class:`ValueError`).
+    FileNotFoundError, IsADirectoryError, PermissionError
+        As :func:`os.open` raises them.
+    """
+    import stat
+
+    where = where or Path(path).name
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    try:
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISDIR(mode):
+            raise IsADirectoryError(f"{where}: is a directory")
+        if not stat.S_ISREG(mode):
+            kind = (
+                "a FIFO (named pipe)"
+                if stat.S_ISFIFO(mode)
+                else "a character device"
+                if stat.S_ISCHR(mode)
+                else "a block device"
+                if stat.S_ISBLK(mode)
+                else "a socket"
+                if stat.S_ISSOCK(mode)
+                else "not a regular file"
+            )
+            raise NumberLimitError(
+                f"{where}: is {kind}, not a regular file; give the path of a file on disk"
+            )
+        chunks, total = [], 0
+        while total <= MAX_INPUT_BYTES:
+            chunk = os.read(fd, min(1 << 20, MAX_INPUT_BYTES + 1 - total))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    if len(data) > MAX_INPUT_BYTES:
+        raise NumberLimitError(
+            f"{where}: more than the limit of {MAX_INPUT_BYTES} bytes; such a document "
+            "describes a problem far beyond what can be certified here"
+        )
     return data

@@ -69,6 +69,7 @@ from lagproof.dynamics import ArmParameters
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import SinusoidLeader
 from lagproof.models import planar_arm
+from lagproof.numbers import read_input
 from lagproof.robustness import (
     LAWS,
     DisturbanceSpec,
@@ -599,7 +600,7 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
     path = Path(path)
     where = path.name
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"), parse_float=Decimal)
+        data = tomllib.loads(read_input(path, where).decode("utf-8"), parse_float=Decimal)
     except FileNotFoundError as exc:
         raise _err(where, "file not found") from exc
     except UnicodeDecodeError as exc:

@@ -72,6 +72,8 @@ from typing import Any
 
 import numpy as np
 
+from lagproof.numbers import read_input
+
 __all__ = [
     "GRAPHS",
     "PARAMETERS",
@@ -257,9 +259,11 @@ def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> Swe
         if not p.is_absolute() and base_dir is not None:
             p = base_dir / p
         try:
-            base = _plain(tomllib.loads(p.read_text(encoding="utf-8")))
+            base = _plain(tomllib.loads(read_input(p).decode("utf-8")))
         except FileNotFoundError as exc:
             raise ValueError(f"{where}: base scenario {base_path!r} not found") from exc
+        except (UnicodeDecodeError, IsADirectoryError) as exc:
+            raise ValueError(f"{where}: base scenario {base_path!r}: {exc}") from exc
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"{where}: base scenario {base_path!r}: invalid TOML ({exc})") from exc
         from lagproof.scenario import scenario_from_dict
@@ -412,9 +416,13 @@ def load_spec(path: Path | str) -> SweepSpec:
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(read_input(path).decode("utf-8"))
     except FileNotFoundError as exc:
         raise ValueError(f"{path.name}: file not found") from exc
+    except IsADirectoryError as exc:
+        raise ValueError(f"{path.name}: is a directory, not a sweep spec") from exc
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path.name}: not UTF-8 text ({exc})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path.name}: invalid TOML ({exc})") from exc
     spec = expand(data, path.name, path.parent)

@@ -34,7 +34,7 @@ from lagproof.certify.pd import (
     prove_pd,
     refute,
 )
-from lagproof.numbers import MAX_INPUT_BYTES, JsonFloat, load_json, parse_exact, short
+from lagproof.numbers import JsonFloat, load_json, parse_exact, read_input, short
 
 __all__ = [
     "Certificate",
@@ -628,11 +628,7 @@ def load_certificate(path: Path | str) -> Certificate:
     OSError
         The file cannot be read.
     """
-    p = Path(path)
-    size = p.stat().st_size
-    if size > MAX_INPUT_BYTES:
-        raise ValueError(f"{path}: {size} bytes is larger than the limit of {MAX_INPUT_BYTES}")
-    d = load_json(p.read_bytes(), str(path))
+    d = load_json(read_input(path, str(path)), str(path))
     if not isinstance(d, dict) or d.get("format") != FORMAT:
         raise ValueError(f"{path}: not a lagproof certificate (format key)")
     try:
