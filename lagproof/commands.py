@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from lagproof._atomic import atomic_write_text
+from lagproof.outputs import OutputPathError, output_dir, output_file
 
 __all__ = ["register", "run"]
 
@@ -54,7 +55,7 @@ def register(sub: Any) -> None:
     s.add_argument(
         "--box", type=float, default=4.0, help="factor bounding gains around the scenario's"
     )
-    s.add_argument("--starts", type=int, default=4, help="trust-region runs (multi-start)")
+    s.add_argument("--starts", type=int, default=4, help="pattern-search runs (local search)")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument(
         "--simulate",
@@ -108,6 +109,14 @@ class _BadInput(Exception):
     """Raised for input errors (exit 2)."""
 
 
+def _checked(validate: Any) -> Any:
+    """Run an output-path validation (:mod:`lagproof.outputs`); its refusal is exit 2."""
+    try:
+        return validate()
+    except OutputPathError as exc:
+        raise _BadInput(str(exc)) from exc
+
+
 def _load(path: str) -> Any:
     from lagproof.scenario import load_simulation_scenario
 
@@ -139,6 +148,14 @@ def _synthesize(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise _BadInput(str(exc)) from exc
     prob = sc.problem
+    target = _checked(
+        lambda: output_file(
+            args.out
+            if args.out is not None
+            else Path(args.scenario).with_suffix(".synthesis.json"),
+            [args.scenario],
+        )
+    )
     print(
         f"scenario {sc.name}: N = {prob.N}, n = {prob.n}, family {args.family}, "
         f"Phi {prob.form}, Lyapunov {prob.lyapunov or 'none'}"
@@ -169,7 +186,6 @@ def _synthesize(args: argparse.Namespace) -> int:
         }
         for k, v in data["closed_loop"].items():
             print(f"closed loop {k}: {v}")
-    target = Path(args.out) if args.out else Path(args.scenario).with_suffix(".synthesis.json")
     atomic_write_text(target, json.dumps(data, indent=1) + "\n")
     print(f"result written to {target}")
     if not res.proven:
@@ -190,6 +206,9 @@ def _montecarlo(args: argparse.Namespace) -> int:
 
     from lagproof.robustness import monte_carlo, write_montecarlo
 
+    outdir = _checked(
+        lambda: output_dir(args.out, [args.scenario], ("replicas.parquet", "summary.json"))
+    )
     sc = _load(args.scenario)
     if args.replicas < 1:
         raise _BadInput(f"--replicas must be >= 1, got {args.replicas}")
@@ -217,7 +236,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
             )
         except ValueError as exc:
             raise _BadInput(str(exc)) from exc
-    paths = write_montecarlo(res, args.out)
+    paths = write_montecarlo(res, outdir)
     c = res.summary["laws"][eq]["counts"]
     print(
         f"law ({eq}): "
@@ -232,6 +251,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from lagproof import sweep
 
+    outdir = _checked(lambda: output_dir(args.out, [args.spec], sweep.OWNED))
     try:
         spec = sweep.load_spec(args.spec)
     except (ValueError, OSError) as exc:
@@ -240,7 +260,7 @@ def _sweep(args: argparse.Namespace) -> int:
         raise _BadInput(f"--workers must be >= 1, got {args.workers}")
     out = sweep.run_sweep(
         spec,
-        args.out,
+        outdir,
         scheduler=args.scheduler,
         workers=args.workers,
         progress=not args.no_progress,

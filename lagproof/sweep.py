@@ -76,6 +76,7 @@ from lagproof.numbers import read_input
 
 __all__ = [
     "GRAPHS",
+    "OWNED",
     "PARAMETERS",
     "TASKS",
     "SweepOutcome",
@@ -683,6 +684,10 @@ def _json_default(x: Any) -> Any:
 
 # ------------------------------------------------------------------ results
 _INPUT_COLS = ("task", "graph", "N", "p", "n_pinned", "graph_seed", "gains", "gain_scale", "law")
+
+
+#: What a sweep writes in its output folder (``--out`` may hold nothing else).
+OWNED = ("results.parquet", "parts", "sweep.json")
 
 
 def _row(task: dict, res: dict) -> dict:

@@ -284,6 +284,23 @@ def _resolve_targets(
     return names, want_claims, everything
 
 
+def _same_folder(a: Path, b: Path) -> bool:
+    try:
+        return Path(a).resolve() == Path(b).resolve()
+    except (OSError, RuntimeError):
+        return False
+
+
+def _valid_outdir(parser: argparse.ArgumentParser, folder: Path, flag: str) -> None:
+    """Exit 2 (usage error) for an output folder that cannot be written, before any work."""
+    from lagproof.outputs import OutputPathError, output_dir
+
+    try:
+        output_dir(folder, [], None, flag)
+    except OutputPathError as exc:
+        parser.error(str(exc))
+
+
 def _make(argv: Sequence[str]) -> int:
     """The default command: make figures and/or the ledger (or print it with --json)."""
     figs = list(figure_modules())
@@ -306,7 +323,13 @@ def _make(argv: Sequence[str]) -> int:
     )
     args = parser.parse_args(argv)
     names, want_claims, everything = _resolve_targets(parser, args, figs)
-    if args.json:
+    if args.only and not args.json and _same_folder(args.outdir, FIGURES):
+        parser.error(
+            "--only builds a partial ledger, which is never written over the committed "
+            "figures/claims.json: add --json (stdout) or --outdir DIR"
+        )
+    if not args.json:
+        _valid_outdir(parser, args.outdir, "--outdir")
         with terminate_cleanly():
             result = collect_claims(args.only, progress=False)
         json.dump(ledger_dict(result), sys.stdout, indent=2)
@@ -340,6 +363,8 @@ def _site(argv: Sequence[str]) -> int:
     )
     parser.add_argument("--out", type=Path, metavar="DIR", help="output folder (default: site/)")
     args = parser.parse_args(argv)
+    if args.out is not None:
+        _valid_outdir(parser, args.out, "--out")
     try:
         return _build_site(args.out)
     except (ValueError, FileNotFoundError) as exc:

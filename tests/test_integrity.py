@@ -111,3 +111,137 @@ def test_every_command_refuses_special_files(tmp_path, special, certificate):
         if out.returncode != 2 or "not a regular file" not in text:
             failures[name] = (out.returncode, text[-300:])
     assert failures == {}
+
+
+# ------------------------------------------------------------------ outputs
+
+
+def test_output_file_refusals(tmp_path):
+    from lagproof.outputs import OutputPathError, output_file
+
+    src = tmp_path / "s.toml"
+    src.write_text("x = 1\n")
+    assert output_file(tmp_path / "r.json", [src]) == tmp_path / "r.json"
+    for bad, why in (
+        ("", "empty"),
+        (str(tmp_path), "folder"),
+        (str(src), "input"),
+        (str(tmp_path / "missing" / "r.json"), "does not exist"),
+    ):
+        with pytest.raises(OutputPathError, match=why):
+            output_file(bad, [src])
+    link = tmp_path / "alias.toml"
+    link.symlink_to(src)
+    with pytest.raises(OutputPathError, match="input"):
+        output_file(link, [src])
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    with pytest.raises(OutputPathError):
+        output_file(loop, [src])
+
+
+def test_output_dir_refusals(tmp_path):
+    from lagproof.outputs import OutputPathError, output_dir
+
+    src = tmp_path / "s.toml"
+    src.write_text("x = 1\n")
+    owned = ("replicas.parquet", "summary.json")
+    new = tmp_path / "new" / "deeper"
+    assert output_dir(new, [src], owned) == new and not new.exists()  # created when written
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "summary.json").write_text("{}")
+    (mine / ".replicas.parquet.tmp").write_text("")
+    assert output_dir(mine, [src], owned) == mine  # an earlier run's folder
+    (mine / "thesis.tex").write_text("mine")
+    for bad, why in (
+        ("", "empty"),
+        ("/", "root"),
+        (str(mine), "did not write"),
+        (str(src), "not a folder"),
+        (str(tmp_path), "did not write"),
+        ("/proc/lagproof-out", "cannot write"),
+    ):
+        with pytest.raises(OutputPathError, match=why):
+            output_dir(bad, [src], owned)
+    with pytest.raises(OutputPathError, match="overwrite the input"):
+        output_dir(tmp_path / "d", [tmp_path / "d" / "summary.json"], owned)
+
+
+@pytest.mark.slow
+def test_commands_refuse_bad_outputs_before_work(tmp_path):
+    """Exit 2 at once, nothing written, the input intact (synthesize S --out S, '', '/')."""
+    scen = tmp_path / "s.toml"
+    scen.write_bytes(SCEN.read_bytes())
+    before = scen.read_bytes()
+    runs = {
+        "synthesize --out S": ["synthesize", str(scen), "--out", str(scen)],
+        "synthesize --out ''": ["synthesize", str(scen), "--out", ""],
+        "montecarlo --out ''": [
+            "montecarlo",
+            str(scen),
+            "--replicas",
+            "1",
+            "--horizon",
+            "1",
+            "--out",
+            "",
+        ],
+        "montecarlo --out /": [
+            "montecarlo",
+            str(scen),
+            "--replicas",
+            "1",
+            "--horizon",
+            "1",
+            "--out",
+            "/",
+        ],
+        "montecarlo --out FILE": [
+            "montecarlo",
+            str(scen),
+            "--replicas",
+            "1",
+            "--horizon",
+            "1",
+            "--out",
+            str(scen),
+        ],
+        "sweep --out /": ["sweep", str(scen), "--out", "/"],
+        "sweep --out ''": ["sweep", str(scen), "--out", ""],
+    }
+    failures = {}
+    for name, args in runs.items():
+        out = _run(args)
+        if out.returncode != 2 or "Traceback" in out.stderr:
+            failures[name] = (out.returncode, (out.stdout + out.stderr)[-300:])
+    assert failures == {}
+    assert scen.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_partial_ledger_never_overwrites_the_committed_one(capsys):
+    import paper_repro.__main__ as cli
+    from paper_repro import FIGURES
+
+    before = (FIGURES / "claims.json").read_bytes()
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["claims", "--only", "dynamics"])
+    assert exc.value.code == 2 and "--json" in capsys.readouterr().err
+    assert (FIGURES / "claims.json").read_bytes() == before
+
+
+@pytest.mark.parametrize("args", [["fig1", "--outdir"], ["site", "--out"]])
+def test_paper_repro_output_folders_are_validated(tmp_path, capsys, args):
+    import paper_repro.__main__ as cli
+
+    a_file = tmp_path / "f.txt"
+    a_file.write_text("x")
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    for bad in (a_file, loop, Path("/proc/lagproof-out")):
+        with pytest.raises(SystemExit) as exc:
+            cli.main([*args, str(bad)])
+        assert exc.value.code == 2, bad
+        assert "Traceback" not in capsys.readouterr().err
+    assert a_file.read_text() == "x"
