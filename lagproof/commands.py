@@ -258,15 +258,23 @@ def _sweep(args: argparse.Namespace) -> int:
         raise _BadInput(str(exc)) from exc
     if args.workers < 1:
         raise _BadInput(f"--workers must be >= 1, got {args.workers}")
-    out = sweep.run_sweep(
-        spec,
-        outdir,
-        scheduler=args.scheduler,
-        workers=args.workers,
-        progress=not args.no_progress,
+    try:
+        out = sweep.run_sweep(
+            spec,
+            outdir,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            progress=not args.no_progress,
+        )
+    except sweep.SweepResumeError as exc:
+        raise _BadInput(str(exc)) from exc
+    rejected = (
+        f" ({out.rejected} recorded rows failed re-verification and were recomputed)"
+        if out.rejected
+        else ""
     )
     print(
-        f"sweep {spec.name}: {out.done} done, {out.failed} failed, {out.skipped} already done; "
-        f"results in {out.path}"
+        f"sweep {spec.name}: {out.done} done, {out.failed} failed, {out.skipped} already done"
+        f"{rejected}; results in {out.path}"
     )
     return 1 if out.failed else 0

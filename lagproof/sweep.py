@@ -80,6 +80,7 @@ __all__ = [
     "PARAMETERS",
     "TASKS",
     "SweepOutcome",
+    "SweepResumeError",
     "SweepSpec",
     "expand",
     "load_spec",
@@ -553,7 +554,61 @@ def _certify_task(t: dict) -> dict:
         "margin_lower_bound": None if c is None else float(c.margin_lower_bound),
         "P_lower_bound": None if c is None else float(c.P_lower_bound),
         "N_agents": sc.N,
+        # the exact certificate: a resumed sweep re-checks it before keeping the row
+        "certificate": None if c is None else c.to_json(),
     }
+
+
+def _certify_problem(t: dict) -> Any:
+    """The exact problem a certify task certifies (as :func:`_certify_task` builds it)."""
+    from lagproof.certify import ExactProblem
+    from lagproof.lmi import Gains
+    from lagproof.scenario import scenario_from_dict
+
+    sc = scenario_from_dict(_scenario_dict(t), "task")
+    g = Gains(sc.gains["K1"], sc.gains["K2"], sc.gains["beta"])
+    return ExactProblem.from_floats(sc.graph.H, g, *_forms(t))
+
+
+def reverified(row: dict, task: dict) -> bool:
+    """Whether a recorded row may be kept on resume without recomputing it.
+
+    A row that claims a proof (a ``proven`` certify task) is kept only when the
+    certificate it carries re-checks exactly against the task's own problem and states
+    the margins the row reports; a failed row or a row of a task without a proof claim is
+    kept as recorded (its key and the spec hash of the folder were checked before).
+
+    Parameters
+    ----------
+    row : dict
+        A row as read from the folder.
+    task : dict
+        The task of the current spec with the row's key.
+
+    Returns
+    -------
+    bool
+    """
+    if row.get("status") != "done" or task.get("task") != "certify":
+        return task.get("task") != "synthesize" or row.get("result") != "proven"
+    try:
+        out = json.loads(row.get("outputs") or "{}")
+    except (TypeError, ValueError):
+        return False
+    if not out.get("proven"):
+        return row.get("result") != "proven"
+    from lagproof.certify import Certificate, check_certificate
+
+    try:
+        cert = Certificate.from_json(out["certificate"])
+        ok = check_certificate(cert, expected=_certify_problem(task)).valid
+    except Exception:  # a damaged or forged certificate is not a proof
+        return False
+    return (
+        ok
+        and out.get("margin_lower_bound") == float(cert.margin_lower_bound)
+        and out.get("P_lower_bound") == float(cert.P_lower_bound)
+    )
 
 
 def _synthesize_task(t: dict) -> dict:
@@ -755,13 +810,38 @@ def _write_table(rows: Sequence[dict], target: Path) -> Path:
     return target
 
 
-def read_results(outdir: Path | str) -> list[dict]:
+class SweepResumeError(ValueError):
+    """A sweep folder that cannot be resumed (damaged, foreign or forged); says how to recover."""
+
+
+#: Format of the folder's ``sweep.json`` (which spec the folder belongs to).
+MARKER_FORMAT = "lagproof-sweep-1"
+
+
+def spec_digest(keys: Sequence[str]) -> str:
+    """SHA-256 of a spec's sorted task keys: which sweep a folder belongs to.
+
+    Parameters
+    ----------
+    keys : sequence of str
+
+    Returns
+    -------
+    str
+    """
+    return hashlib.sha256("\n".join(sorted(set(keys))).encode()).hexdigest()
+
+
+def read_results(outdir: Path | str, keys: Sequence[str] | None = None) -> list[dict]:
     """Every row recorded in ``outdir`` (``results.parquet`` and part files), one per key.
 
     Parameters
     ----------
     outdir : path-like
         A sweep's output directory (may hold neither file yet).
+    keys : sequence of str, optional
+        The task keys of the current spec: a row with another key (or none) makes the
+        folder foreign or damaged.
 
     Returns
     -------
@@ -769,6 +849,12 @@ def read_results(outdir: Path | str) -> list[dict]:
         The rows (as from :func:`run_task`), the first found per ``key`` (consolidated
         results before part files), sorted by ``finished`` time; empty when nothing is
         recorded.
+
+    Raises
+    ------
+    SweepResumeError
+        A file that is not a readable results table of this format, a row without a key,
+        or (with ``keys``) a row of another spec; the message names the file and the fix.
     """
     import pyarrow.parquet as pq
 
@@ -780,10 +866,69 @@ def read_results(outdir: Path | str) -> list[dict]:
     files += (
         sorted((outdir / "parts").glob("part-*.parquet")) if (outdir / "parts").exists() else []
     )
+    want = set(_schema().names)
+    allowed = None if keys is None else set(keys)
     for f in files:
-        for r in pq.read_table(f).to_pylist():
-            rows.setdefault(r["key"], r)
-    return sorted(rows.values(), key=lambda r: r["finished"])
+        try:
+            table = pq.read_table(f)
+        except Exception as exc:  # pyarrow raises several types for damaged files
+            raise SweepResumeError(
+                f"{f}: not a readable results table ({type(exc).__name__}: {exc}); delete it "
+                "to recompute the tasks it held, or use another --out"
+            ) from exc
+        if set(table.column_names) != want:
+            raise SweepResumeError(
+                f"{f}: columns {sorted(table.column_names)} are not those of a lagproof sweep; "
+                "delete it or use another --out"
+            )
+        for r in table.to_pylist():
+            key = r.get("key")
+            if not isinstance(key, str) or not key:
+                raise SweepResumeError(
+                    f"{f}: a row without a task key (damaged or edited); delete the file to "
+                    "recompute its tasks"
+                )
+            if allowed is not None and key not in allowed:
+                raise SweepResumeError(
+                    f"{f}: row {key} is not a task of this spec (a folder of another sweep); "
+                    "use another --out"
+                )
+            rows.setdefault(key, r)
+    return sorted(rows.values(), key=lambda r: r["finished"] or 0.0)
+
+
+def _check_marker(outdir: Path, name: str, digest: str) -> None:
+    """Refuse a folder of another spec; write the marker of this one (atomically)."""
+    from lagproof._atomic import atomic_write_text
+
+    marker = outdir / "sweep.json"
+    if marker.exists():
+        try:
+            d = json.loads(read_input(marker).decode("utf-8"))
+            ok = isinstance(d, dict) and d.get("format") == MARKER_FORMAT
+        except (ValueError, UnicodeDecodeError):
+            ok = False
+        if not ok:
+            raise SweepResumeError(
+                f"{marker}: not a lagproof sweep marker (damaged); use another --out"
+            )
+        if d.get("spec_sha256") != digest:
+            raise SweepResumeError(
+                f"{outdir} holds results of sweep {d.get('spec')!r}, another spec than "
+                f"{name!r} (spec hash {str(d.get('spec_sha256'))[:12]} vs {digest[:12]}); "
+                "use another --out"
+            )
+        return
+    if (outdir / "results.parquet").exists() or any((outdir / "parts").glob("*.parquet")):
+        raise SweepResumeError(
+            f"{outdir} holds sweep results without a sweep.json marker (another or an older "
+            "sweep); use another --out"
+        )
+    outdir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(
+        marker,
+        json.dumps({"format": MARKER_FORMAT, "spec": name, "spec_sha256": digest}, indent=1) + "\n",
+    )
 
 
 @dataclass
@@ -802,6 +947,9 @@ class SweepOutcome:
         Wall time of this run.
     rows : list of dict
         All rows (this run and earlier ones).
+    rejected : int
+        Recorded rows that failed re-verification (a proof that did not re-check) and
+        were recomputed.
     """
 
     path: Path
@@ -810,6 +958,7 @@ class SweepOutcome:
     skipped: int
     seconds: float
     rows: list = field(default_factory=list)
+    rejected: int = 0
 
 
 def run_sweep(
@@ -848,11 +997,16 @@ def run_sweep(
 
     t_start = time.perf_counter()
     outdir = Path(outdir)
-    (outdir / "parts").mkdir(parents=True, exist_ok=True)
-    recorded = {r["key"] for r in read_results(outdir)}
     keyed = {}
     for t in spec.tasks:
         keyed.setdefault(task_key(t), t)  # identical tasks are one task
+    _check_marker(outdir, spec.name, spec_digest(list(keyed)))
+    (outdir / "parts").mkdir(parents=True, exist_ok=True)
+    found = read_results(outdir, list(keyed))
+    kept = [r for r in found if reverified(r, keyed[r["key"]])]
+    recorded = {r["key"] for r in kept}
+    rejected = len(found) - len(kept)
+    new_rows: list[dict] = []
     todo = [(k, t) for k, t in keyed.items() if k not in recorded]
     skipped = len(keyed) - len(todo)
     done = failed = 0
@@ -914,6 +1068,7 @@ def run_sweep(
                         }
                     row = _row(task, res)
                     buf.append(row)
+                    new_rows.append(row)
                     done += row["status"] == "done"
                     failed += row["status"] == "failed"
                     if on_result is not None:
@@ -937,8 +1092,12 @@ def run_sweep(
             bar.close()
         if cluster is not None:
             cluster.close()
-    rows = read_results(outdir)
+    # the verified recorded rows and this run's rows; recorded rows that failed
+    # re-verification are dropped (their tasks were recomputed, or are still to do)
+    rows = sorted([*kept, *new_rows], key=lambda r: r["finished"] or 0.0)
     target = _write_table(rows, outdir / "results.parquet")
     for p in (outdir / "parts").glob("part-*.parquet"):
         p.unlink()  # consolidated into results.parquet (written first, atomically)
-    return SweepOutcome(target, done, failed, skipped, time.perf_counter() - t_start, rows)
+    return SweepOutcome(
+        target, done, failed, skipped, time.perf_counter() - t_start, rows, rejected
+    )

@@ -216,3 +216,78 @@ def test_shipped_small_sweep_expands():
     tasks = {t["task"] for t in spec.tasks}
     assert tasks == {"certify", "synthesize", "simulate"}
     assert 24 <= len(spec.tasks) <= 60
+
+
+# ------------------------------------------------------------------ resume trusts nothing
+
+
+def _certify_spec():
+    return expand(_spec(grid='task = ["certify"]\ngraph = ["chain"]\nN = [3, 4]'))
+
+
+def _rewrite(path, edit):
+    import pyarrow.parquet as pq
+
+    from lagproof.sweep import _write_table
+
+    rows = pq.read_table(path).to_pylist()
+    _write_table(edit(rows), path)
+
+
+def test_resume_recomputes_a_forged_proof(tmp_path):
+    spec = _certify_spec()
+    run_sweep(spec, tmp_path / "o", workers=1, progress=False)
+
+    def forge(rows):
+        for r in rows:
+            out = json.loads(r["outputs"])
+            if out.get("proven"):
+                out["margin_lower_bound"] = 999.0
+                r["outputs"] = json.dumps(out)
+        return rows
+
+    _rewrite(tmp_path / "o" / "results.parquet", forge)
+    again = run_sweep(spec, tmp_path / "o", workers=1, progress=False)
+    proven = [r for r in again.rows if json.loads(r["outputs"]).get("proven")]
+    assert proven and again.rejected == len(proven) and again.done == len(proven)
+    assert all(json.loads(r["outputs"])["margin_lower_bound"] < 1 for r in proven)
+    assert len(again.rows) == 2  # no forged row carried forward beside its recomputation
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda p: p.write_bytes(p.read_bytes()[:100]), "not a readable results table"),
+        (lambda p: p.write_bytes(b""), "not a readable results table"),
+        (lambda p: p.write_bytes(os.urandom(4096)), "not a readable results table"),
+        (
+            lambda p: _rewrite(p, lambda rows: [*rows, {**rows[0], "key": None}]),
+            "without a task key",
+        ),
+        (lambda p: _rewrite(p, lambda rows: [*rows, {**rows[0], "key": "f" * 16}]), "not a task"),
+    ],
+)
+def test_damaged_or_foreign_results_are_exit_2(tmp_path, capsys, damage, message):
+    spec_file = tmp_path / "spec.toml"
+    spec_file.write_text(
+        f'name = "t"\nbase = "{(SCEN / "example1.toml").as_posix()}"\n'
+        '[grid]\ntask = ["certify"]\ngraph = ["chain"]\nN = [3]\n'
+    )
+    out = tmp_path / "o"
+    assert main(["sweep", str(spec_file), "--out", str(out), "--no-progress"]) == 0
+    damage(out / "results.parquet")
+    capsys.readouterr()
+    assert main(["sweep", str(spec_file), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr()
+    assert message in err.out + err.err and "results.parquet" in err.out + err.err
+
+
+def test_a_folder_of_another_spec_is_refused(tmp_path, capsys):
+    a = expand(_spec(grid='task = ["certify"]\ngraph = ["chain"]\nN = [3]'))
+    run_sweep(a, tmp_path / "o", workers=1, progress=False)
+    b = expand(_spec(grid='task = ["certify"]\ngraph = ["ring"]\nN = [3]'))
+    from lagproof.sweep import SweepResumeError
+
+    with pytest.raises(SweepResumeError, match="another spec"):
+        run_sweep(b, tmp_path / "o", workers=1, progress=False)
+    assert len(read_results(tmp_path / "o")) == 1  # nothing merged
