@@ -651,18 +651,65 @@ def _ok(flag: bool | None, absent: str) -> str:
 SELF_CONSISTENT_ONLY = "self-consistency only: not tied to a scenario"
 
 
-def _cmd_check(path: str, cert: Certificate, sc: Scenario | None, self_ok: bool) -> int:
+#: ``format`` of a ``synthesize`` result (:meth:`lagproof.synthesis.SynthesisResult.to_json`).
+SYNTHESIS_FORMAT = "lagproof-synthesis-1"
+
+
+def _load_check_target(path: str) -> tuple[Certificate, dict | None]:
+    """A certificate file, or a ``synthesize`` result and the certificate it carries."""
+    from lagproof.numbers import load_json
+
+    d = load_json(read_input(path, path), path)
+    if isinstance(d, dict) and d.get("format") == SYNTHESIS_FORMAT:
+        c = d.get("certificate")
+        if not isinstance(c, dict):
+            raise ValueError(f"{path}: a synthesis result without a certificate (not proven)")
+        return Certificate.from_json(c), d
+    return load_certificate(path), None
+
+
+def _synthesis_expected(path: str, synthesis: dict, sc: Scenario) -> ExactProblem:
+    """The problem a synthesis result claims: the scenario's H and forms, the best gains."""
+    try:
+        g = synthesis["best"]["gains"]
+        mat = lambda M: [[Fraction(str(x)) for x in row] for row in M]  # noqa: E731
+        K1, K2, beta = mat(g["K1"]), mat(g["K2"]), mat(g["beta"])
+    except (KeyError, TypeError, ValueError, ZeroDivisionError) as exc:
+        raise ValueError(f"{path}: best.gains is not a set of exact gains ({exc})") from exc
+    p = sc.problem
+    return ExactProblem(p.H, K1, K2, beta, p.form, p.lyapunov)
+
+
+def _joint_margin(cert: Certificate) -> Fraction:
+    vals = [cert.margin_lower_bound, cert.P_lower_bound]
+    if cert.problem.lyapunov is not None:
+        vals.append(cert.Q_lower_bound)
+    return min(vals)
+
+
+def _cmd_check(
+    path: str,
+    cert: Certificate,
+    sc: Scenario | None,
+    self_ok: bool,
+    synthesis: dict | None = None,
+) -> int:
     prob = cert.problem
+    expected = None if sc is None else sc.problem
+    if synthesis is not None and sc is not None:
+        # a synthesis result certifies its best gains on the scenario's network and forms
+        expected = _synthesis_expected(path, synthesis, sc)
+        print(f"synthesis result: checking the certificate of its best gains on {sc.name}")
     if sc is not None:
-        same = not problem_differences(prob, sc.problem)
+        same = not problem_differences(prob, expected)
         print(f"problem {'matches' if same else 'DIFFERS FROM'} scenario {sc.name}")
     bits = entry_bits(prob.H, prob.K1, prob.K2, prob.beta, cert.P)
     est = require_affordable(prob.N, prob.n, "check", path, exact=cert.method, bits=bits)
     print(f"checking N = {prob.N}, n = {prob.n} [{cert.method}]: estimate {est.describe()}")
     chk = check_certificate(
         cert,
-        expected=None if sc is None else sc.problem,
-        expected_P=None if sc is None else sc.P,
+        expected=expected,
+        expected_P=None if sc is None or synthesis is not None else sc.P,
     )
     rel = ">" if cert.method == "ldl" else ">="
     if chk.screened:
@@ -676,6 +723,20 @@ def _cmd_check(path: str, cert: Certificate, sc: Scenario | None, self_ok: bool)
     )
     if not chk.valid:
         return 1
+    if synthesis is not None:
+        claimed = (synthesis.get("best") or {}).get("certified_margin")
+        proven = _joint_margin(cert)
+        try:
+            ok = claimed is not None and Fraction(str(claimed)) == proven
+        except (ValueError, ZeroDivisionError):
+            ok = False
+        if not ok:
+            print(
+                f"{path}: best.certified_margin {short(str(claimed))} is not the joint margin the "
+                f"certificate proves ({proven}, ≈ {float(proven):.6g}): the result was edited"
+            )
+            return 1
+        print(f"best.certified_margin = {float(proven):.6g} is the proven joint margin (exact)")
     if sc is None:
         print(
             f"{SELF_CONSISTENT_ONLY}: the certificate proves its own stored problem, which "
@@ -754,7 +815,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # 1. parse: any failure here is bad input (exit 2), never "not proven" (exit 1)
     try:
         if args.check:
-            cert = load_certificate(args.check)
+            cert, synthesis = _load_check_target(args.check)
             sc = None if args.against is None else load_scenario(args.against, route="check")
         else:
             sc = load_scenario(args.scenario, route="feasibility" if args.feasibility else None)
@@ -773,7 +834,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # 2. decide: a crash is reported as such (exit 3), never as a verdict
     try:
         if args.check:
-            return _cmd_check(args.check, cert, sc, args.self_consistent_ok)
+            return _cmd_check(args.check, cert, sc, args.self_consistent_ok, synthesis)
         return _cmd_certify(sc, args.scenario, args.out, args.feasibility)
     except CostError as exc:
         print(f"error: {exc}", file=sys.stderr)

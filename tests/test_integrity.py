@@ -245,3 +245,27 @@ def test_paper_repro_output_folders_are_validated(tmp_path, capsys, args):
         assert exc.value.code == 2, bad
         assert "Traceback" not in capsys.readouterr().err
     assert a_file.read_text() == "x"
+
+
+def test_a_synthesis_result_is_re_verified_margin_included(tmp_path, capsys):
+    import json
+
+    from lagproof.__main__ import main
+
+    res = tmp_path / "r.json"
+    assert (
+        main(["synthesize", str(SCEN), "--family", "scalar", "--starts", "1", "--out", str(res)])
+        == 0
+    )
+    capsys.readouterr()
+    assert main(["certify", "--check", str(res), "--scenario", str(SCEN)]) == 0
+    assert "is the proven joint margin" in capsys.readouterr().out
+    d = json.loads(res.read_text())
+    d["best"]["certified_margin"] = "1/10"  # an edited claim
+    res.write_text(json.dumps(d))
+    assert main(["certify", "--check", str(res), "--scenario", str(SCEN)]) == 1
+    assert "was edited" in capsys.readouterr().out
+    d = json.loads(res.read_text())
+    d["best"]["gains"]["K1"][0][0] = "1/3"  # gains that the certificate does not certify
+    res.write_text(json.dumps(d))
+    assert main(["certify", "--check", str(res), "--scenario", str(SCEN)]) == 1
