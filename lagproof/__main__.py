@@ -409,6 +409,21 @@ def _declared_size(data: dict) -> tuple[int | None, int | None]:
     return (N if ok(N) else None), (n if ok(n) else None)
 
 
+def _check_simulation_sections(data: dict, graph: LeaderGraph, where: str) -> None:
+    """Validate the simulation sections too, so ``certify`` never proves a scenario that
+    ``montecarlo`` rejects (e.g. an ``x0`` of the wrong length)."""
+    from lagproof.scenario import SECTIONS, _plain, scenario_from_dict
+
+    if not any(k in data for k in SECTIONS):
+        return
+    sc = scenario_from_dict(_plain(data), where, None, graph)
+    if all(getattr(sc, k) is not None for k in ("params", "leader", "initial")):
+        try:
+            sc.setup()  # shapes of every array (x0, est) against N, n and the law
+        except ValueError as exc:
+            raise _err(where, str(exc)) from exc
+
+
 def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     """Parse and validate a scenario TOML file (errors name the offending key).
 
@@ -484,6 +499,7 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise _err(where, f"top-level {key} must be a string, got {short(data[key])}")
+    _check_simulation_sections(data, graph, where)
     form = lmi.get("form", "derived")
     if form not in FORMS:
         raise _err(where, f"[lmi].form must be one of {FORMS}, got {short(form)}")

@@ -85,6 +85,7 @@ __all__ = [
     "SECTIONS",
     "SimulationScenario",
     "check_sections",
+    "exact_graph",
     "load_simulation_scenario",
     "parse_sections",
     "scenario_from_dict",
@@ -486,8 +487,31 @@ def _graph_float(t: Any, where: str) -> LeaderGraph:
         raise _err(where, f"[graph]: {exc}") from exc
 
 
+def exact_graph(section: Any, where: str) -> LeaderGraph:
+    """``[graph]`` read by the certify gate: exact ``H = L + B``, canonical pinning keys,
+    integer agent ids, bounded numbers (the one validation every command shares).
+
+    Parameters
+    ----------
+    section : dict
+        The ``[graph]`` table as :func:`lagproof.numbers.load_toml` parses it.
+    where : str
+        File name for messages.
+
+    Returns
+    -------
+    LeaderGraph
+        The graph built from the exact (rational) weights, as ``certify`` builds it.
+    """
+    from lagproof.__main__ import _graph  # the certify gate's exact reader
+
+    if not isinstance(section, dict):
+        raise _err(where, "missing section [graph]")
+    return _graph(section, where)[0]
+
+
 def scenario_from_dict(
-    data: dict, where: str = "scenario", problem: Any = None
+    data: dict, where: str = "scenario", problem: Any = None, graph: LeaderGraph | None = None
 ) -> SimulationScenario:
     """A :class:`SimulationScenario` from a TOML-like dict (numbers as float or Decimal).
 
@@ -503,6 +527,9 @@ def scenario_from_dict(
         File name for messages; also the scenario's name when ``data`` has no ``name``.
     problem : ExactProblem or None
         Theorem 1's exact data, stored as :attr:`SimulationScenario.problem` unchanged.
+    graph : LeaderGraph, optional
+        The graph as the exact gate read it (:func:`exact_graph`); default: read
+        ``[graph]`` from ``data`` in floats.
 
     Returns
     -------
@@ -521,7 +548,7 @@ def scenario_from_dict(
     bad = set(data) - allowed
     if bad:
         raise _err(where, f"unknown key(s) {sorted(bad)} at top level; allowed: {sorted(allowed)}")
-    graph = _graph_float(data.get("graph"), where)
+    graph = graph if graph is not None else _graph_float(data.get("graph"), where)
     N = graph.N
     gains = None
     n = None
@@ -600,19 +627,26 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
     path = Path(path)
     where = path.name
     try:
-        data = tomllib.loads(read_input(path, where).decode("utf-8"), parse_float=Decimal)
+        raw = read_input(path, where)
+        data = tomllib.loads(raw.decode("utf-8"), parse_float=Decimal)
     except FileNotFoundError as exc:
         raise _err(where, "file not found") from exc
     except UnicodeDecodeError as exc:
         raise _err(where, f"not UTF-8 text ({exc})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise _err(where, f"invalid TOML ({exc})") from exc
+    # one gate for every reader: the whole document under the bounded exact parser, the
+    # graph as certify reads it (exact H, canonical keys), so montecarlo, sweep and
+    # synthesize never accept what certify refuses
+    from lagproof.numbers import load_toml
+
+    graph = exact_graph(load_toml(raw, where).get("graph"), where)
     problem = None
     if "gains" in data:
         from lagproof.__main__ import load_scenario  # certify's exact reading
 
         problem = load_scenario(path).problem
-    sc = scenario_from_dict(data, where, problem)
+    sc = scenario_from_dict(data, where, problem, graph)
     if "name" not in data:
         sc = SimulationScenario(**{**sc.__dict__, "name": path.stem})
     return sc

@@ -261,7 +261,15 @@ def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> Swe
         if not p.is_absolute() and base_dir is not None:
             p = base_dir / p
         try:
-            base = _plain(tomllib.loads(read_input(p).decode("utf-8")))
+            raw = read_input(p)
+            base = _plain(tomllib.loads(raw.decode("utf-8")))
+            # the base passes the certify gate (bounded numbers, exact H, canonical keys)
+            from lagproof.numbers import load_toml
+            from lagproof.scenario import exact_graph
+
+            exact = load_toml(raw, p.name)
+            if "graph" in exact:
+                exact_graph(exact["graph"], p.name)
         except FileNotFoundError as exc:
             raise ValueError(f"{where}: base scenario {base_path!r} not found") from exc
         except (UnicodeDecodeError, IsADirectoryError) as exc:

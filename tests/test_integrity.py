@@ -269,3 +269,68 @@ def test_a_synthesis_result_is_re_verified_margin_included(tmp_path, capsys):
     d["best"]["gains"]["K1"][0][0] = "1/3"  # gains that the certificate does not certify
     res.write_text(json.dumps(d))
     assert main(["certify", "--check", str(res), "--scenario", str(SCEN)]) == 1
+
+
+# ------------------------------------------------------------------ one gate
+
+
+_H_EPS = (
+    "edges = [[0, 1], [0, 2], [4, 2], [2, 3], [1, 4], [3, 4]]",
+    "H = [[1, 1e-13, 0, 0], [0, 2, 0, -1], [0, -1, 1, 0], [-1, 0, -1, 2]]",
+)
+_PIN_01 = (
+    "edges = [[0, 1], [0, 2], [4, 2], [2, 3], [1, 4], [3, 4]]",
+    'edges = [[4, 2], [2, 3], [1, 4], [3, 4]]\npinned = { "1" = 1, "01" = 2, "2" = 1 }',
+)
+
+
+def _hostile(tmp_path: Path, name: str, edit: tuple[str, str]) -> Path:
+    text = SCEN.read_text()
+    assert edit[0] in text
+    p = tmp_path / f"{name}.toml"
+    p.write_text(text.replace(edit[0], edit[1], 1))
+    return p
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "edit"), [("h-eps", _H_EPS), ("pin-01", _PIN_01)])
+def test_every_reader_refuses_what_certify_refuses(tmp_path, name, edit):
+    """The certify fuzz suite's hostile graphs, through every command and a sweep base."""
+    bad = _hostile(tmp_path, name, edit)
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        f'name = "t"\nbase = "{bad.as_posix()}"\n[grid]\ntask = ["certify"]\ngraph = ["base"]\n'
+    )
+    runs = {
+        "certify": ["certify", str(bad), "--out", str(tmp_path / "c.json")],
+        "synthesize": ["synthesize", str(bad), "--out", str(tmp_path / "s.json")],
+        "montecarlo": [
+            "montecarlo",
+            str(bad),
+            "--replicas",
+            "1",
+            "--horizon",
+            "1",
+            "--out",
+            str(tmp_path / "mc"),
+        ],
+        "sweep (base)": ["sweep", str(spec), "--out", str(tmp_path / "sw"), "--no-progress"],
+    }
+    failures = {}
+    for cmd, args in runs.items():
+        out = _run(args)
+        if out.returncode != 2:
+            failures[cmd] = (out.returncode, (out.stdout + out.stderr)[-300:])
+    assert failures == {}
+
+
+def test_certify_validates_the_simulation_sections(tmp_path, capsys):
+    from lagproof.__main__ import main
+
+    text = SCEN.read_text()
+    i = text.index("x0 = [")
+    j = text.index("]", i)
+    bad = tmp_path / "x0.toml"
+    bad.write_text(text[:i] + "x0 = [0.1, 0.2]" + text[j + 1 :])
+    assert main(["certify", str(bad), "--out", str(tmp_path / "c.json")]) == 2
+    assert "x0" in capsys.readouterr().err
