@@ -35,7 +35,6 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -49,6 +48,7 @@ from paper_repro.latex import (
     strip_unit,
     symbol_names,
 )
+from paper_repro.perturbation import maybe_perturbed
 
 __all__ = [
     "AGENT_NAMES",
@@ -793,66 +793,11 @@ def _example2() -> dict:
     }
 
 
-#: Environment variable of the fragility test (``tests/paper/test_fragility.py``): a relative
-#: perturbation applied to the Examples' float *simulation inputs* (initial states, arm
-#: parameters, gains, disturbance, leader, Γ, c1, c2; not the printed matrices H, P and not
-#: the printed values that text checks compare), with alternating signs.  Unset in every
-#: real run; the ledger must not change status under a perturbation of 1e-12.
-PERTURB_ENV = "PAPER_REPRO_PERTURB"
-#: Entries of EXAMPLE1 / EXAMPLE2 that the fragility test perturbs.
-PERTURBED_KEYS = (
-    "x0",
-    "g",
-    "mass_law",
-    "length_law",
-    "gamma",
-    "K1",
-    "K2",
-    "beta",
-    "disturbance",
-    "leader",
-    "Gamma_scale",
-    "c1",
-    "c2",
-)
-
-
-def _perturb(value: Any, delta: float, counter: list[int]) -> Any:
-    """``value`` with every float ``x`` replaced by ``x (1 ± delta)`` (alternating signs)."""
-    if isinstance(value, bool | int | str):
-        return value
-    if isinstance(value, float):
-        counter[0] += 1
-        return value * (1 + (delta if counter[0] % 2 else -delta))
-    if isinstance(value, np.ndarray) and value.dtype.kind == "f":
-        signs = np.where((np.arange(value.size) + counter[0]) % 2 == 0, 1.0, -1.0)
-        counter[0] += value.size
-        return value * (1 + delta * signs.reshape(value.shape))
-    if isinstance(value, tuple):
-        return tuple(_perturb(v, delta, counter) for v in value)
-    if isinstance(value, list):
-        return [_perturb(v, delta, counter) for v in value]
-    if isinstance(value, dict):
-        return {k: _perturb(v, delta, counter) for k, v in value.items()}
-    return value
-
-
-def _maybe_perturbed(example: dict) -> dict:
-    raw = os.environ.get(PERTURB_ENV, "")
-    if not raw:
-        return example
-    delta = float(raw)
-    counter = [0]
-    return {
-        k: _perturb(v, delta, counter) if k in PERTURBED_KEYS else v for k, v in example.items()
-    }
-
-
 #: Example 1 (Sect. 4): disturbance-rejecting law (3), Figs. 2-4.
-EXAMPLE1 = _maybe_perturbed(_example1())
+EXAMPLE1 = maybe_perturbed(_example1())
 
 #: Example 2 (Sect. 4): parameter-adaptive law (14)-(15), Figs. 6-8.
-EXAMPLE2 = _maybe_perturbed(_example2())
+EXAMPLE2 = maybe_perturbed(_example2())
 
 #: Fig. 8 caption (excerpts ``fig8-full``, ``fig8-late``): phase portraits over the full
 #: window; purple circles over the late one.

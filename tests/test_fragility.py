@@ -1,8 +1,8 @@
 """No fragile verdicts: the quantitative verdicts do not change under a 1e-12 perturbation.
 
 Every float simulation input of the Examples (initial states, arm parameters, gains,
-disturbance, leader, Γ, c1, c2: :data:`paper_repro.data.PERTURBED_KEYS`) is perturbed by a
-relative 1e-12 with alternating signs (:data:`paper_repro.data.PERTURB_ENV`), the check
+disturbance, leader, Γ, c1, c2: :data:`paper_repro.perturbation.PERTURBED_KEYS`) is perturbed by a
+relative 1e-12 with alternating signs (:data:`paper_repro.perturbation.PERTURB_ENV`), the check
 modules that decide quantitative claims are rerun in a fresh interpreter, and every status
 must be what the unperturbed run gives.  The ledger's own record of how close each verdict
 is to flipping (``decision_margin``, ``fragile``) is checked against the committed ledger.
@@ -18,7 +18,7 @@ import sys
 import pytest
 
 from paper_repro import ROOT
-from paper_repro.data import PERTURB_ENV
+from paper_repro.perturbation import PERTURB_ENV
 from paper_repro.ledger import load_ledger
 
 #: The check modules whose claims are quantitative (``quantitative=True``).
