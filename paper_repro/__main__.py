@@ -291,12 +291,17 @@ def _same_folder(a: Path, b: Path) -> bool:
         return False
 
 
-def _valid_outdir(parser: argparse.ArgumentParser, folder: Path, flag: str) -> None:
-    """Exit 2 (usage error) for an output folder that cannot be written, before any work."""
+def _valid_outdir(
+    parser: argparse.ArgumentParser, folder: Path, flag: str, owned: Sequence[str] | None = None
+) -> None:
+    """Exit 2 (usage error) for an output folder that cannot be written, before any work.
+
+    ``owned``: the names the command writes there; a folder holding anything else is refused.
+    """
     from lagproof.outputs import OutputPathError, output_dir
 
     try:
-        output_dir(folder, [], None, flag)
+        output_dir(folder, [], owned, flag)
     except OutputPathError as exc:
         parser.error(str(exc))
 
@@ -329,7 +334,11 @@ def _make(argv: Sequence[str]) -> int:
             "figures/claims.json: add --json (stdout) or --outdir DIR"
         )
     if not args.json:
-        _valid_outdir(parser, args.outdir, "--outdir")
+        # the pipeline's own file names (those committed under figures/): nothing else in
+        # --outdir is ever overwritten
+        owned = [p.name for p in FIGURES.iterdir() if p.is_file()]
+        _valid_outdir(parser, args.outdir, "--outdir", owned)
+    if args.json:
         with terminate_cleanly():
             result = collect_claims(args.only, progress=False)
         json.dump(ledger_dict(result), sys.stdout, indent=2)

@@ -334,3 +334,26 @@ def test_certify_validates_the_simulation_sections(tmp_path, capsys):
     bad.write_text(text[:i] + "x0 = [0.1, 0.2]" + text[j + 1 :])
     assert main(["certify", str(bad), "--out", str(tmp_path / "c.json")]) == 2
     assert "x0" in capsys.readouterr().err
+
+
+def test_paper_repro_outdir_never_overwrites_foreign_files(tmp_path, capsys):
+    import paper_repro.__main__ as cli
+
+    (tmp_path / "thesis.tex").write_text("mine")
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["fig5", "--outdir", str(tmp_path)])
+    assert exc.value.code == 2 and "thesis.tex" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thesis.tex"]
+
+
+def test_paper_repro_builds_into_a_valid_new_outdir(tmp_path, capsys):
+    import paper_repro.__main__ as cli
+
+    assert cli.main(["fig5", "--outdir", str(tmp_path / "new")]) == 0
+    names = sorted(p.name for p in (tmp_path / "new").iterdir())
+    assert names == [
+        "fig5_sgn_comparison.csv",
+        "fig5_sgn_comparison.pdf",
+        "fig5_sgn_comparison.png",
+    ]
+    assert "wrote" in capsys.readouterr().out
