@@ -139,6 +139,14 @@ def output_dir(
             raise OutputPathError(
                 f"{flag}: {folder} would overwrite the input {src}; give another folder"
             )
+    if folder.is_dir():
+        # a file the command replaces or deletes must not lead out of the folder
+        links = sorted(p.name for p in folder.iterdir() if p.name in owned and p.is_symlink())
+        if links:
+            raise OutputPathError(
+                f"{flag}: {folder} has {', '.join(links)} as a symbolic link; the command writes "
+                "and deletes there, so it must be a plain file or folder: remove the link"
+            )
     if folder.is_dir() and check_foreign:
         foreign = sorted(
             p.name for p in folder.iterdir() if p.name not in owned and not p.name.startswith(".")

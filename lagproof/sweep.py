@@ -1009,6 +1009,8 @@ def run_sweep(
     for t in spec.tasks:
         keyed.setdefault(task_key(t), t)  # identical tasks are one task
     _check_marker(outdir, spec.name, spec_digest(list(keyed)))
+    if (outdir / "parts").is_symlink():  # part files are deleted there: never follow a link
+        raise SweepResumeError(f"{outdir / 'parts'} is a symbolic link; remove it")
     (outdir / "parts").mkdir(parents=True, exist_ok=True)
     found = read_results(outdir, list(keyed))
     kept = [r for r in found if reverified(r, keyed[r["key"]])]

@@ -357,3 +357,17 @@ def test_paper_repro_builds_into_a_valid_new_outdir(tmp_path, capsys):
         "fig5_sgn_comparison.png",
     ]
     assert "wrote" in capsys.readouterr().out
+
+
+def test_owned_names_that_are_links_are_refused(tmp_path):
+    from lagproof.outputs import OutputPathError, output_dir
+
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "part-00001-1.parquet").write_text("precious")
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "parts").symlink_to(victim)
+    with pytest.raises(OutputPathError, match="symbolic link"):
+        output_dir(out, [], ("results.parquet", "parts", "sweep.json"))
+    assert (victim / "part-00001-1.parquet").read_text() == "precious"
