@@ -696,6 +696,41 @@ def _synthesis_expected(path: str, synthesis: dict, sc: Scenario) -> ExactProble
     return ExactProblem(p.H, K1, K2, beta, p.form, p.lyapunov)
 
 
+def _synthesis_inconsistencies(d: dict, proven: Fraction, sc: Scenario | None) -> list[str]:
+    """Claims of a synthesis result that contradict its verified certificate or scenario."""
+    r6 = lambda x: float(f"{x:.6g}")  # noqa: E731 (the result's own rounding)
+
+    def num(x: Any) -> float | None:  # JSON numbers are read exactly (JsonFloat)
+        try:
+            return None if x is None else float(parse_exact(x, "value"))
+        except (ValueError, TypeError):
+            return None
+
+    best = d.get("best") or {}
+    out = []
+    if d.get("proven") is not True:
+        out.append(f"proven = {short(str(d.get('proven')))} beside a valid certificate")
+    if num(best.get("certified_margin_float")) != r6(float(proven)):
+        out.append(
+            f"best.certified_margin_float {short(str(best.get('certified_margin_float')))} "
+            f"is not {r6(float(proven))}"
+        )
+    if sc is not None and d.get("scenario") != sc.name:
+        out.append(f"scenario {short(str(d.get('scenario')))} is not {sc.name!r}")
+    ref = (d.get("reference") or {}).get("certified_margin")
+    if ref is not None:
+        try:
+            ratio = r6(float(proven / Fraction(str(ref))))
+        except (ValueError, ZeroDivisionError):
+            ratio = None
+        if num(best.get("ratio_to_reference")) != ratio:
+            out.append(
+                f"best.ratio_to_reference {short(str(best.get('ratio_to_reference')))} is not "
+                f"best / reference certified margin = {ratio}"
+            )
+    return out
+
+
 def _joint_margin(cert: Certificate) -> Fraction:
     vals = [cert.margin_lower_bound, cert.P_lower_bound]
     if cert.problem.lyapunov is not None:
@@ -753,6 +788,14 @@ def _cmd_check(
             )
             return 1
         print(f"best.certified_margin = {float(proven):.6g} is the proven joint margin (exact)")
+        bad = _synthesis_inconsistencies(synthesis, proven, sc)
+        if bad:
+            print(f"{path}: inconsistent with its own certificate: " + "; ".join(bad))
+            return 1
+        print(
+            "not re-verified (float solver values and the reference's margin; rerun "
+            "synthesize to reproduce them): reference.*, *.margin_float"
+        )
     if sc is None:
         print(
             f"{SELF_CONSISTENT_ONLY}: the certificate proves its own stored problem, which "

@@ -108,9 +108,11 @@ def output_dir(
     inputs : iterable of path-like
         The command's input files: none may be the folder or one of the files it writes.
     owned : iterable of str or None
-        Names the command writes in the folder (files or sub-folders); an existing folder
-        holding anything else (other than hidden names) is refused.  ``None``: the folder
-        may hold other files (the command replaces only its own, staged).
+        Names the command writes in the folder (``"name/"``: a sub-folder, else a file); an
+        existing folder holding anything else (other than hidden names), an owned name of
+        the wrong kind, or a symbolic link among owned or hidden names is refused.
+        ``None``: the folder may hold other files (the command replaces only its own,
+        staged).
     flag : str
         The option's name, for messages.
 
@@ -130,7 +132,10 @@ def output_dir(
     if resolved == Path(resolved.anchor):
         raise OutputPathError(f"{flag}: {folder} is the root folder; give a folder of its own")
     check_foreign = owned is not None
-    owned = set(owned or ())
+    kinds = {
+        str(o).rstrip("/"): ("folder" if str(o).endswith("/") else "file") for o in owned or ()
+    }
+    owned = set(kinds)
     if folder.exists() and not folder.is_dir():
         raise OutputPathError(f"{flag}: {folder} exists and is not a folder; give a folder name")
     for src in inputs:
@@ -141,12 +146,23 @@ def output_dir(
             )
     if folder.is_dir():
         # a file the command replaces or deletes must not lead out of the folder
-        links = sorted(p.name for p in folder.iterdir() if p.name in owned and p.is_symlink())
+        links = sorted(
+            p.name
+            for p in folder.iterdir()
+            if p.is_symlink() and (p.name in owned or p.name.startswith("."))
+        )
         if links:
             raise OutputPathError(
                 f"{flag}: {folder} has {', '.join(links)} as a symbolic link; the command writes "
                 "and deletes there, so it must be a plain file or folder: remove the link"
             )
+        for name, kind in kinds.items():
+            p = folder / name
+            if p.exists() and (p.is_dir() if kind == "file" else not p.is_dir()):
+                raise OutputPathError(
+                    f"{flag}: {p} is not a {kind} (the command writes a {kind} there); move it "
+                    "away or give another folder"
+                )
     if folder.is_dir() and check_foreign:
         foreign = sorted(
             p.name for p in folder.iterdir() if p.name not in owned and not p.name.startswith(".")

@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse
 
-from lagproof._atomic import atomic_write_text
+from lagproof._atomic import atomic_path, atomic_write_text
 from lagproof.controllers import (
     ControlLaw,
     Eq3FamilyLaw,
@@ -1358,8 +1358,8 @@ def write_montecarlo(result: MonteCarloResult, outdir: Path | str) -> tuple[Path
     cols = list(result.rows[0]) if result.rows else []
     table = pa.table({c: [r[c] for r in result.rows] for c in cols})
     target = outdir / "replicas.parquet"
-    tmp = outdir / ".replicas.parquet.tmp"
-    pq.write_table(table, tmp)
-    tmp.replace(target)
+    # a fresh temporary name (mkstemp, O_EXCL): never a path planted in the folder
+    with atomic_path(target) as tmp:
+        pq.write_table(table, tmp)
     s = atomic_write_text(outdir / "summary.json", json.dumps(result.summary, indent=1) + "\n")
     return target, s

@@ -581,10 +581,13 @@ def _certify_problem(t: dict) -> Any:
 def reverified(row: dict, task: dict) -> bool:
     """Whether a recorded row may be kept on resume without recomputing it.
 
-    A row that claims a proof (a ``proven`` certify task) is kept only when the
-    certificate it carries re-checks exactly against the task's own problem and states
-    the margins the row reports; a failed row or a row of a task without a proof claim is
-    kept as recorded (its key and the spec hash of the folder were checked before).
+    Nothing read back is trusted: the row's input columns must be exactly those of the
+    current spec's task with its key, its status columns must agree with its outputs,
+    and a row that claims a proof is kept only when that proof re-checks exactly — a
+    certify row's certificate against the task's own problem, with the margins, N and
+    status the row reports; a synthesize row that claims a proof is always recomputed
+    (its certificate is not stored).  Rows of simulation tasks (numbers that only a rerun
+    could confirm) are kept when consistent.
 
     Parameters
     ----------
@@ -596,26 +599,61 @@ def reverified(row: dict, task: dict) -> bool:
     Returns
     -------
     bool
+        ``False``: the row is dropped and its task recomputed.
     """
-    if row.get("status") != "done" or task.get("task") != "certify":
-        return task.get("task") != "synthesize" or row.get("result") != "proven"
+    expected = _row(task, _PLACEHOLDER)
+    if any(row.get(k) != expected[k] for k in ("task", *_INPUT_COLS[1:], "inputs")):
+        return False
     try:
         out = json.loads(row.get("outputs") or "{}")
     except (TypeError, ValueError):
         return False
-    if not out.get("proven"):
-        return row.get("result") != "proven"
+    if not isinstance(out, dict):
+        return False
+    claims_proof = bool(out.get("proven")) or row.get("result") == "proven"
+    if row.get("status") == "failed":
+        return out == {} and row.get("result") is None and bool(row.get("error"))
+    if (
+        row.get("status") != "done"
+        or row.get("error")
+        or row.get("result") != str(out.get("status", ""))
+    ):
+        return False
+    kind = task.get("task")
+    if kind == "synthesize":
+        return not claims_proof
+    if kind != "certify":
+        return True
+    if not claims_proof:
+        # a certify row without a proof says so consistently; nothing to re-check
+        return out.get("proven") is False and out.get("certificate") is None
     from lagproof.certify import Certificate, check_certificate
+    from lagproof.certify.feasible import FEASIBILITY_ROUTES
 
     try:
         cert = Certificate.from_json(out["certificate"])
         ok = check_certificate(cert, expected=_certify_problem(task)).valid
     except Exception:  # a damaged or forged certificate is not a proof
         return False
+    allowed = {
+        "status",
+        "proven",
+        "route",
+        "margin_lower_bound",
+        "P_lower_bound",
+        "N_agents",
+        "certificate",
+    }
     return (
         ok
-        and out.get("margin_lower_bound") == float(cert.margin_lower_bound)
-        and out.get("P_lower_bound") == float(cert.P_lower_bound)
+        and set(out) == allowed
+        and out["status"] == "proven"
+        and out["proven"] is True
+        and isinstance(out["route"], str)
+        and out["route"].split("(", 1)[0] in FEASIBILITY_ROUTES
+        and out["margin_lower_bound"] == float(cert.margin_lower_bound)
+        and out["P_lower_bound"] == float(cert.P_lower_bound)
+        and out["N_agents"] == cert.problem.N
     )
 
 
@@ -750,7 +788,21 @@ _INPUT_COLS = ("task", "graph", "N", "p", "n_pinned", "graph_seed", "gains", "ga
 
 
 #: What a sweep writes in its output folder (``--out`` may hold nothing else).
-OWNED = ("results.parquet", "parts", "sweep.json")
+OWNED = ("results.parquet", "parts/", "sweep.json")
+
+
+#: A result placeholder: :func:`_row` of it gives a task's input columns (for re-checking).
+_PLACEHOLDER = {
+    "key": "",
+    "ok": True,
+    "outputs": "{}",
+    "error": "",
+    "wall_seconds": 0.0,
+    "cpu_seconds": 0.0,
+    "worker": "",
+    "version": "",
+    "finished": 0.0,
+}
 
 
 def _row(task: dict, res: dict) -> dict:
@@ -810,11 +862,13 @@ def _write_table(rows: Sequence[dict], target: Path) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from lagproof._atomic import atomic_path
+
     schema = _schema()
     table = pa.Table.from_pylist(list(rows), schema=schema)
-    tmp = target.with_name(f".{target.name}.tmp")
-    pq.write_table(table, tmp)
-    tmp.replace(target)
+    # a fresh temporary name (mkstemp, O_EXCL): never a path planted in the folder
+    with atomic_path(target) as tmp:
+        pq.write_table(table, tmp)
     return target
 
 
@@ -877,6 +931,8 @@ def read_results(outdir: Path | str, keys: Sequence[str] | None = None) -> list[
     want = set(_schema().names)
     allowed = None if keys is None else set(keys)
     for f in files:
+        if f.is_symlink() or not f.is_file():
+            raise SweepResumeError(f"{f}: not a regular file; remove it or use another --out")
         try:
             table = pq.read_table(f)
         except Exception as exc:  # pyarrow raises several types for damaged files
@@ -905,12 +961,35 @@ def read_results(outdir: Path | str, keys: Sequence[str] | None = None) -> list[
     return sorted(rows.values(), key=lambda r: r["finished"] or 0.0)
 
 
+def _check_parts(parts: Path) -> None:
+    """``parts/`` may hold only this format's part files (regular files, no links)."""
+    if parts.is_symlink() or (parts.exists() and not parts.is_dir()):
+        raise SweepResumeError(f"{parts} is not a plain folder; remove it or use another --out")
+    if not parts.is_dir():
+        return
+    for p in parts.iterdir():
+        if (
+            p.is_symlink()
+            or not p.is_file()
+            or not (
+                (p.name.startswith("part-") and p.name.endswith(".parquet"))
+                or p.name.startswith(".")
+            )
+        ):
+            raise SweepResumeError(
+                f"{p}: not a part file of this sweep (links and other files are never read or "
+                "deleted); remove it or use another --out"
+            )
+
+
 def _check_marker(outdir: Path, name: str, digest: str) -> None:
     """Refuse a folder of another spec; write the marker of this one (atomically)."""
     from lagproof._atomic import atomic_write_text
 
     marker = outdir / "sweep.json"
-    if marker.exists():
+    if marker.exists() or marker.is_symlink():
+        if marker.is_symlink() or not marker.is_file():
+            raise SweepResumeError(f"{marker}: not a regular file; remove it or use another --out")
         try:
             d = json.loads(read_input(marker).decode("utf-8"))
             ok = isinstance(d, dict) and d.get("format") == MARKER_FORMAT
@@ -1008,9 +1087,8 @@ def run_sweep(
     keyed = {}
     for t in spec.tasks:
         keyed.setdefault(task_key(t), t)  # identical tasks are one task
+    _check_parts(outdir / "parts")
     _check_marker(outdir, spec.name, spec_digest(list(keyed)))
-    if (outdir / "parts").is_symlink():  # part files are deleted there: never follow a link
-        raise SweepResumeError(f"{outdir / 'parts'} is a symbolic link; remove it")
     (outdir / "parts").mkdir(parents=True, exist_ok=True)
     found = read_results(outdir, list(keyed))
     kept = [r for r in found if reverified(r, keyed[r["key"]])]

@@ -371,3 +371,75 @@ def test_owned_names_that_are_links_are_refused(tmp_path):
     with pytest.raises(OutputPathError, match="symbolic link"):
         output_dir(out, [], ("results.parquet", "parts", "sweep.json"))
     assert (victim / "part-00001-1.parquet").read_text() == "precious"
+
+
+# ------------------------------------------------------------------ the audit's attacks
+
+
+def test_planted_temporary_links_are_refused_and_the_victim_is_untouched(tmp_path):
+    from lagproof.outputs import OutputPathError, output_dir
+
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    for owned, tmp_name in (
+        (("results.parquet", "parts/", "sweep.json"), ".results.parquet.tmp"),
+        (("replicas.parquet", "summary.json"), ".replicas.parquet.tmp"),
+    ):
+        out = tmp_path / f"o{len(tmp_name)}"
+        out.mkdir()
+        (out / tmp_name).symlink_to(victim)
+        with pytest.raises(OutputPathError, match="symbolic link"):
+            output_dir(out, [], owned)
+    assert victim.read_text() == "precious"
+
+
+@pytest.mark.parametrize(
+    ("plant", "message"),
+    [
+        (lambda o: (o / "parts").write_text(""), "is not a folder"),
+        (lambda o: (o / "sweep.json").mkdir(), "is not a file"),
+        (lambda o: (o / "results.parquet").mkdir(), "is not a file"),
+        (lambda o: ((o / "parts").mkdir(), (o / "parts" / "notes.txt").write_text("x")), "notes"),
+    ],
+)
+def test_owned_names_of_the_wrong_kind_are_exit_2_before_any_work(tmp_path, capsys, plant, message):
+    from lagproof.__main__ import main
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        f'name = "t"\nbase = "{SCEN.as_posix()}"\n[grid]\ntask = ["certify"]\ngraph = ["chain"]\n'
+        "N = [3]\n"
+    )
+    out = tmp_path / "o"
+    out.mkdir()
+    plant(out)
+    before = sorted(p.name for p in out.iterdir())
+    assert main(["sweep", str(spec), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr()
+    assert message in err.out + err.err and "Traceback" not in err.err
+    assert sorted(p.name for p in out.iterdir()) == before  # nothing written (no sweep.json)
+
+
+def test_a_synthesis_result_with_contradicting_claims_fails_the_check(tmp_path, capsys):
+    import json
+
+    from lagproof.__main__ import main
+
+    res = tmp_path / "r.json"
+    assert (
+        main(["synthesize", str(SCEN), "--family", "scalar", "--starts", "1", "--out", str(res)])
+        == 0
+    )
+    good = json.loads(res.read_text())
+    for edit in (
+        lambda d: d.update(proven=False),
+        lambda d: d["best"].update(certified_margin_float=0.9),
+        lambda d: d.update(scenario="someone-else"),
+        lambda d: d["best"].update(ratio_to_reference=51.5),
+    ):
+        d = json.loads(json.dumps(good))
+        edit(d)
+        res.write_text(json.dumps(d))
+        capsys.readouterr()
+        assert main(["certify", "--check", str(res), "--scenario", str(SCEN)]) == 1
+        assert "inconsistent" in capsys.readouterr().out

@@ -291,3 +291,32 @@ def test_a_folder_of_another_spec_is_refused(tmp_path, capsys):
     with pytest.raises(SweepResumeError, match="another spec"):
         run_sweep(b, tmp_path / "o", workers=1, progress=False)
     assert len(read_results(tmp_path / "o")) == 1  # nothing merged
+
+
+@pytest.mark.parametrize(
+    "forge",
+    [
+        lambda r, o: (r.update(status="failed"), o.update(margin_lower_bound=999.0)),
+        lambda r, o: o.update(route="forged", N_agents=99),
+        lambda r, o: r.update(result="PROVEN!!"),
+        lambda r, o: r.update(N=1000, gain_scale=7.0),
+        lambda r, o: r.update(inputs='{"forged": 1}'),
+    ],
+)
+def test_resume_recomputes_rows_whose_claims_do_not_recheck(tmp_path, forge):
+    spec = expand(_spec(grid='task = ["certify"]\ngraph = ["chain"]\nN = [3]'))
+    run_sweep(spec, tmp_path / "o", workers=1, progress=False)
+
+    def edit(rows):
+        for r in rows:
+            out = json.loads(r["outputs"])
+            forge(r, out)
+            r["outputs"] = json.dumps(out)
+        return rows
+
+    _rewrite(tmp_path / "o" / "results.parquet", edit)
+    again = run_sweep(spec, tmp_path / "o", workers=1, progress=False)
+    assert (again.rejected, again.done, again.skipped) == (1, 1, 0)
+    (row,) = again.rows
+    out = json.loads(row["outputs"])
+    assert row["status"] == "done" and out["margin_lower_bound"] < 1 and out["N_agents"] == 3
