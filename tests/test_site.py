@@ -459,3 +459,18 @@ def test_stale_file_removal_never_leaves_the_output_folder(tmp_path):
     assert victim.read_text() == "keep me" and absolute.read_text() == "keep me too"
     assert mine.exists() and link.is_symlink()
     assert not ours.exists()  # provably written by a build (hash recorded): removed
+
+
+def test_the_main_environment_has_the_lexer_the_site_highlights_with():
+    """The main job (no test extras) and the test environment render the same site: the
+    IPython lexer nbconvert uses for notebook cells is a main dependency, not only a test one
+    (without it '%matplotlib inline' was tokenised differently and check failed on 5 pages)."""
+    import tomllib
+
+    from pygments.lexers import get_lexer_by_name
+
+    from paper_repro import ROOT
+
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    assert "ipython_pygments_lexers" in deps
+    assert get_lexer_by_name("ipython3").name
