@@ -32,6 +32,7 @@ import json
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
@@ -49,6 +50,11 @@ __all__ = ["COMMANDS", "STAGING_PREFIX", "build", "main", "staging_folder", "ter
 
 #: Prefix of the per-run staging folders (also in ``.gitignore``).
 STAGING_PREFIX = ".paper_repro-staging-"
+#: The second floating-point environment of ``check --second-environment`` (another OpenBLAS
+#: kernel and thread count: ``matmul`` and ``eigvalsh`` results differ at the ulp level).
+SECOND_ENVIRONMENT = {"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"}
+#: Its simulation cache (git-ignored), so nothing computed under the first is reused.
+SECOND_CACHE = ".lagproof-cache-fp2"
 #: Prefix of the temporary folder ``check`` rebuilds into.
 CHECK_PREFIX = "paper_repro-check-"
 
@@ -399,7 +405,6 @@ def _check_site() -> list[str]:
 
 def _check(argv: Sequence[str]) -> int:
     """``check``: rebuild into a temporary folder and compare with the committed outputs."""
-    from paper_repro.check import compare_outputs
 
     figs = list(figure_modules())
     parser = argparse.ArgumentParser(
@@ -422,10 +427,61 @@ def _check(argv: Sequence[str]) -> int:
         default=FIGURES,
         help="the committed folder to compare with (default: figures/)",
     )
+    parser.add_argument(
+        "--second-environment",
+        action="store_true",
+        help="also run the same check, concurrently, under the second floating-point "
+        "environment ("
+        + " ".join(f"{k}={v}" for k, v in SECOND_ENVIRONMENT.items())
+        + ", with its own simulation cache); exit 0 only when both agree",
+    )
     args = parser.parse_args(argv)
     names, want_claims, everything = _resolve_targets(parser, args, figs)
     if not args.against.is_dir():
         parser.error(f"--against: {args.against} is not a folder")
+    second = None
+    if args.second_environment:
+        # the same command line without the flag, in a fresh interpreter: nothing computed
+        # here (BLAS kernel, thread count, cache) reaches it
+        rest = [a for a in argv if a != "--second-environment"]
+        env = {**os.environ, **SECOND_ENVIRONMENT}
+        env["LAGPROOF_CACHE_DIR"] = str(FIGURES.parent / SECOND_CACHE)
+        env["TQDM_DISABLE"] = "1"  # its report is printed after ours: no progress bars in it
+        # output to a file, not a pipe: a full pipe would stall the child until we read it
+        log = tempfile.TemporaryFile(mode="w+", encoding="utf-8")  # noqa: SIM115 (outlives the child)
+        second = subprocess.Popen(
+            [sys.executable, "-m", "paper_repro", "check", *rest],
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+    try:
+        written, diffs = _rebuild_and_compare(args, names, want_claims, everything)
+    except BaseException:
+        if second is not None:  # never leave the second check running
+            second.kill()
+            second.wait()
+        raise
+    code = _report_check(names, want_claims, written, diffs, args.against)
+    if second is not None:
+        second.wait()
+        log.seek(0)
+        out = log.read()
+        log.close()
+        label = ", ".join(f"{k}={v}" for k, v in SECOND_ENVIRONMENT.items())
+        print(f"--- the same check under {label} ---")
+        print(out.rstrip("\n"))
+        code = max(code, second.returncode)
+    return code
+
+
+def _rebuild_and_compare(
+    args: argparse.Namespace, names: Sequence[str], want_claims: bool, everything: bool
+) -> tuple[list[Path], list]:
+    """Rebuild into a temporary folder (removed in every case) and compare with --against."""
+    from paper_repro.check import compare_outputs
+
     with terminate_cleanly():
         tmp = Path(tempfile.mkdtemp(prefix=CHECK_PREFIX))
         try:
@@ -441,8 +497,15 @@ def _check(argv: Sequence[str]) -> int:
             shutil.rmtree(tmp, ignore_errors=True)
         if everything and args.against.resolve() == FIGURES.resolve():
             diffs += _check_site()
+    return written, diffs
+
+
+def _report_check(
+    names: Sequence[str], want_claims: bool, written: Sequence[Path], diffs: list, against: Path
+) -> int:
+    """Print what ``check`` compared and every difference; the exit code (0 or 1)."""
     what = f"{len(names)} figure(s)" + (" and the ledger" if want_claims else "")
-    print(f"check: rebuilt {what} ({len(written)} files); compared with {_shown(args.against)}")
+    print(f"check: rebuilt {what} ({len(written)} files); compared with {_shown(against)}")
     if not diffs:
         n_img = sum(p.suffix.lower() in (".png", ".pdf") for p in written)
         note = (

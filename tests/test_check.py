@@ -421,11 +421,13 @@ def test_ci_runs_the_readme_test_command_verbatim():
     second = block.splitlines()[1]
     ci = [ln for ln in (ROOT / ".ci" / "run").read_text().splitlines() if ln.startswith("python")]
     assert ci == [second]
-    assert "-m paper_repro check &&" in second and "-m pytest tests &&" in second
-    # the second floating-point environment: check and the notebooks, with its own cache
+    assert "-m paper_repro check --second-environment &&" in second
+    assert "-m pytest tests &&" in second
+    # the notebooks run in the second floating-point environment, with its own cache
     fp2 = "OPENBLAS_CORETYPE=Prescott OPENBLAS_NUM_THREADS=1 LAGPROOF_CACHE_DIR=.lagproof-cache-fp2"
-    assert f"{fp2} .venv/bin/python -m paper_repro check &&" in second
     assert second.endswith(f"{fp2} .venv/bin/python -m pytest --nbval notebooks")
+    assert cli.SECOND_CACHE == ".lagproof-cache-fp2"
+    assert cli.SECOND_ENVIRONMENT == {"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"}
 
 
 def test_staging_folders_are_gitignored():
@@ -466,3 +468,15 @@ def test_publish_replaces_the_whole_unit_beyond_its_rule_or_when_forced(tmp_path
     (out / "fig6_ex2_angles.png").write_bytes(b"")
     _, replaced = cli._publish(stage, _unit(stage, "0.26"), out)
     assert replaced
+
+
+def test_check_second_environment_runs_the_same_check_there(committed_copy, capsys):
+    args = ["check", "fig1", "fig5", "--against", str(committed_copy), "--second-environment"]
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    assert "the same check under OPENBLAS_CORETYPE=Prescott, OPENBLAS_NUM_THREADS=1" in out
+    assert out.count("agree within their comparison rules") == 2
+    csv = committed_copy / "fig5_sgn_comparison.csv"
+    csv.write_text(csv.read_text().replace("-4", "-5", 1))
+    assert cli.main(args) == 1  # both report it
+    assert capsys.readouterr().out.count("fig5_sgn_comparison.csv: differs") == 2

@@ -18,8 +18,8 @@ import sys
 import pytest
 
 from paper_repro import ROOT
-from paper_repro.perturbation import PERTURB_ENV
 from paper_repro.ledger import load_ledger
+from paper_repro.perturbation import PERTURB_ENV
 
 #: The check modules whose claims are quantitative (``quantitative=True``).
 MODULES = ("simulation", "beyond")
@@ -31,26 +31,32 @@ print(json.dumps(out))
 """
 
 
-def _statuses(perturb: str | None) -> dict:
+def _start(perturb: str | None) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if k != PERTURB_ENV}
     if perturb is not None:
         env[PERTURB_ENV] = perturb
-    out = subprocess.run(
+    return subprocess.Popen(
         [sys.executable, "-c", _SCRIPT, *MODULES],
-        capture_output=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
         text=True,
         env=env,
         cwd=ROOT,
-        timeout=1200,
-        check=True,
     )
-    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _statuses(proc: subprocess.Popen) -> dict:
+    out, _ = proc.communicate(timeout=1200)
+    assert proc.returncode == 0, out[-2000:]
+    return json.loads(out.strip().splitlines()[-1])
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("delta", ["1e-12"])
 def test_quantitative_verdicts_survive_a_1e12_perturbation(delta):
-    base, perturbed = _statuses(None), _statuses(delta)
+    # both runs at once (one per core): the perturbed one recomputes every simulation
+    base_run, perturbed_run = _start(None), _start(delta)
+    base, perturbed = _statuses(base_run), _statuses(perturbed_run)
     assert set(base) == set(perturbed)
     changed = {k: (base[k], perturbed[k]) for k in base if base[k] != perturbed[k]}
     assert changed == {}

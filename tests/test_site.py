@@ -472,5 +472,7 @@ def test_the_main_environment_has_the_lexer_the_site_highlights_with():
     from paper_repro import ROOT
 
     deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
-    assert "ipython_pygments_lexers" in deps
-    assert get_lexer_by_name("ipython3").name
+    assert "ipython" in deps
+    from IPython.lib.lexers import IPython3Lexer  # what nbconvert imports
+
+    assert IPython3Lexer().name and get_lexer_by_name("ipython3").name
