@@ -470,6 +470,7 @@ def test_publish_replaces_the_whole_unit_beyond_its_rule_or_when_forced(tmp_path
     assert replaced
 
 
+@pytest.mark.slow
 def test_check_second_environment_runs_the_same_check_there(committed_copy, capsys):
     args = ["check", "fig1", "fig5", "--against", str(committed_copy), "--second-environment"]
     assert cli.main(args) == 0

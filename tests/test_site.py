@@ -247,9 +247,7 @@ def test_ledger_page_has_every_claim_with_its_status(site):
     # each claim sits in its section (the ledger's, else the one derived from it)
     for c in claims:
         key = c.get("section") if c.get("section") in ledger_sections else section_of(c).key
-        block = text.split(f'id="section-{key}"', 1)[1].split(
-            '<section class="ledger-section"'
-        )[0]
+        block = text.split(f'id="section-{key}"', 1)[1].split('<section class="ledger-section"')[0]
         assert f'id="claim-{c["id"]}"' in block, (c["id"], key)
 
 
@@ -421,6 +419,7 @@ def test_reason_is_the_first_sentence_of_the_notes():
     assert reason_of({"notes": "No full stop"}) == "No full stop"
 
 
+@pytest.mark.slow
 def test_stale_file_removal_never_leaves_the_output_folder(tmp_path):
     """A forged manifest listing paths outside the site, or files the build did not write,
     deletes nothing of them (issue: '../victim', absolute paths, '../../README.md')."""

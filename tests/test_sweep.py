@@ -234,6 +234,7 @@ def _rewrite(path, edit):
     _write_table(edit(rows), path)
 
 
+@pytest.mark.slow
 def test_resume_recomputes_a_forged_proof(tmp_path):
     spec = _certify_spec()
     run_sweep(spec, tmp_path / "o", workers=1, progress=False)
@@ -254,6 +255,7 @@ def test_resume_recomputes_a_forged_proof(tmp_path):
     assert len(again.rows) == 2  # no forged row carried forward beside its recomputation
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("damage", "message"),
     [
@@ -282,6 +284,7 @@ def test_damaged_or_foreign_results_are_exit_2(tmp_path, capsys, damage, message
     assert message in err.out + err.err and "results.parquet" in err.out + err.err
 
 
+@pytest.mark.slow
 def test_a_folder_of_another_spec_is_refused(tmp_path, capsys):
     a = expand(_spec(grid='task = ["certify"]\ngraph = ["chain"]\nN = [3]'))
     run_sweep(a, tmp_path / "o", workers=1, progress=False)
@@ -293,6 +296,7 @@ def test_a_folder_of_another_spec_is_refused(tmp_path, capsys):
     assert len(read_results(tmp_path / "o")) == 1  # nothing merged
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "forge",
     [
