@@ -311,8 +311,22 @@ def _code_fingerprint(modules: frozenset[str]) -> dict[str, Any]:
             "numpy": np.__version__,
             "scipy": scipy.__version__,
             "sympy": sp.__version__,
+            # the compiled kernels agree with the numpy path to rounding, not bit for bit
+            "kernels": _kernels_version(),
         },
     }
+
+
+def _kernels_version() -> str:
+    from lagproof.kernels import KERNEL_ENV
+
+    if os.environ.get(KERNEL_ENV, "").strip().lower() == "numpy":
+        return "numpy"
+    try:
+        import numba
+    except ImportError:
+        return "numpy"
+    return f"numba {numba.__version__}"
 
 
 def simulation_key(

@@ -399,6 +399,47 @@ class _DisturbanceLaw(ControlLaw):
             "but the law needs the exact model of the follower, unlike eq. (14).",
         )
 
+    #: Which robust term the compiled kernel evaluates (lagproof.kernels._eq3_family); only
+    #: used when the class that sets it also defines ``_robust`` (a subclass that overrides
+    #: ``_robust`` alone runs the numpy path).
+    _kernel_mode: int | None = None
+
+    def _fused(self, e, dq, est, leader, terms) -> tuple[np.ndarray, np.ndarray] | None:
+        """τ and dest from the compiled kernel, or None when it does not apply (numpy path)."""
+        mode = self._kernel_mode
+        if mode is None:
+            return None
+        mro = type(self).__mro__
+        owner_mode = next(c for c in mro if "_kernel_mode" in c.__dict__)
+        owner_robust = next(c for c in mro if "_robust" in c.__dict__)
+        if owner_mode is not owner_robust:
+            return None
+        from lagproof.kernels import law_kernel
+
+        kern = law_kernel("eq3_family")
+        N, n = dq.shape
+        dq0, ddq0 = np.asarray(leader.dq0, float), np.asarray(leader.ddq0, float)
+        if kern is None or dq0.shape != (n,) or ddq0.shape != (n,) or terms.M.shape != (N, n, n):
+            return None
+        cached = self.__dict__.get("_kernel_gains")
+        if cached is None or cached[0] != (N, n):
+            g = self.gains
+            b = lambda a: np.ascontiguousarray(np.broadcast_to(a, (N, n)), dtype=float)  # noqa: E731
+            power = getattr(self, "power", np.zeros(()))
+            pw = np.ascontiguousarray(np.broadcast_to(np.reshape(power, (-1,)), (N,)), float)
+            cached = ((N, n), b(g.K1 + g.K2), b(g.beta), b(g.K3), pw)
+            self.__dict__["_kernel_gains"] = cached
+        _, K12, beta, K3, pw = cached
+        T = np.concatenate([terms.M.reshape(N, n * n), terms.Cdq, terms.G], axis=1)
+        tau, dest = np.empty((N, n)), np.empty((N, n))
+        g = self.gains
+        kern(
+            np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(dq, dtype=float),
+            np.ascontiguousarray(est, dtype=float), dq0, ddq0, K12, beta, K3, pw, mode,
+            float(g.gamma), g.adaptation == "rate", T, tau, dest,
+        )  # fmt: skip
+        return tau, dest
+
     def evaluate(self, t, q, dq, est, leader, graph, terms, plant):
         """Eq. (3)/(12): ``τ = C q̇ + G + M q̈0 − M β η − M K3 ρ(η) − f̂ ∘ sgn(M⁻¹η)``.
 
@@ -410,6 +451,9 @@ class _DisturbanceLaw(ControlLaw):
             e = graph.consensus_error(q, leader.q0)
         else:
             e = graph.printed_eq3_error(q, leader.q0)
+        fused = self._fused(e, dq, est, leader, terms)
+        if fused is not None:
+            return fused
         eta = (g.K1 + g.K2) * e + (dq - leader.dq0)
         minv_eta = solve_batched(terms.M, eta)
         inner = leader.ddq0 - g.beta * eta - g.K3 * self._robust(eta)
@@ -456,6 +500,8 @@ class Eq3FamilyLaw(_DisturbanceLaw):
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         return np.abs(eta) ** self.power * np.sign(eta)
 
+    _kernel_mode = 2
+
 
 class Eq3Law(_DisturbanceLaw):
     """Eq. (3): robust term ``M K3 (η ∘ η ∘ sgn η)``, Theorem 1.
@@ -469,6 +515,8 @@ class Eq3Law(_DisturbanceLaw):
 
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         return eta * np.abs(eta)
+
+    _kernel_mode = 0
 
 
 class Eq12Law(_DisturbanceLaw):
@@ -484,6 +532,8 @@ class Eq12Law(_DisturbanceLaw):
 
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         return np.sign(eta)
+
+    _kernel_mode = 1
 
 
 class Eq11Law(Eq3Law):

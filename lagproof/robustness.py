@@ -421,6 +421,12 @@ class ReplicaDisturbance:
             cache[t] = v
         return v
 
+    def sinusoid_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(gain, freq, phase)`` (M, n), for the compiled step of :mod:`lagproof.kernels`."""
+        return tuple(  # type: ignore[return-value]
+            np.ascontiguousarray(a, dtype=float) for a in (self.gain, self.freq, self.phase)
+        )
+
     def select(self, rows: np.ndarray) -> ReplicaDisturbance:
         """The disturbance of some agents (rows)."""
         return ReplicaDisturbance(self.gain[rows], self.freq[rows], self.phase[rows])

@@ -252,6 +252,14 @@ class SinusoidDisturbance:
     def __call__(self, t: float) -> np.ndarray:
         return self._gain * np.sin(self._freq * t + self._phase)
 
+    def sinusoid_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(gain, freq, phase)`` of shape (N, n) with ``f(t) = gain ∘ sin(freq ∘ t + phase)``."""
+        shape = self._phase.shape
+        return tuple(  # type: ignore[return-value]
+            np.ascontiguousarray(np.broadcast_to(a, shape), dtype=float)
+            for a in (self._gain, self._freq, self._phase)
+        )
+
 
 #: Lambdified plant functions per arm object: ``id(arm) -> (arm, terms_fn, y_fn)`` (the arm
 #: is kept so that its id cannot be reused by another object).
@@ -286,8 +294,15 @@ class FastPlant:
         self._g = np.broadcast_to(np.asarray(numeric.g, float), (self.N,))
         arm = getattr(numeric, "arm", None)
         self._terms_fn = self._y_fn = None
+        self.kernel: Any = None
         if arm is not None and hasattr(arm, "regressor"):
             self._build(arm)
+            # the compiled per-agent kernel (lagproof.kernels), None without numba
+            from lagproof.kernels import plant_kernel
+
+            self.kernel = plant_kernel(arm)
+            self._theta = np.ascontiguousarray(theta)
+            self._g_arr = np.ascontiguousarray(self._g, dtype=float)
 
     def _build(self, arm: Any) -> None:
         # one lambdify per arm object (models.planar_arm caches arms): building a network
@@ -319,8 +334,11 @@ class FastPlant:
             M = self.numeric.M(q)
             Cdq = np.einsum("kij,kj->ki", self.numeric.C(q, dq), dq)
             return PlantTerms(M=M, Cdq=Cdq, G=self.numeric.G(q))
-        vals = self._terms_fn(*q.T, *dq.T, *self._theta_cols, self._g)
-        out = self._fill(vals, self._n_terms)
+        if self.kernel is not None:
+            out = self.kernel.terms(q, dq, self._theta, self._g_arr)
+        else:
+            vals = self._terms_fn(*q.T, *dq.T, *self._theta_cols, self._g)
+            out = self._fill(vals, self._n_terms)
         return PlantTerms(
             M=out[:, : n * n].reshape(self.N, n, n),
             Cdq=out[:, n * n : n * n + n],
@@ -860,6 +878,7 @@ class _Problem:
     initial: InitialState
     disturbance: Callable[[float], np.ndarray | float]
     p: int
+    network_disturbance: Any = None
 
 
 def _problem(network: Network, law: ControlLaw, leader: Leader, initial: InitialState) -> _Problem:
@@ -891,7 +910,7 @@ def _problem(network: Network, law: ControlLaw, leader: Leader, initial: Initial
             raise ValueError(f"disturbance(t) must have shape ({N}, {n}), got {f.shape}")
         return f
 
-    return _Problem(network.fast, network.graph, law, leader, initial, disturbance, p)
+    return _Problem(network.fast, network.graph, law, leader, initial, disturbance, p, dist)
 
 
 def simulate(
@@ -1135,6 +1154,12 @@ def _run_sampled(pb: _Problem, st: SampledSettings, budget: SimulationBudget) ->
     q, dq, est = ini.q.copy(), ini.dq.copy(), ini.est.copy()
     hs = h / substeps
     forward = fast.forward
+    kernel, dist_arrays = getattr(fast, "kernel", None), None
+    if kernel is not None and pb.network_disturbance is not None:
+        arrays = getattr(pb.network_disturbance, "sinusoid_arrays", None)
+        dist_arrays = arrays() if arrays is not None else None
+        if dist_arrays is None or any(a.shape != (N, n) for a in dist_arrays):
+            kernel = None  # a disturbance the kernel cannot evaluate: the numpy path
 
     tau_held = np.zeros((N, n))
     dest_held = np.zeros((N, p))
@@ -1157,6 +1182,13 @@ def _run_sampled(pb: _Problem, st: SampledSettings, budget: SimulationBudget) ->
         if k == K:
             break
         meter.charge(4 * substeps, t)
+        if kernel is not None:
+            # the same RK4 as below, fused per agent (lagproof.kernels; agents are
+            # decoupled while τ is held)
+            q, dq = kernel.rk4(q, dq, tau, fast._theta, fast._g_arr, dist_arrays, t, h, substeps)
+            est = est + h * dest
+            _check_state(t + h, (q, dq, est), bound)
+            continue
         # RK4 on the plant with τ held; the first stage reuses the terms just computed,
         # the two midpoint stages share one disturbance value (same time).
         ts = t
