@@ -41,3 +41,50 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             continue
         if rel in SLOW_NOTEBOOKS:
             item.add_marker(pytest.mark.slow)
+
+
+# ------------------------------------------------------------------ the fast loop's budget
+#: The fast loop (``pytest -m "not slow"``) must take under a minute on a 2-core machine; a
+#: test outside ``slow`` may take at most this many seconds (its call; a module fixture's
+#: set-up is shared by the module's tests), else it fails, naming its time: mark it
+#: ``slow`` or make it cheaper.  Enforced when the
+#: marker expression is ``not slow`` (in the full run the two xdist workers and the
+#: concurrent subprocess tests load both cores, so times there are not a test's own).
+FAST_TEST_BUDGET_S = 2.0
+#: The whole fast loop's budget (s), stated for the README and benchmarks/fast_loop.py.
+FAST_LOOP_BUDGET_S = 60.0
+
+
+def _fast_loop(config: pytest.Config) -> bool:
+    return (config.getoption("markexpr", "") or "").strip() == "not slow"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
+    outcome = yield
+    report = outcome.get_result()
+    total = call.duration
+    if (
+        report.when == "call"
+        and _fast_loop(item.config)
+        and item.get_closest_marker("slow") is None
+        and total > FAST_TEST_BUDGET_S
+        and report.passed
+    ):
+        report.outcome = "failed"
+        report.longrepr = (
+            f"{item.nodeid} took {total:.2f} s, over the fast loop's per-test budget of "
+            f"{FAST_TEST_BUDGET_S} s (conftest.FAST_TEST_BUDGET_S): mark it @pytest.mark.slow "
+            "or make it cheaper"
+        )
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """Compile lagproof's kernels before any test is timed (numba caches them on disk).
+
+    On a fresh clone the first compilation takes a few seconds, once; without this it
+    would be charged to whichever fast test first simulates.
+    """
+    from lagproof.kernels import warm_up
+
+    warm_up()

@@ -188,6 +188,13 @@ class _Printer(PythonCodePrinter):
 class PlantKernel:
     """Compiled ``terms`` and ``rk4`` for one symbolic arm (module docstring).
 
+    Parameters
+    ----------
+    module : module
+        The generated, numba-compiled module (from :func:`plant_kernel`).
+    n, d : int
+        Joints and grouped parameters.
+
     Attributes
     ----------
     n : int
@@ -276,6 +283,15 @@ def plant_kernel(arm: Any) -> PlantKernel | None:
     ``None`` when numba is missing, :data:`KERNEL_ENV` is ``numpy``, or the arm has no
     symbolic regressor.  Built once per arm and process (source digest), compiled once per
     machine (numba's cache beside the generated file).
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        Any object with ``regressor()``, ``q``, ``dq``, ``n`` and ``parameters["g"]``.
+
+    Returns
+    -------
+    PlantKernel or None
     """
     if os.environ.get(KERNEL_ENV, "").strip().lower() == "numpy":
         return None
@@ -383,7 +399,17 @@ _LAW_KERNELS: dict[str, Any] = {}
 
 
 def law_kernel(name: str) -> Any:
-    """The compiled kernel ``name`` (``"eq3_family"``), or ``None`` (as :func:`plant_kernel`)."""
+    """The compiled law kernel ``name``, or ``None`` (as :func:`plant_kernel`).
+
+    Parameters
+    ----------
+    name : {"eq3_family"}
+        ``"eq3_family"``: eqs. (3)/(12) (:func:`_eq3_family`).
+
+    Returns
+    -------
+    numba dispatcher or None
+    """
     if os.environ.get(KERNEL_ENV, "").strip().lower() == "numpy":
         return None
     with _LOCK:
@@ -396,3 +422,28 @@ def law_kernel(name: str) -> Any:
             return None
         k = _LAW_KERNELS[name] = numba.njit(cache=True, nogil=True)(_eq3_family)
         return k
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's disk cache) the kernels the 2-link examples use.
+
+    A few seconds on a fresh machine, once; a fraction of a second afterwards.  Test
+    sessions call it first so that no timed test pays the compilation.
+    """
+    from lagproof.controllers import Eq3Gains, Eq3Law, GraphArrays
+    from lagproof.dynamics import ArmParameters
+    from lagproof.leaders import SinusoidLeader
+    from lagproof.models import planar_arm
+    from lagproof.simulate import FastPlant, InitialState, Network, SinusoidDisturbance, simulate
+
+    arm = planar_arm(2)
+    if plant_kernel(arm) is None or law_kernel("eq3_family") is None:
+        return
+    p = ArmParameters.uniform_rods([1.0, 1.0], [1.0, 1.0])
+    dist = SinusoidDisturbance(N=2, scale=0.1, amp=(1.0, 1.0), freq=(1.0, 1.0),
+                               phase_per_agent=(0.0, 0.0), kind=("sin", "cos"))  # fmt: skip
+    net = Network(FastPlant(arm.numeric([p, p])), GraphArrays(np.zeros((2, 2)), np.ones(2)), dist)
+    law = Eq3Law(Eq3Gains(K1=0.1, K2=0.1, K3=0.1, beta=1.0, gamma=0.1))
+    leader = SinusoidLeader(amp=np.full(2, 0.1), freq=np.ones(2))
+    z = np.zeros((2, 2))
+    simulate(net, law, leader, InitialState(z, z, z), 0.002)

@@ -21,8 +21,10 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any
 
 __all__ = [
@@ -205,7 +207,12 @@ def compare_csv(
     return out
 
 
-def _walk(a: Any, b: Any, path: str, rule_for: Callable[[str], Rule]) -> Iterator[Mismatch]:
+_RATIONAL = re.compile(r"-?\d+(/\d+)?")
+
+
+def _walk(
+    a: Any, b: Any, path: str, rule_for: Callable[[str], Rule], rational: Rule | None = None
+) -> Iterator[Mismatch]:
     if isinstance(a, bool) or isinstance(b, bool) or a is None or b is None:
         if (a is not b and a != b) or type(a) is not type(b):
             yield Mismatch(path or "/", repr(a), repr(b), None, "exact")
@@ -227,14 +234,26 @@ def _walk(a: Any, b: Any, path: str, rule_for: Callable[[str], Rule]) -> Iterato
                     f"exact (key only in the {side} file)",
                 )
             else:
-                yield from _walk(a[k], b[k], f"{path}/{k}", rule_for)
+                yield from _walk(a[k], b[k], f"{path}/{k}", rule_for, rational)
         return
     if isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             yield Mismatch(path or "/", f"{len(a)} items", f"{len(b)} items", None, "exact")
             return
         for k, (x, y) in enumerate(zip(a, b, strict=True)):
-            yield from _walk(x, y, f"{path}[{k}]", rule_for)
+            yield from _walk(x, y, f"{path}[{k}]", rule_for, rational)
+        return
+    if (
+        rational is not None
+        and isinstance(a, str)
+        and isinstance(b, str)
+        and _RATIONAL.fullmatch(a)
+        and _RATIONAL.fullmatch(b)
+    ):
+        fa, fb = Fraction(a), Fraction(b)
+        m = _numbers(float(fa), float(fb), rational, path or "/", repr(a), repr(b))
+        if m is not None:
+            yield m
         return
     if type(a) is not type(b) or a != b:
         ta, tb = repr(a), repr(b)
@@ -242,7 +261,11 @@ def _walk(a: Any, b: Any, path: str, rule_for: Callable[[str], Rule]) -> Iterato
 
 
 def compare_json(
-    committed: Any, rebuilt: Any, rule_for: Callable[[str], Rule], root: str = ""
+    committed: Any,
+    rebuilt: Any,
+    rule_for: Callable[[str], Rule],
+    root: str = "",
+    rational: Rule | None = None,
 ) -> list[Mismatch]:
     """Compare two parsed JSON documents.
 
@@ -255,12 +278,16 @@ def compare_json(
         there.  Strings, booleans, ``None``, keys and lengths are compared exactly.
     root : str
         Path of the compared documents inside a larger one (prefix of every location).
+    rational : Rule, optional
+        When given, two strings that are both exact rationals (``"7214/390625"``) are
+        compared as numbers under it instead of exactly: for documents rebuilt from
+        deliberately perturbed inputs, whose exact values then legitimately move.
 
     Returns
     -------
     list of Mismatch
     """
-    return list(_walk(committed, rebuilt, root, rule_for))
+    return list(_walk(committed, rebuilt, root, rule_for, rational))
 
 
 #: Share of the margin that the rounding grid of a certified P may take (see

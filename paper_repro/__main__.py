@@ -45,14 +45,23 @@ matplotlib.use("Agg")
 from paper_repro import FIGURES
 from paper_repro.figures import figure_modules
 from paper_repro.ledger import check_module_names, collect_claims, ledger_dict, write_ledger
+from paper_repro.perturbation import PERTURB_ENV
 
 __all__ = ["COMMANDS", "STAGING_PREFIX", "build", "main", "staging_folder", "terminate_cleanly"]
 
 #: Prefix of the per-run staging folders (also in ``.gitignore``).
 STAGING_PREFIX = ".paper_repro-staging-"
-#: The second floating-point environment of ``check --second-environment`` (another OpenBLAS
-#: kernel and thread count: ``matmul`` and ``eigvalsh`` results differ at the ulp level).
-SECOND_ENVIRONMENT = {"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"}
+#: The second floating-point environment of ``check --second-environment``: another OpenBLAS
+#: kernel and thread count (``matmul`` and ``eigvalsh`` results differ at the ulp level), and
+#: the fragility perturbation (:mod:`paper_repro.perturbation`: every float simulation input
+#: of the Examples moved by a relative 1e-12).  Its check then requires every status to be
+#: unchanged (no verdict is closer to its threshold than 1e-12 of its inputs) and every
+#: stored number to stay within its comparison rule (no stored digit depends on them).
+SECOND_ENVIRONMENT = {
+    "OPENBLAS_CORETYPE": "Prescott",
+    "OPENBLAS_NUM_THREADS": "1",
+    PERTURB_ENV: "1e-12",
+}
 #: Its simulation cache (git-ignored), so nothing computed under the first is reused.
 SECOND_CACHE = ".lagproof-cache-fp2"
 #: Prefix of the temporary folder ``check`` rebuilds into.

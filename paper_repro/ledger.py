@@ -47,6 +47,7 @@ computed the ledger, and ``source_sha256`` the code that did (:func:`source_dige
 
 from __future__ import annotations
 
+import functools
 import importlib
 import json
 import math
@@ -60,8 +61,8 @@ from pathlib import Path
 from typing import Any
 
 from lagproof._atomic import atomic_write_text
-from lagproof.tolerance import compare_json
-from paper_repro.tolerances import ledger_rule
+from lagproof.tolerance import Rule, compare_json
+from paper_repro.tolerances import ledger_rule, rational_rule
 
 __all__ = [
     "KINDS",
@@ -857,6 +858,10 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
     }
 
 
+def _claim_rule(claim: str, path: str) -> Rule:
+    return ledger_rule(path, claim)
+
+
 def diff_ledgers(
     expected: Mapping[str, Any],
     actual: Mapping[str, Any],
@@ -925,7 +930,11 @@ def diff_ledgers(
             out.append(f"claim {cid}: not in the committed ledger")
             continue
         fields = sorted(k for k in set(claim) | set(exp[cid]) if claim.get(k) != exp[cid].get(k))
-        found = {k: compare_json(exp[cid].get(k), claim.get(k), ledger_rule, k) for k in fields}
+        rules = functools.partial(_claim_rule, cid)
+        found = {
+            k: compare_json(exp[cid].get(k), claim.get(k), rules, k, rational_rule())
+            for k in fields
+        }
         bad = [k for k in fields if found[k]]
         if bad:
             out.append(f"claim {cid}: {', '.join(bad)} differ")

@@ -2,7 +2,8 @@
 
 Kept out of :mod:`paper_repro.data` (which may hold no number typed by hand): a relative
 perturbation of the Examples' float *simulation inputs*, applied only when the environment
-variable :data:`PERTURB_ENV` is set (``tests/test_fragility.py``); every real run leaves it
+variable :data:`PERTURB_ENV` is set (by ``python -m paper_repro check --second-environment``,
+the README's test command: ``paper_repro.__main__.SECOND_ENVIRONMENT``); every real run leaves it
 unset, so :data:`paper_repro.data.EXAMPLE1` and ``EXAMPLE2`` are the printed values.
 """
 
@@ -15,7 +16,7 @@ import numpy as np
 
 __all__ = ["PERTURBED_KEYS", "PERTURB_ENV", "maybe_perturbed"]
 
-#: Environment variable of the fragility test (``tests/paper/test_fragility.py``): a relative
+#: Environment variable of the fragility check (``check --second-environment``): a relative
 #: perturbation applied to the Examples' float *simulation inputs* (initial states, arm
 #: parameters, gains, disturbance, leader, Γ, c1, c2; not the printed matrices H, P and not
 #: the printed values that text checks compare), with alternating signs.  Unset in every

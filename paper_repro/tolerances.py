@@ -22,6 +22,7 @@ the ledger's numbers with 6 (:data:`paper_repro.checks.simulation.ROUND`).
 from __future__ import annotations
 
 import fnmatch
+import os
 import re
 
 from lagproof.tolerance import EXACT, Rule
@@ -30,9 +31,11 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "LEDGER_NUMBERS",
     "LEDGER_RULES",
+    "PERTURBED_RATIONAL",
     "RULES",
     "TRAJECTORY_DIGITS",
     "ledger_rule",
+    "rational_rule",
     "rule_for_file",
 ]
 
@@ -126,29 +129,68 @@ LEDGER_NUMBERS = Rule(
     why="ledger numbers are rounded to 6 significant digits from ~1e-9-accurate computations: "
     "one unit of the 6th digit (1e-5 relative)",
 )
-#: JSON path pattern (regular expression on the path) -> rule for numbers there.
+#: The K3 sweep of Example 1 (``ex1-k3-choice``, the suite's own choice, not a claim) runs
+#: law (12) in its sliding mode for 120 s at four K3: its residual and torque TV are maxima and
+#: sums over a chattering signal.  Under the fragility perturbation (a relative 1e-12 on the
+#: inputs, ``check --second-environment``) they moved by up to 4.7 % (residual at K3 = 1) and
+#: 0.1 % (TV): the sweep supports about one significant digit of the residual, and is
+#: compared to 10 %.  Its statuses are compared exactly as everywhere.
+_SWITCHING_LEDGER = Rule(
+    "switching-sweep",
+    rtol=0.1,
+    atol=1e-6,
+    why="law (12) sliding-mode residuals and TV over the K3 sweep: a 1e-12 input perturbation "
+    "moved them by up to 4.7 %",
+)
+#: Exact rationals computed from the Examples' float inputs (e.g. max|Φ_printed − Φ_derived|
+#: at the printed gains) are compared exactly, except in the perturbed second environment
+#: of ``check --second-environment``, where the inputs themselves moved by 1e-12: there as
+#: numbers, to 1e-9 (the perturbation times a condition number of up to 1e3).
+PERTURBED_RATIONAL = Rule(
+    "perturbed-rational",
+    rtol=1e-9,
+    atol=0.0,
+    why="exact values of inputs perturbed by 1e-12 (the fragility environment only)",
+)
+#: ``claim id:JSON path`` pattern (regular expression) -> rule for numbers there.
 LEDGER_RULES: tuple[tuple[str, Rule], ...] = (
+    (r"ex1-k3-choice:.*", _SWITCHING_LEDGER),
     (r".*/settling_times_worst/.*", _SETTLING),
     (r".*", LEDGER_NUMBERS),
 )
 
 
-def ledger_rule(path: str) -> Rule:
-    """The rule for a number at ``path`` in ``claims.json``.
+def ledger_rule(path: str, claim: str = "") -> Rule:
+    """The rule for a number at ``path`` of claim ``claim`` in ``claims.json``.
 
     Parameters
     ----------
     path : str
         A JSON path as built by :func:`lagproof.tolerance.compare_json`.
+    claim : str
+        The claim's id (rules may be specific to one claim).
 
     Returns
     -------
     Rule
     """
+    key = f"{claim}:{path}"
     for pattern, rule in LEDGER_RULES:
-        if re.fullmatch(pattern, path):
+        if re.fullmatch(pattern, key):
             return rule
     return EXACT  # pragma: no cover (the last pattern matches everything)
+
+
+def rational_rule() -> Rule | None:
+    """:data:`PERTURBED_RATIONAL` when the fragility perturbation is active, else ``None``.
+
+    Returns
+    -------
+    Rule or None
+    """
+    from paper_repro.perturbation import PERTURB_ENV
+
+    return PERTURBED_RATIONAL if os.environ.get(PERTURB_ENV, "") else None
 
 
 def rule_for_file(name: str) -> Rule | dict[str, Rule] | None:

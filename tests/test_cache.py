@@ -292,6 +292,7 @@ def test_paper_run_is_shared_through_the_cache(monkeypatch, tmp_path):
         runs.paper_run("example2", horizn=1.0)
 
 
+@pytest.mark.slow
 def test_prefetch_computes_in_a_worker_and_shares_through_the_disk(monkeypatch, tmp_path):
     from paper_repro import runs
 

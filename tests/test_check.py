@@ -208,6 +208,7 @@ def committed_copy(tmp_path):
     return copy
 
 
+@pytest.mark.slow
 def test_check_identical_then_doctored(committed_copy, capsys):
     """Two cheap figures (no simulation) rebuilt and compared with a copy of figures/."""
     args = ["check", "fig1", "fig5", "--against", str(committed_copy)]
@@ -272,6 +273,7 @@ def test_usage_errors_exit_2(argv, message, capsys):
         assert ", ".join(check_module_names()) in err  # lists the valid names
 
 
+@pytest.mark.slow
 def test_only_nonexistent_subprocess_exits_2_without_traceback():
     out = subprocess.run(
         [sys.executable, "-m", "paper_repro", "claims", "--only", "nonexistent"],
@@ -360,6 +362,7 @@ def test_sigterm_in_process_cleans_up(tmp_path, monkeypatch):
     assert signal.getsignal(signal.SIGTERM) is before
 
 
+@pytest.mark.slow
 def test_sigterm_from_outside_cleans_up(tmp_path):
     out = tmp_path / "out"
     script = textwrap.dedent(
@@ -422,12 +425,18 @@ def test_ci_runs_the_readme_test_command_verbatim():
     ci = [ln for ln in (ROOT / ".ci" / "run").read_text().splitlines() if ln.startswith("python")]
     assert ci == [second]
     assert "-m paper_repro check --second-environment &&" in second
-    assert "-m pytest tests &&" in second
+    assert "-m pytest tests -n 2 --dist loadfile &&" in second
     # the notebooks run in the second floating-point environment, with its own cache
     fp2 = "OPENBLAS_CORETYPE=Prescott OPENBLAS_NUM_THREADS=1 LAGPROOF_CACHE_DIR=.lagproof-cache-fp2"
     assert second.endswith(f"{fp2} .venv/bin/python -m pytest --nbval notebooks")
     assert cli.SECOND_CACHE == ".lagproof-cache-fp2"
-    assert cli.SECOND_ENVIRONMENT == {"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"}
+    # the check's second environment also perturbs the inputs (the fragility test); the
+    # notebooks run unperturbed (their stored outputs are the unperturbed results)
+    assert cli.SECOND_ENVIRONMENT == {
+        "OPENBLAS_CORETYPE": "Prescott",
+        "OPENBLAS_NUM_THREADS": "1",
+        "PAPER_REPRO_PERTURB": "1e-12",
+    }
 
 
 def test_staging_folders_are_gitignored():

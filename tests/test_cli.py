@@ -475,6 +475,7 @@ sys.exit(rc)
         ("[lmi]\nstructured = false\n", "margin-sdp", "CLARABEL", True),
     ],
 )
+@pytest.mark.slow
 def test_margin_route_builds_no_conic_solver_objects(tmp_path, lmi, route, solver, cvxpy):
     """The default margin goal never loads cvxpy: its one dense object is the Newton matrix.
 

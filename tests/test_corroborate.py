@@ -125,6 +125,7 @@ def test_setup_phi_matches_symbolic_abd():
         dataclasses.replace(setup, beta=beta[:1])
 
 
+@pytest.mark.slow
 def test_example2_v4_corrected_vs_printed():
     c = corroborate_example2()
     tc, tp = c.trace("V4 corrected"), c.trace("V4 printed")
@@ -218,6 +219,7 @@ def test_lyapunov_check_detects_increase():
     assert lyapunov_check("V", np.array([3.0, 2.0, 2.05]), 0.1).nonincreasing
 
 
+@pytest.mark.slow
 def test_tables_render():
     from lagproof.proofs.report import corroboration_markdown, errors_markdown
 

@@ -75,6 +75,7 @@ print(rc, int(hwm) * 1024)
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("N", "route"), [(40, "margin"), (40, "feasibility")])
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
 def test_estimate_bounds_measured_peak_memory(tmp_path, N, route):

@@ -31,6 +31,7 @@ def test_simplified_M_equals_hessian_of_kinetic_energy(n):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_M_C_G_reproduce_euler_lagrange_equations(n):
     arm = planar_arm(n)

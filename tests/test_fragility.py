@@ -10,56 +10,37 @@ is to flipping (``decision_margin``, ``fragile``) is checked against the committ
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
-import sys
+import numpy as np
 
-import pytest
-
-from paper_repro import ROOT
 from paper_repro.ledger import load_ledger
 from paper_repro.perturbation import PERTURB_ENV
 
-#: The check modules whose claims are quantitative (``quantitative=True``).
-MODULES = ("simulation", "beyond")
-_SCRIPT = """
-import json, sys
-from paper_repro.ledger import collect_claims
-out = {c.id: [c.status, [r.status for r in c.readings]] for c in collect_claims(sys.argv[1:])}
-print(json.dumps(out))
-"""
+
+def test_the_second_environment_check_is_the_perturbation_test():
+    """``check --second-environment`` (the README's test command) rebuilds every artefact
+    with the inputs perturbed by 1e-12 and compares it with the committed files: every
+    status exactly (no verdict flips), every number within its rule.  This test pins that
+    wiring; the check itself runs once per CI run, not here (it is the 2-minute rebuild).
+    """
+    from paper_repro.__main__ import SECOND_ENVIRONMENT
+
+    assert SECOND_ENVIRONMENT[PERTURB_ENV] == "1e-12"
 
 
-def _start(perturb: str | None) -> subprocess.Popen:
-    env = {k: v for k, v in os.environ.items() if k != PERTURB_ENV}
-    if perturb is not None:
-        env[PERTURB_ENV] = perturb
-    return subprocess.Popen(
-        [sys.executable, "-c", _SCRIPT, *MODULES],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-        env=env,
-        cwd=ROOT,
-    )
+def test_the_perturbation_moves_every_listed_input(monkeypatch):
+    from paper_repro.perturbation import PERTURBED_KEYS, maybe_perturbed
 
-
-def _statuses(proc: subprocess.Popen) -> dict:
-    out, _ = proc.communicate(timeout=1200)
-    assert proc.returncode == 0, out[-2000:]
-    return json.loads(out.strip().splitlines()[-1])
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("delta", ["1e-12"])
-def test_quantitative_verdicts_survive_a_1e12_perturbation(delta):
-    # both runs at once (one per core): the perturbed one recomputes every simulation
-    base_run, perturbed_run = _start(None), _start(delta)
-    base, perturbed = _statuses(base_run), _statuses(perturbed_run)
-    assert set(base) == set(perturbed)
-    changed = {k: (base[k], perturbed[k]) for k in base if base[k] != perturbed[k]}
-    assert changed == {}
+    example = {k: np.array([0.5, -2.0, 3.0]) for k in PERTURBED_KEYS}
+    example["H"] = np.array([1.0, 2.0])  # a printed matrix: never perturbed
+    monkeypatch.delenv(PERTURB_ENV, raising=False)
+    same = maybe_perturbed(example)
+    assert all(np.array_equal(same[k], example[k]) for k in example)
+    monkeypatch.setenv(PERTURB_ENV, "1e-12")
+    moved = maybe_perturbed(example)
+    for k in PERTURBED_KEYS:
+        rel = np.abs(np.asarray(moved[k], float) / example[k] - 1)
+        assert np.all((rel > 0.5e-12) & (rel < 2e-12)), k
+    assert np.array_equal(moved["H"], example["H"])
 
 
 def test_every_quantitative_claim_has_a_decision_margin_and_none_is_fragile():

@@ -134,6 +134,7 @@ def _fz(n: int) -> settings:
     return settings(_FUZZ, max_examples=n)
 
 
+@pytest.mark.slow
 @_fz(120)
 @given(edits=st.lists(EDITS, min_size=1, max_size=3))
 def test_fuzz_scenarios(tmp_path, capsys, edits):

@@ -64,7 +64,7 @@ def _law(kind: str, N: int, n: int):
 
 @pytest.mark.parametrize("n", [2, 3])
 def test_terms_equal_the_lambdified_numpy_terms(n, monkeypatch):
-    net, ini, _ = _network(n, 5, seed=n)
+    net, _, _ = _network(n, 5, seed=n)
     fast = net.fast
     assert fast.kernel is not None
     rng = np.random.default_rng(1)

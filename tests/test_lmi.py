@@ -423,6 +423,7 @@ def test_barrier_factors_the_newton_matrix_in_place():
     np.testing.assert_allclose(np.triu(c.T @ c), np.triu(singular + shift * np.eye(40)), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_barrier_peak_memory_is_one_newton_matrix():
     """Peak traced memory of a solve: one Newton matrix plus O(N²), not a copy of it.
 

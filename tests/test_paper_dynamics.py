@@ -23,6 +23,7 @@ def test_eq22_matches_derivation():
     assert all(c.equal for cs in comps.values() for c in cs)
 
 
+@pytest.mark.slow
 def test_regressor_misprints():
     """Both misprints of the printed Y_i (excerpt ex2-regressor) reach the check.
 
@@ -50,6 +51,7 @@ def test_regressor_misprints():
     assert ids["dyn-ex2-regressor"].reproduced_value == "8 of 10 entries agree"
 
 
+@pytest.mark.slow
 def test_inertia_assumption():
     c = next(c for c in dyn.claims() if c.id == "dyn-ex1-inertia-assumption")
     assert c.status == "reproduced" and c.reproduced_value == "l**2*m/12"

@@ -382,6 +382,7 @@ def test_adaptive_mode_converges_with_tolerance():
 LAW3_ZOH_ATOL = 5e-3
 
 
+@pytest.mark.slow
 def test_law3_closed_loop_matches_independent_rhs():
     """``simulate`` + ``Eq3Law`` against ``Law3Setup.rhs`` of lagproof.proofs.corroborate.
 

@@ -100,6 +100,7 @@ def synthetic(tmp_path_factory) -> tuple[Path, Path]:
 # --------------------------------------------------------------------------- build
 
 
+@pytest.mark.slow
 def test_two_builds_are_byte_identical(site, tmp_path):
     other = tmp_path / "again"
     paths = build_site(other)

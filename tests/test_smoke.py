@@ -71,8 +71,9 @@ def tiny_runs():
     }
 
 
-#: Figures beyond the paper's that run reduced synthesis / Monte Carlo jobs (~15 s): slow.
-SLOW_FIGURES = {"fig9", "fig10"}
+#: Figures that run reduced synthesis / Monte Carlo jobs (~15 s) or Example 1's sampled runs
+#: over the fast loop's 2 s budget: slow.
+SLOW_FIGURES = {"fig2", "fig3", "fig4", "fig9", "fig10"}
 
 
 @pytest.mark.parametrize(

@@ -82,6 +82,7 @@ def test_bad_specs_are_clear_errors(edit, message):
     assert message in str(e.value)
 
 
+@pytest.mark.slow
 def test_local_cluster_two_workers(tmp_path):
     spec = expand(
         _spec(grid='task = ["certify", "simulate"]\ngraph = ["chain"]\nN = [3]'), base_dir=SCEN
@@ -103,6 +104,7 @@ def test_local_cluster_two_workers(tmp_path):
     assert len(seen) == 2
 
 
+@pytest.mark.slow
 def test_failing_task_is_a_row_and_resume_skips_everything(tmp_path):
     grid = 'task = ["simulate", "certify"]\ngraph = ["chain"]\nN = [3]\nlaw = ["14"]'
     spec = expand(_spec(grid=grid))

@@ -33,3 +33,29 @@ def test_column_and_ledger_rules():
     assert column_rule(rule_for_file("fig10_margin_map.csv"), "proven") is EXACT
     assert ledger_rule("/reproduced_value/x/settling_times_worst/q<0.05").atol == 0.05
     assert ledger_rule("/reproduced_value/margin").rtol == 1e-5
+
+
+def test_the_k3_sweep_has_its_own_switching_rule_and_other_claims_do_not():
+    from paper_repro.tolerances import LEDGER_NUMBERS
+
+    assert ledger_rule("readings[3]/value[0]", "ex1-k3-choice").rtol == 0.1
+    assert ledger_rule("readings[3]/value[0]", "ex1-eq12-chatters") is LEDGER_NUMBERS
+
+
+def test_rationals_are_exact_unless_the_inputs_were_perturbed(monkeypatch):
+    from lagproof.tolerance import compare_json
+    from paper_repro.perturbation import PERTURB_ENV
+    from paper_repro.tolerances import PERTURBED_RATIONAL, rational_rule
+
+    a, b = {"v": "5928/390625"}, {"v": "5927999999985921/390625000000000000"}
+    monkeypatch.delenv(PERTURB_ENV, raising=False)
+    assert rational_rule() is None
+    assert len(compare_json(a, b, ledger_rule)) == 1
+    monkeypatch.setenv(PERTURB_ENV, "1e-12")
+    assert rational_rule() is PERTURBED_RATIONAL
+    assert compare_json(a, b, ledger_rule, rational=rational_rule()) == []
+    assert len(compare_json(a, {"v": "5929/390625"}, ledger_rule, rational=rational_rule())) == 1
+    assert (
+        len(compare_json({"v": "text"}, {"v": "txet"}, ledger_rule, rational=PERTURBED_RATIONAL))
+        == 1
+    )

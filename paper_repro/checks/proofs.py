@@ -275,7 +275,7 @@ def _corroboration_claims() -> list[Claim]:
             },
             readings=(
                 reading("corrected V4", trc),
-                reading(f"printed V4 (c2 = {EXAMPLE2['c2']})", trp),
+                reading(f"printed V4 (c2 = {EXAMPLE2['c2']:g})", trp),
             ),
             evidence=(T_NUM2, NB2),
             scope=_numeric_scope("Example 2", "V4 non-increasing"),
