@@ -9,6 +9,15 @@ This file sits at the repository root so that it applies however pytest is invok
 (``pytest --nbval notebooks`` does not load ``tests/conftest.py``).
 """
 
+import os
+import sys
+
+# Under pytest-xdist (the README's ``-n 2``) each worker gets one OpenBLAS thread: two workers
+# with two spinning BLAS threads each on two cores slowed the suite by half.  Set before
+# numpy is imported (OpenBLAS reads it when it loads); explicit settings are kept.
+if os.environ.get("PYTEST_XDIST_WORKER") and "numpy" not in sys.modules:
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import pytest
 
 #: Notebooks marked ``slow`` (paths relative to the repository root), with why.

@@ -9,125 +9,97 @@ machine-checked proof steps (:mod:`lagproof.proofs`).
 
 The names below are the stable public API; everything else is reachable through
 its module.
+
+Imports are lazy (PEP 562): ``import lagproof`` loads none of the subpackages, so that the
+command line starts fast (``python -m lagproof --help``) and a user pays for what she uses;
+``lagproof.X`` imports the module defining ``X`` on first access.  The functions
+:func:`lagproof.certify.certify` and :func:`lagproof.simulate.simulate` are not re-exported
+here: their names are those of their (sub)packages, which a function must not hide.
 """
 
-from lagproof.cache import SimulationCache, UncacheableInput
-from lagproof.certify import (
-    Certificate,
-    CertificationResult,
-    FeasibilityResult,
-    certify,
-    certify_feasible,
-    check_certificate,
-    refute,
-)
-from lagproof.controllers import Eq3Gains, Eq3Law, Eq11Law, Eq12Law, Eq14Gains, Eq14Law
-from lagproof.dynamics import ArmParameters, NumericArm, PlanarArm, Regressor
-from lagproof.graphs import GraphReport, LeaderGraph, random_leader_graph
-from lagproof.leaders import FunctionLeader, SinusoidLeader
-from lagproof.lmi import (
-    Gains,
-    LMIResult,
-    ThresholdResult,
-    maximise_margin,
-    minimise_threshold,
-    phi,
-    phi_blocks,
-    theorem2_threshold,
-)
-from lagproof.metrics import chattering_index, residual_error, settling_time
-from lagproof.models import planar_arm
-from lagproof.properties import (
-    PropertyResult,
-    alternative_coriolis,
-    check_positive_definite,
-    check_property1,
-    check_property2,
-    check_property3,
-)
-from lagproof.robustness import MonteCarloResult, PerturbationRanges, monte_carlo
-from lagproof.scenario import load_simulation_scenario
-from lagproof.simulate import (
-    AdaptiveSettings,
-    InitialState,
-    Network,
-    SampledSettings,
-    SimulationBudget,
-    SimulationBudgetExceeded,
-    SimulationDiverged,
-    SimulationResult,
-    SinusoidDisturbance,
-    simulate,
-)
-from lagproof.sweep import run_sweep
-from lagproof.symbolic import compare_matrices, trig_is_zero
-from lagproof.synthesis import GainFamily, SynthesisResult, margin_map, synthesize
+from __future__ import annotations
+
+import importlib
+from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "AdaptiveSettings",
-    "ArmParameters",
-    "Certificate",
-    "CertificationResult",
-    "Eq3Gains",
-    "Eq3Law",
-    "Eq11Law",
-    "Eq12Law",
-    "Eq14Gains",
-    "Eq14Law",
-    "FeasibilityResult",
-    "FunctionLeader",
-    "GainFamily",
-    "Gains",
-    "GraphReport",
-    "InitialState",
-    "LMIResult",
-    "LeaderGraph",
-    "MonteCarloResult",
-    "Network",
-    "NumericArm",
-    "PerturbationRanges",
-    "PlanarArm",
-    "PropertyResult",
-    "Regressor",
-    "SampledSettings",
-    "SimulationBudget",
-    "SimulationBudgetExceeded",
-    "SimulationCache",
-    "SimulationDiverged",
-    "SimulationResult",
-    "SinusoidDisturbance",
-    "SinusoidLeader",
-    "SynthesisResult",
-    "ThresholdResult",
-    "UncacheableInput",
-    "__version__",
-    "alternative_coriolis",
-    "certify",
-    "certify_feasible",
-    "chattering_index",
-    "check_certificate",
-    "check_positive_definite",
-    "check_property1",
-    "check_property2",
-    "check_property3",
-    "compare_matrices",
-    "load_simulation_scenario",
-    "margin_map",
-    "maximise_margin",
-    "minimise_threshold",
-    "monte_carlo",
-    "phi",
-    "phi_blocks",
-    "planar_arm",
-    "random_leader_graph",
-    "refute",
-    "residual_error",
-    "run_sweep",
-    "settling_time",
-    "simulate",
-    "synthesize",
-    "theorem2_threshold",
-    "trig_is_zero",
-]
+#: Public name -> the module that defines it (the stable public API).
+_EXPORTS: dict[str, str] = {
+    "SimulationCache": "lagproof.cache",
+    "UncacheableInput": "lagproof.cache",
+    "Certificate": "lagproof.certify",
+    "CertificationResult": "lagproof.certify",
+    "certify_feasible": "lagproof.certify",
+    "check_certificate": "lagproof.certify",
+    "FeasibilityResult": "lagproof.certify",
+    "refute": "lagproof.certify",
+    "Eq11Law": "lagproof.controllers",
+    "Eq12Law": "lagproof.controllers",
+    "Eq14Gains": "lagproof.controllers",
+    "Eq14Law": "lagproof.controllers",
+    "Eq3Gains": "lagproof.controllers",
+    "Eq3Law": "lagproof.controllers",
+    "ArmParameters": "lagproof.dynamics",
+    "NumericArm": "lagproof.dynamics",
+    "PlanarArm": "lagproof.dynamics",
+    "Regressor": "lagproof.dynamics",
+    "GraphReport": "lagproof.graphs",
+    "LeaderGraph": "lagproof.graphs",
+    "random_leader_graph": "lagproof.graphs",
+    "FunctionLeader": "lagproof.leaders",
+    "SinusoidLeader": "lagproof.leaders",
+    "Gains": "lagproof.lmi",
+    "LMIResult": "lagproof.lmi",
+    "maximise_margin": "lagproof.lmi",
+    "minimise_threshold": "lagproof.lmi",
+    "phi": "lagproof.lmi",
+    "phi_blocks": "lagproof.lmi",
+    "theorem2_threshold": "lagproof.lmi",
+    "ThresholdResult": "lagproof.lmi",
+    "chattering_index": "lagproof.metrics",
+    "residual_error": "lagproof.metrics",
+    "settling_time": "lagproof.metrics",
+    "planar_arm": "lagproof.models",
+    "alternative_coriolis": "lagproof.properties",
+    "check_positive_definite": "lagproof.properties",
+    "check_property1": "lagproof.properties",
+    "check_property2": "lagproof.properties",
+    "check_property3": "lagproof.properties",
+    "PropertyResult": "lagproof.properties",
+    "monte_carlo": "lagproof.robustness",
+    "MonteCarloResult": "lagproof.robustness",
+    "PerturbationRanges": "lagproof.robustness",
+    "load_simulation_scenario": "lagproof.scenario.simulation",
+    "AdaptiveSettings": "lagproof.simulate",
+    "InitialState": "lagproof.simulate",
+    "Network": "lagproof.simulate",
+    "SampledSettings": "lagproof.simulate",
+    "SimulationBudget": "lagproof.simulate",
+    "SimulationBudgetExceeded": "lagproof.simulate",
+    "SimulationDiverged": "lagproof.simulate",
+    "SimulationResult": "lagproof.simulate",
+    "SinusoidDisturbance": "lagproof.simulate",
+    "run_sweep": "lagproof.sweep",
+    "compare_matrices": "lagproof.symbolic",
+    "trig_is_zero": "lagproof.symbolic",
+    "GainFamily": "lagproof.synthesis",
+    "margin_map": "lagproof.synthesis",
+    "SynthesisResult": "lagproof.synthesis",
+    "synthesize": "lagproof.synthesis",
+}
+
+__all__ = sorted([*_EXPORTS, "__version__"], key=lambda n: (n.lower(), n))
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'lagproof' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later accesses skip this hook
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})

@@ -57,6 +57,7 @@ def test_inertia_assumption():
     assert c.status == "reproduced" and c.reproduced_value == "l**2*m/12"
 
 
+@pytest.mark.slow
 def test_examples_nonidentical():
     c = next(c for c in dyn.claims() if c.id == "dyn-examples-nonidentical")
     assert c.status == "reproduced"

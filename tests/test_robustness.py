@@ -1,4 +1,4 @@
-"""Tests for lagproof.robustness and the extended scenario format (lagproof.scenario)."""
+"""Tests for lagproof.robustness and the extended scenario format (lagproof.scenario.simulation)."""
 
 from __future__ import annotations
 

@@ -71,9 +71,9 @@ def tiny_runs():
     }
 
 
-#: Figures that run reduced synthesis / Monte Carlo jobs (~15 s) or Example 1's sampled runs
+#: Figures that run reduced synthesis / Monte Carlo jobs (~15 s) or the Examples' runs (2-3 s)
 #: over the fast loop's 2 s budget: slow.
-SLOW_FIGURES = {"fig2", "fig3", "fig4", "fig9", "fig10"}
+SLOW_FIGURES = {"fig2", "fig3", "fig4", "fig6", "fig7", "fig9", "fig10"}
 
 
 @pytest.mark.parametrize(

@@ -1,7 +1,7 @@
 """The extended scenario format: everything needed to *simulate* a scenario, checked strictly.
 
 ``python -m lagproof certify`` reads ``[graph]``, ``[gains]`` and ``[lmi]``
-(:func:`lagproof.__main__.load_scenario`).  The simulation commands (``synthesize``'s
+(:func:`lagproof.scenario.exact.load_scenario`).  The simulation commands (``synthesize``'s
 closed-loop comparison, ``montecarlo``, ``sweep``) also need the arms, the leader, the
 disturbance, the initial conditions, the law, the simulation settings and the
 perturbation ranges.  These sections are optional for ``certify`` -- but when present
@@ -503,7 +503,7 @@ def exact_graph(section: Any, where: str) -> LeaderGraph:
     LeaderGraph
         The graph built from the exact (rational) weights, as ``certify`` builds it.
     """
-    from lagproof.__main__ import _graph  # the certify gate's exact reader
+    from lagproof.scenario.exact import _graph  # the certify gate's exact reader
 
     if not isinstance(section, dict):
         raise _err(where, "missing section [graph]")
@@ -606,7 +606,7 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
     """Read a scenario file with its simulation sections (errors name the file and key).
 
     With ``[gains]`` the exact Theorem 1 problem is read by ``certify``'s own loader
-    (:func:`lagproof.__main__.load_scenario`), so both commands see the same numbers.
+    (:func:`lagproof.scenario.exact.load_scenario`), so both commands see the same numbers.
 
     Parameters
     ----------
@@ -643,7 +643,7 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
     graph = exact_graph(load_toml(raw, where).get("graph"), where)
     problem = None
     if "gains" in data:
-        from lagproof.__main__ import load_scenario  # certify's exact reading
+        from lagproof.scenario.exact import load_scenario  # certify's exact reading
 
         problem = load_scenario(path).problem
     sc = scenario_from_dict(data, where, problem, graph)
