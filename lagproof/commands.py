@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -69,6 +70,12 @@ def register(sub: Any) -> None:
     m.add_argument("--law", choices=("3", "12", "14"), help="default: the scenario's [law]")
     m.add_argument("--seed", type=int, default=0)
     m.add_argument("--chunk-size", type=int, default=500, help="replicas simulated together")
+    m.add_argument(
+        "--workers",
+        type=int,
+        help="processes the chunks run on (default: 2 when the estimate exceeds "
+        f"{AUTO_WORKERS_SECONDS:g} s and the machine has 2 cores, else 1)",
+    )
     m.add_argument("--out", required=True, help="output directory")
     w = sub.add_parser("sweep", help="a grid / random sweep on Dask", description=codes)
     w.add_argument("spec", help="sweep spec TOML")
@@ -103,6 +110,10 @@ def run(args: argparse.Namespace) -> int:
     except Exception as exc:
         print(f"internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 3
+
+
+#: ``montecarlo`` runs on two processes by default when its estimate exceeds this (s).
+AUTO_WORKERS_SECONDS = 10.0
 
 
 class _BadInput(Exception):
@@ -214,16 +225,51 @@ def _montecarlo(args: argparse.Namespace) -> int:
         raise _BadInput(f"--replicas must be >= 1, got {args.replicas}")
     if args.chunk_size < 1:
         raise _BadInput(f"--chunk-size must be >= 1, got {args.chunk_size}")
+    if args.workers is not None and args.workers < 1:
+        raise _BadInput(f"--workers must be >= 1, got {args.workers}")
     try:
         settings = replace(sc.settings, horizon=float(args.horizon))
         setup = sc.setup(args.law, settings)
     except ValueError as exc:
         raise _BadInput(str(exc)) from exc
     eq = setup.law.equation
+    from lagproof.cost import CostError, require_affordable_montecarlo
+
+    def affordable(workers: int) -> Any:
+        return require_affordable_montecarlo(
+            args.scenario,
+            replicas=args.replicas,
+            N=sc.N,
+            n=setup.n,
+            horizon=settings.horizon,
+            sample_period=settings.sample_period,
+            chunk_size=min(args.chunk_size, -(-args.replicas // workers)),
+            workers=workers,
+            record_every=settings.record_every,
+        )
+
+    try:  # cost before work: refuse what would not fit the memory or the time bound
+        if args.workers is None:  # spawning a worker costs ~2.5 s: only for long runs
+            cores = min(2, os.cpu_count() or 1)
+            one = affordable(1) if cores == 1 else None
+            args.workers = 1
+            if one is None:
+                two = affordable(2)
+                args.workers = 2 if two.seconds > AUTO_WORKERS_SECONDS else 1
+        est = affordable(args.workers)
+    except CostError as exc:
+        raise _BadInput(str(exc)) from exc
     print(
-        f"scenario {sc.name}: N = {sc.N}, law ({eq}), {args.replicas} replicas, {args.horizon:g} s"
+        f"scenario {sc.name}: N = {sc.N}, law ({eq}), {args.replicas} replicas, "
+        f"{args.horizon:g} s; {args.workers} worker(s); estimate {est.describe()}"
     )
-    with tqdm(total=args.replicas, desc="replicas", unit="rep", file=sys.stderr) as bar:
+    with tqdm(
+        total=args.replicas,
+        desc="replicas",
+        unit="rep",
+        file=sys.stderr,
+        bar_format="{l_bar}{bar}| {n:.1f}/{total_fmt} [{elapsed}<{remaining}]",
+    ) as bar:
         try:
             res = monte_carlo(
                 setup,
@@ -233,6 +279,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
                 seed=args.seed,
                 chunk_size=args.chunk_size,
                 progress=bar.update,
+                workers=args.workers,
             )
         except ValueError as exc:
             raise _BadInput(str(exc)) from exc
@@ -256,7 +303,7 @@ def _sweep(args: argparse.Namespace) -> int:
         spec = sweep.load_spec(args.spec)
     except (ValueError, OSError) as exc:
         raise _BadInput(str(exc)) from exc
-    if args.workers < 1:
+    if args.workers is not None and args.workers < 1:
         raise _BadInput(f"--workers must be >= 1, got {args.workers}")
     try:
         out = sweep.run_sweep(

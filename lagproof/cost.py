@@ -75,7 +75,9 @@ __all__ = [
     "entry_bits",
     "estimate",
     "max_seconds",
+    "montecarlo_estimate",
     "require_affordable",
+    "require_affordable_montecarlo",
 ]
 
 #: The routes :func:`estimate` knows.
@@ -361,3 +363,125 @@ def require_affordable(
             f"(estimate {est.describe()}); " + _advice(N, n, route, mem, limit)
         )
     return est
+
+
+# ----------------------------------------------------------------- the Monte Carlo
+#: Sampled-mode cost per ZOH sample of one chunk: a fixed part (the Python of one sample:
+#: law call, bookkeeping; s) and a part per agent (the compiled RK4 step and law kernel,
+#: numpy's per-agent work; s).  Measured on the project machine (AMD EPYC, 2 cores) with
+#: ``benchmarks/bench_mc_kernel.py``: 10 replicas of Example 1 (40 agents) 210 µs per
+#: sample; 1,000 replicas in chunks of 500 (2,000 agents) 2.15 ms per sample; the
+#: coefficients below reproduce both within 15 % (rounded up).
+MC_SECONDS_PER_SAMPLE = 1.8e-4
+MC_SECONDS_PER_AGENT_SAMPLE = 1.1e-6
+#: Set-up per replica (draws, perturbed arms, metrics; s).
+MC_SECONDS_PER_REPLICA = 2e-3
+#: Start-up of one spawned worker process (interpreter, imports, kernels from disk; s).
+MC_SECONDS_PER_WORKER = 2.5
+
+
+def montecarlo_estimate(
+    replicas: int, N: int, n: int, horizon: float, sample_period: float,
+    chunk_size: int, workers: int = 1, laws: int = 1, record_every: int = 10,
+) -> CostEstimate:  # fmt: skip
+    """Estimated wall time and peak memory of :func:`lagproof.robustness.monte_carlo`.
+
+    ``T = laws · (⌈chunks / workers⌉ · K · (a + b · agents per chunk) + replicas · c)``
+    (plus one worker start-up when the chunks run on several processes)
+    with ``K = horizon / sample_period`` samples and the coefficients above; memory: per
+    chunk (each worker holds one) the dense block-diagonal adjacency ``8 A²`` bytes for
+    ``A = chunk · N`` agents, the recorded trajectories (``5 · 8 · A · n`` bytes per recorded
+    sample, every ``record_every``-th of ``K``) and the noise block.
+
+    Parameters
+    ----------
+    replicas, N, n : int
+        Replicas, agents per replica, joints.
+    horizon, sample_period : float
+        Seconds simulated and the ZOH period (s).
+    chunk_size, workers, laws, record_every : int
+        Replicas per chunk, processes, law variants run, samples per recorded sample.
+
+    Returns
+    -------
+    CostEstimate
+    """
+    K = horizon / sample_period
+    chunk = min(chunk_size, replicas)
+    chunks = math.ceil(replicas / chunk)
+    agents = chunk * N
+    rounds = math.ceil(chunks / max(1, workers))
+    seconds = laws * (
+        rounds * K * (MC_SECONDS_PER_SAMPLE + MC_SECONDS_PER_AGENT_SAMPLE * agents)
+        + replicas * MC_SECONDS_PER_REPLICA
+    ) + (MC_SECONDS_PER_WORKER if workers > 1 and chunks > 1 else 0.0)
+    per_chunk = (
+        8.0 * agents**2
+        + 5 * 8.0 * agents * n * (K / max(1, record_every) + 1)
+        + 8.0 * 500 * agents * 2 * n
+    )
+    return CostEstimate(
+        route="montecarlo",
+        N=N,
+        n=n,
+        bytes=int(BASE_BYTES + min(workers, chunks) * per_chunk),
+        seconds=seconds,
+    )
+
+
+def require_affordable_montecarlo(where: str, **kw: Any) -> CostEstimate:
+    """:func:`montecarlo_estimate`, or :class:`CostError` if it does not fit (exit 2).
+
+    Parameters
+    ----------
+    where : str
+        Prefix of the message (file name).
+    **kw
+        The arguments of :func:`montecarlo_estimate`.
+
+    Returns
+    -------
+    CostEstimate
+
+    Raises
+    ------
+    CostError
+        With the estimate, the limit and a size that fits.
+    """
+    est = montecarlo_estimate(**kw)
+    mem, limit = available_memory(), max_seconds()
+    if est.bytes <= mem and est.seconds <= limit:
+        return est
+    what = (
+        f"needs {_gb(est.bytes)} of memory but {_gb(mem)} is available"
+        if est.bytes > mem
+        else f"needs ~{_secs(est.seconds)}, beyond the bound of {_secs(limit)}"
+    )
+    # what fits: the largest horizon (time and the recorded trajectories are linear in it),
+    # the largest replica count (time linear), the chunk size (the dense adjacency)
+    fixes = []
+    h = kw["horizon"]
+    for _ in range(200):
+        h /= 1.5
+        e = montecarlo_estimate(**{**kw, "horizon": h})
+        if e.bytes <= mem and e.seconds <= limit:
+            fixes.append(f"a horizon of about {h:.3g} s")
+            break
+    r = kw["replicas"]
+    while r > 1:
+        r = max(1, int(r / 1.5))
+        e = montecarlo_estimate(**{**kw, "replicas": r, "chunk_size": min(kw["chunk_size"], r)})
+        if e.bytes <= mem and e.seconds <= limit:
+            fixes.append(f"about {r} replicas")
+            break
+    c = kw["chunk_size"]
+    while c > 1 and est.bytes > mem:
+        c = max(1, c // 2)
+        e = montecarlo_estimate(**{**kw, "chunk_size": c})
+        if e.bytes <= mem and e.seconds <= limit:
+            fixes.append(f"--chunk-size {c}")
+            break
+    fix = ("use " + " or ".join(fixes)) if fixes else "use a smaller problem"
+    if est.seconds > limit:
+        fix += " (LAGPROOF_MAX_SECONDS raises the time bound)"
+    raise CostError(f"{where}: the Monte Carlo {what} (estimate {est.describe()}); {fix}")

@@ -561,8 +561,15 @@ class RunSettings:
             raise ValueError("[simulation].f_cut must be in (0, Nyquist of sample_period)")
         if not self.segment > 0:
             raise ValueError("[simulation].segment must be positive")
-        K = round(self.horizon / self.sample_period)
-        if abs(K * self.sample_period - self.horizon) > 1e-9 * max(1.0, self.horizon):
+        samples = round(self.horizon / self.sample_period)
+        least = 2 * self.record_every
+        if samples < least:  # the metrics need a recorded trajectory
+            raise ValueError(
+                f"[simulation]: horizon {self.horizon:g} s is {samples} sample period(s) of "
+                f"{self.sample_period:g} s; it must span at least 2 x record_every = "
+                f"{least} of them ({least * self.sample_period:g} s)"
+            )
+        if abs(samples * self.sample_period - self.horizon) > 1e-9 * max(1.0, self.horizon):
             raise ValueError(
                 f"[simulation]: horizon {self.horizon} is not a whole number of sample periods "
                 f"{self.sample_period}"
@@ -1073,6 +1080,16 @@ def _run_chunk(
 
     segs = _segments(st, [u.draw.hold for u in units])
     K = segs[-1][1]
+    # progress in replicas: each finished segment reports the share of the run it covered,
+    # for the units still alive; the chunk's total is topped up to len(units) at the end
+    reported = 0.0
+
+    def report(x: float) -> None:
+        nonlocal reported
+        if progress is not None and x > 0:
+            reported += x
+            progress(x)
+
     k_fine = K - round(st.fine_window / h)
     for a, b in segs:
         while alive:
@@ -1111,8 +1128,7 @@ def _run_chunk(
                 if ctrl_state is not None:  # first segment: the rebuilt controller is fresh
                     ctrl_state = (ctrl_state[0], ctrl_state[1][rows])
                 alive = [alive[j] for j in keep]
-                if progress is not None:
-                    progress(1)
+                report(1 - a / K)  # the failed unit is done
                 continue
             rec.append(
                 (
@@ -1126,6 +1142,7 @@ def _run_chunk(
             )
             q, dq, est = res.q[-1], res.dq[-1], res.estimates[-1]
             ctrl_state = (ctrl.state(), np.arange(q.shape[0]))
+            report(len(alive) * (b - a) / K)
             break
     # assemble per unit
     out = []
@@ -1173,9 +1190,65 @@ def _run_chunk(
         status = "ok" if math.isfinite(m.settling_time) else "not_settled"
         row.update(status=status, t_fail=float("nan"), message="", **asdict(m))
         out.append(row)
-        if progress is not None:
-            progress(1)
+    report(len(units) - reported)
     return out
+
+
+def _chunk_in_worker(
+    setup: MonteCarloSetup, units: list[_Unit], seed: int, queue: Any
+) -> tuple[list, float]:
+    """:func:`_run_chunk` in a worker process, its progress sent through ``queue``.
+
+    Returns the rows and the worker's CPU seconds for them.
+    """
+    c0 = time.process_time()
+    rows = _run_chunk(setup, units, seed, None if queue is None else queue.put)
+    return rows, time.process_time() - c0
+
+
+def _run_parallel(
+    setup: MonteCarloSetup,
+    jobs: list[list[_Unit]],
+    seed: int,
+    progress: Callable[[float], None] | None,
+    workers: int,
+) -> tuple[list[dict], float]:
+    """The chunks on ``workers`` processes (spawned: nothing of this process is shared).
+
+    Returns the rows and the workers' CPU seconds.
+
+    The rows do not depend on where a chunk runs (the draws and the noise are functions of
+    the seed and the replica only), so the result equals the sequential one.
+    """
+    import concurrent.futures as cf
+    import multiprocessing as mp
+    import queue as queue_mod
+
+    ctx = mp.get_context("spawn")
+    with ctx.Manager() as manager:
+        q = manager.Queue() if progress is not None else None
+        with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futures = [pool.submit(_chunk_in_worker, setup, units, seed, q) for units in jobs]
+            pending = set(futures)
+            while pending:
+                _, pending = cf.wait(pending, timeout=0.2)
+                while q is not None:
+                    try:
+                        progress(q.get_nowait())
+                    except queue_mod.Empty:
+                        break
+            rows: list[dict] = []
+            cpu = 0.0
+            for f in futures:
+                r, c = f.result()
+                rows += r
+                cpu += c
+        while q is not None:
+            try:
+                progress(q.get_nowait())
+            except queue_mod.Empty:
+                break
+    return rows, cpu
 
 
 def monte_carlo(
@@ -1188,6 +1261,7 @@ def monte_carlo(
     progress: Callable[[int], None] | None = None,
     variants: dict[str, LawSpec] | None = None,
     groups: Sequence[str] | None = None,
+    workers: int = 1,
 ) -> MonteCarloResult:
     """Run ``replicas`` perturbed replicas of ``setup`` under each law (module docstring).
 
@@ -1205,7 +1279,8 @@ def monte_carlo(
         Replicas simulated together as one block-diagonal network (memory: the dense
         adjacency of ``chunk_size · variants · N`` agents).  ``1``: one after another.
     progress : callable, optional
-        Called with the number of rows finished.
+        Called with the number of rows finished (fractional: each finished segment of a
+        chunk reports the share of the horizon it covered for its live rows).
     variants : dict of name -> LawSpec, optional
         Instead of ``laws``: named laws with their own gains (e.g. the paper's and
         synthesised gains under laws (3) and (12)).  All eqs. (3)/(12) variants of a chunk
@@ -1213,6 +1288,10 @@ def monte_carlo(
         exponent); law (14) variants run separately.
     groups : sequence of str, optional
         A label per replica (e.g. its perturbation family), copied into the rows.
+    workers : int
+        Processes the chunks run on (``1``: this process).  With ``workers > 1`` the
+        replicas are split into at least ``workers`` chunks (each at most ``chunk_size``);
+        the rows are the same whatever the split.
 
     Returns
     -------
@@ -1224,6 +1303,10 @@ def monte_carlo(
         raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if workers > 1:  # at least one chunk per worker
+        chunk_size = min(chunk_size, -(-replicas // workers))
     per = [ranges] * replicas if isinstance(ranges, PerturbationRanges) else list(ranges)
     if len(per) != replicas or not all(isinstance(r, PerturbationRanges) for r in per):
         raise ValueError(f"ranges must be PerturbationRanges or {replicas} of them")
@@ -1253,14 +1336,21 @@ def monte_carlo(
     batches = ([fam] if fam else []) + [[(k, v)] for k, v in variants.items() if v.equation == "14"]
     t0, c0 = time.perf_counter(), time.process_time()
     draws = [_draw(setup, per[r], seed, r) for r in range(replicas)]
-    rows: list[dict] = []
-    for batch in batches:
-        for s in range(0, replicas, chunk_size):
-            units = [
-                _Unit(d, name, spec, groups[d.replica])
-                for d in draws[s : s + chunk_size]
-                for name, spec in batch
-            ]
+    jobs = [
+        [
+            _Unit(d, name, spec, groups[d.replica])
+            for d in draws[s : s + chunk_size]
+            for name, spec in batch
+        ]
+        for batch in batches
+        for s in range(0, replicas, chunk_size)
+    ]
+    worker_cpu = 0.0
+    if workers > 1 and len(jobs) > 1:
+        rows, worker_cpu = _run_parallel(setup, jobs, seed, progress, min(workers, len(jobs)))
+    else:
+        rows = []
+        for units in jobs:
             rows += _run_chunk(setup, units, seed, progress)
     order = {k: i for i, k in enumerate(variants)}
     rows.sort(key=lambda r: (order[r["variant"]], r["replica"]))
@@ -1269,12 +1359,13 @@ def monte_carlo(
         replicas=replicas,
         seed=seed,
         chunk_size=chunk_size,
+        workers=workers,
         perturbations=per[0].to_dict()
         if len({id(r) for r in per}) == 1
         else [r.to_dict() for r in per],
         settings=asdict(setup.settings),
         wall_seconds=round(time.perf_counter() - t0, 3),
-        cpu_seconds=round(time.process_time() - c0, 3),
+        cpu_seconds=round(time.process_time() - c0 + worker_cpu, 3),
     )
     return MonteCarloResult(rows, summary)
 

@@ -370,3 +370,48 @@ def test_variants_share_one_network_and_the_draws(ex1):
     assert g["nominal"]["replicas"] == 1 and g["all"]["replicas"] == 2
     with pytest.raises(ValueError, match="ranges"):
         monte_carlo(setup, pr[:2], 3)
+
+
+@pytest.mark.slow
+def test_worker_processes_give_the_same_rows_and_report_progress(ex1):
+    """Chunks on two spawned processes: the same rows as in this process, progress to 1.0."""
+    setup = ex1.setup("3", SHORT)
+    pr = replace(ex1.perturbations, delay=(0, 3))
+    seen: list[float] = []
+    par = monte_carlo(setup, pr, 4, seed=5, chunk_size=4, workers=2, progress=seen.append)
+    seq = monte_carlo(setup, pr, 4, seed=5, chunk_size=4)
+    assert all(_same(x, y) for x, y in zip(par.rows, seq.rows, strict=True))
+    assert sum(seen) == pytest.approx(4.0) and len(seen) > 2  # per segment, not per chunk
+    assert par.summary["workers"] == 2 and par.summary["cpu_seconds"] > 0
+
+
+def test_progress_is_reported_per_segment_and_sums_to_the_rows(ex1):
+    setup = ex1.setup("3", SHORT)
+    seen: list[float] = []
+    monte_carlo(setup, ex1.perturbations, 2, seed=1, progress=seen.append)
+    assert sum(seen) == pytest.approx(2.0) and len(seen) >= 2
+
+
+def test_montecarlo_refuses_before_work_what_would_not_fit(tmp_path, capsys):
+    import time
+
+    t0 = time.perf_counter()
+    code = main(
+        ["montecarlo", str(SCEN / "example1.toml"), "--replicas", "100000000", "--horizon", "60",
+         "--out", str(tmp_path / "mc")]
+    )  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "the Monte Carlo needs" in err and "replicas" in err
+    assert time.perf_counter() - t0 < 5 and not (tmp_path / "mc").exists()
+
+
+def test_montecarlo_estimate_tracks_the_measured_cost():
+    """The estimate's terms (benchmarks/bench_mc_kernel.py measures the whole run)."""
+    from lagproof.cost import montecarlo_estimate
+
+    kw = {"N": 4, "n": 2, "sample_period": 1e-3, "record_every": 50}
+    one = montecarlo_estimate(replicas=1000, horizon=10, chunk_size=500, workers=1, **kw)
+    two = montecarlo_estimate(replicas=1000, horizon=10, chunk_size=500, workers=2, **kw)
+    assert 1.7 < one.seconds / two.seconds < 2.0  # two chunks on two processes
+    longer = montecarlo_estimate(replicas=1000, horizon=60, chunk_size=500, workers=1, **kw)
+    assert longer.seconds / one.seconds == pytest.approx(6, rel=0.05)
