@@ -1,10 +1,11 @@
 """Command line: certify Theorem 1's LMI for your own network.
 
 ``python -m lagproof certify SCENARIO.toml [--out CERT.json] [--feasibility]``
-    Read a network, gains and options from TOML, maximise the LMI margin (Clarabel,
-    SCS fallback), round P to rationals and prove Φ(P) ≻ 0, P ≻ 0 (and the Lyapunov
-    matrix ≻ 0) exactly.  Exit 0 after writing the certificate; exit 1 with the
-    refutation or the solver status otherwise; exit 2 on invalid input.
+    Read a network, gains and options from TOML, maximise the LMI margin (lagproof's
+    structured barrier by default; Clarabel for the normalisations it does not do), round
+    P to rationals and prove Φ(P) ≻ 0, P ≻ 0 (and the Lyapunov matrix ≻ 0) exactly.
+    Exit 0 after writing the certificate; exit 1 with the refutation or the solver status
+    otherwise; exit 2 on invalid input.
     With ``--feasibility`` (or ``goal = "feasibility"`` in ``[lmi]``) no margin is
     optimised: the fast route :func:`lagproof.certify.certify_feasible` (Riccati
     candidates, then a phase-I barrier) looks for any P that the exact certifier
@@ -231,7 +232,11 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
         P, decimals = res.P, sc.decimals
     result = certify(prob, P, decimals=decimals)
     if not result.proven:
-        print(f"NOT PROVEN: {result.message}")
+        # the result's message is a verdict line of its own ("not proven: ..."): say it once
+        msg = result.message
+        if msg.lower().startswith("not proven: "):
+            msg = msg[len("not proven: ") :]
+        print(f"NOT PROVEN: {msg}")
         _print_refutations(result.refutations)
         return 1
     return _write_certificate(result.certificate, scenario_path, out)

@@ -414,19 +414,20 @@ class _DisturbanceLaw(ControlLaw):
         owner_robust = next(c for c in mro if "_robust" in c.__dict__)
         if owner_mode is not owner_robust:
             return None
+        from lagproof.kernels import as_kernel_array as arr
         from lagproof.kernels import law_kernel
 
         kern = law_kernel("eq3_family")
         N, n = dq.shape
-        dq0, ddq0 = np.asarray(leader.dq0, float), np.asarray(leader.ddq0, float)
+        dq0, ddq0 = arr(leader.dq0), arr(leader.ddq0)
         if kern is None or dq0.shape != (n,) or ddq0.shape != (n,) or terms.M.shape != (N, n, n):
             return None
         cached = self.__dict__.get("_kernel_gains")
         if cached is None or cached[0] != (N, n):
             g = self.gains
-            b = lambda a: np.ascontiguousarray(np.broadcast_to(a, (N, n)), dtype=float)  # noqa: E731
+            b = lambda a: arr(np.broadcast_to(a, (N, n)))  # noqa: E731
             power = getattr(self, "power", np.zeros(()))
-            pw = np.ascontiguousarray(np.broadcast_to(np.reshape(power, (-1,)), (N,)), float)
+            pw = arr(np.broadcast_to(np.reshape(power, (-1,)), (N,)))
             cached = ((N, n), b(g.K1 + g.K2), b(g.beta), b(g.K3), pw)
             self.__dict__["_kernel_gains"] = cached
         _, K12, beta, K3, pw = cached
@@ -434,8 +435,7 @@ class _DisturbanceLaw(ControlLaw):
         tau, dest = np.empty((N, n)), np.empty((N, n))
         g = self.gains
         kern(
-            np.ascontiguousarray(e, dtype=float), np.ascontiguousarray(dq, dtype=float),
-            np.ascontiguousarray(est, dtype=float), dq0, ddq0, K12, beta, K3, pw, mode,
+            arr(e), arr(dq), arr(est), dq0, ddq0, K12, beta, K3, pw, int(mode),
             float(g.gamma), g.adaptation == "rate", T, tau, dest,
         )  # fmt: skip
         return tau, dest

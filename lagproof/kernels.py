@@ -34,7 +34,7 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
-__all__ = ["KERNEL_ENV", "PlantKernel", "plant_kernel"]
+__all__ = ["KERNEL_ENV", "PlantKernel", "as_kernel_array", "law_kernel", "plant_kernel", "warm_up"]
 
 #: ``numpy`` disables the compiled kernels (the reference path); anything else enables them.
 KERNEL_ENV = "LAGPROOF_KERNELS"
@@ -212,7 +212,9 @@ class PlantKernel:
     def terms(self, q: np.ndarray, dq: np.ndarray, theta: np.ndarray, g: np.ndarray) -> np.ndarray:
         """``[M (row-major), C q̇, G]`` of every agent, shape (N, n² + 2n)."""
         out = np.empty((q.shape[0], self.width))
-        self._m.terms(_c(q), _c(dq), theta, g, out)
+        self._m.terms(
+            as_kernel_array(q), as_kernel_array(dq), as_kernel_array(theta), as_kernel_array(g), out
+        )
         return out
 
     def rk4(
@@ -233,16 +235,30 @@ class PlantKernel:
             z = np.zeros((1, 1))
             gain = freq = phase = z
         else:
-            gain, freq, phase = dist
+            gain, freq, phase = (as_kernel_array(a) for a in dist)
+        k = as_kernel_array
         self._m.rk4(
-            q, dq, _c(tau), theta, g, gain, freq, phase, dist is not None,
+            q, dq, k(tau), k(theta), k(g), gain, freq, phase, dist is not None,
             float(t), float(h), int(substeps),
         )  # fmt: skip
         return q, dq
 
 
-def _c(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)
+def as_kernel_array(a: Any) -> np.ndarray:
+    """``a`` as a C-contiguous, writable float64 array (a copy only when needed).
+
+    One numba type per argument: a read-only or strided array would compile another
+    specialisation of a kernel (seconds each).
+
+    Parameters
+    ----------
+    a : array_like
+
+    Returns
+    -------
+    ndarray
+    """
+    return np.require(a, dtype=float, requirements=("C", "W"))
 
 
 def _source(arm: Any) -> tuple[str, int, int]:
@@ -424,11 +440,16 @@ def law_kernel(name: str) -> Any:
         return k
 
 
-def warm_up() -> None:
-    """Compile (or load from numba's disk cache) the kernels the 2-link examples use.
+def warm_up(joints: tuple[int, ...] = (2, 3)) -> None:
+    """Compile (or load from numba's disk cache) the kernels of 2- and 3-link arms.
 
     A few seconds on a fresh machine, once; a fraction of a second afterwards.  Test
     sessions call it first so that no timed test pays the compilation.
+
+    Parameters
+    ----------
+    joints : tuple of int
+        The arms (links) whose plant kernels to compile.
     """
     from lagproof.controllers import Eq3Gains, Eq3Law, GraphArrays
     from lagproof.dynamics import ArmParameters
@@ -436,14 +457,19 @@ def warm_up() -> None:
     from lagproof.models import planar_arm
     from lagproof.simulate import FastPlant, InitialState, Network, SinusoidDisturbance, simulate
 
-    arm = planar_arm(2)
-    if plant_kernel(arm) is None or law_kernel("eq3_family") is None:
+    if law_kernel("eq3_family") is None:
         return
-    p = ArmParameters.uniform_rods([1.0, 1.0], [1.0, 1.0])
-    dist = SinusoidDisturbance(N=2, scale=0.1, amp=(1.0, 1.0), freq=(1.0, 1.0),
-                               phase_per_agent=(0.0, 0.0), kind=("sin", "cos"))  # fmt: skip
-    net = Network(FastPlant(arm.numeric([p, p])), GraphArrays(np.zeros((2, 2)), np.ones(2)), dist)
-    law = Eq3Law(Eq3Gains(K1=0.1, K2=0.1, K3=0.1, beta=1.0, gamma=0.1))
-    leader = SinusoidLeader(amp=np.full(2, 0.1), freq=np.ones(2))
-    z = np.zeros((2, 2))
-    simulate(net, law, leader, InitialState(z, z, z), 0.002)
+    for n in joints:
+        arm = planar_arm(n)
+        if plant_kernel(arm) is None:
+            return
+        p = ArmParameters.uniform_rods([1.0] * n, [1.0] * n)
+        one = (1.0,) * n
+        dist = SinusoidDisturbance(N=2, scale=0.1, amp=one, freq=one,
+                                   phase_per_agent=(0.0,) * n, kind=("sin",) * n)  # fmt: skip
+        graph = GraphArrays(np.zeros((2, 2)), np.ones(2))
+        net = Network(FastPlant(arm.numeric([p, p])), graph, dist)
+        law = Eq3Law(Eq3Gains(K1=0.1, K2=0.1, K3=0.1, beta=1.0, gamma=0.1))
+        leader = SinusoidLeader(amp=np.full(n, 0.1), freq=np.ones(n))
+        z = np.zeros((2, n))
+        simulate(net, law, leader, InitialState(z, z, z), 0.002)

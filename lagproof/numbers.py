@@ -440,3 +440,31 @@ def read_input(path: str | Path, where: str | None = None) -> bytes:
             "describes a problem far beyond what can be certified here"
         )
     return data
+
+
+def unknown_keys(bad: Any, allowed: Any, label: str) -> str:
+    """``"unknown key(s) [...] in LABEL (did you mean ...?); allowed: [...]"``.
+
+    Parameters
+    ----------
+    bad, allowed : iterable of str
+        The offending keys and the keys the table accepts.
+    label : str
+        Where they are (``"[lmi]"``, ``"top level"``).
+
+    Returns
+    -------
+    str
+        The message, with the closest allowed key for each misspelling (difflib).
+    """
+    import difflib
+
+    bad, allowed = sorted(map(str, bad)), sorted(map(str, allowed))
+    hints = []
+    for k in bad:
+        close = difflib.get_close_matches(k, allowed, n=1, cutoff=0.75)
+        if close:
+            hints.append(f"{k!r} -> {close[0]!r}")
+    hint = f" (did you mean {', '.join(hints)}?)" if hints else ""
+    place = label if label == "top level" else f"in {label}"
+    return f"unknown key(s) {bad} {place}{hint}; allowed: {allowed}"

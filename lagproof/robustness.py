@@ -469,15 +469,14 @@ class LawSpec:
 
     def check(self) -> None:
         """Raise ``ValueError`` naming the missing gain for this equation."""
-        if self.equation in ("3", "12"):
-            for k in ("K1", "K2", "beta", "gamma"):
-                if getattr(self, k) is None:
-                    src = "[gains]" if k != "gamma" else "[law]"
-                    raise ValueError(f"law ({self.equation}) needs {src}.{k}")
-        else:
-            for k in ("c1", "Gamma"):
-                if getattr(self, k) is None:
-                    raise ValueError(f"law (14) needs [law].{k}")
+        need = ("K1", "K2", "beta", "gamma") if self.equation in ("3", "12") else ("c1", "Gamma")
+        missing = [k for k in need if getattr(self, k) is None]
+        if missing:  # every missing key at once, each in its section
+            where = [f"[{'law' if k in ('gamma', 'c1', 'Gamma') else 'gains'}].{k}" for k in need]
+            gone = [w for w, k in zip(where, need, strict=True) if k in missing]
+            raise ValueError(
+                f"law ({self.equation}) needs {', '.join(where)}; missing: {', '.join(gone)}"
+            )
 
     def build(self, R: int) -> ControlLaw:
         """The law for ``R`` stacked replicas (per-agent gains tiled)."""
@@ -1121,7 +1120,16 @@ def _run_chunk(
                 i = alive[agent // N]
                 kind = "diverged" if isinstance(exc, SimulationDiverged) else "failed"
                 t_fail = float(getattr(exc, "t", a * h))
-                fails[i] = (kind, t_fail, str(exc))
+                if isinstance(exc, SimulationDiverged):
+                    # name the agent within its replica (1-based, as the paper numbers agents),
+                    # not its row in the stacked network of the chunk
+                    msg = (
+                        f"simulation diverged at t = {exc.t:.6g} s, agent {agent % N + 1} of "
+                        f"{N} (1-based) in replica {units[i].draw.replica}: {exc.reason}"
+                    )
+                else:
+                    msg = str(exc)
+                fails[i] = (kind, t_fail, msg)
                 keep = [j for j in range(len(alive)) if j != agent // N]
                 rows = rows_of(keep)
                 q, dq, est = q[rows], dq[rows], est[rows]

@@ -72,7 +72,7 @@ from typing import Any
 
 import numpy as np
 
-from lagproof.numbers import read_input
+from lagproof.numbers import read_input, unknown_keys
 
 __all__ = [
     "GRAPHS",
@@ -246,9 +246,7 @@ def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> Swe
     data = _plain(data)
     bad = set(data) - _TOP
     if bad:
-        raise ValueError(
-            f"{where}: unknown key(s) {sorted(bad)} at top level; allowed: {sorted(_TOP)}"
-        )
+        raise ValueError(f"{where}: {unknown_keys(bad, _TOP, 'top level')}")
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"{where}: seed must be a non-negative integer, got {seed!r}")
@@ -286,9 +284,7 @@ def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> Swe
         raise ValueError(f"{where}: [options] must be a table")
     for k, v in options.items():
         if k not in PARAMETERS:
-            raise ValueError(
-                f"{where}: unknown key {k!r} in [options]; allowed: {sorted(PARAMETERS)}"
-            )
+            raise ValueError(f"{where}: {unknown_keys([k], PARAMETERS, '[options]')}")
         _check_value(k, v, f"{where}: [options].{k}")
     points: list[dict] = []
     if "grid" in data:
@@ -297,9 +293,7 @@ def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> Swe
             raise ValueError(f"{where}: [grid] must be a non-empty table of lists")
         for k, vals in g.items():
             if k not in PARAMETERS:
-                raise ValueError(
-                    f"{where}: unknown key {k!r} in [grid]; allowed: {sorted(PARAMETERS)}"
-                )
+                raise ValueError(f"{where}: {unknown_keys([k], PARAMETERS, '[grid]')}")
             if not isinstance(vals, list):
                 raise ValueError(f"{where}: [grid].{k} must be a list of values")
             if not vals:

@@ -37,6 +37,7 @@ import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -215,7 +216,8 @@ def build(
     outdir = Path(outdir)
     figs = figure_modules()
     written: list[Path] = []
-    with terminate_cleanly(), staging_folder(outdir) as stage:
+    side = _start_side_modules(figures, claims, only)
+    with terminate_cleanly(), staging_folder(outdir) as stage, side as pending:
         for name in tqdm(figures, desc="figures", unit="fig", disable=not (figures and progress)):
             sub = stage / name
             sub.mkdir()
@@ -227,7 +229,8 @@ def build(
                         f"{'wrote' if replaced else 'unchanged (within tolerance)'} {_shown(p)}"
                     )
         if claims:
-            result = collect_claims(only, progress=progress)
+            done = pending.result() if pending is not None else None
+            result = collect_claims(only, progress=progress, precomputed=done)
             sub = stage / "ledger"
             sub.mkdir()
             paths, replaced = _publish(sub, write_ledger(result, sub), outdir, force)
@@ -243,6 +246,39 @@ def build(
                     f"(see {_shown(outdir / 'CLAIMS.md')})"
                 )
     return written
+
+
+#: Check modules that use none of the figures' computations (symbolic proofs, LMIs, the
+#: text): when the whole job runs on a machine with two cores, they run in a second process
+#: while this one makes the figures and then the simulation-based modules, which reuse the
+#: figures' runs in memory.  The ledger is the same either way (each module's claims are a
+#: function of the code and the paper only).
+SIDE_MODULES = ("dynamics", "graph_facts", "proofs", "text", "theorem1_lmi", "theorem2_threshold")
+
+
+@contextlib.contextmanager
+def _start_side_modules(
+    figures: Sequence[str], claims: bool, only: Sequence[str] | None
+) -> Iterator[Any]:
+    """A future of :data:`SIDE_MODULES`' claims computed in a spawned process, or None."""
+    if not (figures and claims and only is None) or (os.cpu_count() or 1) < 2:
+        yield None
+        return
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    from paper_repro.ledger import module_claims
+
+    pool = cf.ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"))
+    try:
+        yield pool.submit(module_claims, SIDE_MODULES)
+    except BaseException:
+        # an error or an interrupt here: do not wait for the side process, end it
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.kill()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _shown(path: Path) -> str:

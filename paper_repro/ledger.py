@@ -85,6 +85,7 @@ __all__ = [
     "ledger_dict",
     "ledger_markdown",
     "load_ledger",
+    "module_claims",
     "source_digest",
     "summary_claims",
     "verdict",
@@ -642,7 +643,27 @@ def check_module_names() -> list[str]:
     return [n.rsplit(".", 1)[1] for n in _check_modules()]
 
 
-def collect_claims(only: Iterable[str] | None = None, progress: bool = False) -> list[Claim]:
+def module_claims(modules: Sequence[str]) -> dict[str, list[Claim]]:
+    """The claims of some check modules (short names), by module: for a worker process.
+
+    Parameters
+    ----------
+    modules : sequence of str
+        Short names (:func:`check_module_names`).
+
+    Returns
+    -------
+    dict of str to list of Claim
+    """
+    full = {n.rsplit(".", 1)[1]: n for n in _check_modules()}
+    return {m: list(importlib.import_module(full[m]).claims()) for m in modules}
+
+
+def collect_claims(
+    only: Iterable[str] | None = None,
+    progress: bool = False,
+    precomputed: Mapping[str, list[Claim]] | None = None,
+) -> list[Claim]:
     """Run every check module (or the ones named in ``only``) and gather their claims.
 
     Parameters
@@ -652,6 +673,9 @@ def collect_claims(only: Iterable[str] | None = None, progress: bool = False) ->
         ``None`` runs all of them.
     progress : bool
         Show a progress bar (on stderr) while the modules run.
+    precomputed : mapping of short module name to its claims, optional
+        Modules already run (e.g. by :func:`module_claims` in another process): their
+        claims are taken as given, in their place in the module order.
 
     Returns
     -------
@@ -680,8 +704,13 @@ def collect_claims(only: Iterable[str] | None = None, progress: bool = False) ->
 
         iterator = tqdm(names, desc="claims", unit="module")
     out: list[Claim] = []
+    done = dict(precomputed or {})
     for name in iterator:
-        out.extend(importlib.import_module(name).claims())
+        short = name.rsplit(".", 1)[1]
+        if short in done:
+            out.extend(done[short])
+        else:
+            out.extend(importlib.import_module(name).claims())
     seen: set[str] = set()
     for c in out:
         if c.id in seen:

@@ -428,7 +428,8 @@ def test_ci_runs_the_readme_test_command_verbatim():
     assert "-m pytest tests -n 2 --dist loadfile &&" in second
     # the notebooks run in the second floating-point environment, with its own cache
     fp2 = "OPENBLAS_CORETYPE=Prescott OPENBLAS_NUM_THREADS=1 LAGPROOF_CACHE_DIR=.lagproof-cache-fp2"
-    assert second.endswith(f"{fp2} .venv/bin/python -m pytest --nbval notebooks")
+    nbval = ".venv/bin/python -m pytest --nbval notebooks -n 2 --dist loadfile"
+    assert second.endswith(f"{fp2} {nbval}")
     assert cli.SECOND_CACHE == ".lagproof-cache-fp2"
     # the check's second environment also perturbs the inputs (the fragility test); the
     # notebooks run unperturbed (their stored outputs are the unperturbed results)

@@ -57,6 +57,7 @@ def test_printed_P_scenario_is_refuted(tmp_path, capsys):
     assert not out.exists()
     text = capsys.readouterr().out
     assert "NOT PROVEN" in text and "refutation of Phi" in text
+    assert "NOT PROVEN: not proven" not in text  # the verdict once, not twice
 
 
 def test_infeasible_gains_exit_1_with_refutation(tmp_path, capsys):
@@ -131,6 +132,10 @@ def test_larger_scenario_subprocess(tmp_path):
         (lambda s: s.replace("n = 2", "n = 0"), "[gains].n must be"),
         (lambda s: s + "\n[lmi]\ndecimals = 0\n", "[lmi].decimals"),
         (lambda s: s.replace("[graph]", "[graph"), "invalid TOML"),
+        (
+            lambda s: s + '\n[lmi]\nnormalization = "joint"\n',
+            "(did you mean 'normalization' -> 'normalisation'?)",
+        ),
     ],
 )
 def test_bad_scenarios_name_the_key(tmp_path, capsys, edit, message):

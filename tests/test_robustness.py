@@ -147,6 +147,10 @@ def test_failures_are_counted_not_dropped(ex1):
     for r in res.rows:
         if r["status"] == "diverged":
             assert 0 <= r["t_fail"] <= 1.0 and "diverged" in r["message"]
+            # the agent within its replica (1..N), not the row of the stacked chunk
+            assert f"in replica {r['replica']}" in r["message"]
+            agent = int(r["message"].split(" agent ")[1].split(" of ")[0])
+            assert 1 <= agent <= 4 and "of 4 (1-based)" in r["message"]
             assert math.isnan(r["residual_q"])
     alone = monte_carlo(setup, pr, 4, seed=2, chunk_size=1).rows
     assert all(_same(x, y) for x, y in zip(res.rows, alone, strict=True))

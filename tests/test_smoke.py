@@ -73,7 +73,7 @@ def tiny_runs():
 
 #: Figures that run reduced synthesis / Monte Carlo jobs (~15 s) or the Examples' runs (2-3 s)
 #: over the fast loop's 2 s budget: slow.
-SLOW_FIGURES = {"fig2", "fig3", "fig4", "fig6", "fig7", "fig9", "fig10"}
+SLOW_FIGURES = {"fig2", "fig3", "fig4", "fig6", "fig7", "fig8", "fig9", "fig10"}
 
 
 @pytest.mark.parametrize(

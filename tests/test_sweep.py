@@ -62,7 +62,7 @@ def test_expand_grid_and_random():
     ("edit", "message"),
     [
         (lambda d: d.update(colour=1), "unknown key(s) ['colour']"),
-        (lambda d: d["grid"].update(speed=[1]), "unknown key 'speed' in [grid]"),
+        (lambda d: d["grid"].update(speed=[1]), "unknown key(s) ['speed'] in [grid]"),
         (lambda d: d["grid"].update(N=[]), "[grid].N is empty"),
         (lambda d: d["grid"].update(task=["fly"]), "invalid value 'fly' for task"),
         (lambda d: d["grid"].update(N=[0]), "invalid value 0 for N"),

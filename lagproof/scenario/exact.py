@@ -23,7 +23,7 @@ from lagproof.certify.exact import h_structure_errors
 from lagproof.cost import entry_bits, require_affordable
 from lagproof.graphs import LeaderGraph
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS
-from lagproof.numbers import TomlFloat, load_toml, parse_exact, read_input, short
+from lagproof.numbers import TomlFloat, load_toml, parse_exact, read_input, short, unknown_keys
 
 __all__ = ["GOALS", "Scenario", "load_scenario", "margin_route"]
 
@@ -124,9 +124,7 @@ def _check_keys(table: dict, section: str | None, where: str) -> None:
     unknown = set(table) - _KEYS[section]
     if unknown:
         label = f"[{section}]" if section else "top level"
-        raise _err(
-            where, f"unknown key(s) {sorted(unknown)} in {label}; allowed: {sorted(_KEYS[section])}"
-        )
+        raise _err(where, unknown_keys(unknown, _KEYS[section], label))
 
 
 def _is_number(x: Any) -> bool:
@@ -365,7 +363,7 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
         message names the key, the value and the fix.
     """
     path = Path(path)
-    where = path.name
+    where = str(path)  # the file as the user named it
     try:
         raw = read_input(path, where)
     except FileNotFoundError as exc:

@@ -69,7 +69,7 @@ from lagproof.dynamics import ArmParameters
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import SinusoidLeader
 from lagproof.models import planar_arm
-from lagproof.numbers import read_input
+from lagproof.numbers import read_input, unknown_keys
 from lagproof.robustness import (
     LAWS,
     DisturbanceSpec,
@@ -173,7 +173,7 @@ def _check_keys(t: Any, sec: str, where: str) -> dict:
         raise _err(where, f"[{sec}] must be a table")
     bad = set(t) - KEYS[sec]
     if bad:
-        raise _err(where, f"unknown key(s) {sorted(bad)} in [{sec}]; allowed: {sorted(KEYS[sec])}")
+        raise _err(where, unknown_keys(bad, KEYS[sec], f"[{sec}]"))
     return t
 
 
@@ -461,7 +461,7 @@ def _graph_float(t: Any, where: str) -> LeaderGraph:
     allowed = {"N", "edges", "pinned", "adjacency", "pinning", "H"}
     bad = set(t) - allowed
     if bad:
-        raise _err(where, f"unknown key(s) {sorted(bad)} in [graph]; allowed: {sorted(allowed)}")
+        raise _err(where, unknown_keys(bad, allowed, "[graph]"))
     kinds = [k for k in ("edges", "adjacency", "H") if k in t]
     if len(kinds) != 1:
         raise _err(where, "[graph] needs exactly one of 'edges', 'adjacency', 'H'")
@@ -547,7 +547,7 @@ def scenario_from_dict(
     allowed = {"graph", "gains", "lmi", "name", "description", *SECTIONS}
     bad = set(data) - allowed
     if bad:
-        raise _err(where, f"unknown key(s) {sorted(bad)} at top level; allowed: {sorted(allowed)}")
+        raise _err(where, unknown_keys(bad, allowed, "top level"))
     graph = graph if graph is not None else _graph_float(data.get("graph"), where)
     N = graph.N
     gains = None
@@ -625,7 +625,7 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
         ``"FILE: ..."`` for a missing file, non-UTF-8 text, invalid TOML or a bad key.
     """
     path = Path(path)
-    where = path.name
+    where = str(path)  # the file as the user named it
     try:
         raw = read_input(path, where)
         data = tomllib.loads(raw.decode("utf-8"), parse_float=Decimal)
