@@ -94,6 +94,6 @@ def pytest_sessionstart(session: pytest.Session) -> None:
     On a fresh clone the first compilation takes a few seconds, once; without this it
     would be charged to whichever fast test first simulates.
     """
-    from lagproof.kernels import warm_up
+    from lagproof.warmup import warm_up
 
     warm_up()

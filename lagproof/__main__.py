@@ -98,7 +98,8 @@ if TYPE_CHECKING:  # the names _LAZY binds at run time
     from lagproof.cost import MARGIN_MAX_ITERATIONS, CostError, entry_bits, require_affordable
     from lagproof.lmi import maximise_margin, maximise_margin_barrier
     from lagproof.numbers import parse_exact, read_input, short
-    from lagproof.scenario.exact import GOALS, MARGIN_RTOL, Scenario, load_scenario, margin_route
+    from lagproof.scenario import load_scenario
+    from lagproof.scenario.exact import GOALS, MARGIN_RTOL, Scenario, margin_route
 
 __all__ = ["GOALS", "Scenario", "load_scenario", "main", "margin_route"]
 
@@ -126,15 +127,9 @@ _LAZY: dict[str, str] = {
     **dict.fromkeys(("maximise_margin", "maximise_margin_barrier"), "lagproof.lmi"),
     **dict.fromkeys(("parse_exact", "read_input", "short"), "lagproof.numbers"),
     **dict.fromkeys(
-        (
-            "GOALS",
-            "MARGIN_RTOL",
-            "Scenario",
-            "load_scenario",
-            "margin_route",
-        ),
-        "lagproof.scenario.exact",
+        ("GOALS", "MARGIN_RTOL", "Scenario", "margin_route"), "lagproof.scenario.exact"
     ),
+    "load_scenario": "lagproof.scenario",
 }
 
 

@@ -54,7 +54,6 @@ import importlib.util
 import inspect
 import io
 import json
-import os
 import platform
 import sys
 import warnings
@@ -67,6 +66,7 @@ import scipy
 import sympy as sp
 
 from lagproof._atomic import atomic_write_bytes, atomic_write_text
+from lagproof._cachedir import CACHE_ENV, default_cache_dir
 from lagproof.dynamics import NumericArm
 from lagproof.simulate import (
     _SIMULATE_HOOK,
@@ -88,12 +88,8 @@ __all__ = [
     "simulation_key",
 ]
 
-#: Environment variable naming the cache directory.
-CACHE_ENV = "LAGPROOF_CACHE_DIR"
 #: Version of the on-disk layout; part of every key.
 FORMAT_VERSION = 1
-#: Name of the cache folder in a source checkout (listed in .gitignore).
-CHECKOUT_DIRNAME = ".lagproof-cache"
 
 #: Array fields of SimulationResult; the first eight are always present.
 _ARRAYS = ("t", "q", "dq", "estimates", "tau", "q0", "dq0", "ddq0", "hold", "t_fine", "tau_fine")
@@ -318,15 +314,9 @@ def _code_fingerprint(modules: frozenset[str]) -> dict[str, Any]:
 
 
 def _kernels_version() -> str:
-    from lagproof.kernels import KERNEL_ENV
+    from lagproof.kernels import version
 
-    if os.environ.get(KERNEL_ENV, "").strip().lower() == "numpy":
-        return "numpy"
-    try:
-        import numba
-    except ImportError:
-        return "numpy"
-    return f"numba {numba.__version__}"
+    return version()
 
 
 def simulation_key(
@@ -373,27 +363,6 @@ def simulation_key(
 
 
 # -- the cache ---------------------------------------------------------------------------------
-
-
-def default_cache_dir() -> Path:
-    """Where the cache lives: ``$LAGPROOF_CACHE_DIR``, else the checkout's ``.lagproof-cache``.
-
-    Returns
-    -------
-    Path
-        ``$LAGPROOF_CACHE_DIR`` if set and not empty; else ``.lagproof-cache`` in the
-        source checkout holding this package (a folder with ``pyproject.toml``
-        above ``lagproof/``); else ``$XDG_CACHE_HOME/lagproof`` (default
-        ``~/.cache/lagproof``).  Never relative to the working directory.
-    """
-    env = os.environ.get(CACHE_ENV, "").strip()
-    if env:
-        return Path(env).expanduser().resolve()
-    root = Path(__file__).resolve().parent.parent
-    if (root / "pyproject.toml").is_file():
-        return root / CHECKOUT_DIRNAME
-    base = os.environ.get("XDG_CACHE_HOME", "").strip() or str(Path.home() / ".cache")
-    return Path(base).expanduser().resolve() / "lagproof"
 
 
 @dataclasses.dataclass

@@ -181,3 +181,94 @@ def test_root_override_is_checked(tmp_path, monkeypatch):
     monkeypatch.setenv("LAGPROOF_LAYERING_ROOT", str(tmp_path / "proofs"))
     with pytest.raises(AssertionError, match="is not the lagproof package"):
         test_lagproof_does_not_import_paper_repro()
+
+
+# --------------------------------------------------------------- no import cycles
+def import_graph(root: Path) -> dict[str, set[str]]:
+    """Module -> the ``lagproof`` modules it imports anywhere (function-level included).
+
+    ``from lagproof.x import y`` counts as an import of ``lagproof.x.y`` when that is a
+    module, else of ``lagproof.x``; a name is resolved to the longest module prefix.
+    """
+    pkg = root.name
+    mods: dict[str, Path] = {}
+    for f in sorted(root.rglob("*.py")):
+        parts = (pkg, *f.relative_to(root).with_suffix("").parts)
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        mods[name] = f
+
+    def resolve(name: str) -> str | None:
+        while name and name not in mods:
+            name = name.rpartition(".")[0]
+        return name or None
+
+    graph: dict[str, set[str]] = {m: set() for m in mods}
+    for m, f in mods.items():
+        for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"), filename=str(f))):
+            targets: list[str] = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                targets = [
+                    f"{node.module}.{a.name}" if f"{node.module}.{a.name}" in mods else node.module
+                    for a in node.names
+                ]
+            for t in targets:
+                if t == pkg or t.startswith(pkg + "."):
+                    r = resolve(t)
+                    if r is not None and r != m:
+                        graph[m].add(r)
+    return graph
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return sorted(out)
+
+
+def test_lagproof_has_no_import_cycle():
+    """No two lagproof modules import each other, directly or through others, counting
+    imports inside functions (a lazy import is still a dependency)."""
+    graph = import_graph(_root())
+    assert len(graph) > 40
+    assert import_cycles(graph) == []
+
+
+def test_the_cycle_scanner_finds_a_function_level_cycle(tmp_path):
+    pkg = tmp_path / "toy"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from toy.b import f\n")
+    (pkg / "b.py").write_text("def f():\n    from toy import a\n")
+    (pkg / "c.py").write_text("import toy.a\n")
+    assert import_cycles(import_graph(pkg)) == [["toy.a", "toy.b"]]

@@ -212,7 +212,9 @@ def test_every_step_has_a_general_decision_and_scope(instance_steps):
 
 @pytest.mark.slow
 def test_general_verdicts_equal_instance_verdicts(instance_steps):
-    checks = G.cross_check(2, 2, 2)
+    from lagproof.proofs.crosscheck import cross_check
+
+    checks = cross_check(2, 2, 2)
     assert {c.id for c in checks} == set(instance_steps)
     bad = [c for c in checks if not c.agree]
     assert not bad, bad

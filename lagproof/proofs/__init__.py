@@ -42,13 +42,12 @@ from lagproof.proofs.corroborate import (
     lyapunov_check,
     rk4,
 )
+from lagproof.proofs.crosscheck import CrossCheck, cross_check
 from lagproof.proofs.general import (
     SCOPE_KINDS,
-    CrossCheck,
     GeneralStep,
     NumericResult,
     corroborate_numeric,
-    cross_check,
     general_steps,
 )
 from lagproof.proofs.report import corroboration_markdown, step_markdown, steps_table_markdown

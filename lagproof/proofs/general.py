@@ -15,7 +15,7 @@ and corrected statements are decided
 :func:`general_steps` returns one :class:`GeneralStep` per step id of
 ``theorem1_steps()`` / ``theorem2_steps()`` with its ``scope``
 (``{"kind": "general" | "instances" | "numeric", "detail": ...}``) and the general
-verdict; :func:`cross_check` compares it with the instance verdict;
+verdict; :func:`lagproof.proofs.crosscheck.cross_check` compares it with the instance verdict;
 :func:`corroborate_numeric` evaluates every block identity (and inequality) at random
 data on a random leader graph with ``N = 64`` agents.
 
@@ -50,9 +50,6 @@ from lagproof.proofs.blockalgebra import (
     scalar,
 )
 from lagproof.proofs.core import (
-    FOLLOWS,
-    FOLLOWS_AFTER_CORRECTION,
-    FOLLOWS_UNDER_ASSUMPTIONS,
     StepCheck,
     decide_nonneg_cases,
     step_verdict,
@@ -64,14 +61,12 @@ __all__ = [
     "NUMERIC",
     "NUMERIC_RTOL",
     "SCOPE_KINDS",
-    "CrossCheck",
     "GeneralStep",
     "NumericCase",
     "NumericResult",
     "attach_scopes",
     "block_symbols",
     "corroborate_numeric",
-    "cross_check",
     "general_step",
     "general_steps",
     "numeric_env",
@@ -1892,64 +1887,6 @@ def attach_scopes(steps: Sequence[StepCheck], sizes: str = "") -> tuple[StepChec
         (None for a step without a general decision).
     """
     return tuple(replace(s, general_scope=scope_of(s, sizes)) for s in steps)
-
-
-@dataclass(frozen=True)
-class CrossCheck:
-    """General verdict against the instance verdict of one step.
-
-    Attributes
-    ----------
-    id, kind : str
-    general, instance : str or None
-        The two verdicts (``general`` None when not decided for all sizes).
-    agree : bool
-        Equal verdicts (for ``kind == "general"``), or, for ``"instances"``, the
-        general part does not contradict the instance.
-    """
-
-    id: str
-    kind: str
-    general: str | None
-    instance: str
-    agree: bool
-
-
-_PROVED = (FOLLOWS, FOLLOWS_AFTER_CORRECTION, FOLLOWS_UNDER_ASSUMPTIONS)
-
-
-def cross_check(N: int = 2, n: int = 2, d: int = 2) -> tuple[CrossCheck, ...]:
-    """Compare every general verdict with the symbolic instance verdict of size (N, n, d).
-
-    Parameters
-    ----------
-    N, n, d : int
-        Size of the symbolic instances (``theorem1_steps(N, n)``,
-        ``theorem2_steps(N, n, d)``): agents, joints, parameters per agent.
-
-    Returns
-    -------
-    tuple of CrossCheck
-        One per instance step; a step without a general decision has ``agree`` False.
-    """
-    from lagproof.proofs.theorem1 import theorem1_steps
-    from lagproof.proofs.theorem2 import theorem2_steps
-
-    out = []
-    for st in (*theorem1_steps(N, n), *theorem2_steps(N, n, d)):
-        try:
-            g = general_step(st.id)
-        except KeyError:
-            out.append(CrossCheck(st.id, "missing", None, st.verdict, False))
-            continue
-        if g.kind == GENERAL:
-            agree = g.verdict == st.verdict
-        else:
-            # the decided part must not contradict: a proved general part and a proved
-            # instance, or no general decision at all
-            agree = g.verdict is None or ((g.verdict in _PROVED) == (st.verdict in _PROVED))
-        out.append(CrossCheck(st.id, g.kind, g.verdict, st.verdict, bool(agree)))
-    return tuple(out)
 
 
 # ---------------------------------------------------------------------------------------

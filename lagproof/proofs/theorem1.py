@@ -1192,6 +1192,6 @@ def theorem1_steps(N: int = 2, n: int = 2) -> tuple[StepCheck, ...]:
         *step_remark1(S),
         *step_remark2(S),
     ]
-    from lagproof.proofs.general import attach_scopes  # lazy: general imports this module
+    from lagproof.proofs.general import attach_scopes  # lazy: the general algebra is large
 
     return attach_scopes(steps, f"N = {N}, n = {n}")

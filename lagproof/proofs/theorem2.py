@@ -1109,6 +1109,6 @@ def _theorem2_steps(N: int, n: int, d: int, example_key) -> tuple[StepCheck, ...
         step_gain_conditions(S),
         step_conclusion(S),
     ]
-    from lagproof.proofs.general import attach_scopes  # lazy: general imports this module
+    from lagproof.proofs.general import attach_scopes  # lazy: the general algebra is large
 
     return attach_scopes(steps, f"N = {N}, n = {n}, d = {d}")

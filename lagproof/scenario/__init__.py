@@ -9,7 +9,10 @@
     the exact reader, for ``synthesize``, ``montecarlo`` and ``sweep``.
 """
 
-from lagproof.scenario.exact import GOALS, Scenario, load_scenario, margin_route
+from pathlib import Path
+
+from lagproof.scenario import exact as _exact
+from lagproof.scenario.exact import GOALS, Scenario, margin_route
 from lagproof.scenario.simulation import (
     KEYS,
     SECTIONS,
@@ -19,6 +22,7 @@ from lagproof.scenario.simulation import (
     load_simulation_scenario,
     parse_sections,
     scenario_from_dict,
+    validate_sections,
 )
 
 __all__ = [
@@ -34,4 +38,29 @@ __all__ = [
     "margin_route",
     "parse_sections",
     "scenario_from_dict",
+    "validate_sections",
 ]
+
+
+def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
+    """The scenario as ``certify`` reads it, simulation sections validated too.
+
+    :func:`lagproof.scenario.exact.load_scenario` with
+    :func:`lagproof.scenario.simulation.validate_sections`.
+
+    Parameters
+    ----------
+    path : path-like
+    route : str or None
+        As in :func:`lagproof.scenario.exact.load_scenario`.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ValueError
+        Bad input, naming the file and key; or too expensive.
+    """
+    return _exact.load_scenario(path, route, sections=validate_sections)

@@ -11,6 +11,7 @@ is exactly ``2/25``), bounded in size and magnitude before any work
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -323,22 +324,11 @@ def _declared_size(data: dict) -> tuple[int | None, int | None]:
     return (N if ok(N) else None), (n if ok(n) else None)
 
 
-def _check_simulation_sections(data: dict, graph: LeaderGraph, where: str) -> None:
-    """Validate the simulation sections too, so ``certify`` never proves a scenario that
-    ``montecarlo`` rejects (e.g. an ``x0`` of the wrong length)."""
-    from lagproof.scenario.simulation import SECTIONS, _plain, scenario_from_dict
-
-    if not any(k in data for k in SECTIONS):
-        return
-    sc = scenario_from_dict(_plain(data), where, None, graph)
-    if all(getattr(sc, k) is not None for k in ("params", "leader", "initial")):
-        try:
-            sc.setup()  # shapes of every array (x0, est) against N, n and the law
-        except ValueError as exc:
-            raise _err(where, str(exc)) from exc
-
-
-def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
+def load_scenario(
+    path: Path | str,
+    route: str | None = None,
+    sections: Callable[[dict, LeaderGraph, str, int], None] | None = None,
+) -> Scenario:
     """Parse and validate a scenario TOML file (errors name the offending key).
 
     Parameters
@@ -351,6 +341,11 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
         time are estimated (:func:`lagproof.cost.require_affordable`) and an
         unaffordable problem is refused.  ``None``: the scenario's own goal (``"given-P"``
         when ``[lmi].P`` is set).
+    sections : callable, optional
+        ``sections(data, graph, where, n)`` validates the simulation sections too (raises
+        ``ValueError``); :func:`lagproof.scenario.load_scenario` passes
+        :func:`lagproof.scenario.simulation.validate_sections` so that ``certify`` never
+        proves a scenario that ``montecarlo`` rejects.  ``None``: only what Φ uses.
 
     Returns
     -------
@@ -413,7 +408,6 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise _err(where, f"top-level {key} must be a string, got {short(data[key])}")
-    _check_simulation_sections(data, graph, where)
     form = lmi.get("form", "derived")
     if form not in FORMS:
         raise _err(where, f"[lmi].form must be one of {FORMS}, got {short(form)}")
@@ -446,11 +440,8 @@ def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
                         f"P[{j}][{i}] = {Pm[j][i]}",
                     )
         P = tuple(tuple(r) for r in Pm)
-    from lagproof.scenario.simulation import (
-        check_sections,
-    )  # simulation sections: every key checked
-
-    check_sections(data, where, graph.N, n)
+    if sections is not None:  # the simulation sections (lagproof.scenario.load_scenario)
+        sections(data, graph, where, n)
     problem = ExactProblem(
         H, gains["K1"], gains["K2"], gains["beta"], form, None if lyap == "none" else lyap
     )

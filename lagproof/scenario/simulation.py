@@ -89,6 +89,7 @@ __all__ = [
     "load_simulation_scenario",
     "parse_sections",
     "scenario_from_dict",
+    "validate_sections",
 ]
 
 #: The simulation sections and their keys (every other key is an error).
@@ -650,3 +651,37 @@ def load_simulation_scenario(path: Path | str) -> SimulationScenario:
     if "name" not in data:
         sc = SimulationScenario(**{**sc.__dict__, "name": path.stem})
     return sc
+
+
+def validate_sections(data: dict, graph: LeaderGraph, where: str, n: int) -> None:
+    """Check the simulation sections of a scenario ``certify`` reads (every key, every shape).
+
+    Passed by :func:`lagproof.scenario.load_scenario` to the exact reader, so that
+    ``certify`` never proves a scenario that ``montecarlo`` rejects (e.g. an ``x0`` of the
+    wrong length).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document.
+    graph : LeaderGraph
+        The graph as the exact reader built it.
+    where : str
+        The file (prefix of messages).
+    n : int
+        Joints.
+
+    Raises
+    ------
+    ValueError
+        ``"FILE: ..."`` naming the offending key.
+    """
+    check_sections(data, where, graph.N, n)
+    if not any(k in data for k in SECTIONS):
+        return
+    sc = scenario_from_dict(_plain(data), where, None, graph)
+    if all(getattr(sc, k) is not None for k in ("params", "leader", "initial")):
+        try:
+            sc.setup()  # shapes of every array (x0, est) against N, n and the law
+        except ValueError as exc:
+            raise _err(where, str(exc)) from exc
