@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -140,7 +141,7 @@ def _load(path: str) -> Any:
 
 
 def _synthesize(args: argparse.Namespace) -> int:
-    from lagproof.cost import require_affordable
+    from lagproof.cost import require_affordable_synthesis
     from lagproof.synthesis import compare_closed_loop, margin_solves, synthesize
 
     sc = _load(args.scenario)
@@ -148,8 +149,10 @@ def _synthesize(args: argparse.Namespace) -> int:
         raise _BadInput(
             f"{Path(args.scenario).name}: missing section [gains] (nothing to synthesize)"
         )
-    if not (args.box > 1):
-        raise _BadInput(f"--box must be > 1, got {args.box}")
+    if not (args.box > 1 and math.isfinite(args.box)):
+        raise _BadInput(f"--box must be a finite factor > 1, got {args.box}")
+    if args.seed < 0:
+        raise _BadInput(f"--seed must be >= 0, got {args.seed}")
     if args.starts < 1:
         raise _BadInput(f"--starts must be >= 1, got {args.starts}")
     setup = None
@@ -174,10 +177,13 @@ def _synthesize(args: argparse.Namespace) -> int:
     # cost before work: every margin solve is one structured solve (lagproof.cost)
     solves = margin_solves(args.family, args.starts)
     try:
-        est = require_affordable(prob.N, prob.n, "margin", Path(args.scenario).name, repeats=solves)
+        est = require_affordable_synthesis(prob.N, prob.n, solves, args.scenario)
     except ValueError as exc:
         raise _BadInput(str(exc)) from exc
-    print(f"cost estimate (margin route x {solves} solves at most): {est.describe()}")
+    print(
+        f"cost estimate (at most {solves} margin solves; the search is local and usually "
+        f"stops earlier): {est.describe()}"
+    )
     res = synthesize(prob, args.family, box=args.box, starts=args.starts, seed=args.seed)
     f = lambda x: "not proven" if x is None else f"{float(x):.6g}"  # noqa: E731
     print(f"normalisation: {res.normalisation}")

@@ -78,6 +78,7 @@ __all__ = [
     "montecarlo_estimate",
     "require_affordable",
     "require_affordable_montecarlo",
+    "require_affordable_synthesis",
 ]
 
 #: The routes :func:`estimate` knows.
@@ -485,3 +486,55 @@ def require_affordable_montecarlo(where: str, **kw: Any) -> CostEstimate:
     if est.seconds > limit:
         fix += " (LAGPROOF_MAX_SECONDS raises the time bound)"
     raise CostError(f"{where}: the Monte Carlo {what} (estimate {est.describe()}); {fix}")
+
+
+# ----------------------------------------------------------------- the gain synthesis
+#: Fixed cost of one float margin solve of the synthesis search beyond the route's
+#: N-dependent estimate (assembly, the barrier's Python, the lattice bookkeeping; s).
+#: Measured on the project machine: Example 1 (N = 4, n = 2), per-joint family, 599
+#: solves in 25 s, i.e. 42 ms each; rounded up.
+SYNTHESIS_SECONDS_PER_SOLVE = 0.05
+
+
+def require_affordable_synthesis(
+    N: int, n: int, solves: int, where: str = "problem", bits: int | None = None
+) -> CostEstimate:
+    """The margin route ``solves`` times plus the per-solve overhead, or :class:`CostError`.
+
+    Parameters
+    ----------
+    N, n : int
+        Followers and joints.
+    solves : int
+        Upper bound on the margin solves (:func:`lagproof.synthesis.margin_solves`).
+    where : str
+        Prefix of the message (file name).
+    bits : int, optional
+        As in :func:`estimate`.
+
+    Returns
+    -------
+    CostEstimate
+        An upper bound: the search usually stops before its evaluation budget.
+
+    Raises
+    ------
+    CostError
+        When the memory or the time does not fit (with the route that would).
+    """
+    est = estimate(N, n, "margin", bits=bits, repeats=solves)
+    seconds = est.seconds + solves * SYNTHESIS_SECONDS_PER_SOLVE
+    out = CostEstimate(route="synthesis", N=N, n=n, bytes=est.bytes, seconds=seconds)
+    mem, limit = available_memory(), max_seconds()
+    if est.bytes > mem:
+        raise CostError(
+            f"{where}: one margin solve for N = {N}, n = {n} needs {_gb(est.bytes)} of memory "
+            f"but {_gb(mem)} is available: the synthesis cannot run here (a smaller N can)"
+        )
+    if seconds > limit:
+        raise CostError(
+            f"{where}: the synthesis needs up to ~{_secs(seconds)} ({solves} margin solves), "
+            f"beyond the bound of {_secs(limit)}; use fewer --starts or --family scalar "
+            "(LAGPROOF_MAX_SECONDS raises the bound)"
+        )
+    return out

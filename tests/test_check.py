@@ -426,8 +426,9 @@ def test_ci_runs_the_readme_test_command_verbatim():
     assert ci == [second]
     assert "-m paper_repro check --second-environment &&" in second
     assert "-m pytest tests -n 2 --dist loadfile &&" in second
-    # the notebooks run in the second floating-point environment, with its own cache
-    fp2 = "OPENBLAS_CORETYPE=Prescott OPENBLAS_NUM_THREADS=1 LAGPROOF_CACHE_DIR=.lagproof-cache-fp2"
+    # the notebooks run under the second BLAS kernel (simulations from the run cache: the
+    # check has recomputed them there)
+    fp2 = "OPENBLAS_CORETYPE=Prescott OPENBLAS_NUM_THREADS=1"
     nbval = ".venv/bin/python -m pytest --nbval notebooks -n 2 --dist loadfile"
     assert second.endswith(f"{fp2} {nbval}")
     assert cli.SECOND_CACHE == ".lagproof-cache-fp2"

@@ -99,3 +99,18 @@ def test_estimate_bounds_measured_peak_memory(tmp_path, N, route):
     assert rc == 0, proc.stdout + proc.stderr
     est = estimate(N, 2, route)
     assert peak <= est.bytes, (peak, est)
+
+
+def test_synthesis_estimate_charges_every_solve_and_refuses_over_the_bound(monkeypatch):
+    from lagproof.cost import (
+        SYNTHESIS_SECONDS_PER_SOLVE,
+        CostError,
+        require_affordable_synthesis,
+    )
+
+    est = require_affordable_synthesis(4, 2, 909, "s.toml")
+    # Example 1's per-joint search: at most 909 solves, measured 599 in 25 s (module doc)
+    assert est.seconds >= 909 * SYNTHESIS_SECONDS_PER_SOLVE and est.route == "synthesis"
+    monkeypatch.setenv("LAGPROOF_MAX_SECONDS", "10")
+    with pytest.raises(CostError, match="s.toml: the synthesis needs up to"):
+        require_affordable_synthesis(4, 2, 909, "s.toml")

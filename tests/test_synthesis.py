@@ -335,3 +335,18 @@ def test_synthesis_is_the_same_under_another_blas_kernel():
     a = run({"OPENBLAS_NUM_THREADS": "2"})
     b = run({"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"})
     assert a == b
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--seed", "-1"], "--seed must be >= 0"),
+        (["--box", "inf"], "--box must be a finite factor > 1"),
+        (["--starts", "1000000000"], "use fewer --starts or --family scalar"),
+    ],
+)
+def test_synthesize_bad_options_are_exit_2_before_work(args, message, tmp_path, capsys):
+    scenario = SCEN / "example1.toml"
+    out = tmp_path / "s.json"
+    assert main(["synthesize", str(scenario), "--out", str(out), *args]) == 2
+    assert message in capsys.readouterr().err and not out.exists()
