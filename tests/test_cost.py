@@ -112,5 +112,5 @@ def test_synthesis_estimate_charges_every_solve_and_refuses_over_the_bound(monke
     # Example 1's per-joint search: at most 909 solves, measured 599 in 25 s (module doc)
     assert est.seconds >= 909 * SYNTHESIS_SECONDS_PER_SOLVE and est.route == "synthesis"
     monkeypatch.setenv("LAGPROOF_MAX_SECONDS", "10")
-    with pytest.raises(CostError, match="s.toml: the synthesis needs up to"):
+    with pytest.raises(CostError, match=r"s\.toml: the synthesis needs up to"):
         require_affordable_synthesis(4, 2, 909, "s.toml")

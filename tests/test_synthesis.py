@@ -288,7 +288,7 @@ def test_cli_synthesize_bad_input(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("LAGPROOF_MAX_SECONDS", "0.01")
     assert main(["synthesize", str(SCEN / "example1.toml")]) == 2
     err = capsys.readouterr().err
-    assert f"x {syn_solves()} runs" in err and "CPU time" in err
+    assert f"({syn_solves()} margin solves)" in err and "the synthesis needs up to" in err
     monkeypatch.delenv("LAGPROOF_MAX_SECONDS")
     import lagproof.synthesis as syn
 
