@@ -49,6 +49,8 @@ import math
 import numpy as np
 from numba import njit
 
+from lagproof.kernels import solve_small_kernel
+
 NT = {nt}
 NN = {n}
 
@@ -64,45 +66,9 @@ def terms(Q, DQ, TH, G, OUT):
         _one(Q[i], DQ[i], TH[i], G[i], OUT[i])
 
 
-@njit(cache=True, nogil=True)
-def _solve(buf, r, x):
-    # x = M^-1 r, M = buf[:n*n] row-major; n = 2: Cramer's rule exactly as
-    # lagproof.controllers.solve_batched; else Gaussian elimination with partial pivoting
-    n = NN
-    if n == 2:
-        a = buf[0]
-        c = buf[1]
-        e = buf[2]
-        d = buf[3]
-        det = a * d - c * e
-        x[0] = (d * r[0] - c * r[1]) / det
-        x[1] = (a * r[1] - e * r[0]) / det
-        return
-    A = np.empty((n, n))
-    b = np.empty(n)
-    for i in range(n):
-        b[i] = r[i]
-        for j in range(n):
-            A[i, j] = buf[i * n + j]
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if abs(A[i, k]) > abs(A[p, k]):
-                p = i
-        if p != k:
-            for j in range(n):
-                A[k, j], A[p, j] = A[p, j], A[k, j]
-            b[k], b[p] = b[p], b[k]
-        for i in range(k + 1, n):
-            f = A[i, k] / A[k, k]
-            for j in range(k, n):
-                A[i, j] -= f * A[k, j]
-            b[i] -= f * b[k]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for j in range(i + 1, n):
-            s -= A[i, j] * x[j]
-        x[i] = s / A[i, i]
+# the small solve shared with the law kernel (lagproof.kernels._solve_small, source digest
+# {solve_digest})
+_solve = solve_small_kernel()
 
 
 @njit(cache=True, nogil=True)
@@ -171,6 +137,67 @@ def rk4(Q, DQ, TAU, TH, G, GAIN, FREQ, PHASE, has_dist, t, h, substeps):
                 dq[j] = dq[j] + sixth * (((a1[j] + 2 * a2[j]) + 2 * a3[j]) + a4[j])
             ts += hs
 '''
+
+
+def _solve_small(buf, r, x):
+    """``x = M⁻¹ r`` with ``M = buf[:n²]`` row-major, ``n = len(r)`` (numba-compiled).
+
+    ``n = 2``: Cramer's rule exactly as :func:`lagproof.controllers.solve_batched` (the
+    numpy path), so both agree bit for bit; else Gaussian elimination with partial pivoting.
+    """
+    n = r.shape[0]
+    if n == 2:
+        a = buf[0]
+        c = buf[1]
+        e = buf[2]
+        d = buf[3]
+        det = a * d - c * e
+        x[0] = (d * r[0] - c * r[1]) / det
+        x[1] = (a * r[1] - e * r[0]) / det
+        return
+    A = np.empty((n, n))
+    b = np.empty(n)
+    for i in range(n):
+        b[i] = r[i]
+        for j in range(n):
+            A[i, j] = buf[i * n + j]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[p, k]):
+                p = i
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            f = A[i, k] / A[k, k]
+            for j in range(k, n):
+                A[i, j] -= f * A[k, j]
+            b[i] -= f * b[k]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, n):
+            s -= A[i, j] * x[j]
+        x[i] = s / A[i, i]
+
+
+_SOLVE: Any = None
+
+
+def solve_small_kernel() -> Any:
+    """The compiled :func:`_solve_small` (one dispatcher for the plant and the law kernels).
+
+    Returns
+    -------
+    numba dispatcher
+    """
+    global _SOLVE
+    if _SOLVE is None:
+        import numba
+
+        _SOLVE = numba.njit(cache=True, nogil=True)(_solve_small)
+    return _SOLVE
 
 
 class _Printer(PythonCodePrinter):
@@ -318,7 +345,12 @@ def plant_kernel(arm: Any) -> PlantKernel | None:
     except ImportError:  # the numpy path is the reference; numba is an accelerator
         return None
     body, n, d = _source(arm)
-    text = _TEMPLATE.format(body=body, n=n, nt=n * n + 2 * n, digest="{digest}")
+    import inspect
+
+    solve_digest = hashlib.sha256(inspect.getsource(_solve_small).encode()).hexdigest()[:20]
+    text = _TEMPLATE.format(
+        body=body, n=n, nt=n * n + 2 * n, digest="{digest}", solve_digest=solve_digest
+    )
     digest = hashlib.sha256(text.encode()).hexdigest()[:20]
     text = text.replace("{digest}", digest)
     with _LOCK:
@@ -354,44 +386,10 @@ def _eq3_family(e, dq, est, dq0, ddq0, K12, beta, K3, power, mode, gamma, rate, 
     eta = np.empty(n)
     mi = np.empty(n)
     inner = np.empty(n)
-    A = np.empty((n, n))
-    b = np.empty(n)
     for i in range(N):
         for j in range(n):
             eta[j] = K12[i, j] * e[i, j] + (dq[i, j] - dq0[j])
-        # M⁻¹η: Cramer's rule for n = 2 as solve_batched, else partial pivoting
-        if n == 2:
-            a0 = T[i, 0]
-            c0 = T[i, 1]
-            e0 = T[i, 2]
-            d0 = T[i, 3]
-            det = a0 * d0 - c0 * e0
-            mi[0] = (d0 * eta[0] - c0 * eta[1]) / det
-            mi[1] = (a0 * eta[1] - e0 * eta[0]) / det
-        else:
-            for r in range(n):
-                b[r] = eta[r]
-                for c in range(n):
-                    A[r, c] = T[i, r * n + c]
-            for k in range(n):
-                p = k
-                for r in range(k + 1, n):
-                    if abs(A[r, k]) > abs(A[p, k]):
-                        p = r
-                if p != k:
-                    for c in range(n):
-                        A[k, c], A[p, c] = A[p, c], A[k, c]
-                    b[k], b[p] = b[p], b[k]
-                for r in range(k + 1, n):
-                    f = A[r, k] / A[k, k]
-                    for c in range(k, n):
-                        A[r, c] -= f * A[k, c]
-                    b[r] -= f * b[k]
-            for r in range(n - 1, -1, -1):
-                s = b[r]
-                for c in range(r + 1, n):
-                    s -= A[r, c] * mi[c]
-                mi[r] = s / A[r, r]
+        _SOLVE(T[i], eta, mi)  # M⁻¹η (T[i] starts with M, row-major)
         for j in range(n):
             x = eta[j]
             if mode == 0:
@@ -436,6 +434,7 @@ def law_kernel(name: str) -> Any:
         except ImportError:
             _LAW_KERNELS[name] = None
             return None
+        solve_small_kernel()  # _eq3_family calls the compiled _SOLVE
         k = _LAW_KERNELS[name] = numba.njit(cache=True, nogil=True)(_eq3_family)
         return k
 
