@@ -96,7 +96,12 @@ if TYPE_CHECKING:  # the names _LAZY binds at run time
         save_certificate,
     )
     from lagproof.cost import MARGIN_MAX_ITERATIONS, CostError, entry_bits, require_affordable
-    from lagproof.lmi import maximise_margin, maximise_margin_barrier
+    from lagproof.lmi import (
+        CENTRAL_SHARE,
+        central_margin_point,
+        maximise_margin,
+        maximise_margin_barrier,
+    )
     from lagproof.numbers import parse_exact, read_input, short
     from lagproof.scenario import load_scenario
     from lagproof.scenario.exact import GOALS, MARGIN_RTOL, Scenario, margin_route
@@ -124,7 +129,10 @@ _LAZY: dict[str, str] = {
     **dict.fromkeys(
         ("CostError", "MARGIN_MAX_ITERATIONS", "entry_bits", "require_affordable"), "lagproof.cost"
     ),
-    **dict.fromkeys(("maximise_margin", "maximise_margin_barrier"), "lagproof.lmi"),
+    **dict.fromkeys(
+        ("CENTRAL_SHARE", "central_margin_point", "maximise_margin", "maximise_margin_barrier"),
+        "lagproof.lmi",
+    ),
     **dict.fromkeys(("parse_exact", "read_input", "short"), "lagproof.numbers"),
     **dict.fromkeys(
         ("GOALS", "MARGIN_RTOL", "Scenario", "margin_route"), "lagproof.scenario.exact"
@@ -225,6 +233,24 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
                 "the exact refutations below concern the returned P"
             )
         P, decimals = res.P, sc.decimals
+        if route == "margin" and res.t is not None and res.t > 0:
+            # certify the central point, not the solver's last iterate: the maximum-margin
+            # P can be a face, and where on it a solver stops depends on the BLAS kernel
+            # (Example 1's moved by 1e-4); the central point is unique, so the
+            # certificate is the same on every machine
+            cen = central_margin_point(
+                prob.H_float(),
+                prob.gains(),
+                form=prob.form,
+                lyapunov=prob.lyapunov,
+                max_newton=MARGIN_MAX_ITERATIONS,
+            )
+            if cen.status == "central":
+                P = cen.P
+                print(
+                    f"certified P: the barrier's central point at mu = {cen.extra['mu']:.2g} "
+                    f"(unique; margin t = {cen.t:.6g}, {CENTRAL_SHARE:.0%} of t at most given up)"
+                )
     result = certify(prob, P, decimals=decimals)
     if not result.proven:
         # the result's message is a verdict line of its own ("not proven: ..."): say it once

@@ -509,3 +509,37 @@ def test_margin_routes_agree_on_example1(tmp_path, capsys):
         line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("solver"))
         margins[lmi] = line.split("margin t = ")[1]
     assert len(set(margins.values())) == 1, margins
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["example1", "network16"])
+def test_margin_certificate_is_the_same_under_another_blas_kernel(tmp_path, name):
+    """The certificate's bytes do not depend on the floating-point path (issue 16).
+
+    The optimum P of the margin problem moved by 1e-4 (example1) to 9e-4 (network16)
+    between OpenBLAS kernels; the certified P is the barrier's central point, which moved
+    by < 1e-9 there, so the rational P rounded to the scenario's 8 decimals is the same.
+    """
+    import os
+
+    def run(extra: dict, out: Path) -> bytes:
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "lagproof",
+                "certify",
+                str(SCEN / f"{name}.toml"),
+                "--out",
+                str(out),
+            ],
+            env={**os.environ, **extra},
+            capture_output=True,
+            timeout=120,
+            check=True,
+        )
+        return out.read_bytes()
+
+    a = run({"OPENBLAS_NUM_THREADS": "2"}, tmp_path / "a.json")
+    b = run({"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"}, tmp_path / "b.json")
+    assert a == b

@@ -549,3 +549,40 @@ def test_riccati_span_candidate_for_per_agent_gains():
     assert labels[-1].startswith("riccati-span") and len(cands) == gains.n + 1
     assert cands[-1][2] > 0 and cands[-1][2] >= max(c[2] for c in cands[:-1])
     assert len(list(riccati_candidates(H, gains, span=False))) == gains.n
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_central_margin_point_is_unique_and_near_optimal(seed):
+    """The central point does not depend on where the solve starts (it is unique).
+
+    Two starts (the identity, and the optimiser's own P, which lies on the optimal face
+    far from the centre) must reach the same P up to the centring's round-off; the margin
+    is at most ``share · t*`` below the optimum and positive; the decrement is at the
+    round-off floor.
+    """
+    from lagproof.lmi import CENTRAL_SHARE, central_margin_point
+
+    net = random_scaled_network(8, seed)
+    H, gains = net.H, net.gains
+    opt = maximise_margin_barrier(H, gains, lyapunov="PH", rtol=1e-9)
+    a = central_margin_point(H, gains, lyapunov="PH")
+    b = central_margin_point(H, gains, lyapunov="PH", P0=opt.P)
+    assert a.status == b.status == "central"
+    assert a.extra["mu"] == b.extra["mu"]
+    scale = float(np.abs(a.P).max())
+    assert np.abs(a.P - b.P).max() <= 1e-8 * scale
+    assert (1 - CENTRAL_SHARE) * opt.t <= a.t <= opt.t
+    # the optimiser's own P is far from the centre on these problems: the test can fail
+    assert a.lambda_min_phi >= a.t - 1e-12 and a.extra["decrement"] < 1e-6
+
+
+def test_central_margin_point_bad_share_and_infeasible():
+    from lagproof.lmi import central_margin_point
+
+    net = random_scaled_network(4, 1)
+    with pytest.raises(ValueError, match="share must be in"):
+        central_margin_point(net.H, net.gains, share=0.0)
+    # no positive margin: nothing to give up, the phase-1 result is returned as it is
+    weak = Gains.shared(4, [1.0, 1.0], [1.0, 1.0], [1e-3, 1e-3])
+    res = central_margin_point(net.H, weak, lyapunov="PH")
+    assert res.status != "central" and not res.t > 0

@@ -18,7 +18,13 @@ from lagproof.certify.certificate import (
 )
 from lagproof.certify.exact import P_DECIMALS, ExactProblem, exact_phi_blocks
 from lagproof.certify.pd import Refutation, lift_refutation, quadratic_form, refute
-from lagproof.lmi import Gains, blas_threads, maximise_margin_barrier, riccati_candidates
+from lagproof.lmi import (
+    Gains,
+    blas_threads,
+    central_margin_point,
+    maximise_margin_barrier,
+    riccati_candidates,
+)
 
 __all__ = [
     "BARRIER_MAX_N",
@@ -175,7 +181,9 @@ def certify_feasible(
     2. ``"barrier"`` (``N <= barrier_max_N``): :func:`lagproof.lmi.maximise_margin_barrier`
        in phase-I mode, stopped as soon as ``t`` exceeds the rounding slack
        (:func:`_rounding_slack`), warm-started from the best Riccati candidate; if that P
-       fails, the barrier is run to the optimum and its P certified.
+       fails, the barrier is run to the optimum and the central point near it
+       (:func:`lagproof.lmi.central_margin_point`, unique, so machine-independent) is
+       certified.
 
     When nothing is proven, an exact P-independent refutation is sought (the ``(r, r)``
     block of Φ does not depend on P); otherwise the status is ``"unknown"``.
@@ -268,6 +276,10 @@ def certify_feasible(
             if res.status == "stopped":  # rounding was not enough: go to the optimum
                 t0 = time.perf_counter()
                 res = maximise_margin_barrier(H, gains, form, lyap, P0=res.P)
+                if res.t is not None and res.t > 0:
+                    # its central point: unique, so the same certificate on every machine
+                    cen = central_margin_point(H, gains, form, lyap, P0=res.P)
+                    res = cen if cen.status == "central" else res
                 secs["barrier"] += time.perf_counter() - t0
             solver_margin = res.t
             d = None if res.t is None else fine_enough(res.t)

@@ -58,7 +58,12 @@ Modules
 (:func:`blas_threads`).  Every public name is re-exported here.
 """
 
-from lagproof.lmi.barrier import maximise_margin_barrier, subspace_margin
+from lagproof.lmi.barrier import (
+    CENTRAL_SHARE,
+    central_margin_point,
+    maximise_margin_barrier,
+    subspace_margin,
+)
 from lagproof.lmi.gains import Gains, phi_block_permutation, stacking_permutation
 from lagproof.lmi.phi import (
     FORMS,
@@ -88,6 +93,7 @@ from lagproof.lmi.threshold import (
 )
 
 __all__ = [
+    "CENTRAL_SHARE",
     "FORMS",
     "LYAPUNOV_FORMS",
     "NORMALISATIONS",
@@ -98,6 +104,7 @@ __all__ = [
     "MatrixOps",
     "ThresholdResult",
     "blas_threads",
+    "central_margin_point",
     "compare_structured_full",
     "lyapunov_matrix",
     "maximise_margin",

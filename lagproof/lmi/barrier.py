@@ -58,7 +58,7 @@ from lagproof.lmi.sdp import LMIResult
 from lagproof.lmi.threads import blas_threads
 from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix
 
-__all__ = ["maximise_margin_barrier", "subspace_margin"]
+__all__ = ["CENTRAL_SHARE", "central_margin_point", "maximise_margin_barrier", "subspace_margin"]
 
 #: Fraction of the distance to the boundary of the PSD cone taken by a step.
 _STEP_TO_BOUNDARY = 0.98
@@ -305,6 +305,23 @@ def _factor(fill: Any) -> tuple[Any, bool] | None:
     return None
 
 
+def _adjoint_t(op: Any, W: Sequence[np.ndarray]) -> np.ndarray:
+    """``Aᵀ(W) = (adjoint(W), -Σ tr W_k)``: the adjoint of ``(p, t) ↦ (L_k(p) - t I)_k``."""
+    return np.append(op.adjoint(W), -sum(np.trace(w) for w in W))
+
+
+def _newton_matrix(
+    op: Any, out: np.ndarray, X: Sequence[np.ndarray], Y: Sequence[np.ndarray]
+) -> np.ndarray:
+    """``Aᵀ(X A(·) Y)`` with the ``t`` row and column (``A_t = -I``), into ``out``."""
+    m = op.m
+    XY = [symmetrise(Xk @ Yk) for Xk, Yk in zip(X, Y, strict=True)]
+    op.schur(X, Y, out=out[:m, :m])
+    out[:m, m] = -op.adjoint(XY)
+    out[m, m] = sum(np.trace(w) for w in XY)
+    return out  # upper triangle is what the factorisation reads
+
+
 def _primal_dual(
     op: Any,
     p0: np.ndarray,
@@ -337,20 +354,9 @@ def _primal_dual(
     def A_of(dy: np.ndarray) -> list[np.ndarray]:
         return [Lk - dy[m] * Ik for Lk, Ik in zip(op.apply(dy[:m]), eyes, strict=True)]
 
-    def At(W: Sequence[np.ndarray]) -> np.ndarray:
-        return np.append(op.adjoint(W), -sum(np.trace(w) for w in W))
-
+    At = partial(_adjoint_t, op)
     # the one m × m object of the method (Fortran order: LAPACK factors it in place)
-    newton = np.zeros((m + 1, m + 1), order="F")
-
-    def newton_matrix(X: Sequence[np.ndarray], Y: Sequence[np.ndarray]) -> np.ndarray:
-        """``Aᵀ(X A(·) Y)`` with the ``t`` row and column (``A_t = -I``), into ``newton``."""
-        XY = [symmetrise(Xk @ Yk) for Xk, Yk in zip(X, Y, strict=True)]
-        M = newton
-        op.schur(X, Y, out=M[:m, :m])
-        M[:m, m] = -op.adjoint(XY)
-        M[m, m] = sum(np.trace(w) for w in XY)
-        return M  # upper triangle is what the factorisation reads
+    newton_matrix = partial(_newton_matrix, op, np.zeros((m + 1, m + 1), order="F"))
 
     def polish(mu_b: float, steps: int = _POLISH_STEPS) -> tuple[float, int]:
         """Certify the gap at ``y`` by the barrier ``f_μ``; centre ``y`` if needed.
@@ -494,6 +500,63 @@ def _primal_dual(
     return _IPMResult(y[:m].copy(), float(y[m]), status, it, gap)
 
 
+def _round_significant(x: float, digits: int) -> float:
+    """``x`` rounded to ``digits`` significant decimal digits (``x > 0``)."""
+    return float(f"{x:.{digits - 1}e}")
+
+
+def _centre(op: Any, p: np.ndarray, t: float, mu: float, max_steps: int) -> tuple:
+    """Minimise the barrier ``f_μ(y) = -t/μ - Σ_k log det Z_k(y)`` by Newton's method.
+
+    ``f_μ`` is strictly convex (the ``P ⪰ tI`` block makes ``A`` injective) and
+    self-concordant, so damped Newton steps from any strictly feasible ``y = (p, t)``
+    converge to its unique minimiser, the central point of the margin problem at ``μ``,
+    quadratically once the Newton decrement ``λ`` is below 1/4.  Steps stop when ``λ``
+    reaches the round-off floor (``< 1e-10``, or no longer halving once below ``1e-6``).
+    Returns ``(p, t, λ, steps)``; ``λ`` is ``inf`` when a factorisation failed.
+    """
+    m = op.m
+    eyes = [np.eye(c.shape[0]) for c in op.C]
+    b = np.zeros(m + 1)
+    b[m] = 1.0
+    newton = np.zeros((m + 1, m + 1), order="F")
+    y = np.append(p, t)
+
+    def state(y: np.ndarray) -> list[np.ndarray] | None:
+        Z = [Ck + Lk - y[m] * Ik for Ck, Lk, Ik in zip(op.C, op.apply(y[:m]), eyes, strict=True)]
+        L = [_chol(Zk) for Zk in Z]
+        if any(Lk is None for Lk in L):
+            return None
+        return [
+            cho_solve((Lk, True), Ik, check_finite=False) for Lk, Ik in zip(L, eyes, strict=True)
+        ]
+
+    Zinv = state(y)
+    if Zinv is None:
+        return y[:m], float(y[m]), math.inf, 0
+    lam, previous = math.inf, math.inf
+    for step_no in range(1, max_steps + 1):
+        fac = _factor(partial(_newton_matrix, op, newton, Zinv, Zinv))
+        if fac is None:
+            return y[:m], float(y[m]), math.inf, step_no
+        g = -b / mu - _adjoint_t(op, Zinv)
+        dy = -cho_solve(fac[0], g, check_finite=False)
+        lam = math.sqrt(max(float(-(g @ dy)), 0.0))
+        if lam < 1e-10 or (lam < 1e-6 and lam > 0.5 * previous):
+            return y[:m], float(y[m]), lam, step_no
+        previous = lam
+        step = 1.0 if lam < 0.25 else 1.0 / (1.0 + lam)  # damped: stays strictly feasible
+        while step > 1e-12:
+            moved = state(y + step * dy)
+            if moved is not None:
+                y, Zinv = y + step * dy, moved
+                break
+            step *= 0.5
+        else:
+            return y[:m], float(y[m]), lam, step_no
+    return y[:m], float(y[m]), lam, max_steps
+
+
 # ------------------------------------------------------------- public solvers
 def maximise_margin_barrier(
     H: Any,
@@ -611,7 +674,10 @@ def subspace_margin(
     ``P ⪰ tI`` and optionally ``Q ⪰ tI``) restricted to a subspace: ``len(basis) + 1``
     unknowns, solved by the same primal-dual core with a dense ``(m + 1)``-square Newton
     matrix (about 1 s of CPU at N = 128, three basis matrices, mostly ``O(N³)`` block
-    products).  The duality gap is driven below ``rtol |t|``.
+    products).  The duality gap is driven below ``max(rtol, CENTRAL_SHARE) |t|``; when
+    the margin is positive the result is then the barrier's central point at
+    ``μ = CENTRAL_SHARE · t / ν`` (as :func:`central_margin_point`), which is unique and
+    so the same on every machine, at most ``CENTRAL_SHARE · t*`` below the optimum.
 
     Parameters
     ----------
@@ -624,14 +690,14 @@ def subspace_margin(
     form, lyapunov
         As in :func:`maximise_margin_barrier`.
     rtol : float
-        Relative duality gap at which to stop.
+        Relative duality gap at which to stop (at least ``CENTRAL_SHARE``).
     max_newton : int
         Iteration budget.
 
     Returns
     -------
     P : (N, N) ndarray
-        ``Σ c_i X_i`` at the best ``c`` found.
+        ``Σ c_i X_i`` at the central point (or at the solver's last ``c``).
     t : float
         Its margin (the minimum eigenvalue over all blocks, in floating point).
 
@@ -654,5 +720,113 @@ def subspace_margin(
         return float(min(np.linalg.eigvalsh(M).min() for M in mats))
 
     c0 = max((np.eye(op.m)[i] for i in range(op.m)), key=margin)
-    res = _primal_dual(op, c0, rtol, max_newton, None)
-    return op.to_matrix(res.p), margin(res.p)
+    res = _primal_dual(op, c0, max(rtol, CENTRAL_SHARE), max_newton, None)
+    c = res.p
+    if res.t > 0:
+        # the central point at a fixed mu, not the solver's last iterate: unique, so the
+        # candidate (and a certificate made from it) is the same on every BLAS kernel
+        nu = sum(C.shape[0] for C in op.C)
+        mu = _round_significant(CENTRAL_SHARE * res.t / nu, 2)
+        c_mid, _, lam, _ = _centre(op, res.p, res.t, mu, max_newton)
+        if lam < 1e-6:
+            c = c_mid
+    return op.to_matrix(c), margin(c)
+
+
+#: Default share of the optimal margin given up to reach the central point
+#: (:func:`central_margin_point`): μ = share · t* / ν, so t ≥ (1 - share) t* roughly.
+CENTRAL_SHARE = 0.01
+
+
+def central_margin_point(
+    H: Any,
+    gains: Gains,
+    form: str = "derived",
+    lyapunov: str | None = "PH",
+    share: float = CENTRAL_SHARE,
+    P0: np.ndarray | None = None,
+    max_newton: int = 400,
+    threads: int = 1,
+) -> LMIResult:
+    """A canonical near-maximum-margin P: the barrier's central point at a fixed μ.
+
+    The maximum-margin P of :func:`maximise_margin_barrier` need not be unique (the
+    optimum can be a face), and an interior-point solver stops at a point of it that
+    depends on its floating-point path: between two BLAS kernels the P of Example 1 moved
+    by ~2e-5, enough to change a certificate's rational P at any decimals.  The minimiser
+    of ``f_μ(P, t) = -t/μ - Σ_k log det Z_k(P, t)`` (Theorem 1's blocks, eq. (10), as in
+    :func:`maximise_margin_barrier`) is unique for every ``μ > 0`` and well conditioned,
+    and Newton's method computes it to round-off from any strictly feasible start.  So:
+
+    1. solve to a relative gap ``share`` (a point near the central path: centring from
+       a near-optimal P, close to the boundary, took 40-46 damped steps instead of ~6);
+    2. fix ``μ = share · t / ν`` rounded to 2 significant digits (``ν`` = total block
+       size), the same number on every machine unless ``t`` lies on a rounding boundary;
+    3. Newton-centre to the round-off floor.
+
+    The result's margin is ``t* - t ≤ μ (ν + λ√ν) ≈ share · t*`` below the optimum (weak
+    duality, as in the module docstring), and its P agrees between machines to about the
+    centring's round-off, far below a certificate's decimals.
+
+    Parameters
+    ----------
+    H, gains, form, lyapunov, P0, max_newton, threads
+        As in :func:`maximise_margin_barrier`.
+    share : float
+        In ``(0, 0.5]``: the margin given up for uniqueness.
+
+    Returns
+    -------
+    LMIResult
+        ``status = "central"`` (``"optimal_inaccurate"`` if the centring did not reach
+        its floor; the phase-1 status when the margin is not positive, where there is no
+        margin to give up); ``t`` is the central point's margin;
+        ``extra = {"mu", "decrement", "newton_steps", "phase1_t"}``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`maximise_margin_barrier`, or ``share`` outside ``(0, 0.5]``.
+    """
+    if not (isinstance(share, (int, float)) and 0 < share <= 0.5):
+        raise ValueError(f"share must be in (0, 0.5], got {share!r}")
+    first = maximise_margin_barrier(
+        H, gains, form, lyapunov, rtol=share, P0=P0, max_newton=max_newton, threads=threads
+    )
+    if first.t is None or not first.t > 0 or first.P is None:
+        return first
+    H = np.asarray(H, dtype=float)
+    with blas_threads(threads):
+        t0 = time.perf_counter()
+        op = _EntryMap(gains.N, _margin_blocks(H, gains, form, lyapunov))
+        nu = sum(c.shape[0] for c in op.C)
+        mu = _round_significant(share * first.t / nu, 2)
+        p, t, lam, steps = _centre(op, op.from_matrix(first.P), first.t, mu, max_newton)
+        P = op.to_matrix(p)
+        seconds = first.seconds + time.perf_counter() - t0
+    return LMIResult(
+        status="central" if lam < 1e-6 else "optimal_inaccurate",
+        feasible=bool(t > 0),
+        t=t,
+        P=P,
+        lambda_min_phi=min(
+            float(np.linalg.eigvalsh(B).min()) for B in phi_blocks(P, H, gains, form)
+        ),
+        lambda_min_P=float(np.linalg.eigvalsh(P).min()),
+        lambda_min_Q=None
+        if lyapunov is None
+        else float(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(P, H, lyapunov))).min()),
+        solver="lagproof-barrier",
+        fallback="",
+        seconds=seconds,
+        structured=True,
+        normalisation="joint",
+        form=form,
+        lyapunov=lyapunov,
+        extra={
+            "mu": mu,
+            "decrement": lam,
+            "newton_steps": first.extra["newton_steps"] + steps,
+            "phase1_t": first.t,
+        },
+    )
