@@ -26,6 +26,9 @@ __version__ = "0.1.0"
 
 #: Public name -> the module that defines it (the stable public API).
 _EXPORTS: dict[str, str] = {
+    "Choice": "lagproof.provenance",
+    "Correction": "lagproof.provenance",
+    "collecting": "lagproof.provenance",
     "SimulationCache": "lagproof.cache",
     "UncacheableInput": "lagproof.cache",
     "Certificate": "lagproof.certify",

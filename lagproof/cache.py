@@ -74,6 +74,7 @@ from lagproof.simulate import (
     SimulationResult,
     _simulate_uncached,
     simulation_settings,
+    with_provenance,
 )
 
 __all__ = [
@@ -537,10 +538,12 @@ class SimulationCache:
             key, doc = simulation_key(network, law, leader, initial, t_final, **kwargs)
         except UncacheableInput:
             self.stats.uncacheable += 1
-            return _simulate_uncached(network, law, leader, initial, t_final, **kwargs)
+            return with_provenance(
+                law, network, _simulate_uncached(network, law, leader, initial, t_final, **kwargs)
+            )
         if self.memory and key in self._memo:
             self.stats.memory_hits += 1
-            return self._memo[key]
+            return with_provenance(law, network, self._memo[key])
         result = self.load(key) if self.disk else None
         if result is not None:
             self.stats.disk_hits += 1
@@ -549,6 +552,7 @@ class SimulationCache:
             result = _freeze(_simulate_uncached(network, law, leader, initial, t_final, **kwargs))
             if self.disk:
                 self.store(key, result, doc)
+        result = with_provenance(law, network, result)
         if self.memory:
             self._memo[key] = result
         return result

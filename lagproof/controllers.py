@@ -32,8 +32,13 @@ import scipy.sparse
 from lagproof._checks import real_array, real_scalar
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
+from lagproof.provenance import Correction
 
 __all__ = [
+    "COMPACT_COUPLING",
+    "EQ11_OWN_INERTIA",
+    "EQ12_GRAVITY",
+    "RATE_ADAPTATION",
     "ControlLaw",
     "Eq3FamilyLaw",
     "Eq3Gains",
@@ -45,8 +50,96 @@ __all__ = [
     "GraphArrays",
     "InformationUse",
     "PlantTerms",
+    "coupling_forms_differ",
+    "law_corrections",
     "solve_batched",
 ]
+
+
+#: Eq. (3)'s coupling in the proof's compact form (the printed sum puts ``b_i0`` inside
+#: the sum over ``j``).  Used only where the two differ: some pinned agent whose in-degree
+#: is not 1 (:func:`law_corrections`).
+COMPACT_COUPLING = Correction(
+    "eq3-compact-coupling",
+    printed="Σ_j a_ij[(q_i − q_j) + b_i0 (q_i − q_0)] (b_i0 inside the sum over j)",
+    used="Σ_j a_ij (q_i − q_j) + b_i0 (q_i − q_0), the compact form (H ⊗ I_n) ξ of the proof",
+    proof="ledger claim thm1-law3-compact",
+)
+#: Eq. (9) as an update law (printed as an assignment).
+RATE_ADAPTATION = Correction(
+    "eq9-rate-adaptation",
+    printed="f̂ = γ W (an algebraic assignment)",
+    used="d f̂/dt = γ W (an update law, f̂(0) the initial data)",
+    proof="ledger claim thm1-eq9-law",
+)
+#: Law (12)'s gravity term.
+EQ12_GRAVITY = Correction(
+    "eq12-gravity-vector",
+    printed="g in law (12)",
+    used="G, the stacked gravity vector (as in law (3))",
+    proof="ledger claim rem2-law12",
+)
+#: Law (11)'s sign term, agent by agent.
+EQ11_OWN_INERTIA = Correction(
+    "eq11-agent-inertia",
+    printed="sgn(M⁻¹η) in law (11)",
+    used="sgn(M_i⁻¹η_i), agent i's own inertia",
+    proof="ledger claim rem1-law11",
+)
+
+
+def coupling_forms_differ(adjacency: np.ndarray, pinning: np.ndarray) -> bool:
+    """Whether eq. (3)'s printed and compact couplings differ on this graph.
+
+    The printed sum multiplies ``b_i0 (q_i − q_0)`` by the in-degree ``Σ_j a_ij``: the two
+    agree exactly when every pinned agent has in-degree 1.
+
+    Parameters
+    ----------
+    adjacency : (N, N) array_like
+        ``a_ij``.
+    pinning : (N,) array_like
+        ``b_i0``.
+
+    Returns
+    -------
+    bool
+    """
+    deg = np.asarray(adjacency, dtype=float).sum(axis=1)
+    pinned = np.asarray(pinning, dtype=float) != 0
+    return bool(np.any(deg[pinned] != 1.0))
+
+
+def law_corrections(
+    equation: str, coupling: str, adaptation: str, adjacency: np.ndarray, pinning: np.ndarray
+) -> tuple[Correction, ...]:
+    """The corrections of the printed law a run with this configuration uses.
+
+    Parameters
+    ----------
+    equation : {"(3)", "(11)", "(12)", "(14)+(15)"} or the bare number
+    coupling : {"compact", "printed"}
+    adaptation : {"rate", "printed"}
+    adjacency, pinning : array_like
+        The graph (a correction is used only where it changes the law on it).
+
+    Returns
+    -------
+    tuple of Correction
+    """
+    eq = str(equation).strip("()").split(")")[0]
+    if eq.startswith("14"):
+        return ()
+    out: list[Correction] = []
+    if coupling == "compact" and coupling_forms_differ(adjacency, pinning):
+        out.append(COMPACT_COUPLING)
+    if adaptation == "rate":
+        out.append(RATE_ADAPTATION)
+    if eq == "12":
+        out.append(EQ12_GRAVITY)
+    if eq == "11":
+        out.append(EQ11_OWN_INERTIA)
+    return tuple(out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -297,6 +390,10 @@ class ControlLaw(ABC):
     def information_needed(self) -> InformationUse:
         """The signals the formula really needs (read off the implementation)."""
 
+    def corrections(self, graph: GraphArrays) -> tuple[Correction, ...]:
+        """The corrections of the printed law this law uses on ``graph`` (none by default)."""
+        return ()
+
     @abstractmethod
     def evaluate(
         self,
@@ -377,6 +474,16 @@ class _DisturbanceLaw(ControlLaw):
 
     def check(self, N: int, n: int, d: int) -> None:
         self.gains.check(N, n)
+
+    def corrections(self, graph: GraphArrays) -> tuple[Correction, ...]:
+        """See :func:`law_corrections` (the gains' coupling and adaptation readings)."""
+        return law_corrections(
+            self.equation,
+            self.gains.coupling,
+            self.gains.adaptation,
+            graph.adjacency,
+            graph.pinning,
+        )
 
     @abstractmethod
     def _robust(self, eta: np.ndarray) -> np.ndarray:
@@ -496,6 +603,13 @@ class Eq3FamilyLaw(_DisturbanceLaw):
     @property
     def _sgn_robust(self) -> bool:  # type: ignore[override]
         return bool(np.any(self.power == 0))
+
+    def corrections(self, graph: GraphArrays) -> tuple[Correction, ...]:
+        """Those of eq. (3), and eq. (12)'s gravity term if some agent runs ``p = 0``."""
+        law = "(12)" if self._sgn_robust else "(3)"
+        return law_corrections(
+            law, self.gains.coupling, self.gains.adaptation, graph.adjacency, graph.pinning
+        )
 
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         return np.abs(eta) ** self.power * np.sign(eta)

@@ -65,10 +65,12 @@ from lagproof.controllers import (
     Eq14Law,
     GraphArrays,
     InformationUse,
+    law_corrections,
 )
 from lagproof.dynamics import ArmParameters
 from lagproof.metrics import chattering_index, residual_error, settling_time
 from lagproof.models import planar_arm
+from lagproof.provenance import record
 from lagproof.simulate import (
     FastPlant,
     InitialState,
@@ -966,10 +968,15 @@ class MonteCarloResult:
         ``status``, ``t_fail``, ``message``) of every replica; failures included.
     summary : dict
         :func:`summarise` of the rows, per law, plus settings and timings.
+    corrections : dict
+        Variant name → names of the corrections of the printed law it ran
+        (:func:`lagproof.controllers.law_corrections`; also recorded to every enclosing
+        :func:`lagproof.provenance.collecting` scope).
     """
 
     rows: list
     summary: dict
+    corrections: dict = field(default_factory=dict)
 
 
 def _lcm(a: int, b: int) -> int:
@@ -1337,6 +1344,14 @@ def monte_carlo(
         spec.check()
         if spec.equation != "14" and spec.coupling == "printed" and any(r.delay[1] for r in per):
             raise ValueError("delay: the printed coupling reading has no delayed form")
+    # provenance by construction: the workers run these laws, the parent records them
+    used = {
+        name: law_corrections(
+            spec.equation, spec.coupling, "rate", setup.graph.adjacency, setup.graph.pinning
+        )
+        for name, spec in variants.items()
+    }
+    record(*(c for cs in used.values() for c in cs))
     fam = [(k, v) for k, v in variants.items() if v.equation != "14"]
     if len({(v.gamma, v.coupling) for _, v in fam}) > 1:
         raise ValueError("eqs. (3)/(12) variants must share gamma and coupling")
@@ -1375,7 +1390,9 @@ def monte_carlo(
         wall_seconds=round(time.perf_counter() - t0, 3),
         cpu_seconds=round(time.process_time() - c0 + worker_cpu, 3),
     )
-    return MonteCarloResult(rows, summary)
+    return MonteCarloResult(
+        rows, summary, {k: tuple(sorted(c.name for c in v)) for k, v in used.items()}
+    )
 
 
 _METRICS = (

@@ -43,7 +43,7 @@ import dataclasses
 import time
 from collections.abc import Callable, Mapping, Sequence
 from contextvars import ContextVar
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal, Protocol
 
 import numpy as np
@@ -54,6 +54,7 @@ from lagproof._checks import positive_int, real_array, real_scalar
 from lagproof.controllers import ControlLaw, GraphArrays, PlantTerms, solve_batched
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import Leader, LeaderSignals
+from lagproof.provenance import record
 
 __all__ = [
     "DEFAULT_ATOL",
@@ -75,6 +76,7 @@ __all__ = [
     "SinusoidDisturbance",
     "simulate",
     "simulation_settings",
+    "with_provenance",
 ]
 
 #: Default tolerances of the adaptive mode (relative, absolute).
@@ -538,6 +540,10 @@ class SimulationResult:
         Sampled mode: each agent's period in units of ``sample_period``.
     t_fine, tau_fine : ndarray or None
         Sampled mode: full-rate applied torque over the last ``fine_window`` seconds.
+    corrections : tuple of str
+        Names of the :class:`lagproof.provenance.Correction` objects of the printed law
+        the run used (:meth:`lagproof.controllers.ControlLaw.corrections`), set by
+        :func:`simulate`.
     """
 
     t: np.ndarray
@@ -560,6 +566,7 @@ class SimulationResult:
     hold: np.ndarray | None = None
     t_fine: np.ndarray | None = None
     tau_fine: np.ndarray | None = None
+    corrections: tuple[str, ...] = ()
 
     @property
     def position_error(self) -> np.ndarray:
@@ -1005,7 +1012,33 @@ def simulate(
     hook = _SIMULATE_HOOK.get()
     if hook is not None:  # a lagproof.cache.SimulationCache.active() block
         return hook(network, law, leader, initial, t_final, **kwargs)
-    return _simulate_uncached(network, law, leader, initial, t_final, **kwargs)
+    return with_provenance(
+        law, network, _simulate_uncached(network, law, leader, initial, t_final, **kwargs)
+    )
+
+
+def with_provenance(law: ControlLaw, network: Network, result: SimulationResult):
+    """Record the corrections ``law`` uses on ``network``, and make ``result`` carry them.
+
+    Provenance by construction (:mod:`lagproof.provenance`): every run says which
+    corrections of the printed law it used, to every enclosing scope.
+
+    Parameters
+    ----------
+    law : ControlLaw
+    network : Network
+    result : SimulationResult
+        The run of ``law`` on ``network``.
+
+    Returns
+    -------
+    SimulationResult
+        ``result`` itself when it already carries them, else a copy that does.
+    """
+    used = law.corrections(network.graph)
+    record(*used)
+    names = tuple(sorted(c.name for c in used))
+    return result if result.corrections == names else replace(result, corrections=names)
 
 
 def _simulate_uncached(

@@ -18,7 +18,6 @@ show which of the two bounds the trajectories obey.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from functools import lru_cache
 
 import numpy as np
 
@@ -32,6 +31,7 @@ from lagproof.proofs.corroborate import (
     corroborate_law3,
     corroborate_law14,
 )
+from lagproof.provenance import memo
 from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED, example_arm_parameters
 from paper_repro.examples import (
     GAIN_READING_DEFAULT,
@@ -162,7 +162,7 @@ def example2_setup(*, c2: float | None = None) -> tuple[Law14Setup, np.ndarray]:
     return setup, np.asarray(E["x0"], dtype=float).reshape(N, 2 * n + arm.d)
 
 
-@lru_cache(maxsize=8)
+@memo
 def corroborate_example1(
     coupling: str = "compact",
     t_end: float = EX1_T_END,
@@ -190,7 +190,7 @@ def corroborate_example1(
     return corroborate_law3(setup, x0, t_end, h, example="Example 1")
 
 
-@lru_cache(maxsize=8)
+@memo
 def corroborate_example2(t_end: float = EX2_T_END, h: float = EX2_STEP) -> Corroboration:
     """V4 of eq. (20), corrected and as printed, along law (14)+(15) on Example 2 (cached).
 

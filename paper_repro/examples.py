@@ -22,9 +22,8 @@ Results are cached per process (figures and ledger share one run).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
-from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -37,12 +36,14 @@ from lagproof.controllers import (
     Eq14Gains,
     Eq14Law,
     GraphArrays,
+    law_corrections,
 )
 from lagproof.dynamics import ArmParameters
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import SinusoidLeader
 from lagproof.lmi import Gains
 from lagproof.models import planar_arm
+from lagproof.provenance import Charged, isolated, memo
 from lagproof.simulate import (
     InitialState,
     Network,
@@ -272,7 +273,7 @@ EX1_RECORD_EVERY = 10
 FINE_WINDOW = 20.0
 
 
-@lru_cache(maxsize=4)
+@memo
 def run_example1_batch(horizon: float = HORIZON_EX1) -> dict[tuple[str, str], SimulationResult]:
     """Every :data:`EX1_VARIANTS` of Example 1 under laws (3) and (12), as one stacked run.
 
@@ -285,7 +286,7 @@ def run_example1_batch(horizon: float = HORIZON_EX1) -> dict[tuple[str, str], Si
     form on :meth:`~lagproof.controllers.GraphArrays.printed_eq3_graph`.  Cached
     per process; keys are ``(law, variant)`` with ``law`` in ``{"eq3", "eq12"}``.
     """
-    setups, holds, powers, keys = [], [], [], []
+    setups, holds, powers, keys, couplings = [], [], [], [], []
     for law, power in (("eq3", 2.0), ("eq12", 0.0)):
         for name, K3, coupling, reading, hold in EX1_VARIANTS:
             s = example1(law, K3, "compact", reading)
@@ -301,6 +302,7 @@ def run_example1_batch(horizon: float = HORIZON_EX1) -> dict[tuple[str, str], Si
             holds.append(hold)
             powers.append(power)
             keys.append((law, name))
+            couplings.append(coupling)
     N, n = setups[0].network.N, setups[0].network.n
     g = [s.law.gains for s in setups]
 
@@ -310,22 +312,33 @@ def run_example1_batch(horizon: float = HORIZON_EX1) -> dict[tuple[str, str], Si
     gains = Eq3Gains(
         K1=stacked("K1"), K2=stacked("K2"), K3=stacked("K3"), beta=stacked("beta"), gamma=g[0].gamma
     )
-    res = simulate(
-        Network.stack([s.network for s in setups]),
-        Eq3FamilyLaw(gains, np.repeat(np.array(powers), N)),
-        setups[0].leader,
-        InitialState.stack([s.initial for s in setups]),
-        horizon,
-        mode="sampled",
-        sample_period=SAMPLE_PERIOD,
-        hold=np.repeat(np.array(holds), N),
-        record_every=EX1_RECORD_EVERY,
-        fine_window=FINE_WINDOW,
-    )
-    return {key: res.select_agents(slice(k * N, (k + 1) * N)) for k, key in enumerate(keys)}
+    # one stacked run of independent copies: its provenance is attributed per copy (the
+    # law-(3) copies do not use law (12)'s correction), and charged to whoever reads one
+    with isolated():
+        res = simulate(
+            Network.stack([s.network for s in setups]),
+            Eq3FamilyLaw(gains, np.repeat(np.array(powers), N)),
+            setups[0].leader,
+            InitialState.stack([s.initial for s in setups]),
+            horizon,
+            mode="sampled",
+            sample_period=SAMPLE_PERIOD,
+            hold=np.repeat(np.array(holds), N),
+            record_every=EX1_RECORD_EVERY,
+            fine_window=FINE_WINDOW,
+        )
+    g0 = example1().network.graph  # the paper's graph: the coupling reading refers to it
+    out = {}
+    for k, (key, coupling) in enumerate(zip(keys, couplings, strict=True)):
+        fixes = law_corrections(
+            "(12)" if key[0] == "eq12" else "(3)", coupling, "rate", g0.adjacency, g0.pinning
+        )
+        member = res.select_agents(slice(k * N, (k + 1) * N))
+        out[key] = replace(member, corrections=tuple(sorted(f.name for f in fixes)))
+    return Charged(out)
 
 
-@lru_cache(maxsize=32)
+@memo
 def run_example1(
     law: Literal["eq3", "eq12"] = "eq3",
     K3: float = K3_DEFAULT,
@@ -360,7 +373,7 @@ def _run_adaptive(s: ExampleSetup, horizon: float) -> SimulationResult:
     )
 
 
-@lru_cache(maxsize=4)
+@memo
 def run_example1_printed_adaptation(horizon: float = HORIZON_EX1) -> SimulationResult:
     """Example 1 under law (3) with eq. (9) read literally, ``f̂ = γ W`` (cached per process).
 
@@ -370,7 +383,7 @@ def run_example1_printed_adaptation(horizon: float = HORIZON_EX1) -> SimulationR
     return _run_adaptive(example1("eq3", adaptation="printed"), horizon)
 
 
-@lru_cache(maxsize=8)
+@memo
 def run_example2(horizon: float = HORIZON_EX2, c1: float | None = None) -> SimulationResult:
     """Simulate Example 2 adaptively (cached per process)."""
     return _run_adaptive(example2(c1), horizon)

@@ -24,6 +24,10 @@ These rules are the ledger's contract; :data:`STATUS_RULES` holds the same text 
   "converges" when the error settles at a measured level; the notes say what the data shows
   (decaying, oscillating at a bounded level, growing), over which window, and how that changes
   with a longer horizon.  A claim that bundles several statements is split, one status each.
+- Provenance: a claim whose computation ran a correction is not ``reproduced``.  The
+  corrections (and the suite's choices) a computation used are recorded by the library
+  code that implements them (:mod:`lagproof.provenance`) and collected per claim
+  (:func:`claim_scope`); :func:`apply_provenance_rule` derives the status from them.
 - Claims that quote the same words have the same status.
 - A condition shown to be no restriction is not ``reproduced`` as a criterion: "exists" and
   "restricts" are separate claims.
@@ -54,12 +58,15 @@ import math
 import pkgutil
 import platform
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass, field, replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from lagproof import provenance as _pv
 from lagproof._atomic import atomic_write_text
 from lagproof.tolerance import Rule, compare_json
 from paper_repro.tolerances import ledger_rule, rational_rule
@@ -73,8 +80,10 @@ __all__ = [
     "Claim",
     "Reading",
     "apply_chain_rule",
+    "apply_provenance_rule",
     "attach_quotes",
     "check_module_names",
+    "claim_scope",
     "collect_claims",
     "decision",
     "decision_margins",
@@ -86,6 +95,7 @@ __all__ = [
     "ledger_markdown",
     "load_ledger",
     "module_claims",
+    "provenance_table",
     "source_digest",
     "summary_claims",
     "verdict",
@@ -118,6 +128,8 @@ STATUS_RULES = {
     "refuted": "the quoted statement is false (counterexample or deciding computation) and no "
     "proven correction makes it hold",
     "not_checkable": "the paper gives too little to decide; the reason says what is missing",
+    "provenance": "a claim whose computation ran a correction (recorded by the code that "
+    "implements it, lagproof.provenance; never declared) is not reproduced",
     "same quote": "claims that quote the same words have the same status",
     "criteria": "a condition shown to be no restriction is not reproduced as a criterion: "
     "'exists' and 'restricts' are separate claims",
@@ -214,6 +226,11 @@ class Claim:
     quantitative : bool
         The statement is quantitative (e.g. convergence judged from a measured residual); only
         such claims may be ``partially_reproduced``.
+    uses : sequence of str or None
+        Names of the :mod:`lagproof.provenance` corrections and choices the claim's
+        computation used.  Leave it None: it is then collected from what the computation
+        recorded (:func:`claim_scope`), and :func:`apply_provenance_rule` derives the status
+        from it; ``dataclasses.replace`` keeps it.
     scope : dict or None
         For claims about proof steps: for which sizes the claim was decided,
         ``{"kind": "general" | "instances" | "numeric", "detail": "..."}`` (see
@@ -242,6 +259,7 @@ class Claim:
     kind: str = "claim"
     quantitative: bool = False
     scope: Mapping[str, str] | None = None
+    uses: Sequence[str] | None = None
 
     def __post_init__(self) -> None:
         if not _SLUG.match(self.id):
@@ -263,6 +281,15 @@ class Claim:
         object.__setattr__(self, "depends_on", tuple(self.depends_on))
         if not self.reason:
             object.__setattr__(self, "reason", _first_sentence(self.notes or self.statement))
+        if self.uses is None:
+            # provenance by construction: what the computation recorded since the previous
+            # claim of its check module was built (never typed in; see claim_scope)
+            scope = _CLAIM_SCOPE.get()
+            object.__setattr__(self, "uses", scope.take() if scope is not None else ())
+        else:
+            for name in self.uses:
+                _pv.lookup(name)  # raises on an unknown name
+            object.__setattr__(self, "uses", tuple(sorted(set(self.uses))))
         if self.scope is not None:
             sc = self.scope
             if not isinstance(sc, Mapping) or set(sc) != {"kind", "detail"}:
@@ -288,6 +315,9 @@ class Claim:
         d["evidence"] = list(self.evidence)
         d["quote"] = self.quote[0] if len(self.quote) == 1 else list(self.quote)
         d["depends_on"] = list(self.depends_on)
+        del d["uses"]
+        d["corrections_used"] = [n for n in self.uses if _pv.lookup(n).kind == "correction"]
+        d["choices_used"] = [n for n in self.uses if _pv.lookup(n).kind == "choice"]
         if self.scope is None:
             del d["scope"]  # only proof-step claims carry a scope
         return _jsonable(d)
@@ -362,6 +392,73 @@ def attach_quotes(
         out.append(replace(c, quote=quote, section=section, **extra))
     rank = {k: i for i, k in enumerate(table.sections)}
     return sorted(out, key=lambda c: rank.get(c.section, len(rank)))
+
+
+#: The provenance scope of the check module being run (see :func:`claim_scope`).
+_CLAIM_SCOPE: ContextVar[_pv.Used | None] = ContextVar("paper_repro_claim_scope", default=None)
+
+
+@contextmanager
+def claim_scope() -> Iterator[_pv.Used]:
+    """Collect provenance for the claims built inside the block.
+
+    Every :class:`Claim` built inside takes (:attr:`Claim.uses`) what the computation
+    recorded since the previous claim was built: the corrections and choices that
+    library code (:mod:`lagproof.provenance`) and memoised helpers
+    (:func:`lagproof.provenance.memo`, which replay what they recorded on every hit) said
+    they used.  :func:`collect_claims` runs each check module in its own scope.
+
+    Yields
+    ------
+    lagproof.provenance.Used
+    """
+    with _pv.collecting() as used:
+        token = _CLAIM_SCOPE.set(used)
+        try:
+            yield used
+        finally:
+            _CLAIM_SCOPE.reset(token)
+
+
+def _module_claims(name: str) -> list[Claim]:
+    with claim_scope():
+        return list(importlib.import_module(name).claims())
+
+
+def apply_provenance_rule(claims: Sequence[Claim]) -> list[Claim]:
+    """Lower ``reproduced`` to ``reproduced_with_correction`` when the computation used one.
+
+    The status comes from what the claim's computation recorded (:attr:`Claim.uses`), not
+    from a declaration: a check that runs a corrected law, Φ or Lyapunov form cannot
+    report that the quoted statement holds *as printed*.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+
+    Returns
+    -------
+    list of Claim
+        The same claims, in order; ``reproduced`` ones whose computation used a
+        correction become ``reproduced_with_correction`` and their notes name the
+        corrections and where each is proven.
+    """
+    out = []
+    for c in claims:
+        fixes = [_pv.lookup(n) for n in c.uses if _pv.lookup(n).kind == "correction"]
+        if c.status == "reproduced" and fixes:
+            names = ", ".join(f.name for f in fixes)
+            detail = "; ".join(f"{f.name}: {f.printed} -> {f.used} ({f.proof})" for f in fixes)
+            c = replace(
+                c,
+                status="reproduced_with_correction",
+                reason=f"holds for the corrected form its computation ran ({names}), not as "
+                "printed",
+                notes=(c.notes + " " if c.notes else "")
+                + f"Provenance rule: the computation used the corrections {detail}.",
+            )
+        out.append(c)
+    return out
 
 
 def apply_chain_rule(claims: Sequence[Claim]) -> list[Claim]:
@@ -656,7 +753,7 @@ def module_claims(modules: Sequence[str]) -> dict[str, list[Claim]]:
     dict of str to list of Claim
     """
     full = {n.rsplit(".", 1)[1]: n for n in _check_modules()}
-    return {m: list(importlib.import_module(full[m]).claims()) for m in modules}
+    return {m: _module_claims(full[m]) for m in modules}
 
 
 def collect_claims(
@@ -710,7 +807,7 @@ def collect_claims(
         if short in done:
             out.extend(done[short])
         else:
-            out.extend(importlib.import_module(name).claims())
+            out.extend(_module_claims(name))
     seen: set[str] = set()
     for c in out:
         if c.id in seen:
@@ -719,7 +816,7 @@ def collect_claims(
     if only is not None:
         # A partial run cannot resolve chains across modules: statuses before the chain rule.
         return attach_quotes(out, strict=False)
-    decided = apply_chain_rule(attach_quotes(out))
+    decided = apply_chain_rule(apply_provenance_rule(attach_quotes(out)))
     return attach_quotes([*decided, *summary_claims(decided)])
 
 
@@ -883,6 +980,7 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
         "choices": by_kind["choice"],
         "observations": by_kind["observation"],
         "not_checkable_sentences": [n.to_dict() for n in quote_table().not_checkable],
+        "provenance": provenance_table(claims),
         "environment": environment(),
     }
 
@@ -1034,6 +1132,50 @@ def errata_rows(claims: Sequence[Claim | Mapping[str, Any]]) -> list[dict[str, s
 _ERRATA_FIELDS = ("id", "paper_ref", "status", "notes", "statement", "kind")
 
 
+def provenance_table(claims: Sequence[Claim]) -> dict[str, dict[str, Any]]:
+    """Every correction and choice some claim's computation used, with the claims that did.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+
+    Returns
+    -------
+    dict
+        Name → the object's JSON form (:mod:`lagproof.provenance`) plus ``used_by`` (claim
+        ids, in ledger order), sorted by kind then name.
+    """
+    used: dict[str, list[str]] = {}
+    for c in claims:
+        for n in c.uses:
+            used.setdefault(n, []).append(c.id)
+    items = sorted(used, key=lambda n: (_pv.lookup(n).kind, n))
+    return {n: {**_pv.lookup(n).to_dict(), "used_by": used[n]} for n in items}
+
+
+def _provenance_markdown(claims: Sequence[Claim]) -> list[str]:
+    table = provenance_table(claims)
+    fixes = [v for v in table.values() if v["kind"] == "correction"]
+    if not fixes:
+        return []
+    lines = [
+        "## Corrections the computations used",
+        "",
+        "Recorded by the code that implements each correction when it runs",
+        "(`lagproof.provenance`), never declared by a check; a claim whose computation used one",
+        "is not `reproduced` (status rule *provenance*).",
+        "",
+        "| correction | printed | used instead | proven in | claims whose computation used it |",
+        "|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| `{v['name']}` | {_cell(v['printed'], 120)} | {_cell(v['used'], 120)} "
+        f"| {v['proof']} | {', '.join(f'`{i}`' for i in v['used_by'])} |"
+        for v in fixes
+    ]
+    return [*lines, ""]
+
+
 def ledger_markdown(claims: Sequence[Claim]) -> str:
     """``CLAIMS.md``: status rules, counts, the claims by section, apart-lists, errata last.
 
@@ -1092,6 +1234,7 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
             ),
             "",
         ]
+    lines += _provenance_markdown(claims)
     head = ["| id | status | quote | reason | evidence |", "|---|---|---|---|---|"]
     sections = dict(table.sections)
     if any(c.section not in sections for c in paper):

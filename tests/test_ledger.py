@@ -40,6 +40,7 @@ def test_cli_json_shape(dynamics_ledger):
         "choices",
         "observations",
         "not_checkable_sentences",
+        "provenance",
         "environment",
     }
     assert dynamics_ledger["environment"]["sympy"]
@@ -59,6 +60,8 @@ def test_cli_json_shape(dynamics_ledger):
         "depends_on",
         "kind",
         "quantitative",
+        "corrections_used",
+        "choices_used",
     }
     for c in dynamics_ledger["claims"]:
         assert set(c) == keys

@@ -170,3 +170,43 @@ def test_quote_table_rejects_bad_entries():
         parse_quote_table(
             {"sections": {"s": "S"}, "not_checkable": [{"section": "s", "quote": "q"}]}
         )
+
+
+def test_a_check_running_a_corrected_form_cannot_be_reproduced_without_declaring_it():
+    """Provenance by construction (issue 17, item 1): no declaration anywhere.
+
+    The "check" below runs a corrected form (the Lyapunov matrix of eq. (19) on a
+    non-symmetric H) through a memoised helper shared by two claims, and calls
+    ``verdict(True)`` without ``corrected=True`` and without ``depends_on``.  Both claims
+    carry the correction and the provenance rule makes neither ``reproduced``; a claim
+    built after them that computes nothing is charged with nothing.
+    """
+    import numpy as np
+
+    from lagproof.lmi import lyapunov_matrix
+    from lagproof.provenance import memo
+    from paper_repro.ledger import apply_provenance_rule, claim_scope, verdict
+
+    H = np.array([[2.0, -1.0], [0.0, 1.0]])
+
+    @memo
+    def shared() -> float:
+        return float(np.linalg.eigvalsh(lyapunov_matrix(np.eye(2), H, "PH")).min())
+
+    with claim_scope():
+        a = Claim(id="a", paper_ref="x", statement="y", status=verdict(shared() > 0))
+        b = Claim(id="b", paper_ref="x", statement="y", status=verdict(shared() > 0))
+        c = Claim(id="c", paper_ref="x", statement="y", status=verdict(True))
+    assert a.uses == b.uses == ("eq19-lyapunov-ph",) and c.uses == ()
+    out = {x.id: x for x in apply_provenance_rule([a, b, c])}
+    assert out["a"].status == out["b"].status == "reproduced_with_correction"
+    assert "eq19-lyapunov-ph" in out["a"].notes and out["c"].status == "reproduced"
+    # replace() keeps what was collected; the serialised claim names it
+    assert replace(out["a"], notes="z").uses == ("eq19-lyapunov-ph",)
+    assert out["a"].to_dict()["corrections_used"] == ["eq19-lyapunov-ph"]
+
+
+def test_no_reproduced_claim_used_a_correction():
+    """On the committed ledger: every reproduced claim's computation used no correction."""
+    bad = [c["id"] for c in CLAIMS if c["status"] == "reproduced" and c["corrections_used"]]
+    assert not bad, bad

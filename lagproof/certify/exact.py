@@ -19,7 +19,10 @@ import numpy as np
 from flint import fmpq, fmpq_mat
 
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, Gains, MatrixOps, phi_from_matrices
+from lagproof.lmi.phi import DERIVED_PHI
+from lagproof.lmi.threshold import LYAPUNOV_PH
 from lagproof.numbers import parse_exact
+from lagproof.provenance import record
 
 __all__ = [
     "FLINT_OPS",
@@ -481,6 +484,10 @@ def exact_phi_blocks(problem: ExactProblem, P: Any) -> list[fmpq_mat]:
     """
     R = problem.rational_P(P)
     Pm, Hm = fmpq_matrix(R), fmpq_matrix(problem.H)
+    if problem.form == "derived" and any(
+        len({r[j] for r in problem.K1}) > 1 for j in range(problem.n)
+    ):
+        record(DERIVED_PHI)  # differs from the printed Φ (lagproof.lmi.record_phi_form)
     out = []
     for j in range(problem.n):
         k1, k2, b = ([r[j] for r in M] for M in (problem.K1, problem.K2, problem.beta))
@@ -562,4 +569,6 @@ def exact_lyapunov(problem: ExactProblem, P: Any) -> fmpq_mat:
     Pm, Hm = fmpq_matrix(R), fmpq_matrix(problem.H)
     if problem.lyapunov == "HP":
         return Hm * Pm + Pm * Hm.transpose()
+    if Hm != Hm.transpose():
+        record(LYAPUNOV_PH)  # differs from Sect. 2's HP + PHᵀ
     return Pm * Hm + Hm.transpose() * Pm

@@ -66,6 +66,7 @@ from lagproof.lmi.barrier import (
 )
 from lagproof.lmi.gains import Gains, phi_block_permutation, stacking_permutation
 from lagproof.lmi.phi import (
+    DERIVED_PHI,
     FORMS,
     NUMPY_OPS,
     MatrixOps,
@@ -87,6 +88,7 @@ from lagproof.lmi.sdp import (
 from lagproof.lmi.threads import blas_threads
 from lagproof.lmi.threshold import (
     LYAPUNOV_FORMS,
+    LYAPUNOV_PH,
     ThresholdResult,
     lyapunov_matrix,
     theorem2_threshold,
@@ -94,8 +96,10 @@ from lagproof.lmi.threshold import (
 
 __all__ = [
     "CENTRAL_SHARE",
+    "DERIVED_PHI",
     "FORMS",
     "LYAPUNOV_FORMS",
+    "LYAPUNOV_PH",
     "NORMALISATIONS",
     "NUMPY_OPS",
     "Gains",

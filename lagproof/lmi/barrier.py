@@ -56,7 +56,7 @@ from lagproof.lmi.gains import Gains
 from lagproof.lmi.phi import FORMS, phi_blocks, symmetrise
 from lagproof.lmi.sdp import LMIResult
 from lagproof.lmi.threads import blas_threads
-from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix
+from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix, record_lyapunov_form
 
 __all__ = ["CENTRAL_SHARE", "central_margin_point", "maximise_margin_barrier", "subspace_margin"]
 
@@ -108,6 +108,7 @@ def _margin_blocks(
             terms = pair(E1 @ K, 0.5 * E1 @ H.T) + pair(E1, -0.5 * E2)
         blocks.append((F0, terms))
     blocks.append((zero, [(I, I)]))
+    record_lyapunov_form(lyapunov, H)
     if lyapunov == "PH":
         blocks.append((zero, pair(I, H.T.copy())))
     elif lyapunov == "HP":

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from lagproof.lmi.gains import Gains
+from lagproof.provenance import Correction, record
 
 __all__ = [
     "FORMS",
@@ -148,6 +149,31 @@ def _check_PH(P: Any, H: Any, N: int) -> tuple[np.ndarray, np.ndarray]:
     return P, H
 
 
+#: Theorem 1's Φ with the first term of A derived from V̇1 of eq. (6).  Used only where
+#: it differs from the printed one: some joint's K1 differs between agents (then K1 does
+#: not commute with P ⊗ I_n).
+DERIVED_PHI = Correction(
+    "thm1-phi-derived-a",
+    printed="first term of A in eq. (10): K1((PH) ⊗ I_n)",
+    used="(P ⊗ I_n) K1 (H ⊗ I_n), as V̇1 of eq. (6) gives",
+    proof="ledger claim thm1-phi-printed-vs-derived",
+)
+
+
+def record_phi_form(form: str, gains: Gains) -> None:
+    """Record :data:`DERIVED_PHI` when ``form`` is ``"derived"`` and it differs on ``gains``.
+
+    Parameters
+    ----------
+    form : {"derived", "printed"}
+    gains : Gains
+    """
+    if form == "derived" and not all(
+        bool(np.all(gains.K1[:, j] == gains.K1[0, j])) for j in range(gains.n)
+    ):
+        record(DERIVED_PHI)
+
+
 def phi(P: Any, H: Any, gains: Gains, form: str = "derived") -> np.ndarray:
     """Φ(P) of Theorem 1 for general N, n, H and per-agent per-joint gains, agent-major.
 
@@ -178,6 +204,7 @@ def phi(P: Any, H: Any, gains: Gains, form: str = "derived") -> np.ndarray:
         symmetric.
     """
     P, H = _check_PH(P, H, gains.N)
+    record_phi_form(form, gains)
     In = np.eye(gains.n)
     return phi_from_matrices(
         np.kron(P, In),
@@ -219,6 +246,7 @@ def phi_blocks(P: Any, H: Any, gains: Gains, form: str = "derived") -> list[np.n
         ``P`` or ``H`` does not have shape ``(N, N)``, or ``P`` is not symmetric.
     """
     P, H = _check_PH(P, H, gains.N)
+    record_phi_form(form, gains)
     return [
         phi_from_matrices(
             P,

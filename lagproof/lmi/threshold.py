@@ -7,11 +7,36 @@ from typing import Any
 
 import numpy as np
 
+from lagproof.provenance import Correction, record
+
 __all__ = ["LYAPUNOV_FORMS", "ThresholdResult", "lyapunov_matrix", "theorem2_threshold"]
 
 #: The two Lyapunov matrices: ``"PH"`` -> ``PH + HᵀP`` (what eq. (19) uses),
 #: ``"HP"`` -> ``HP + PHᵀ`` (what Sect. 2 states).
 LYAPUNOV_FORMS = ("PH", "HP")
+
+#: The Lyapunov matrix of eq. (19) instead of Sect. 2's.  Used only where the two differ
+#: (``H`` not symmetric).
+LYAPUNOV_PH = Correction(
+    "eq19-lyapunov-ph",
+    printed="Q = HP + PHᵀ (Sect. 2)",
+    used="Q' = PH + HᵀP (the Lyapunov inequality eq. (19) needs, for H rather than Hᵀ)",
+    proof="ledger claim thm2-eq19-line4",
+)
+
+
+def record_lyapunov_form(which: str | None, H: Any) -> None:
+    """Record :data:`LYAPUNOV_PH` when ``which`` is ``"PH"`` and ``H`` is not symmetric.
+
+    Parameters
+    ----------
+    which : {"PH", "HP"} or None
+    H : (N, N) array_like
+    """
+    if which == "PH":
+        Hf = np.asarray(H, dtype=float)
+        if not np.array_equal(Hf, Hf.T):
+            record(LYAPUNOV_PH)
 
 
 def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
@@ -43,6 +68,7 @@ def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
     H = np.asarray(H, dtype=float)
     if P.shape != H.shape or H.ndim != 2 or H.shape[0] != H.shape[1]:
         raise ValueError(f"P and H must be square of the same shape, got {P.shape}, {H.shape}")
+    record_lyapunov_form(which, H)
     return P @ H + H.T @ P if which == "PH" else H @ P + P @ H.T
 
 

@@ -22,12 +22,11 @@ share it).
 
 from __future__ import annotations
 
-from functools import cache
-
 import numpy as np
 
 from lagproof.certify import ExactProblem
 from lagproof.lmi import Gains
+from lagproof.provenance import isolated, memo, record
 from lagproof.report import fmt
 from lagproof.robustness import (
     DisturbanceSpec,
@@ -138,13 +137,13 @@ def example1_problem() -> ExactProblem:
     return prob
 
 
-@cache
+@memo
 def synthesis_ex1():
     """Per-joint synthesis for Example 1 at the paper's controller scale (:data:`SYNTH`)."""
     return synthesize(example1_problem(), **SYNTH)
 
 
-@cache
+@memo
 def margin_map_ex1():
     """Remark 1's scalar family on Example 1's graph, every grid point decided exactly."""
     prob = example1_problem()
@@ -192,9 +191,17 @@ def example1_setup(settings: RunSettings | None = None) -> MonteCarloSetup:
     )
 
 
-@cache
+@memo
 def montecarlo_ex1():
-    """Rows of the Example 1 Monte Carlo (nominal + :data:`FAMILIES`, three law variants)."""
+    """Rows of the Example 1 Monte Carlo (nominal + :data:`FAMILIES`, three law variants).
+
+    Its provenance is charged per variant by :func:`_rows` (the run itself is isolated).
+    """
+    with isolated():
+        return _montecarlo_ex1()
+
+
+def _montecarlo_ex1():
     setup = example1_setup()
     syn: Gains = synthesis_ex1().best.gains()
     law = setup.law
@@ -220,6 +227,10 @@ def montecarlo_ex1():
 
 
 def _rows(variant: str, group: str | None = None) -> list[dict]:
+    """The Monte Carlo rows of one variant, charged with that variant's provenance only."""
+    record(*montecarlo_ex1().corrections[variant])
+    if variant == "eq3-synthesised":
+        synthesis_ex1()  # its gains come from the synthesis: charged with what it used
     return [
         r
         for r in montecarlo_ex1().rows

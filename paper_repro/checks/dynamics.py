@@ -7,8 +7,6 @@ Everything is derived by :mod:`lagproof.dynamics` and decided by
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import sympy as sp
 
 from lagproof.dynamics import ArmParameters
@@ -20,6 +18,7 @@ from lagproof.properties import (
     check_property2,
     check_property3,
 )
+from lagproof.provenance import memo
 from lagproof.report import markdown_table
 from lagproof.symbolic import EntryComparison, compare_matrices
 from paper_repro.data import (
@@ -61,7 +60,7 @@ def _parse(text: str) -> sp.Expr:
     return sp.sympify(text, locals=printed_symbols())
 
 
-@lru_cache(maxsize=1)
+@memo
 def eq22_comparisons() -> dict[str, list[EntryComparison]]:
     """Printed eq. (22) ``M, C, G`` (in Θ) against the derived ``M_Θ, C_Θ, G_Θ``."""
     arm = planar_arm(2)
@@ -78,7 +77,7 @@ def eq22_comparisons() -> dict[str, list[EntryComparison]]:
     return out
 
 
-@lru_cache(maxsize=1)
+@memo
 def regressor_comparisons() -> list[EntryComparison]:
     """Printed Example 2 regressor against the derived ``Y(q, q̇, v*, v̇*)``."""
     arm = planar_arm(2)
@@ -375,7 +374,7 @@ def claims() -> list[Claim]:
     return list(_all_claims())
 
 
-@lru_cache(maxsize=1)
+@memo
 def _all_claims() -> tuple[Claim, ...]:
     return (
         _theta_claim(),

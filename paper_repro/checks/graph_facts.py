@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import cache
 
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
@@ -26,6 +25,7 @@ from lagproof.certify import (
 )
 from lagproof.graphs import LeaderGraph, laplacian_matrix
 from lagproof.lmi import lyapunov_matrix
+from lagproof.provenance import memo
 from paper_repro.checks._common import NB_LMI, sig
 from paper_repro.data import H_PRINTED
 from paper_repro.examples import example1_gains
@@ -87,7 +87,7 @@ def _edges_from_printed_H(H) -> tuple[bool, set[tuple[int, int, Fraction]]]:
 LYAP_SEARCH_TRIES = 1000
 
 
-@cache
+@memo
 def lyapunov_counterexample() -> dict:
     """Seeded search for P > 0 with HP + PHᵀ ≻ 0 but PH + HᵀP ⊁ 0 (exact, printed H)."""
     H = H_PRINTED
@@ -137,7 +137,7 @@ class _GraphReading:
     why: str
 
 
-@cache
+@memo
 def _graph_reading() -> _GraphReading:
     is_LB, arrows_H = _edges_from_printed_H(H_PRINTED)
     try:

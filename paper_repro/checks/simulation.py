@@ -18,7 +18,8 @@ collected by :func:`claims`:
 
 from __future__ import annotations
 
-from functools import cache
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from lagproof.metrics import (
     residual_error,
     settling_time,
 )
+from lagproof.provenance import memo
 from lagproof.report import fmt, markdown_table
 from lagproof.simulate import SimulationResult
 from paper_repro.data import EXAMPLE1, EXAMPLE2, FIG8_WINDOWS, UNSPECIFIED
@@ -195,17 +197,6 @@ def _track_status(s: dict) -> str:
     return verdict(s["strict"] or s["qualitative"], partial=not s["strict"])
 
 
-def _corrected_status(printed: dict, corrected: dict) -> str:
-    """Status of a printed variant whose proven correction is the run ``corrected``."""
-    if printed["strict"] or printed["qualitative"]:
-        return _track_status(printed)
-    return verdict(
-        corrected["strict"] or corrected["qualitative"],
-        corrected=corrected["strict"],
-        partial=not corrected["strict"],
-    )
-
-
 #: Relative change of the residual between the last two windows below which the error is
 #: called "settled at a bounded level" rather than decaying or growing.
 TREND_BAND = 0.1
@@ -247,7 +238,7 @@ def chattering_summary(r: SimulationResult) -> dict:
     }
 
 
-@cache
+@memo
 def _reference_tv() -> float:
     """TV/s of the smooth torque that makes every follower move exactly like the leader.
 
@@ -388,21 +379,52 @@ def _fhat0_claim(r3: SimulationResult) -> Claim:
     )
 
 
-@cache
-def _ex1() -> dict:
-    """Example 1's base runs under laws (3) and (12) with their tracking/chattering summaries."""
+@memo
+def _ex1_batch() -> Mapping:
+    """Example 1's stacked batch (:func:`paper_repro.examples.run_example1_batch`)."""
     prefetch()  # cold cache: the other runs of the ledger start in the background
-    batch = paper_run("example1_batch")
-    r3, r12 = batch[("eq3", "base")], batch[("eq12", "base")]
-    return {
-        "batch": batch,
-        "r3": r3,
-        "r12": r12,
-        "s3": tracking_summary(r3),
-        "s12": tracking_summary(r12),
-        "c3": chattering_summary(r3),
-        "c12": chattering_summary(r12),
-    }
+    return paper_run("example1_batch")
+
+
+@memo
+def _ex1_item(key: str) -> Any:
+    """One entry of :func:`_ex1`, computed (and charged) on its own."""
+    if key == "batch":
+        return _ex1_batch()
+    r = _ex1_batch()[("eq3" if key.endswith("3") else "eq12", "base")]
+    if key[0] == "r":
+        return r
+    return tracking_summary(r) if key[0] == "s" else chattering_summary(r)
+
+
+class _Lazy(Mapping):
+    """Read-only mapping whose entries are computed when read.
+
+    So a claim that reads law (3)'s summary is charged with law (3)'s run only, not with
+    law (12)'s (:mod:`lagproof.provenance`).
+    """
+
+    _KEYS = ("batch", "r3", "r12", "s3", "s12", "c3", "c12")
+
+    def __getitem__(self, key: str) -> Any:
+        if key not in self._KEYS:
+            raise KeyError(key)
+        return _ex1_item(key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._KEYS)
+
+    def __len__(self) -> int:
+        return len(self._KEYS)
+
+
+def _ex1() -> Mapping:
+    """Example 1's base runs under laws (3) and (12) with their tracking/chattering summaries.
+
+    Keys ``batch``, ``r3``/``r12`` (runs), ``s3``/``s12`` (:func:`tracking_summary`),
+    ``c3``/``c12`` (:func:`chattering_summary`), each computed when first read.
+    """
+    return _Lazy()
 
 
 def _choice() -> str:
@@ -453,7 +475,7 @@ def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
     )
 
 
-@cache
+@memo
 def _chattering_per_h() -> tuple[dict, list[Reading]]:
     """Chattering of both laws at every sampling period of :data:`EX1_VARIANTS` (Remark 2)."""
     batch = _ex1()["batch"]
@@ -767,13 +789,14 @@ def _printed_coupling_claim() -> Claim:
         paper_ref="Sect. 3.1, eq. (3) as printed vs its compact form in the proof",
         statement="Law (3) as printed, Σ_j a_ij[(q_i - q_j) + b_i0(q_i - q0)], makes all "
         "followers track the leader (Example 1).",
-        # as printed it fails (a pinned agent without neighbours never sees q0); with the
-        # proven correction (compact form, thm1-law3-compact) it tracks as well as law (3)
-        status=_corrected_status(sp3, s3),
+        # judged as printed, on the printed run: the corrected run (compact form, proven in
+        # thm1-law3-compact) is reported beside it, it does not decide this sentence.  A
+        # pinned agent without neighbours is a proof: its torque never depends on q0
+        status="refuted" if lost else _track_status(sp3),
         quantitative=True,
         reason=f"as printed, pinned agents without neighbours ({lost}) never see q0 "
-        f"(residual {[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad); corrected "
-        "(b_i0 outside the sum, proven in thm1-law3-compact) it tracks as law (3) does",
+        f"(residual {[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad); only the "
+        "corrected law (b_i0 outside the sum, thm1-law3-compact) tracks as law (3)",
         paper_value="b_i0 inside the sum over j",
         reproduced_value={"printed": sp3, "compact": s3},
         readings=(
@@ -809,13 +832,14 @@ def _eq9_claim() -> Claim:
         paper_ref="Sect. 3.1, adaptive law (9) 'f̂ = γW' (printed without a dot)",
         statement="With eq. (9) as printed (f̂ = γW, an assignment), law (3) makes all "
         "followers track the leader (Example 1).",
-        # as printed (an assignment) it fails; with the proven correction d f̂/dt = γW
-        # (thm1-eq9-law) the verdict is law (3)'s
-        status=_corrected_status(s9, s3),
+        # judged as printed, on the printed run; the corrected update law (thm1-eq9-law)
+        # is reported beside it, it does not decide this sentence
+        status=_track_status(s9),
         quantitative=True,
         reason=f"read as printed (an assignment) the residual is {s9['residual_q_max']:g} rad "
         f"({s9['residual_relative_to_leader_amplitude']:g} of the amplitude); with the "
-        "correction d f̂/dt = γW (thm1-eq9-law) it tracks as law (3) does",
+        "correction d f̂/dt = γW (thm1-eq9-law) it tracks as law (3) does, which is not "
+        "this sentence",
         paper_value="f̂ = γW",
         reproduced_value={"printed_assignment": s9, "update_law": s3},
         readings=(
@@ -945,7 +969,7 @@ def _remark3_claim(law_name: str, label: str) -> Claim:
     )
 
 
-@cache
+@memo
 def _ex2() -> dict:
     """Example 2's run, its 3x longer run and the Lyapunov function (eq. (20)) along the run."""
     prefetch()  # cold cache: the other runs of the ledger start in the background
@@ -1095,7 +1119,7 @@ def _fig8_claim() -> Claim:
 _REMARK3_LAWS = (("eq3", "Law (3)"), ("eq14", "Law (14)"))
 
 
-@cache
+@memo
 def claims() -> list[Claim]:
     """All simulation claims (Figs. 2-8, Remark 2, the unspecified choices), one function each."""
     return [

@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import cache
 
 import numpy as np
 from flint import fmpq, fmpq_mat
@@ -34,6 +33,7 @@ from lagproof.certify import (
     to_fraction,
 )
 from lagproof.lmi import Gains, lyapunov_matrix, maximise_margin, phi, phi_remark1
+from lagproof.provenance import memo
 from paper_repro.checks._common import NB_LMI, sig
 from paper_repro.data import EXAMPLE1, H_PRINTED
 from paper_repro.examples import GAIN_READINGS, example1_gains
@@ -223,7 +223,7 @@ def exact_form_comparison(P, H, gains: Gains, label: str = "") -> FormComparison
     )
 
 
-@cache
+@memo
 def example1_form_comparisons() -> tuple[FormComparison, ...]:
     """:func:`exact_form_comparison` at Example 1's printed P and H for every gain reading."""
     return tuple(
@@ -231,7 +231,7 @@ def example1_form_comparisons() -> tuple[FormComparison, ...]:
     )
 
 
-@cache
+@memo
 def commuting_counterexample() -> FormComparison:
     """``H = I``, per-agent K1, non-diagonal P: K1 does not commute with P⊗I, yet Φs agree.
 
@@ -281,7 +281,7 @@ def _unsym_phi(P, H, gains: Gains, form: str) -> np.ndarray:
     return np.block([[A, F[:m, m:]], [F[m:, :m], D]])
 
 
-@cache
+@memo
 def example1_readings() -> tuple[Reading, ...]:
     """λ_min(Φ) at the printed P under every reading, each certified or refuted exactly."""
     P_exact = [[to_fraction(x) for x in row] for row in EXAMPLE1["P"]]
@@ -351,7 +351,7 @@ def _lam_exact_float(M) -> float:
     return float(np.linalg.eigvalsh(fmpq_to_float(M)).min())
 
 
-@cache
+@memo
 def example1_margins() -> dict[str, dict]:
     """Best margin per gain reading (joint normalisation, with PH + HᵀP ≻ 0), certified exactly."""
     out = {}
@@ -382,7 +382,7 @@ def example1_margins() -> dict[str, dict]:
     return out
 
 
-@cache
+@memo
 def example1_unit_normalisation() -> dict:
     """Margin LMI with ``P ⪰ I`` (per-joint gains): float solver evidence that it fails."""
     res = maximise_margin(
@@ -392,7 +392,7 @@ def example1_unit_normalisation() -> dict:
 
 
 # ----------------------------------------------------------------- claims
-@cache
+@memo
 def _phi_forms() -> dict:
     """Printed vs derived Φ at Example 1's P for every gain reading (exact and at random ζ)."""
     P = EXAMPLE1["P"]

@@ -9,7 +9,6 @@ digits, exact certificates from :mod:`lagproof.certify`.
 from __future__ import annotations
 
 from fractions import Fraction
-from functools import cache
 
 # private helper of lagproof.certify (exact rational matrices); imported once here
 from lagproof.certify import (
@@ -21,6 +20,7 @@ from lagproof.certify import (
     to_fraction,
 )
 from lagproof.lmi import minimise_threshold, theorem2_threshold
+from lagproof.provenance import memo
 from paper_repro.checks._common import NB_LMI, sig
 from paper_repro.data import EXAMPLE2
 from paper_repro.examples import example1_gains, example2_H_P
@@ -31,7 +31,7 @@ __all__ = ["claims"]
 T_EX2 = "tests/test_lmi.py::test_example2_threshold_matches_print_and_scales"
 
 
-@cache
+@memo
 def _printed_threshold():
     """Theorem 2's threshold at Example 2's printed H, P = 0.23 I, ε, c1, c2 (Q = PH + HᵀP)."""
     H, P = example2_H_P()
