@@ -327,13 +327,16 @@ class SentenceMap:
         In text order; ``units[i].sentence.index == i``.
     end : int
         Length of the pre-References text (offset of the ``References`` line).
-    sections : tuple of str
-        The section keys of the quote table, in the paper's order.
+    sections : tuple of (str, str)
+        ``(key, title)`` of the quote table's sections, in the paper's order.
+    paragraphs : frozenset of int
+        Indices of the units that start a paragraph (a blank line before them).
     """
 
     units: tuple[MappedSentence, ...]
     end: int
-    sections: tuple[str, ...] = field(default=())
+    sections: tuple[tuple[str, str], ...] = field(default=())
+    paragraphs: frozenset[int] = field(default=frozenset())
 
     def __post_init__(self) -> None:
         prev = 0
@@ -808,7 +811,14 @@ def sentence_map(
     pre = pre_references(text)
     units = _units(pre, table)
     mapped = classify(units, pre, table, classes if classes is not None else load_classes())
-    return SentenceMap(tuple(mapped), len(pre), tuple(table.sections))
+    paragraphs = frozenset(
+        u.index
+        for u in units
+        if u.index == 0 or re.search(r"\n[ \t]*\n", pre[units[u.index - 1].end : u.start])
+    )
+    return SentenceMap(
+        tuple(mapped), len(pre), tuple(table.sections.items()), paragraphs=paragraphs
+    )
 
 
 def sentence_map_summary() -> dict[str, Any]:
