@@ -433,3 +433,31 @@ def test_the_real_page_has_every_unit_once(smap):
         for cid in u.claims:
             assert f'href="ledger.html#claim-{cid}"' in body
     assert body == render_annotated_paper(smap, ledger)
+
+
+# --------------------------------------------------------------------------- the site page
+
+
+def test_the_site_has_the_paper_page_and_builds_without_the_text(tmp_path, monkeypatch):
+    from _site_data import make_repo
+
+    from paper_repro.site.builder import generated_pages, render_site
+
+    root = make_repo(tmp_path / "repo")
+    assert "paper.html" in generated_pages(root)
+    monkeypatch.setenv("LAGPROOF_PAPER_TEXT", str(tmp_path / "no-such-paper.txt"))
+    files = render_site(root)
+    page = files["paper.html"].decode("utf-8")
+    assert "not available" in page and "LAGPROOF_PAPER_TEXT" in page
+    assert 'href="paper.html"' in files["index.html"].decode("utf-8")  # in the navigation
+    assert render_site(root)["paper.html"] == files["paper.html"]
+
+
+def test_the_site_page_renders_the_map_deterministically(paper, tmp_path):
+    from paper_repro.site.builder import _paper_body
+
+    ledger = {"claims": [{"id": "sect5-track", "status": "reproduced"}]}
+    body = _paper_body(ledger)
+    assert body == _paper_body(ledger)
+    assert body.count('class="sent ') == len(sentence_map(text=paper).units)
+    assert 'href="ledger.html#claim-sect5-track"' in body

@@ -62,7 +62,7 @@ def _unit_html(u: MappedSentence, status_of: Mapping[str, str]) -> str:
     if u.kind == "judged":
         statuses = [status_of.get(c, "unknown") for c in u.claims]
         worst = worst_status(statuses)
-        classes.append(f"status-{worst}")
+        classes.append(f"verdict-{worst}")
         attrs.append(f'data-status="{worst}"')
         title = "judged by " + ", ".join(
             f"{c} ({st})" for c, st in zip(u.claims, statuses, strict=True)
@@ -107,7 +107,7 @@ def _legend(smap: SentenceMap, worst: Mapping[str, int]) -> str:
     for status in (*STATUSES, "unknown"):
         if worst.get(status):
             out.append(
-                f'<tr class="sub"><td><span class="swatch judged status-{status}">judged: '
+                f'<tr class="sub"><td><span class="swatch judged verdict-{status}">judged: '
                 f"{status.replace('_', ' ')}</span></td><td>{worst[status]}</td><td></td></tr>"
             )
     for cls in NARRATIVE_CLASSES:

@@ -8,7 +8,8 @@ Inputs (all read from the repository, never recomputed here):
   (whose docstring holds the paper's caption) as the script that made it;
 - ``notebooks/*.ipynb`` — the executed notebooks, rendered with their stored outputs.
 
-The site is a folder of flat HTML pages (``index.html`` summary, ``ledger.html``, ``errata.html``,
+The site is a folder of flat HTML pages (``index.html`` summary, ``ledger.html``, ``paper.html``
+(the annotated paper: :mod:`paper_repro.site.annotated`), ``errata.html``,
 ``figures.html`` and ``figN.html``, ``notebooks.html`` and ``notebook-<stem>.html``, optional
 ``choices.html`` and ``not-checkable.html``) plus ``_static/`` (CSS, the ledger's filter/search
 script, MathJax) and copies of the figure files, figure scripts and notebooks it links to.  Every
@@ -723,10 +724,23 @@ def _items_view(items: Iterable[Any], prefix: str) -> list[dict[str, Any]]:
     return out
 
 
+def _paper_body(ledger: Mapping[str, Any]) -> str:
+    """The annotated paper (``paper.html``), or a notice when the paper's text is missing or
+    the sentence map is inconsistent (the site still builds; ``tests/test_sentences.py``
+    fails on an inconsistent map)."""
+    from paper_repro.sentences import SentenceMapError, sentence_map
+    from paper_repro.site.annotated import render_annotated_paper, render_unavailable
+
+    try:
+        return render_annotated_paper(sentence_map(), ledger)
+    except (FileNotFoundError, SentenceMapError) as exc:
+        return render_unavailable(str(exc))
+
+
 def _page_list(
     ledger: Mapping[str, Any], figures: Sequence[FigureInfo], notebooks: Sequence[NotebookInfo]
 ) -> list[str]:
-    pages = ["index.html", "ledger.html", "errata.html", "figures.html"]
+    pages = ["index.html", "ledger.html", "paper.html", "errata.html", "figures.html"]
     pages += [f.page for f in figures]
     pages += ["notebooks.html"] + [n.page for n in notebooks]
     if ledger.get("choices"):
@@ -816,6 +830,7 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     nav = [
         ("index.html", "Summary"),
         ("ledger.html", "Ledger"),
+        ("paper.html", "Paper"),
         ("errata.html", "Errata"),
         ("figures.html", "Figures"),
         ("notebooks.html", "Notebooks"),
@@ -854,6 +869,7 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
         has_sentences=bool(sentences),
     )
     files["ledger.html"] = page("ledger.html.j2", "ledger.html", groups=groups)
+    files["paper.html"] = page("paper.html.j2", "paper.html", body=Markup(_paper_body(ledger)))
     files["errata.html"] = page("errata.html.j2", "errata.html", errata=errata)
     files["figures.html"] = page("figures.html.j2", "figures.html", figures=figures)
     for fig in figures:
