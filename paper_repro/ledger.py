@@ -964,9 +964,13 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
     dict
         ``status_rules``, ``sections`` (key → title, in the paper's order), ``claims`` (kind
         ``"claim"`` only: the paper's claims),
-        ``choices``, ``observations``, ``not_checkable_sentences`` and ``environment``.
+        ``choices``, ``observations``, ``not_checkable_sentences``, ``provenance``
+        (:func:`provenance_table`), ``sentence_map``
+        (:func:`paper_repro.sentences.sentence_map_summary`: every sentence of the paper in
+        one class, the counts) and ``environment``.
     """
     from paper_repro.quotes import quote_table
+    from paper_repro.sentences import sentence_map_summary
 
     by_kind = {k: [c.to_dict() for c in claims if c.kind == k] for k in KINDS}
     margins = decision_margins([d for k in KINDS for d in by_kind[k]])
@@ -981,6 +985,7 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
         "observations": by_kind["observation"],
         "not_checkable_sentences": [n.to_dict() for n in quote_table().not_checkable],
         "provenance": provenance_table(claims),
+        "sentence_map": sentence_map_summary(),
         "environment": environment(),
     }
 
@@ -1027,6 +1032,8 @@ def diff_ledgers(
     # choices and observations are entries like claims: compared entry by entry below
     entry_lists = {"claims", "choices", "observations"}
     for key in sorted(keys - entry_lists):
+        if key == "sentence_map" and not (actual.get(key) or {}).get("available", True):
+            continue  # rebuilt without the paper's text: the map cannot be compared
         if expected.get(key) != actual.get(key):
             out.append(f"top-level key {key!r} differs")
     if not provenance_optional or PROVENANCE_KEY in expected.get("environment", {}):
@@ -1176,6 +1183,32 @@ def _provenance_markdown(claims: Sequence[Claim]) -> list[str]:
     return [*lines, ""]
 
 
+def _sentence_map_markdown() -> list[str]:
+    from paper_repro.sentences import sentence_map_summary
+
+    m = sentence_map_summary()
+    if not m.get("available"):
+        return ["## Sentence map", "", f"Not built: {m.get('reason', 'no paper text')}.", ""]
+    narrative = ", ".join(f"{k} {v}" for k, v in sorted(m["narrative"].items()))
+    lines = [
+        "## Sentence map",
+        "",
+        f"Every one of the paper's {m['total']} sentences outside the references is in exactly",
+        f"one class (`paper_repro/sentences.py`): judged by a claim {m['judged']}, not checkable",
+        f"{m['not_checkable']}, narrative {sum(m['narrative'].values())} ({narrative}), and",
+        f"**pending {m['pending']}**: checkable sentences no claim judges yet, each with the",
+        "test that would decide it.",
+        "",
+        "| section | pending sentence | what would test it |",
+        "|---|---|---|",
+    ]
+    lines += [
+        f"| {p['section']} | {_cell(p['text'], 160)} | {_cell(p['test'], 160)} |"
+        for p in m["pending_sentences"]
+    ]
+    return [*lines, ""]
+
+
 def ledger_markdown(claims: Sequence[Claim]) -> str:
     """``CLAIMS.md``: status rules, counts, the claims by section, apart-lists, errata last.
 
@@ -1235,6 +1268,7 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
             "",
         ]
     lines += _provenance_markdown(claims)
+    lines += _sentence_map_markdown()
     head = ["| id | status | quote | reason | evidence |", "|---|---|---|---|---|"]
     sections = dict(table.sections)
     if any(c.section not in sections for c in paper):

@@ -54,6 +54,7 @@ the quote's own section are used if there are any, else all of them (so the abst
 
 from __future__ import annotations
 
+import functools
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -184,6 +185,12 @@ class Sentence:
         return f"[{self.section or '?'}] {head[:60]!r}"
 
 
+@functools.lru_cache(maxsize=4096)
+def _normalised(text: str) -> str:
+    """:func:`normalise`, memoised: every entry is matched against every unit."""
+    return normalise(text)
+
+
 @dataclass(frozen=True)
 class ClassEntry:
     """An entry of ``sentence_classes.toml``: the class of the unit starting with ``prefix``.
@@ -236,9 +243,9 @@ class ClassEntry:
             25 characters or the whole unit — and, if the entry has a section, it is the
             unit's.
         """
-        p, t = normalise(self.prefix), normalise(unit.text)
         if self.section and self.section != unit.section:
             return False
+        p, t = _normalised(self.prefix), _normalised(unit.text)
         return t == p or (len(p) >= 25 and t.startswith(p))
 
 

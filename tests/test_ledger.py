@@ -41,6 +41,7 @@ def test_cli_json_shape(dynamics_ledger):
         "observations",
         "not_checkable_sentences",
         "provenance",
+        "sentence_map",
         "environment",
     }
     assert dynamics_ledger["environment"]["sympy"]

@@ -142,8 +142,8 @@ def test_a_monte_carlo_records_and_carries_its_laws_corrections():
 
 def test_a_simulation_records_and_carries_its_laws_corrections():
     from lagproof.controllers import Eq3Gains, Eq3Law, GraphArrays
-    from lagproof.leaders import SinusoidLeader
     from lagproof.dynamics import ArmParameters
+    from lagproof.leaders import SinusoidLeader
     from lagproof.models import planar_arm
     from lagproof.simulate import InitialState, Network, simulate
 
