@@ -967,10 +967,11 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
         ``choices``, ``observations``, ``not_checkable_sentences``, ``provenance``
         (:func:`provenance_table`), ``sentence_map``
         (:func:`paper_repro.sentences.sentence_map_summary`: every sentence of the paper in
-        one class, the counts) and ``environment``.
+        one class, the counts), ``overlap_groups``
+        (:func:`paper_repro.sentences.overlap_summary`) and ``environment``.
     """
     from paper_repro.quotes import quote_table
-    from paper_repro.sentences import sentence_map_summary
+    from paper_repro.sentences import overlap_summary, sentence_map_summary
 
     by_kind = {k: [c.to_dict() for c in claims if c.kind == k] for k in KINDS}
     margins = decision_margins([d for k in KINDS for d in by_kind[k]])
@@ -986,6 +987,7 @@ def ledger_dict(claims: Sequence[Claim]) -> dict[str, Any]:
         "not_checkable_sentences": [n.to_dict() for n in quote_table().not_checkable],
         "provenance": provenance_table(claims),
         "sentence_map": sentence_map_summary(),
+        "overlap_groups": overlap_summary(by_kind["claim"]),
         "environment": environment(),
     }
 
@@ -1032,7 +1034,8 @@ def diff_ledgers(
     # choices and observations are entries like claims: compared entry by entry below
     entry_lists = {"claims", "choices", "observations"}
     for key in sorted(keys - entry_lists):
-        if key == "sentence_map" and not (actual.get(key) or {}).get("available", True):
+        value = actual.get(key)
+        if isinstance(value, Mapping) and value.get("available") is False:
             continue  # rebuilt without the paper's text: the map cannot be compared
         if expected.get(key) != actual.get(key):
             out.append(f"top-level key {key!r} differs")

@@ -57,6 +57,7 @@ from __future__ import annotations
 import functools
 import re
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -853,3 +854,245 @@ def sentence_map_summary() -> dict[str, Any]:
         if u.kind == "pending"
     ]
     return {"available": True, **smap.counts(), "pending_sentences": pending}
+
+
+# --------------------------------------------------------------------------- overlapping quotes
+
+#: The file declaring which claims with overlapping quotes may differ in status, and why.
+SPLITS_FILE = Path(__file__).with_name("overlap_splits.toml")
+
+#: Rules under which claims whose quotes overlap may have different statuses.
+SPLIT_RULES = {
+    "criteria": "a condition shown to be no restriction is judged apart from the statement "
+    "that it suffices: 'exists' and 'restricts' are separate claims (ledger rule 'criteria')",
+    "printed-vs-corrected": "one claim judges what the printed form implies, the other the "
+    "proven correction of the same words; the printed one is never better than the corrected",
+    "different-parts": "the quotes only share connecting words: each claim judges a part of the "
+    "sentence the other's quote does not contain (e.g. a theorem's hypotheses and its "
+    "conclusion); neither quote contains the other",
+}
+
+#: Statuses from best to worst (as paper_repro.ledger.STATUSES; not imported: no cycle).
+_ORDER = (
+    "reproduced",
+    "reproduced_with_correction",
+    "partially_reproduced",
+    "not_reproduced",
+    "refuted",
+    "not_checkable",
+)
+
+
+@dataclass(frozen=True)
+class Split:
+    """Two claims with overlapping quotes whose statuses may differ, under a stated rule.
+
+    Parameters
+    ----------
+    claims : tuple of str
+        The two claim ids.
+    rule : str
+        A key of :data:`SPLIT_RULES`.
+    why : str
+        One line: why the rule applies to these two.
+    """
+
+    claims: tuple[str, str]
+    rule: str
+    why: str
+
+    def __post_init__(self) -> None:
+        ids = tuple(self.claims)
+        if len(ids) != 2 or len(set(ids)) != 2 or not all(isinstance(i, str) for i in ids):
+            raise ValueError(f"split {ids!r}: claims must be two different ids")
+        object.__setattr__(self, "claims", ids)
+        if self.rule not in SPLIT_RULES:
+            raise ValueError(f"split {ids!r}: rule {self.rule!r} not in {sorted(SPLIT_RULES)}")
+        if not isinstance(self.why, str) or not self.why.strip() or "\n" in self.why:
+            raise ValueError(f"split {ids!r}: `why` must be one non-empty line")
+
+
+def load_splits(path: Path | None = None) -> tuple[Split, ...]:
+    """Read :data:`SPLITS_FILE` (``[[split]]`` tables: ``claims``, ``rule``, ``why``).
+
+    Parameters
+    ----------
+    path : Path, optional
+
+    Returns
+    -------
+    tuple of Split
+    """
+    with (path or SPLITS_FILE).open("rb") as fh:
+        data = tomllib.load(fh)
+    unknown = set(data) - {"split"}
+    if unknown:
+        raise ValueError(f"{SPLITS_FILE.name}: unknown top-level keys {sorted(unknown)}")
+    out = []
+    for i, e in enumerate(data.get("split", [])):
+        bad = set(e) - {"claims", "rule", "why"}
+        if bad:
+            raise ValueError(f"{SPLITS_FILE.name} [[split]] #{i + 1}: unknown keys {sorted(bad)}")
+        out.append(Split(tuple(e.get("claims", ())), e.get("rule", ""), e.get("why", "")))
+    return tuple(out)
+
+
+def quote_spans(claims: list[Mapping[str, Any]], text: str | None = None) -> dict[str, list]:
+    """Where each claim's quotes occur in the paper (offsets into the pre-References text).
+
+    An occurrence inside the claim's own section is preferred (as for the sentence map).
+
+    Parameters
+    ----------
+    claims : list of mapping
+        Ledger entries (``id``, ``section``, ``quote``).
+    text : str, optional
+        The paper's text; default :func:`paper_repro.quotes.paper_text`.
+
+    Returns
+    -------
+    dict
+        Claim id → list of ``(start, end)``.
+
+    Raises
+    ------
+    FileNotFoundError
+        When the paper's text is missing.
+    """
+    if text is None:
+        text = paper_text()
+        if text is None:
+            raise FileNotFoundError(f"the paper's text is missing (set ${PAPER_TEXT_ENV})")
+    body = pre_references(text)
+    norm, where = _normalised_with_map(body)
+    units = _units(body, quote_table())
+    out: dict[str, list] = {}
+    for c in claims:
+        quotes = [c["quote"]] if isinstance(c["quote"], str) else list(c["quote"])
+        spans = []
+        for q in quotes:
+            occ = _occurrences(norm, where, q)
+            own = [
+                o
+                for o in occ
+                if any(
+                    u.section == c.get("section") for u in units if o[0] < u.end and o[1] > u.start
+                )
+            ]
+            spans += own or occ
+        out[str(c["id"])] = spans
+    return out
+
+
+def overlap_groups(spans: Mapping[str, list]) -> list[tuple[str, ...]]:
+    """Claims whose quotes overlap in the text, as connected groups (size ≥ 2).
+
+    Parameters
+    ----------
+    spans : mapping
+        Claim id → list of ``(start, end)`` (:func:`quote_spans`).
+
+    Returns
+    -------
+    list of tuple of str
+        Each group in ledger order; groups ordered by their first member.
+    """
+    ids = list(spans)
+    parent = {i: i for i in ids}
+
+    def root(i: str) -> str:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a_i, a in enumerate(ids):
+        for b in ids[a_i + 1 :]:
+            if any(x[0] < y[1] and y[0] < x[1] for x in spans[a] for y in spans[b]):
+                parent[root(a)] = root(b)
+    groups: dict[str, list[str]] = {}
+    for i in ids:
+        groups.setdefault(root(i), []).append(i)
+    return [tuple(g) for g in groups.values() if len(g) > 1]
+
+
+def _contains(a: list, b: list) -> bool:
+    """Whether some span of ``a`` lies inside one of ``b`` or the other way round."""
+    return any(
+        (x[0] <= y[0] and y[1] <= x[1]) or (y[0] <= x[0] and x[1] <= y[1]) for x in a for y in b
+    )
+
+
+def overlap_summary(
+    claims: list[Mapping[str, Any]],
+    splits: tuple[Split, ...] | None = None,
+    text: str | None = None,
+) -> dict[str, Any]:
+    """Overlapping-quote groups with their statuses, each difference justified by a split.
+
+    Rule (issue 17, item 4): claims whose quotes overlap form one group; their statuses are
+    equal, or every pair that differs is declared in :data:`SPLITS_FILE` under a rule of
+    :data:`SPLIT_RULES` whose condition holds.
+
+    Parameters
+    ----------
+    claims : list of mapping
+        Ledger entries (``id``, ``section``, ``quote``, ``status``).
+    splits : tuple of Split, optional
+        Default :func:`load_splits`.
+    text : str, optional
+        The paper's text.
+
+    Returns
+    -------
+    dict
+        ``{"available": True, "groups": [{"claims", "statuses", "splits"}], "problems": [...]}``
+        (``problems``: undeclared differences, violated rule conditions, splits naming
+        claims that are not in one group), or ``{"available": False, "reason"}``.
+    """
+    try:
+        spans = quote_spans(claims, text)
+    except FileNotFoundError as exc:
+        return {"available": False, "reason": str(exc)}
+    splits = load_splits() if splits is None else splits
+    status = {str(c["id"]): c["status"] for c in claims}
+    declared = {frozenset(s.claims): s for s in splits}
+    groups, problems, used = [], [], set()
+    for g in overlap_groups(spans):
+        rows = []
+        for k, a in enumerate(g):
+            for b in g[k + 1 :]:
+                if status[a] == status[b]:
+                    continue
+                s = declared.get(frozenset((a, b)))
+                if s is None:
+                    problems.append(
+                        f"{a} ({status[a]}) and {b} ({status[b]}) quote overlapping words: "
+                        f"make their statuses agree or declare the split in {SPLITS_FILE.name}"
+                    )
+                    continue
+                used.add(frozenset((a, b)))
+                if s.rule == "printed-vs-corrected":
+                    fixed = [i for i in (a, b) if status[i] == "reproduced_with_correction"]
+                    other = [i for i in (a, b) if i not in fixed]
+                    if len(fixed) != 1 or _ORDER.index(status[other[0]]) < _ORDER.index(
+                        "reproduced_with_correction"
+                    ):
+                        problems.append(
+                            f"split {a}/{b} (printed-vs-corrected): needs one "
+                            "reproduced_with_correction claim and a printed one no better"
+                        )
+                if s.rule == "different-parts" and _contains(spans[a], spans[b]):
+                    problems.append(
+                        f"split {a}/{b} (different-parts): one quote contains the other, so "
+                        "they judge the same words"
+                    )
+                rows.append({"claims": [a, b], "rule": s.rule, "why": s.why})
+        groups.append({"claims": list(g), "statuses": [status[i] for i in g], "splits": rows})
+    for key, s in declared.items():
+        if key not in used:
+            problems.append(
+                f"split {'/'.join(s.claims)} in {SPLITS_FILE.name} justifies no difference "
+                "(statuses agree, or the quotes do not overlap): remove it"
+            )
+    return {"available": True, "groups": groups, "problems": problems}

@@ -42,6 +42,7 @@ def test_cli_json_shape(dynamics_ledger):
         "not_checkable_sentences",
         "provenance",
         "sentence_map",
+        "overlap_groups",
         "environment",
     }
     assert dynamics_ledger["environment"]["sympy"]

@@ -210,3 +210,45 @@ def test_no_reproduced_claim_used_a_correction():
     """On the committed ledger: every reproduced claim's computation used no correction."""
     bad = [c["id"] for c in CLAIMS if c["status"] == "reproduced" and c["corrections_used"]]
     assert not bad, bad
+
+
+def test_overlapping_quotes_form_groups_with_justified_splits(text):
+    """Claims whose quotes overlap agree in status, or the difference is a declared split.
+
+    The rule is checked on the committed ledger's groups (``overlap_groups``, rebuilt by
+    ``python -m paper_repro``) and recomputed here from the paper's text.
+    """
+    from paper_repro.sentences import overlap_summary
+
+    fresh = overlap_summary(CLAIMS, text=text)
+    assert fresh == LEDGER["overlap_groups"]
+    assert fresh["problems"] == [], fresh["problems"]
+    assert fresh["groups"], "no overlapping quotes found: the locator is broken"
+
+
+def test_overlap_rule_can_fail(text):
+    from paper_repro.sentences import Split, overlap_summary
+
+    group = next(g for g in LEDGER["overlap_groups"]["groups"] if g["splits"])
+    a, b = group["splits"][0]["claims"]
+    claims = [c for c in CLAIMS if c["id"] in (a, b)]
+    # the same two claims without their declared split: an undeclared difference
+    out = overlap_summary(claims, splits=(), text=text)
+    assert any("declare the split" in p for p in out["problems"])
+    # a printed-vs-corrected split where the printed claim is the better one
+    flipped = [
+        {**c, "status": "reproduced_with_correction" if c["id"] == b else "reproduced"}
+        for c in claims
+    ]
+    bad = overlap_summary(flipped, splits=(Split((a, b), "printed-vs-corrected", "x"),), text=text)
+    assert any("no better" in p for p in bad["problems"])
+
+
+def test_different_parts_split_fails_when_one_quote_contains_the_other(text):
+    from paper_repro.sentences import Split, overlap_summary
+
+    real = next(c for c in CLAIMS if c["id"] == "thm2-threshold-exists")
+    part = {**real, "id": "fake-part", "quote": real["quote"][:60], "status": "refuted"}
+    split = Split((real["id"], "fake-part"), "different-parts", "x")
+    out = overlap_summary([real, part], splits=(split,), text=text)
+    assert any("contains the other" in p for p in out["problems"]), out

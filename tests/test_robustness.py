@@ -124,7 +124,7 @@ def test_replicas_do_not_depend_on_chunking(ex1):
     a = monte_carlo(setup, pr, 3, seed=5, chunk_size=3).rows
     b = monte_carlo(setup, pr, 3, seed=5, chunk_size=1).rows
     assert all(_same(x, y) for x, y in zip(a, b, strict=True))
-    c = monte_carlo(setup, pr, 3, seed=6, chunk_size=3).rows
+    c = monte_carlo(setup, pr, 1, seed=6, chunk_size=1).rows
     assert not _same(a[0], c[0])
     # the draws use the ranges: every drawn quantity lies in its range
     for r in a:

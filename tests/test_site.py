@@ -134,6 +134,7 @@ def test_generated_pages_are_the_html_pages(site):
     )
 
 
+@pytest.mark.slow  # two full builds with a cold nbconvert: ~2.3 s
 def test_compare_site_reports_changes_and_rebuild_removes_stale_files(tmp_path):
     root = make_repo(tmp_path / "repo")
     out = tmp_path / "site"

@@ -72,7 +72,11 @@ def test_thm1_pinning_hypothesis():
 
 def test_thm2_pinning_hypothesis():
     c = text.thm2_pinning_hypothesis()
-    assert c.status == "reproduced_with_correction"
+    # judged under the paper's own standing assumption (Sect. 2): no correction of the suite's
+    assert c.status == "reproduced"
+    assert c.reproduced_value[
+        "with the spanning tree (Example 2, P = 0.23 I): Q > 0 (leading minors)"
+    ]
     assert c.reproduced_value["v2* depends on q0"] is False
     assert c.reproduced_value["e2ᵀ(PH + HᵀP)e2 for every P"] == "0"
 

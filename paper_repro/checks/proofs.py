@@ -14,6 +14,9 @@ holds, reproduced_with_correction when only the corrected one does, refuted when
 
 from __future__ import annotations
 
+import numpy as np
+
+from lagproof.lmi import phi_blocks
 from lagproof.proofs import (
     FOLLOWS,
     FOLLOWS_AFTER_CORRECTION,
@@ -24,13 +27,14 @@ from lagproof.proofs import (
     theorem2_steps,
 )
 from lagproof.proofs.core import FOLLOWS_UNDER_ASSUMPTIONS, NETWORK_SCOPE
+from paper_repro.checks._common import sig
 from paper_repro.corroboration import (
     BOUND_GAIN_READING,
     corroborate_example1,
     corroborate_example2,
 )
-from paper_repro.data import EXAMPLE2
-from paper_repro.examples import GAIN_READING_DEFAULT, K3_DEFAULT, example2_H_P
+from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
+from paper_repro.examples import GAIN_READING_DEFAULT, K3_DEFAULT, example1_gains, example2_H_P
 from paper_repro.ledger import Claim, Reading, verdict
 
 NB1 = "notebooks/03_theorem1_proof.ipynb"
@@ -175,13 +179,9 @@ def _corroboration_claims() -> list[Claim]:
     # per-joint gains the printed and the corrected Φ coincide): see paper_repro.corroboration
     b1 = corroborate_example1("compact", gain_reading=BOUND_GAIN_READING)
     b12 = corroborate_example1("compact", robust="eq12", gain_reading=BOUND_GAIN_READING)
-    c2 = corroborate_example2()
-    tr1, tr1p, tr12 = c1.trace("V2"), c1p.trace("V2"), c12.trace("V2")
-    trc, trp = c2.trace("V4 corrected"), c2.trace("V4 printed")
     # law (3) as printed uses the bracket with b_i0 inside the sum; the proof's corrected
     # closed loop uses (H⊗I)ξ (both with the corrected adaptive law d f̂/dt = γW)
-    printed1 = tr1p.nonincreasing
-    corrected1 = tr1.nonincreasing and tr12.nonincreasing
+    tr1, tr1p, tr12 = c1.trace("V2"), c1p.trace("V2"), c12.trace("V2")
 
     def reading(name, tr):
         return Reading(
@@ -226,40 +226,81 @@ def _corroboration_claims() -> list[Claim]:
                 "k1) both Φ coincide, so it cannot tell them apart."
             ),
         ),
-        Claim(
-            id="thm1-lyapunov-numeric",
-            paper_ref="Sect. 3.1, Theorem 1, eqs. (7)-(10); Example 1",
-            statement="V2 of (7) is non-increasing along the closed loop of law (3) on Example "
-            "1 (with d f̂/dt = γW); as printed (b_i0 inside the sum of the coupling) or, "
-            "corrected, with the compact coupling (H⊗I)ξ for law (3) and law (12).",
-            status=_status_pc(printed1, corrected1),
-            paper_value="V2 non-increasing (V̇2 ≤ −ζᵀΦζ ≤ 0)",
-            reproduced_value={
-                "max one-step increase (corrected law)": tr1.max_increase,
-                "tolerance": tr1.tol,
-                "max one-step increase (corrected law (12))": tr12.max_increase,
-                "max one-step increase (printed coupling)": tr1p.max_increase,
-                "final |q_i - q0| (corrected)": list(c1.final_errors),
-                "final |q_i - q0| (printed coupling)": list(c1p.final_errors),
-            },
-            readings=(
-                reading("corrected law (3)", tr1),
-                reading("corrected law (12)", tr12),
-                reading("printed coupling", tr1p),
-            ),
-            evidence=(T_NUM1, NB1),
-            scope=_numeric_scope("Example 1", "V2 non-increasing"),
-            notes=(
-                f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
-                f"read {GAIN_READING_DEFAULT!r} and K3 = {K3_DEFAULT:g} I as in the simulations, "
-                "paper_repro.examples; K3 is not given by the paper). Tolerance on one-step "
-                "increases = 10 × (step-halving error of V2)/steps. With the printed coupling "
-                "(b_i0 inside the sum) the proof's V2 increases and agent 1 (pinned, no "
-                "neighbours) loses the leader. Status: reproduced if V2 is non-increasing for "
-                "the printed coupling, reproduced_with_correction if only for the compact "
-                "coupling (laws (3) and (12)), refuted if for neither."
-            ),
+        _lyapunov_numeric_claim(c1, tr1, tr12, tr1p, c1p, reading),
+    ]
+
+
+def _premise_margin() -> float:
+    """λ_min(Φ) for the printed P and the default gain reading: Theorem 1's premise there."""
+    P = np.asarray(EXAMPLE1["P"], dtype=float)
+    gains = example1_gains(GAIN_READING_DEFAULT)
+    return min(float(np.linalg.eigvalsh(B).min()) for B in phi_blocks(P, H_PRINTED, gains))
+
+
+def _lyapunov_numeric_claim(c1, tr1, tr12, tr1p, c1p, reading) -> Claim:
+    """Theorem 1's implication Φ ≻ 0 ⇒ V̇2 ≤ 0, observed along Example 1's closed loop."""
+    lam = _premise_margin()
+    premise = lam > 0
+    computed = _status_pc(tr1p.nonincreasing, tr1.nonincreasing and tr12.nonincreasing)
+    return Claim(
+        id="thm1-lyapunov-numeric",
+        paper_ref="Sect. 3.1, Theorem 1, eqs. (7)-(10); Example 1",
+        statement="V2 of (7) is non-increasing along the closed loop of law (3) on Example "
+        "1 (with d f̂/dt = γW); as printed (b_i0 inside the sum of the coupling) or, "
+        "corrected, with the compact coupling (H⊗I)ξ for law (3) and law (12).",
+        # Theorem 1 is an implication: a trajectory tests it only where its premise
+        # holds; with the printed P and these gains Φ is indefinite
+        status=computed if premise else "not_checkable",
+        reason=(
+            ""
+            if premise
+            else f"the premise fails on this instance: with the printed P and the gains "
+            f"the trajectory uses, lambda_min(Phi) = {sig(lam)} < 0, so V2 decreasing "
+            "here cannot test 'Phi > 0 implies dV2/dt <= 0'"
         ),
+        paper_value="V2 non-increasing (V̇2 ≤ −ζᵀΦζ ≤ 0)",
+        reproduced_value={
+            "max one-step increase (corrected law)": tr1.max_increase,
+            "tolerance": tr1.tol,
+            "max one-step increase (corrected law (12))": tr12.max_increase,
+            "max one-step increase (printed coupling)": tr1p.max_increase,
+            "final |q_i - q0| (corrected)": list(c1.final_errors),
+            "final |q_i - q0| (printed coupling)": list(c1p.final_errors),
+        },
+        readings=(
+            reading("corrected law (3)", tr1),
+            reading("corrected law (12)", tr12),
+            reading("printed coupling", tr1p),
+        ),
+        evidence=(T_NUM1, NB1),
+        scope=_numeric_scope("Example 1", "V2 non-increasing"),
+        notes=(
+            f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
+            f"read {GAIN_READING_DEFAULT!r} and K3 = {K3_DEFAULT:g} I as in the simulations, "
+            "paper_repro.examples; K3 is not given by the paper). Tolerance on one-step "
+            "increases = 10 × (step-halving error of V2)/steps. With the printed coupling "
+            "(b_i0 inside the sum) the proof's V2 increases and agent 1 (pinned, no "
+            "neighbours) loses the leader. Status: reproduced if V2 is non-increasing for "
+            "the printed coupling, reproduced_with_correction if only for the compact "
+            "coupling (laws (3) and (12)), refuted if for neither; not_checkable when "
+            "Theorem 1's premise Phi > 0 fails for the printed P and these gains "
+            f"(lambda_min(Phi) = {sig(lam)}; status had it held: {computed})."
+        ),
+    )
+
+
+def _lyapunov_numeric_example2() -> list[Claim]:
+    c2 = corroborate_example2()
+    trc, trp = c2.trace("V4 corrected"), c2.trace("V4 printed")
+
+    def reading(name, tr):
+        return Reading(
+            name,
+            {"V0": tr.V0, "V_end": tr.V_end, "max_increase": tr.max_increase, "tol": tr.tol},
+            verdict(tr.nonincreasing),
+        )
+
+    return [
         Claim(
             id="thm2-lyapunov-numeric",
             paper_ref="Sect. 3.2, Theorem 2, eqs. (20)-(21); Example 2",
@@ -299,4 +340,5 @@ def claims() -> list[Claim]:
             continue
         out.append(_step_claim(step, (T2, NB2) + ((T_ERR,) if step.residual_identified else ())))
     out.extend(_corroboration_claims())
+    out.extend(_lyapunov_numeric_example2())
     return out

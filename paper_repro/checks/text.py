@@ -314,12 +314,15 @@ def thm2_pinning_hypothesis() -> Claim:
     Hs = sp.Matrix(H_PRINTED.astype(int))
     Qs = sp.Rational(str(EXAMPLE2["P_scale"])) * (Hs + Hs.T)  # Example 2's P = 0.23 I
     standing_ok = all(m > 0 for m in (Qs[:k, :k].det() for k in range(1, 5)))
-    status = verdict(standing_ok, corrected=counterexample)
+    # The theorem is stated under Sect. 2's standing assumption (a spanning tree rooted at
+    # the leader, which implies a pinned follower): judged with it, as a referee reads it.
+    # The counterexample shows only that the pinning clause is not the operative hypothesis.
+    status = verdict(standing_ok and counterexample)
     return Claim(
         id="thm2-pinning-hypothesis",
         paper_ref="Sect. 3.2, Theorem 2 (hypotheses)",
-        statement="Theorem 2's hypothesis 'at least one follower has access to q0' gives "
-        "what the proof uses (P > 0 with Q = PH + HᵀP > 0).",
+        statement="Theorem 2's hypotheses, read with Sect. 2's standing assumption (a spanning "
+        "tree rooted at the leader), give what the proof uses (P > 0 with Q = PH + HᵀP > 0).",
         status=status,
         reproduced_value={
             "counterexample H": "diag(1, 0): agent 1 pinned, agent 2 isolated",
@@ -328,13 +331,11 @@ def thm2_pinning_hypothesis() -> Claim:
             "with the spanning tree (Example 2, P = 0.23 I): Q > 0 (leading minors)": (standing_ok),
         },
         evidence=(f"{T}::test_thm2_pinning_hypothesis",),
-        reason="One pinned follower is not enough (an isolated follower makes H singular and "
-        "never sees q0); the spanning tree of Sect. 2's standing assumption is what the proof "
-        "needs.",
-        notes="Correction: read the hypothesis as Sect. 2's standing assumption 'the graph has "
-        "a spanning tree rooted at the leader' (which implies a pinned follower). Counterexample "
-        "decided exactly: e2ᵀ(PH + HᵀP)e2 = 0 for every symmetric P, and agent 2's v2* does not "
-        "contain q0.",
+        reason="Holds under Sect. 2's standing spanning-tree assumption, which implies the "
+        "pinning clause; the clause alone would not suffice (an isolated follower never sees q0).",
+        notes="No correction: the spanning tree is the paper's own assumption (Sect. 2), not "
+        "the suite's. Counterexample to the clause alone, decided exactly: e2ᵀ(PH + HᵀP)e2 = 0 "
+        "for every symmetric P, and agent 2's v2* does not contain q0.",
     )
 
 
