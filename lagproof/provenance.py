@@ -49,6 +49,7 @@ __all__ = [
     "overriding",
     "record",
     "register",
+    "watching",
 ]
 
 _SLUG = re.compile(r"^[a-z0-9]+(?:[-_.][a-z0-9]+)*$")
@@ -158,7 +159,16 @@ class Choice:
     def value(self) -> Any:
         """The value in force (an override, else the default); reading it records the choice."""
         record(self)
+        _note_reads((self.name,))
         return _OVERRIDES.get().get(self.name, self.default)
+
+    @property
+    def held(self) -> Any:
+        """The default, recorded as used but held fixed: for a computation that cannot
+        re-evaluate the choice cheaply (e.g. a metric computed inside a Monte Carlo), so
+        the ledger reports the choice as used and not explored."""
+        record(self)
+        return self.default
 
     def ends(self) -> tuple:
         """The values a sensitivity study evaluates besides the default (range ends)."""
@@ -253,10 +263,21 @@ class Used:
 
 
 _SCOPES: ContextVar[tuple[Used, ...]] = ContextVar("lagproof_provenance_scopes", default=())
+#: Choices read by the running memoised computations (one dict per open :func:`memo` call);
+#: unlike the record scopes, :func:`isolated` does not hide reads: a memo's key must name
+#: every choice its value depends on.
+_READS: ContextVar[tuple[dict[str, None], ...]] = ContextVar("lagproof_choice_reads", default=())
 _NO_OVERRIDES: Mapping[str, Any] = MappingProxyType({})
 _OVERRIDES: ContextVar[Mapping[str, Any]] = ContextVar(
     "lagproof_provenance_overrides", default=_NO_OVERRIDES
 )
+
+
+def _note_reads(names: tuple[str, ...]) -> None:
+    """Tell every open :func:`memo` computation that it depends on these choices."""
+    for reads in _READS.get():
+        for n in names:
+            reads[n] = None
 
 
 def record(*items: Correction | Choice | str) -> None:
@@ -297,6 +318,26 @@ def collecting() -> Iterator[Used]:
         yield used
     finally:
         _SCOPES.reset(token)
+
+
+@contextmanager
+def watching() -> Iterator[dict[str, None]]:
+    """The names of the choices whose value (:attr:`Choice.value`) is read inside the block.
+
+    Reads inside :func:`isolated` blocks and replayed :func:`memo` hits count too: this is
+    what the block's result depends on.
+
+    Yields
+    ------
+    dict
+        Choice name → None, in first-read order (filled while the block runs).
+    """
+    reads: dict[str, None] = {}
+    token = _READS.set((*_READS.get(), reads))
+    try:
+        yield reads
+    finally:
+        _READS.reset(token)
 
 
 @contextmanager
@@ -404,8 +445,10 @@ def memo(fn: F) -> F:
 
     The first call runs inside its own :func:`collecting` scope; the cached value is stored
     with what it recorded, and every later hit records the same again, so a computation
-    shared by several claims is charged to each.  The key includes the active
-    :func:`overriding` values.
+    shared by several claims is charged to each.  A cached value is reused while every
+    choice its computation read (:attr:`Choice.value`, also inside :func:`isolated`) has
+    the value it had then: overriding a choice the computation never read does not
+    recompute it.
 
     Parameters
     ----------
@@ -417,18 +460,31 @@ def memo(fn: F) -> F:
     callable
         The cached function (``cache_clear()`` empties it).
     """
-    store: dict[Any, tuple[Any, tuple[str, ...]]] = {}
+    # args → [(the choices the computation read, their values then, value, recorded)]
+    store: dict[Any, list[tuple[tuple[str, ...], tuple, Any, tuple[str, ...]]]] = {}
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        key = (args, tuple(sorted(kwargs.items())), tuple(sorted(_OVERRIDES.get().items())))
-        hit = store.get(key)
-        if hit is None:
-            with collecting() as used:
-                value = fn(*args, **kwargs)
-            hit = store[key] = (value, used.names)
-        record(*hit[1])
-        return hit[0]
+        key = (args, tuple(sorted(kwargs.items())))
+        overrides = _OVERRIDES.get()
+        entries = store.setdefault(key, [])
+        for read, values, value, names in entries:
+            # a hit when every choice the first computation read has the same value now:
+            # overriding a choice it never read (e.g. a threshold applied to its result)
+            # cannot change it
+            if tuple(overrides.get(n, REGISTRY[n].default) for n in read) == values:
+                record(*names)
+                _note_reads(read)
+                return value
+        with watching() as reads, collecting() as used:
+            value = fn(*args, **kwargs)
+        read = tuple(sorted(reads))
+        entries.append(
+            (read, tuple(overrides.get(n, REGISTRY[n].default) for n in read), value, used.names)
+        )
+        record(*used.names)
+        _note_reads(read)
+        return value
 
     wrapper.cache_clear = store.clear  # type: ignore[attr-defined]
     return wrapper  # type: ignore[return-value]

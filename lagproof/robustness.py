@@ -448,6 +448,8 @@ class LawSpec:
     coupling : {"compact", "printed"}
     c1, Gamma, c2 : float or None
         Law (14)+(15) (``Gamma``: scalar, ``Γ_i = Gamma · I``).
+    adaptation : {"rate", "printed"}
+        Reading of eq. (9) for laws (3)/(12) (:class:`lagproof.controllers.Eq3Gains`).
     """
 
     equation: str
@@ -460,10 +462,13 @@ class LawSpec:
     c1: float | None = None
     Gamma: float | None = None
     c2: float | None = None
+    adaptation: str = "rate"
 
     def __post_init__(self) -> None:
         if self.equation not in LAWS:
             raise ValueError(f"[law].equation must be one of {LAWS}, got {self.equation!r}")
+        if self.adaptation not in ("rate", "printed"):
+            raise ValueError(f"adaptation must be 'rate' or 'printed', got {self.adaptation!r}")
 
     def with_equation(self, equation: str) -> LawSpec:
         """The same gains under another law (validated when built)."""
@@ -497,6 +502,7 @@ class LawSpec:
             beta=tile(self.beta),
             gamma=float(self.gamma),
             coupling=self.coupling,
+            adaptation=self.adaptation,
         )
         return Eq3Law(g) if self.equation == "3" else Eq12Law(g)
 
@@ -1023,6 +1029,7 @@ def _stacked_law(units: Sequence[_Unit], N: int) -> ControlLaw:
         beta=rows("beta"),
         gamma=float(specs[0].gamma),
         coupling=specs[0].coupling,
+        adaptation=specs[0].adaptation,
     )
     power = np.repeat([2.0 if sp.equation == "3" else 0.0 for sp in specs], N)
     return Eq3FamilyLaw(gains, power)
@@ -1347,16 +1354,22 @@ def monte_carlo(
     # provenance by construction: the workers run these laws, the parent records them
     used = {
         name: law_corrections(
-            spec.equation, spec.coupling, "rate", setup.graph.adjacency, setup.graph.pinning
+            spec.equation,
+            spec.coupling,
+            spec.adaptation,
+            setup.graph.adjacency,
+            setup.graph.pinning,
         )
         for name, spec in variants.items()
     }
     record(*(c for cs in used.values() for c in cs))
-    fam = [(k, v) for k, v in variants.items() if v.equation != "14"]
-    if len({(v.gamma, v.coupling) for _, v in fam}) > 1:
-        raise ValueError("eqs. (3)/(12) variants must share gamma and coupling")
-    # chunk groups: all (3)/(12) variants together, each (14) variant on its own
-    batches = ([fam] if fam else []) + [[(k, v)] for k, v in variants.items() if v.equation == "14"]
+    # chunk groups: the (3)/(12) variants that share gamma, coupling and adaptation (one
+    # stacked law) together, each (14) variant on its own
+    fams: dict[tuple, list] = {}
+    for k, v in variants.items():
+        if v.equation != "14":
+            fams.setdefault((v.gamma, v.coupling, v.adaptation), []).append((k, v))
+    batches = list(fams.values()) + [[(k, v)] for k, v in variants.items() if v.equation == "14"]
     t0, c0 = time.perf_counter(), time.process_time()
     draws = [_draw(setup, per[r], seed, r) for r in range(replicas)]
     jobs = [

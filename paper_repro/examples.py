@@ -43,7 +43,7 @@ from lagproof.graphs import LeaderGraph
 from lagproof.leaders import SinusoidLeader
 from lagproof.lmi import Gains
 from lagproof.models import planar_arm
-from lagproof.provenance import Charged, isolated, memo
+from lagproof.provenance import Charged, Choice, isolated, memo
 from lagproof.simulate import (
     InitialState,
     Network,
@@ -77,13 +77,59 @@ __all__ = [
     "run_example2",
 ]
 
+#: The suite's choices behind every run of the examples (the paper gives none of them).
+#: They are held at their defaults in the runs (each value needs its own simulation); the
+#: ledger's choice entries ex1-k3-choice, ex1-horizon-choice and ex1-sampling-choice re-judge
+#: the Example 1 verdicts at other values.
+K3_CHOICE = Choice(
+    "ex1-k3",
+    0.5,
+    (0.1, 2.0),
+    "Example 1 prints no K3 (the gain of the sgn term's smooth part); 0.5 I lies between "
+    "the values 0.1 and 2 of the ex1-k3-choice study",
+    "",
+    explored=False,
+)
+HORIZON_EX1_CHOICE = Choice(
+    "ex1-horizon",
+    120.0,
+    (30.0, 120.0),
+    "Figs. 2-4 show no time axis long enough to read a horizon; 120 s lets the slow loop "
+    "(K1 + K2 about 0.2) settle; ex1-horizon-choice re-judges at 30 and 60 s",
+    "s",
+    explored=False,
+)
+HORIZON_EX2_CHOICE = Choice(
+    "ex2-horizon",
+    80.0,
+    (80.0, 240.0),
+    "Example 2's figures end near 80 s; the ledger also runs 3x longer (LONG_HORIZON_EX2)",
+    "s",
+    explored=False,
+)
+SAMPLE_PERIOD_CHOICE = Choice(
+    "zoh-period",
+    1e-3,
+    (1e-3, 5e-3),
+    "the paper does not say how the discontinuous laws were integrated; a 1 ms zero-order "
+    "hold (ex1-sampling-choice re-judges at 2 and 5 ms)",
+    "s",
+    explored=False,
+)
 #: Chosen K3 (Example 1 prints none): the same diagonal on both joints of every agent.
-K3_DEFAULT = 0.5
+K3_DEFAULT = K3_CHOICE.default
 #: Chosen horizons (s).  Example 1 converges slowly (K1 + K2 ≈ 0.2): see the ledger.
-HORIZON_EX1 = 120.0
-HORIZON_EX2 = 80.0
+HORIZON_EX1 = HORIZON_EX1_CHOICE.default
+HORIZON_EX2 = HORIZON_EX2_CHOICE.default
 #: Chosen zero-order-hold period (s) of the sampled-data runs of the sgn laws.
-SAMPLE_PERIOD = 1e-3
+SAMPLE_PERIOD = SAMPLE_PERIOD_CHOICE.default
+#: The held choices each named run (paper_repro.runs.paper_run) uses.
+RUN_CHOICES = {
+    "example1": (K3_CHOICE, HORIZON_EX1_CHOICE, SAMPLE_PERIOD_CHOICE),
+    "example1_batch": (K3_CHOICE, HORIZON_EX1_CHOICE, SAMPLE_PERIOD_CHOICE),
+    "example1_printed_adaptation": (K3_CHOICE, HORIZON_EX1_CHOICE, SAMPLE_PERIOD_CHOICE),
+    "example2": (HORIZON_EX2_CHOICE,),
+}
 #: Adaptive-mode tolerances for Example 2.
 EX2_RTOL = 1e-8
 EX2_ATOL = 1e-9

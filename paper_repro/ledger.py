@@ -130,6 +130,10 @@ STATUS_RULES = {
     "not_checkable": "the paper gives too little to decide; the reason says what is missing",
     "provenance": "a claim whose computation ran a correction (recorded by the code that "
     "implements it, lagproof.provenance; never declared) is not reproduced",
+    "sensitivity": "a verdict that depends on the suite's own choices (thresholds, criteria) "
+    "is recomputed at the ends of each choice's accepted range; its status is the weakest "
+    "over the range, and a refutation that does not hold over the whole range is "
+    "not_reproduced",
     "same quote": "claims that quote the same words have the same status",
     "criteria": "a condition shown to be no restriction is not reproduced as a criterion: "
     "'exists' and 'restricts' are separate claims",
@@ -231,6 +235,13 @@ class Claim:
         computation used.  Leave it None: it is then collected from what the computation
         recorded (:func:`claim_scope`), and :func:`apply_provenance_rule` derives the status
         from it; ``dataclasses.replace`` keeps it.
+    reads : sequence of str or None
+        The choices among ``uses`` whose value the computation read (and so can be
+        re-evaluated at other values); collected like ``uses``.  A used choice it did not
+        read was held at its default (:attr:`lagproof.provenance.Choice.held`).
+    sensitivity : dict or None
+        Set by :func:`apply_sensitivity_rule`: the status at each end of each read choice's
+        accepted range, and the status at the defaults.
     scope : dict or None
         For claims about proof steps: for which sizes the claim was decided,
         ``{"kind": "general" | "instances" | "numeric", "detail": "..."}`` (see
@@ -260,6 +271,8 @@ class Claim:
     quantitative: bool = False
     scope: Mapping[str, str] | None = None
     uses: Sequence[str] | None = None
+    reads: Sequence[str] | None = None
+    sensitivity: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if not _SLUG.match(self.id):
@@ -290,6 +303,15 @@ class Claim:
             for name in self.uses:
                 _pv.lookup(name)  # raises on an unknown name
             object.__setattr__(self, "uses", tuple(sorted(set(self.uses))))
+        if self.reads is None:
+            # the choices the computation read through Choice.value (re-evaluated at the
+            # ends of their ranges by apply_sensitivity_rule); used but not read = held
+            reads = _CLAIM_READS.get()
+            object.__setattr__(self, "reads", tuple(sorted(reads)) if reads is not None else ())
+            if reads is not None:
+                reads.clear()
+        else:
+            object.__setattr__(self, "reads", tuple(sorted(set(self.reads))))
         if self.scope is not None:
             sc = self.scope
             if not isinstance(sc, Mapping) or set(sc) != {"kind", "detail"}:
@@ -315,9 +337,11 @@ class Claim:
         d["evidence"] = list(self.evidence)
         d["quote"] = self.quote[0] if len(self.quote) == 1 else list(self.quote)
         d["depends_on"] = list(self.depends_on)
-        del d["uses"]
+        del d["uses"], d["reads"]
         d["corrections_used"] = [n for n in self.uses if _pv.lookup(n).kind == "correction"]
         d["choices_used"] = [n for n in self.uses if _pv.lookup(n).kind == "choice"]
+        if self.sensitivity is None:
+            del d["sensitivity"]  # only claims whose computation read a choice carry it
         if self.scope is None:
             del d["scope"]  # only proof-step claims carry a scope
         return _jsonable(d)
@@ -396,6 +420,9 @@ def attach_quotes(
 
 #: The provenance scope of the check module being run (see :func:`claim_scope`).
 _CLAIM_SCOPE: ContextVar[_pv.Used | None] = ContextVar("paper_repro_claim_scope", default=None)
+_CLAIM_READS: ContextVar[dict[str, None] | None] = ContextVar(
+    "paper_repro_claim_reads", default=None
+)
 
 
 @contextmanager
@@ -412,17 +439,22 @@ def claim_scope() -> Iterator[_pv.Used]:
     ------
     lagproof.provenance.Used
     """
-    with _pv.collecting() as used:
+    with _pv.collecting() as used, _pv.watching() as reads:
         token = _CLAIM_SCOPE.set(used)
+        token_r = _CLAIM_READS.set(reads)
         try:
             yield used
         finally:
             _CLAIM_SCOPE.reset(token)
+            _CLAIM_READS.reset(token_r)
 
 
 def _module_claims(name: str) -> list[Claim]:
     with claim_scope():
-        return list(importlib.import_module(name).claims())
+        out = list(importlib.import_module(name).claims())
+    if not _pv.current_overrides():
+        _MODULE_IDS[name] = tuple(c.id for c in out)
+    return out
 
 
 def apply_provenance_rule(claims: Sequence[Claim]) -> list[Claim]:
@@ -604,7 +636,11 @@ RELATIONS = ("<=", "<", ">=", ">")
 
 
 def decision(
-    name: str, value: float, relation: str, threshold: float, rel_error: float = DECISION_REL_ERROR
+    name: str,
+    value: float,
+    relation: str,
+    threshold: float | _pv.Choice,
+    rel_error: float = DECISION_REL_ERROR,
 ) -> dict[str, Any]:
     """Record one threshold comparison that decides a verdict, with its decision margin.
 
@@ -621,8 +657,10 @@ def decision(
     value : float
         The computed value (unrounded).
     relation : {"<=", "<", ">=", ">"}
-    threshold : float
-        The threshold (non-zero).
+    threshold : float or lagproof.provenance.Choice
+        The threshold (non-zero); a choice of the suite is read at its value in force, and
+        the record then says where the comparison flips (``choice``, ``flips_at`` = the
+        value compared, ``flips_inside_range``).
     rel_error : float
         Relative numerical error of ``value``.
 
@@ -635,6 +673,14 @@ def decision(
     """
     if relation not in RELATIONS:
         raise ValueError(f"relation must be one of {RELATIONS}, got {relation!r}")
+    if isinstance(threshold, _pv.Choice):
+        out = decision(name, value, relation, threshold.value, rel_error)
+        lo, hi = threshold.accepted
+        if out["margin"] is not None:
+            out["choice"] = threshold.name
+            out["flips_at"] = out["value"]
+            out["flips_inside_range"] = bool(lo <= float(value) <= hi)
+        return out
     value, threshold = float(value), float(threshold)
     if threshold == 0 or not (math.isfinite(threshold)):
         raise ValueError(f"threshold must be finite and non-zero, got {threshold!r}")
@@ -806,6 +852,7 @@ def collect_claims(
         short = name.rsplit(".", 1)[1]
         if short in done:
             out.extend(done[short])
+            _MODULE_IDS[name] = tuple(c.id for c in done[short])
         else:
             out.extend(_module_claims(name))
     seen: set[str] = set()
@@ -816,8 +863,153 @@ def collect_claims(
     if only is not None:
         # A partial run cannot resolve chains across modules: statuses before the chain rule.
         return attach_quotes(out, strict=False)
-    decided = apply_chain_rule(apply_provenance_rule(attach_quotes(out)))
+    ends = sensitivity_runs(out, names)
+    decided = apply_chain_rule(
+        apply_sensitivity_rule(apply_provenance_rule(attach_quotes(out)), ends)
+    )
     return attach_quotes([*decided, *summary_claims(decided)])
+
+
+def sensitivity_runs(
+    claims: Sequence[Claim], modules: Sequence[str]
+) -> dict[tuple[str, str, Any], dict[str, str]]:
+    """Re-run the check modules whose claims read choices, once per end of each range.
+
+    Only modules with a claim that read (:attr:`Claim.reads`) an explored choice
+    (:attr:`lagproof.provenance.Choice.explored`) are re-run, and only for those choices;
+    memoised computations that did not read the overridden choice are reused (a threshold
+    applied to a simulation's result does not re-run the simulation).
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        The claims at the defaults.
+    modules : sequence of str
+        Full names of the check modules that produced them.
+
+    Returns
+    -------
+    dict
+        ``(module, choice, value)`` → claim id → status at that value.
+    """
+    by_id = {c.id: c for c in claims}
+    out: dict[tuple[str, str, Any], dict[str, str]] = {}
+    for name in modules:
+        short = name.rsplit(".", 1)[1]
+        mod_claims = _module_ids(name, by_id)
+        wanted = sorted({r for c in mod_claims for r in c.reads if _pv.lookup(r).explored})
+        for choice in wanted:
+            for end in _pv.lookup(choice).ends():
+                with _pv.overriding({choice: end}):
+                    again = _module_claims(name)
+                out[(short, choice, end)] = {c.id: c.status for c in again}
+    return out
+
+
+def _module_ids(name: str, by_id: Mapping[str, Claim]) -> list[Claim]:
+    """The claims of one check module among ``by_id`` (by the module's own id list)."""
+    ids = _MODULE_IDS.get(name, ())
+    return [by_id[i] for i in ids if i in by_id]
+
+
+#: Claim ids each check module produced at the defaults (filled by _module_claims).
+_MODULE_IDS: dict[str, tuple[str, ...]] = {}
+
+
+def _weakest(statuses: Sequence[str]) -> str:
+    """The weakest status over a range: the least kind; a refutation that some accepted value
+    does not reproduce becomes not_reproduced (neither shown nor disproved everywhere)."""
+    worst = max(statuses, key=lambda s: _SEVERITY[s])
+    if worst == "refuted" and any(s != "refuted" for s in statuses):
+        return "not_reproduced"
+    return worst
+
+
+def apply_sensitivity_rule(
+    claims: Sequence[Claim], runs: Mapping[tuple[str, str, Any], Mapping[str, str]]
+) -> list[Claim]:
+    """Give each claim the weakest status over its choices' accepted ranges.
+
+    Parameters
+    ----------
+    claims : sequence of Claim
+        After :func:`apply_provenance_rule`.
+    runs : mapping
+        :func:`sensitivity_runs`.
+
+    Returns
+    -------
+    list of Claim
+        The same claims; those whose computation read a choice carry ``sensitivity``
+        (``at_defaults``, ``ends`` = list of ``{choice, value, unit, status}``, ``flips``,
+        ``held`` = used choices held at their defaults), and a claim whose status changes
+        over a range takes the weakest one, its reason naming the flip.
+    """
+    out = []
+    for c in claims:
+        held = sorted(
+            n for n in c.uses if _pv.lookup(n).kind == "choice" and n not in c.reads
+        ) + sorted(n for n in c.reads if not _pv.lookup(n).explored)
+        if not c.reads and not held:
+            out.append(c)
+            continue
+        ends = []
+        for (_, choice, value), statuses in sorted(runs.items(), key=lambda kv: repr(kv[0])):
+            if choice in c.reads and c.id in statuses:
+                st = statuses[c.id]
+                ends.append(
+                    {
+                        "choice": choice,
+                        "value": value,
+                        "unit": _pv.lookup(choice).unit,
+                        "status": st,
+                    }
+                )
+        # an end's status is before the provenance rule: lower it the same way
+        fixes = any(_pv.lookup(n).kind == "correction" for n in c.uses)
+        for e in ends:
+            if fixes and e["status"] == "reproduced":
+                e["status"] = "reproduced_with_correction"
+        flips = [e for e in ends if e["status"] != c.status]
+        sens = {"at_defaults": c.status, "ends": ends, "flips": flips, "held": held}
+        if c.status == "not_checkable" or not flips:
+            out.append(replace(c, sensitivity=sens))
+            continue
+        new = _weakest([c.status, *(e["status"] for e in ends)])
+        # the flip that lowers the status most names the reason
+        f = max(flips, key=lambda e: _SEVERITY[e["status"]])
+        unit = f" {f['unit']}" if f["unit"] else ""
+        ends_text = "; ".join(
+            f"{e['choice']} = {e['value']:g}{' ' + e['unit'] if e['unit'] else ''}: {e['status']}"
+            for e in ends
+        )
+        if new == c.status:
+            # already the weakest: the reason stands, the notes say what moves it
+            out.append(
+                replace(
+                    c,
+                    notes=(c.notes + " " if c.notes else "")
+                    + "Sensitivity rule: the weakest status over the choices' ranges "
+                    f"({ends_text}).",
+                    sensitivity=sens,
+                )
+            )
+            continue
+        reason = (
+            f"{c.status} at the suite's defaults, {f['status']} at {f['choice']} = "
+            f"{f['value']:g}{unit}, inside the range a reader accepts: {new} over the range"
+        )
+        out.append(
+            replace(
+                c,
+                status=new,
+                reason=_first_sentence(reason),
+                notes=(c.notes + " " if c.notes else "")
+                + f"Sensitivity rule: at the defaults: {c.reason}; at the range ends: {ends_text}.",
+                sensitivity=sens,
+            )
+        )
+    return out
 
 
 _DISTRIBUTIONS = (
@@ -1186,6 +1378,39 @@ def _provenance_markdown(claims: Sequence[Claim]) -> list[str]:
     return [*lines, ""]
 
 
+def _choices_markdown(claims: Sequence[Claim]) -> list[str]:
+    table = provenance_table(claims)
+    chosen = [v for v in table.values() if v["kind"] == "choice"]
+    if not chosen:
+        return []
+    flips: dict[str, list[str]] = {}
+    for c in claims:
+        for e in (c.sensitivity or {}).get("flips", []):
+            flips.setdefault(e["choice"], []).append(f"`{c.id}` at {e['value']:g}: {e['status']}")
+    lines = [
+        "## The suite's own choices",
+        "",
+        "Values the paper does not give (thresholds, criteria, horizons, sampling), each a",
+        "named `lagproof.provenance.Choice` with a default and the range a careful reader would",
+        "accept. Verdicts that read a choice are recomputed at both ends of its range and take",
+        "the weakest status (status rule *sensitivity*); choices marked *held* are used at their",
+        "default only (changing them needs new simulations; see the choice entries of the",
+        "ledger for the studies that vary K3, the sampling and the horizon).",
+        "",
+        "| choice | default | accepted range | explored | why | claims | verdicts that flip |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for v in chosen:
+        unit = f" {v['unit']}" if v["unit"] else ""
+        lo, hi = v["accepted"]
+        lines.append(
+            f"| `{v['name']}` | {v['default']:g}{unit} | {lo:g} to {hi:g} | "
+            f"{'yes' if v['explored'] else 'held'} | {_cell(v['why'], 160)} | "
+            f"{len(v['used_by'])} | {'; '.join(flips.get(v['name'], [])) or 'none'} |"
+        )
+    return [*lines, ""]
+
+
 def _sentence_map_markdown() -> list[str]:
     from paper_repro.sentences import sentence_map_summary
 
@@ -1271,6 +1496,7 @@ def ledger_markdown(claims: Sequence[Claim]) -> str:
             "",
         ]
     lines += _provenance_markdown(claims)
+    lines += _choices_markdown(claims)
     lines += _sentence_map_markdown()
     head = ["| id | status | quote | reason | evidence |", "|---|---|---|---|---|"]
     sections = dict(table.sections)

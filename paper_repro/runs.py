@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from lagproof.cache import SimulationCache, default_cache
+from lagproof.provenance import record
 from lagproof.simulate import SimulationResult
 from paper_repro import examples
 
@@ -122,6 +123,8 @@ def paper_run(name: str, /, **kwargs: Any) -> SimulationResult | dict[Any, Simul
     req = _request(name, kwargs)
     for lane in _LANES:
         lane.take_or_wait(req)
+    # the suite's choices behind this run, held at their defaults (provenance of its users)
+    record(*examples.RUN_CHOICES.get(name, ()))
     return _compute(name, kwargs, run_cache())
 
 

@@ -252,3 +252,85 @@ def test_different_parts_split_fails_when_one_quote_contains_the_other(text):
     split = Split((real["id"], "fake-part"), "different-parts", "x")
     out = overlap_summary([real, part], splits=(split,), text=text)
     assert any("contains the other" in p for p in out["problems"]), out
+
+
+# ---------------------------------------------------------------- the suite's own choices
+def _sens_claim(status: str, reads=("test-sens-limit",)) -> Claim:
+    return Claim(
+        id="x-claim",
+        paper_ref="Sect. 0",
+        statement="s",
+        status=status,
+        reason="r",
+        uses=reads,
+        reads=reads,
+        quantitative=True,
+    )
+
+
+def test_sensitivity_rule_takes_the_weakest_status_over_the_range():
+    from lagproof.provenance import Choice
+    from paper_repro.ledger import apply_sensitivity_rule
+
+    Choice("test-sens-limit", 0.25, (0.1, 0.5), "a test threshold", "of the amplitude")
+    runs = {
+        ("m", "test-sens-limit", 0.1): {"x-claim": "not_reproduced"},
+        ("m", "test-sens-limit", 0.5): {"x-claim": "reproduced"},
+    }
+    (c,) = apply_sensitivity_rule([_sens_claim("partially_reproduced")], runs)
+    assert c.status == "not_reproduced"
+    assert "test-sens-limit = 0.1" in c.reason and c.sensitivity["at_defaults"] != c.status
+    assert [e["status"] for e in c.sensitivity["flips"]] == ["not_reproduced", "reproduced"]
+    # a refutation that an accepted value does not reproduce is not a refutation
+    (r,) = apply_sensitivity_rule([_sens_claim("refuted")], runs)
+    assert r.status == "not_reproduced"
+    # no flip: status and reason stand
+    same = {k: {"x-claim": "refuted"} for k in runs}
+    (s,) = apply_sensitivity_rule([_sens_claim("refuted")], same)
+    assert s.status == "refuted" and s.reason == "r" and s.sensitivity["flips"] == []
+    # a claim that read no choice is left alone
+    (n,) = apply_sensitivity_rule([_sens_claim("reproduced", reads=())], runs)
+    assert n.sensitivity is None and n.status == "reproduced"
+
+
+def test_every_claim_that_read_a_choice_shows_its_range_and_is_the_weakest():
+    order = list(STATUSES)
+    read = [c for c in CLAIMS + APART if c.get("sensitivity")]
+    assert len(read) >= 10, "the tracking and robustness verdicts read the suite's thresholds"
+    for c in read:
+        sens = c["sensitivity"]
+        statuses = [sens["at_defaults"], *(e["status"] for e in sens["ends"])]
+        if c["status"] == "not_checkable":
+            continue
+        worst = max(statuses, key=order.index)
+        if worst == "refuted" and any(s != "refuted" for s in statuses):
+            worst = "not_reproduced"
+        # the chain rule may lower it further, never raise it
+        assert order.index(c["status"]) >= order.index(worst), c["id"]
+        for e in sens["ends"]:
+            assert e["choice"] in c["choices_used"], c["id"]
+
+
+def test_the_suites_thresholds_are_choices_with_ranges():
+    from lagproof.provenance import REGISTRY
+
+    import paper_repro.checks.beyond  # noqa: F401  (defines its choices)
+    import paper_repro.checks.simulation  # noqa: F401
+
+    names = {n for n, v in REGISTRY.items() if v.kind == "choice"}
+    for want in (
+        "track-strict-limit",
+        "track-qualitative-limit",
+        "robust-residual-factor",
+        "robust-failure-rate",
+        "chatter-cutoff",
+        "smooth-hf-share",
+        "chatters-hf-share",
+        "ex1-k3",
+        "zoh-period",
+        "ex1-horizon",
+        "mc-horizon",
+    ):
+        assert want in names, want
+    used = {n for c in CLAIMS + APART for n in c["choices_used"]}
+    assert {"track-qualitative-limit", "robust-residual-factor", "ex1-k3"} <= used

@@ -57,6 +57,38 @@ def test_overriding_changes_the_value_and_the_memo_key():
     assert limit() == 0.25 and dict(pv.current_overrides()) == {}
 
 
+OTHER = pv.Choice("test-other", 1.0, (0.5, 2.0), "a choice the memoised run never reads")
+
+
+def test_memo_recomputes_only_when_a_choice_it_read_changes():
+    calls = []
+
+    @pv.memo
+    def run(x):
+        calls.append(x)
+        with pv.isolated():  # reads are seen even where records are hidden
+            return x * LIMIT.value
+
+    assert run(2) == 0.5
+    with pv.overriding({"test-other": 2.0}):  # never read by run: a hit
+        assert run(2) == 0.5
+    assert calls == [2]
+    with pv.overriding({"test-limit": 0.5}):  # read by run: recomputed
+        assert run(2) == 1.0
+    assert calls == [2, 2]
+    with pv.overriding({"test-limit": 0.5, "test-other": 0.5}):
+        assert run(2) == 1.0
+    assert run(2) == 0.5 and calls == [2, 2]
+
+    @pv.memo
+    def outer(x):  # a memo over a memo depends on what the inner one read
+        return run(x) + 1
+
+    assert outer(2) == 1.5
+    with pv.overriding({"test-limit": 0.1}):
+        assert outer(2) == pytest.approx(1.2)
+
+
 @pytest.mark.parametrize(
     ("values", "error", "match"),
     [

@@ -26,7 +26,7 @@ import numpy as np
 
 from lagproof.certify import ExactProblem
 from lagproof.lmi import Gains
-from lagproof.provenance import isolated, memo, record
+from lagproof.provenance import Choice, isolated, memo, record
 from lagproof.report import fmt
 from lagproof.robustness import (
     DisturbanceSpec,
@@ -36,8 +36,15 @@ from lagproof.robustness import (
     RunSettings,
     monte_carlo,
 )
+from lagproof.stats import decide_rate, replicas_to_decide
 from lagproof.synthesis import GainFamily, margin_map, synthesize
-from paper_repro.checks.simulation import QUALITATIVE_REL
+from paper_repro.checks.simulation import (
+    F_CUT,
+    QUALITATIVE_REL,
+    RESIDUAL_FRACTION,
+    SMOOTH_HF_SHARE,
+    STRICT_REL,
+)
 from paper_repro.data import EXAMPLE1
 from paper_repro.examples import example1, paper_graph
 from paper_repro.ledger import Claim, Reading, decision, verdict
@@ -74,14 +81,57 @@ MAP_K = tuple(float(x) for x in np.geomspace(0.02, 0.6, MAP_SIZE))
 MAP_BETA = tuple(float(x) for x in np.geomspace(0.3, 10.0, MAP_SIZE))
 #: Synthesis budget in paper_repro (reference + embedded scalar optimum as starts).
 SYNTH = {"family": "per-joint", "starts": 2, "max_evals": 30}
-#: Monte Carlo sizes in paper_repro.
+#: Monte Carlo sizes in paper_repro: replicas per family of the descriptive readings (too
+#: few to decide anything; the deciding run is :func:`montecarlo_robust`).
 MC_REPLICAS = 5
-MC_HORIZON = 40.0
-MC_SAMPLE = 2e-3
+MC_HORIZON = Choice(
+    "mc-horizon",
+    40.0,
+    (20.0, 120.0),
+    "seconds simulated per Monte Carlo replica: long enough for the nominal loop to settle "
+    "near its residual; the verdicts are relative to the nominal replica at the same horizon",
+    "s",
+    explored=False,
+)
+MC_SAMPLE = Choice(
+    "mc-zoh-period",
+    2e-3,
+    (1e-3, 5e-3),
+    "ZOH sampling period of the Monte Carlo (the paper states none; 1 ms in the figures' "
+    "runs, see ex1-sampling-choice for how the tracking verdicts move with it)",
+    "s",
+    explored=False,
+)
 #: A perturbed replica tracks robustly when it does not blow up and its residual error is at
 #: most this factor times the nominal replica's at the same (short) horizon: bounded
 #: degradation (the nominal run itself is still converging at MC_HORIZON).
-ROBUST_FACTOR = 2.0
+ROBUST_FACTOR = Choice(
+    "robust-residual-factor",
+    2.0,
+    (1.5, 4.0),
+    "'robust' read as bounded degradation: a perturbed replica keeps tracking when its "
+    "residual is at most this multiple of the nominal replica's (1.5x to 4x)",
+)
+#: "Robust" holds when the probability that a disturbed replica fails is below this, proven
+#: by the exact binomial bound at CONFIDENCE.
+ROBUST_FAILURE_RATE = Choice(
+    "robust-failure-rate",
+    0.05,
+    (0.05, 0.1),
+    "a robustness statement tolerates rare failures: at most 5-10 % of the disturbances "
+    "drawn may break the tracking",
+    "probability",
+)
+#: Confidence of the Clopper–Pearson bounds (one-sided).
+CONFIDENCE = 0.95
+#: Replicas of the deciding run: the fewest for which zero failures prove a failure rate
+#: below the default ROBUST_FAILURE_RATE at CONFIDENCE (59).
+ROBUST_REPLICAS = replicas_to_decide(ROBUST_FAILURE_RATE.default, CONFIDENCE)
+#: The deciding family: the uncertain disturbance of the claim (1-5x the amplitude, beyond
+#: the bound f*, 0.5-3x the frequency).
+ROBUST_FAMILY = "disturbance"
+#: The choices the Monte Carlo's settings hold at their defaults (example1_setup).
+MC_SETTINGS = (MC_HORIZON, MC_SAMPLE, RESIDUAL_FRACTION, F_CUT)
 #: Perturbation families of the Monte Carlo (each varies one thing; "all" varies everything).
 FAMILIES = {
     "initial conditions": PerturbationRanges(initial_q=0.5, initial_dq=0.5, initial_est=0.5),
@@ -182,11 +232,14 @@ def example1_setup(settings: RunSettings | None = None) -> MonteCarloSetup:
         ),
         settings=settings
         or RunSettings(
-            horizon=MC_HORIZON,
-            sample_period=MC_SAMPLE,
+            horizon=MC_HORIZON.held,
+            sample_period=MC_SAMPLE.held,
             record_every=25,
             fine_window=5.0,
-            segment=MC_HORIZON,
+            segment=MC_HORIZON.held,
+            # the metrics are computed inside the Monte Carlo: at the defaults (held)
+            residual_fraction=RESIDUAL_FRACTION.held,
+            f_cut=F_CUT.held,
         ),
     )
 
@@ -229,6 +282,7 @@ def _montecarlo_ex1():
 def _rows(variant: str, group: str | None = None) -> list[dict]:
     """The Monte Carlo rows of one variant, charged with that variant's provenance only."""
     record(*montecarlo_ex1().corrections[variant])
+    record(*MC_SETTINGS)  # held at their defaults inside the isolated run
     if variant == "eq3-synthesised":
         synthesis_ex1()  # its gains come from the synthesis: charged with what it used
     return [
@@ -238,6 +292,49 @@ def _rows(variant: str, group: str | None = None) -> list[dict]:
     ]
 
 
+#: The deciding run's variants: law (3) as printed (eq. (3)'s coupling with b_i0 inside the
+#: sum, eq. (9) read as the assignment f̂ = γW) and as corrected (compact coupling, rate
+#: adaptation), the paper's gains.
+ROBUST_VARIANTS = ("eq3-printed", "eq3-corrected")
+
+
+@memo
+def montecarlo_robust():
+    """The deciding Monte Carlo of "law (3) is robust": :data:`ROBUST_REPLICAS` disturbed
+    replicas (family :data:`ROBUST_FAMILY`) and the nominal one, law (3) as printed and as
+    corrected on the same draws.  Its provenance is charged per variant (:func:`_robust_rows`).
+    """
+    with isolated():
+        setup = example1_setup()
+        law = setup.law
+        variants = {
+            "eq3-printed": LawSpec(
+                "3",
+                K1=law.K1,
+                K2=law.K2,
+                beta=law.beta,
+                K3=law.K3,
+                gamma=law.gamma,
+                coupling="printed",
+                adaptation="printed",
+            ),
+            "eq3-corrected": law,
+        }
+        ranges = [PerturbationRanges()] + [FAMILIES[ROBUST_FAMILY]] * ROBUST_REPLICAS
+        groups = ["nominal"] + [ROBUST_FAMILY] * ROBUST_REPLICAS
+        return monte_carlo(
+            setup, ranges, len(ranges), seed=2026, variants=variants, groups=groups, workers=1
+        )
+
+
+def _robust_rows(variant: str, group: str) -> list[dict]:
+    """Rows of the deciding run for one variant and group, charged with its provenance."""
+    res = montecarlo_robust()
+    record(*res.corrections[variant])
+    record(*MC_SETTINGS)  # held at their defaults inside the isolated run
+    return [r for r in res.rows if r["variant"] == variant and r["group"] == group]
+
+
 def _amplitude() -> float:
     """Smallest leader amplitude (rad) of Example 1 (half peak-to-peak, per joint)."""
     return float(min(EXAMPLE1["leader"]["amp"]))
@@ -245,7 +342,8 @@ def _amplitude() -> float:
 
 def _tracks(r: dict) -> bool:
     return (
-        r["status"] in ("ok", "not_settled") and r["residual_q"] <= QUALITATIVE_REL * _amplitude()
+        r["status"] in ("ok", "not_settled")
+        and r["residual_q"] <= QUALITATIVE_REL.value * _amplitude()
     )
 
 
@@ -343,7 +441,7 @@ def _closed_loop_claim() -> Claim:
             "synthesised residual <= qualitative limit x leader amplitude",
             nom["eq3-synthesised"]["residual_q"],
             "<=",
-            QUALITATIVE_REL * _amplitude(),
+            QUALITATIVE_REL.value * _amplitude(),
         )
     ]
     a, b = nom["eq3-paper"], nom["eq3-synthesised"]
@@ -359,11 +457,12 @@ def _closed_loop_claim() -> Claim:
         f"gains {a['residual_q']:.3g} rad), settling in {b['settling_time']:.3g} s instead of "
         f"{a['settling_time']:.3g} s: bounded, not vanishing",
         paper_value="thereby to yield an effective adaptive tracking scheme by Theorem 1",
-        reproduced_value={"horizon_s": MC_HORIZON, "sample_period_s": MC_SAMPLE, **val},
+        reproduced_value={"horizon_s": MC_HORIZON.held, "sample_period_s": MC_SAMPLE.held, **val},
         evidence=(f"{TSY}::test_compare_closed_loop_matches_direct_run", NB7),
         notes=(
             'Quote: "and thereby to yield an effective adaptive tracking scheme by Theorem 1". '
-            f"Nominal Example 1, {MC_HORIZON:g} s at ZOH {MC_SAMPLE * 1e3:g} ms: synthesised vs "
+            f"Nominal Example 1, {MC_HORIZON.held:g} s at ZOH {MC_SAMPLE.held * 1e3:g} ms: "
+            "synthesised vs "
             f"paper's gains -- residual max|q - q0| {b['residual_q']:.3g} vs {a['residual_q']:.3g} "
             f"rad, settling (|q - q0| < 0.05) {b['settling_time']:.3g} vs {a['settling_time']:.3g} "
             f"s, chattering TV {b['chattering_tv']:.3g} vs {a['chattering_tv']:.3g} N m/s, peak "
@@ -376,86 +475,168 @@ def _closed_loop_claim() -> Claim:
 def _robust(r: dict, nominal: dict) -> bool:
     """Not diverged and residual at most ROBUST_FACTOR x the nominal replica's."""
     finished = r["status"] in ("ok", "not_settled")
-    return finished and r["residual_q"] <= ROBUST_FACTOR * nominal["residual_q"]
+    return finished and r["residual_q"] <= ROBUST_FACTOR.value * nominal["residual_q"]
+
+
+def _nominal_status(r: dict) -> str:
+    """Tracking of a nominal replica, judged as ex1-eq3-tracking is (limits of the amplitude)."""
+    finished = r["status"] in ("ok", "not_settled")
+    rel = r["residual_q"] / _amplitude() if finished else float("inf")
+    if rel > QUALITATIVE_REL.value:
+        return "refuted"  # it does not follow the leader: nothing to keep robustly
+    return verdict(True, partial=rel > STRICT_REL.value)
+
+
+def _robust_variant(variant: str) -> dict:
+    """Nominal behaviour first, then the exact binomial decision on the disturbed replicas."""
+    nominal = _robust_rows(variant, "nominal")[0]
+    rs = _robust_rows(variant, ROBUST_FAMILY)
+    nominal_status = _nominal_status(nominal)
+    # a disturbed replica keeps the nominal behaviour: no blow-up, bounded degradation; the
+    # claim's status is then capped by how well the nominal loop tracks
+    fails = sum(not _robust(r, nominal) for r in rs)
+    dec = decide_rate(fails, len(rs), ROBUST_FAILURE_RATE.value, CONFIDENCE)
+    status = {"holds": "reproduced", "fails": "refuted", "undecided": "not_reproduced"}[dec.outcome]
+    # robust tracking is never better established than the nominal tracking it keeps
+    worst = max((status, nominal_status), key=STATUS_ORDER.index)
+    return {
+        "nominal": {
+            "residual_q": _r(nominal["residual_q"]),
+            "relative_to_amplitude": _r(nominal["residual_q"] / _amplitude()),
+            "status": nominal["status"],
+            "tracking": nominal_status,
+        },
+        "disturbed": {
+            **dec.to_dict(),
+            "diverged": sum(r["status"] == "diverged" for r in rs),
+            "residual_q_max": _r(max((r["residual_q"] for r in rs), default=float("nan"))),
+            "message": dec.message,
+        },
+        "status": worst,
+    }
+
+
+#: Statuses from best to worst (the ledger's order).
+STATUS_ORDER = (
+    "reproduced",
+    "reproduced_with_correction",
+    "partially_reproduced",
+    "not_reproduced",
+    "refuted",
+    "not_checkable",
+)
 
 
 def _robust_claim() -> Claim:
+    printed = _robust_variant("eq3-printed")
+    corrected = _robust_variant("eq3-corrected")
+    # the readings' families (5 replicas each: descriptive, too few to decide)
     nominal = _rows("eq3-paper", "nominal")[0]
-    per, readings = {}, []
+    readings = [
+        Reading(
+            name="as printed (coupling with b_i0 inside the sum, eq. (9) as an assignment): "
+            "nominal tracking, failed/disturbed replicas, 95 % upper bound on the failure rate",
+            value=[
+                printed["nominal"]["tracking"],
+                printed["disturbed"]["failures"],
+                printed["disturbed"]["replicas"],
+                printed["disturbed"]["failure_rate_upper"],
+            ],
+            status=printed["status"],
+        ),
+        Reading(
+            name="as corrected (compact coupling, rate adaptation): nominal tracking, "
+            "failed/disturbed replicas, 95 % upper bound on the failure rate",
+            value=[
+                corrected["nominal"]["tracking"],
+                corrected["disturbed"]["failures"],
+                corrected["disturbed"]["replicas"],
+                corrected["disturbed"]["failure_rate_upper"],
+            ],
+            status=corrected["status"],
+        ),
+    ]
+    per = {}
     for g in FAMILIES:
         rs = _rows("eq3-paper", g)
         ok = sum(_robust(r, nominal) for r in rs)
+        dec = decide_rate(len(rs) - ok, len(rs), ROBUST_FAILURE_RATE.value, CONFIDENCE)
         per[g] = {
             "replicas": len(rs),
             "diverged": sum(r["status"] == "diverged" for r in rs),
             "robust": ok,
+            "failure_rate_bounds": [_r(dec.lower), _r(dec.upper)],
             "residual_q_max": _r(max((r["residual_q"] for r in rs), default=None)),
         }
         readings.append(
             Reading(
-                name=f"{g}: replicas tracking robustly / replicas, worst residual (rad)",
-                value=[ok, len(rs), per[g]["residual_q_max"]],
-                status=verdict(ok == len(rs), partial=0 < ok < len(rs)),
+                name=f"{g} (descriptive, {len(rs)} replicas): robust / replicas, 95 % bounds "
+                "on the failure rate",
+                value=[ok, len(rs), per[g]["failure_rate_bounds"]],
+                status={"holds": "reproduced", "fails": "refuted"}.get(
+                    dec.outcome, "not_checkable"
+                ),
             )
         )
-    d = per["disturbance"]
-    dist_ok = d["robust"] == d["replicas"]
-    finished = [
-        r["residual_q"]
-        for r in _rows("eq3-paper", "disturbance")
-        if r["status"] in ("ok", "not_settled")
-    ]
-    robust_decisions = (
-        [
-            decision(
-                "worst disturbance replica's residual / nominal <= robust factor",
-                max(finished) / nominal["residual_q"],
-                "<=",
-                ROBUST_FACTOR,
-            )
-        ]
-        if finished
-        else []
-    )
+    d = corrected["disturbed"]
+    status = corrected["status"]
     return Claim(
         id="abstract-eq3-robust",
         paper_ref="Abstract; Sect. 3.1, Remark 2; Sect. 5",
         statement="Law (3) is robust with respect to the uncertain disturbance: under disturbances "
         "of 1-5x the nominal amplitude (beyond the bound f*) and 0.5-3x its frequency, Example 1 "
-        "keeps tracking with bounded degradation (readings: the same test for initial "
-        "conditions, model errors, sampling and measurement noise, beyond the claim).",
-        status=verdict(dist_ok, partial=0 < d["robust"] < d["replicas"]),
+        "keeps its nominal tracking with bounded degradation, except with a small probability "
+        "(decided by an exact binomial bound; judged as printed and as corrected).",
+        status=status,
         quantitative=True,
-        reason=f"under disturbances beyond the bound, {d['robust']}/{d['replicas']} replicas keep "
-        f"tracking within {ROBUST_FACTOR:g}x the nominal residual; model errors (outside the "
-        "claim) break it",
+        reason=f"printed law: nominal {printed['nominal']['tracking']}; corrected: nominal "
+        f"{corrected['nominal']['tracking']}, {d['failures']}/{d['replicas']} disturbed replicas "
+        f"degrade, failure rate in [{d['failure_rate_lower']:.2g}, {d['failure_rate_upper']:.2g}]"
+        f" ({d['outcome']} at {d['p_max']:g})",
         paper_value="the adaptive control algorithm for uncertain external disturbance systems "
         "is robust",
         reproduced_value={
-            "nominal_residual_q": _r(nominal["residual_q"]),
-            "robust_factor": ROBUST_FACTOR,
-            "horizon_s": MC_HORIZON,
-            "replicas_per_family": MC_REPLICAS,
-            "families": per,
-            "decisions": robust_decisions,
+            "as_printed": printed,
+            "as_corrected": corrected,
+            "robust_factor": ROBUST_FACTOR.value,
+            "tolerated_failure_rate": ROBUST_FAILURE_RATE.value,
+            "confidence": CONFIDENCE,
+            "horizon_s": MC_HORIZON.held,
+            "descriptive_families": per,
+            "decisions": [
+                decision(
+                    "corrected law: 95 % upper bound on the disturbed failure rate < tolerated",
+                    max(d["failure_rate_upper"], 1e-12),
+                    "<",
+                    ROBUST_FAILURE_RATE,
+                )
+            ],
         },
         readings=readings,
-        evidence=(f"{TRO}::test_failures_are_counted_not_dropped", NB8),
+        evidence=(f"{TRO}::test_failures_are_counted_not_dropped", "tests/test_stats.py", NB8),
         notes=(
             'Quote (Abstract): "the adaptive control algorithm for uncertain external disturbance '
             'systems is robust"; (Sect. 5): "the tracking adaptive algorithm for Lagrange systems '
-            'with uncertain disturbance is robust". Monte Carlo of Example 1, law (3), paper '
-            "gains, "
-            f"{MC_HORIZON:g} s at ZOH {MC_SAMPLE * 1e3:g} ms; robust = no blow-up and residual "
-            f"max|q - q0| over the last 10 % at most {ROBUST_FACTOR:g} x the nominal replica's "
-            f"({_r(nominal['residual_q'])} rad): "
+            'with uncertain disturbance is robust". Nominal behaviour first: as printed, '
+            f"residual {printed['nominal']['residual_q']} rad "
+            f"({printed['nominal']['relative_to_amplitude']} of the amplitude, "
+            f"{printed['nominal']['tracking']}); as corrected, "
+            f"{corrected['nominal']['residual_q']} rad "
+            f"({corrected['nominal']['relative_to_amplitude']}, "
+            f"{corrected['nominal']['tracking']}). Robust = a disturbed replica does not blow up "
+            f"and its residual is at most {ROBUST_FACTOR.value:g} x the nominal replica's; the "
+            f"claim holds when the failure probability is below {ROBUST_FAILURE_RATE.value:g}, "
+            f"proven by the one-sided Clopper-Pearson bound at {CONFIDENCE:.0%} "
+            f"({ROBUST_REPLICAS} replicas: zero failures prove it). As printed: "
+            f"{printed['disturbed']['message']}; as corrected: {d['message']}. The status is "
+            "the corrected law's, capped by its nominal tracking (robust tracking is never "
+            "better established than the tracking it keeps). Descriptive families "
+            f"({MC_REPLICAS} replicas each, too few to decide): "
             + "; ".join(
-                f"{g}: {v['robust']}/{v['replicas']} robust, {v['diverged']} diverged, worst "
-                f"residual {v['residual_q_max']} rad"
+                f"{g}: {v['robust']}/{v['replicas']} robust, {v['diverged']} diverged"
                 for g, v in per.items()
             )
-            + ". The disturbance family decides the claim; law (3) cancels M, C, G, so errors in "
-            "the model it is given are outside the claim (and are where it degrades)."
+            + "."
         ),
     )
 
@@ -466,7 +647,7 @@ def _chattering_claim() -> Claim:
     fin = ("ok", "not_settled")
     both = [k for k in a if a[k]["status"] in fin and b[k]["status"] in fin]
     less = [k for k in both if a[k]["chattering_tv"] < b[k]["chattering_tv"]]
-    free = [k for k in both if a[k]["chattering_hf"] < 0.01]
+    free = [k for k in both if a[k]["chattering_hf"] < SMOOTH_HF_SHARE.value]
     ratio = [a[k]["chattering_tv"] / b[k]["chattering_tv"] for k in both]
     holds = bool(both) and len(less) == len(both)
     return Claim(
@@ -492,10 +673,10 @@ def _chattering_claim() -> Claim:
             # "chattering-free in every replica" is decided by the replica with most HF energy
             "decisions": [
                 decision(
-                    "largest HF share of law (3) over paired replicas < 0.01",
+                    "largest HF share of law (3) over paired replicas < smooth limit",
                     max(a[k]["chattering_hf"] for k in both),
                     "<",
-                    0.01,
+                    SMOOTH_HF_SHARE,
                 )
             ]
             if both
@@ -510,7 +691,8 @@ def _chattering_claim() -> Claim:
             f"Paired Monte Carlo replicas (same draws for both laws): law (3) has less torque "
             f"total variation than law (12) in {len(less)} of {len(both)}, median TV ratio "
             f"{_r(float(np.median(ratio))) if ratio else 'n/a'}; chattering-free (energy share "
-            f"above 5 Hz < 0.01) in {len(free)} of {len(both)}: law (3) keeps the discontinuous "
+            f"above {F_CUT.held:g} Hz < {SMOOTH_HF_SHARE.value:g}) in {len(free)} of {len(both)}: "
+            "law (3) keeps the discontinuous "
             "f̂∘sgn(M⁻¹η) term, so it reduces chattering without removing it."
         ),
     )

@@ -31,7 +31,7 @@ from lagproof.metrics import (
     residual_error,
     settling_time,
 )
-from lagproof.provenance import memo
+from lagproof.provenance import Choice, memo
 from lagproof.report import fmt, markdown_table
 from lagproof.simulate import SimulationResult
 from paper_repro.data import EXAMPLE1, EXAMPLE2, FIG8_WINDOWS, UNSPECIFIED
@@ -73,22 +73,65 @@ TM = "tests/test_metrics.py"
 ROUND = 6
 
 #: Residual / leader amplitude at most this: tracking (asymptotic claim reproduced).
-STRICT_REL = 0.01
+STRICT_REL = Choice(
+    "track-strict-limit",
+    0.01,
+    (0.005, 0.02),
+    "an asymptotic tracking claim is reproduced when the residual error over the last window "
+    "is a small fraction of the leader's amplitude; the paper states no number: 0.5-2 % is "
+    "what a reader of Figs. 2 and 6 calls 'tracks'",
+    "of the leader amplitude",
+)
 #: Residual / leader amplitude at most this: qualitative tracking only.
-QUALITATIVE_REL = 0.25
+QUALITATIVE_REL = Choice(
+    "track-qualitative-limit",
+    0.25,
+    (0.1, 0.5),
+    "a residual below this fraction of the leader's amplitude still follows the leader's "
+    "shape (partial tracking); beyond half the amplitude nobody would call it following",
+    "of the leader amplitude",
+)
 #: Absolute thresholds (rad, rad/s) for the reported settling times.
 SETTLE_Q = (0.05, 0.01)
 SETTLE_DQ = 0.05
 #: Chattering: energy above this frequency (Hz) counts as chattering.  The leaders'
 #: frequencies are at most 0.3 Hz, so 5 Hz is far above the reference's band.
-F_CUT = 5.0
+F_CUT = Choice(
+    "chatter-cutoff",
+    5.0,
+    (2.0, 10.0),
+    "torque energy above this frequency counts as chattering; the leaders are at most "
+    "0.3 Hz, so any cut-off from 2 Hz (6x their band) to 10 Hz separates switching from "
+    "the useful torque",
+    "Hz",
+)
 #: A torque with less than this share of its energy above F_CUT is called chattering-free.
-SMOOTH_HF_SHARE = 0.01
+SMOOTH_HF_SHARE = Choice(
+    "smooth-hf-share",
+    0.01,
+    (0.005, 0.05),
+    "'chattering-free' / 'eliminates the chattering' allows at most this share of the "
+    "torque's energy above the cut-off (a few percent at most is what 'free' can mean)",
+)
 #: Residual window: last fraction of the horizon.
-RESIDUAL_FRACTION = 0.1
+RESIDUAL_FRACTION = Choice(
+    "residual-window",
+    0.1,
+    (0.05, 0.2),
+    "the residual error is the largest error over this last fraction of the horizon: long "
+    "enough to hold a leader period at the paper's horizons, short enough to exclude the "
+    "transient",
+    "of the horizon",
+)
 #: Law (12) "chatters" (Remark 2) when, on average over agents and joints, more than half of
 #: its torque's energy lies above F_CUT: the switching then dominates the useful torque.
-CHATTERS_HF_SHARE = 0.5
+CHATTERS_HF_SHARE = Choice(
+    "chatters-hf-share",
+    0.5,
+    (0.3, 0.7),
+    "a torque 'chatters' (Remark 2) when the switching dominates it: a third to two thirds "
+    "of its energy above the cut-off",
+)
 #: Relative increase of V per output step (of V(0)) tolerated as integration error when
 #: deciding "V is nonincreasing" (Example 2 runs at rtol 1e-8: increments below 1e-6 V(0)
 #: are far below the decrease V shows, and far above the solver's local error).
@@ -161,12 +204,12 @@ def tracking_summary(r: SimulationResult, horizon: float | None = None) -> dict:
     else:
         t, eq, edq = r.t, r.position_error, r.velocity_error
     aq, adq = _amplitudes(r)
-    res_q = residual_error(t, eq, RESIDUAL_FRACTION)
-    res_dq = residual_error(t, edq, RESIDUAL_FRACTION)
+    res_q = residual_error(t, eq, RESIDUAL_FRACTION.value)
+    res_dq = residual_error(t, edq, RESIDUAL_FRACTION.value)
     # the same measure one residual window earlier: is the error still shrinking?
-    t_prev = t[-1] - RESIDUAL_FRACTION * (t[-1] - t[0])
+    t_prev = t[-1] - RESIDUAL_FRACTION.value * (t[-1] - t[0])
     wp = t <= t_prev + 1e-9
-    prev_q = residual_error(t[wp], eq[wp], RESIDUAL_FRACTION / (1 - RESIDUAL_FRACTION))
+    prev_q = residual_error(t[wp], eq[wp], RESIDUAL_FRACTION.value / (1 - RESIDUAL_FRACTION.value))
     rel = max(float(np.max(res_q.max_abs / aq)), float(np.max(res_dq.max_abs / adq)))
     settle = {f"q<{thr:g}": settling_time(t, eq, thr).worst for thr in SETTLE_Q}
     settle[f"dq<{SETTLE_DQ:g}"] = settling_time(t, edq, SETTLE_DQ).worst
@@ -182,8 +225,8 @@ def tracking_summary(r: SimulationResult, horizon: float | None = None) -> dict:
         "settling_times_worst": {
             k: _r(v) if np.isfinite(v) else NOT_SETTLED for k, v in settle.items()
         },
-        "strict": rel <= STRICT_REL,
-        "qualitative": rel <= QUALITATIVE_REL,
+        "strict": rel <= STRICT_REL.value,
+        "qualitative": rel <= QUALITATIVE_REL.value,
         "decisions": [
             decision("residual / leader amplitude <= strict limit", rel, "<=", STRICT_REL),
             decision(
@@ -228,7 +271,7 @@ def trend(s: dict) -> str:
 
 def chattering_summary(r: SimulationResult) -> dict:
     """Chattering index of the applied torque over the run's full-rate window."""
-    c = chattering_index(r.t_fine, r.tau_fine, F_CUT)
+    c = chattering_index(r.t_fine, r.tau_fine, F_CUT.value)
     return {
         "tv_per_s_mean": _r(c.total_variation_per_s.mean()),
         "tv_per_s_max": _r(c.total_variation_per_s.max()),
@@ -256,7 +299,7 @@ def _reference_tv() -> float:
         dq = np.broadcast_to(lead.dq0[k], (N, 2)).copy()
         terms = s.network.fast.terms(q, dq)
         tau[k] = np.einsum("kij,j->ki", terms.M, lead.ddq0[k]) + terms.Cdq + terms.G
-    return float(chattering_index(t, tau, F_CUT).total_variation_per_s.mean())
+    return float(chattering_index(t, tau, F_CUT.value).total_variation_per_s.mean())
 
 
 def _uses_neighbour(law_name: str, signal: str) -> bool:
@@ -486,7 +529,7 @@ def _chattering_per_h() -> tuple[dict, list[Reading]]:
         a, b = chattering_summary(batch[("eq3", name)]), chattering_summary(batch[("eq12", name)])
         h_ms = SAMPLE_PERIOD * hold * 1e3
         reduces = a["tv_per_s_mean"] < b["tv_per_s_mean"]
-        free = a["hf_share_max"] < SMOOTH_HF_SHARE
+        free = a["hf_share_max"] < SMOOTH_HF_SHARE.value
         per_h[f"h={h_ms:g}ms"] = {"eq3": a, "eq12": b}
         readings.append(
             Reading(
@@ -509,9 +552,9 @@ def _chattering_data() -> dict:
     return {
         "c3": c3,
         "c12": c12,
-        "chatters12": c12["hf_share_mean"] > CHATTERS_HF_SHARE,
+        "chatters12": c12["hf_share_mean"] > CHATTERS_HF_SHARE.value,
         "reduces": c3["tv_per_s_mean"] < c12["tv_per_s_mean"],
-        "free3": c3["hf_share_max"] < SMOOTH_HF_SHARE,
+        "free3": c3["hf_share_max"] < SMOOTH_HF_SHARE.value,
         "ratio": _r(c3["tv_per_s_mean"] / c12["tv_per_s_mean"]),
         "ref_tv": _r(_reference_tv()),
         "decisions": [
@@ -522,7 +565,10 @@ def _chattering_data() -> dict:
                 CHATTERS_HF_SHARE,
             ),
             decision(
-                "law (3) max HF share < smooth limit", c3["hf_share_max"], "<", SMOOTH_HF_SHARE
+                "law (3) max HF share < smooth limit",
+                c3["hf_share_max"],
+                "<",
+                SMOOTH_HF_SHARE,
             ),
             decision(
                 "TV/s law (3) / law (12) < 1", c3["tv_per_s_mean"] / c12["tv_per_s_mean"], "<", 1.0
@@ -535,13 +581,13 @@ def _chattering_notes(d: dict) -> str:
     c3, c12 = d["c3"], d["c12"]
     return (
         f"Chattering index over the last {FINE_WINDOW:g} s at {SAMPLE_PERIOD * 1e3:g} ms: "
-        f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT:g} Hz "
+        f"law (12) TV {c12['tv_per_s_mean']:g} N m/s, energy share above {F_CUT.value:g} Hz "
         f"{c12['hf_share_mean']:g}; law (3) TV {c3['tv_per_s_mean']:g} N m/s, share "
         f"{c3['hf_share_mean']:g} (max {c3['hf_share_max']:g}); a chattering-free torque "
         f"(the leader-following feed-forward) has TV {d['ref_tv']:g} N m/s. "
-        f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE:g}): {d['chatters12']}; "
+        f"Law (12) chatters (mean share > {CHATTERS_HF_SHARE.value:g}): {d['chatters12']}; "
         f"law (3) has less TV than law (12): {d['reduces']} (ratio {d['ratio']:g}); "
-        f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE:g}): {d['free3']}. "
+        f"law (3) is chattering-free (max share < {SMOOTH_HF_SHARE.value:g}): {d['free3']}. "
         "Law (3) keeps the discontinuous term -f̂∘sgn(M⁻¹η) besides the smooth "
         f"η∘η∘sgn(η) term ({TC}::test_eq3_keeps_discontinuous_fhat_term)."
     )
@@ -550,7 +596,7 @@ def _chattering_notes(d: dict) -> str:
 def _chattering_value(d: dict) -> dict:
     return {
         "sampling_period_s": SAMPLE_PERIOD,
-        "f_cut_hz": F_CUT,
+        "f_cut_hz": F_CUT.value,
         "eq3": d["c3"],
         "eq12": d["c12"],
         "tv_ratio_eq3_over_eq12": d["ratio"],
@@ -579,7 +625,7 @@ def _eq12_chatters_claim() -> Claim:
         evidence=_CHATTER_EVIDENCE,
         quantitative=True,
         reason=f"law (12)'s torque has {d['c12']['hf_share_mean']:g} of its energy above "
-        f"{F_CUT:g} Hz (threshold {CHATTERS_HF_SHARE:g}): it chatters",
+        f"{F_CUT.value:g} Hz (threshold {CHATTERS_HF_SHARE.value:g}): it chatters",
         notes=_chattering_notes(d),
     )
 
@@ -599,7 +645,7 @@ def _eq3_chattering_free_claim() -> Claim:
         quantitative=True,
         reason=f"reduced, not eliminated: law (3) keeps -f̂∘sgn(M⁻¹η); its torque TV is "
         f"{d['ratio']:g}× law (12)'s but {d['c3']['hf_share_mean']:g} of its energy (max "
-        f"{d['c3']['hf_share_max']:g}) lies above {F_CUT:g} Hz",
+        f"{d['c3']['hf_share_max']:g}) lies above {F_CUT.value:g} Hz",
         notes=_chattering_notes(d),
     )
 
@@ -1068,7 +1114,7 @@ def _fig8_claim() -> Claim:
     derr_late = float(np.max(np.abs(r2.velocity_error[w])))
     aq, adq = _amplitudes(r2)
     rel_late = max(err_late / float(aq.min()), derr_late / float(adq.min()))
-    fig8_status = verdict(rel_late <= QUALITATIVE_REL, partial=rel_late > STRICT_REL)
+    fig8_status = verdict(rel_late <= QUALITATIVE_REL.value, partial=rel_late > STRICT_REL.value)
     lead2 = example2().leader
     semi_q = np.abs(np.asarray(lead2.amp, float))
     semi_dq = np.abs(np.asarray(lead2.amp, float) * np.asarray(lead2.freq, float))
@@ -1092,7 +1138,10 @@ def _fig8_claim() -> Claim:
             "decisions": [
                 decision("late error / amplitude <= strict limit", rel_late, "<=", STRICT_REL),
                 decision(
-                    "late error / amplitude <= qualitative limit", rel_late, "<=", QUALITATIVE_REL
+                    "late error / amplitude <= qualitative limit",
+                    rel_late,
+                    "<=",
+                    QUALITATIVE_REL,
                 ),
             ],
             "leader_semi_axes_q_rad": [_r(v) for v in semi_q],
@@ -1109,7 +1158,8 @@ def _fig8_claim() -> Claim:
             )
             + f". Largest follower deviation on [{lo:g}, {hi:g}] s: {_r(err_late):g} rad, "
             f"{_r(derr_late):g} rad/s ({_r(rel_late):g} of the leader's amplitude; "
-            f"≤ {STRICT_REL:g} reproduces, ≤ {QUALITATIVE_REL:g} reproduces qualitatively): "
+            f"≤ {STRICT_REL.value:g} reproduces, ≤ {QUALITATIVE_REL.value:g} reproduces "
+            "qualitatively): "
             f"{fig8_status}."
         ),
     )
@@ -1191,7 +1241,7 @@ def chattering_table(results: dict[str, SimulationResult]) -> str:
         "ZOH ms",
         "TV/s mean N m/s",
         "TV/s max",
-        f"share > {F_CUT:g} Hz mean",
+        f"share > {F_CUT.value:g} Hz mean",
         "share max",
     ]
     return markdown_table(header, rows, digits=4)

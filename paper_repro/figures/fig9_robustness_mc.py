@@ -94,8 +94,8 @@ def make(outdir: Path) -> list[Path]:
         a.xaxis.set_minor_formatter(NullFormatter())  # no overlapping minor labels
     fig.suptitle(
         "Fig. 9 (NOT FROM THE PAPER): Monte Carlo of Example 1, "
-        f"{len({r['replica'] for r in rows})} replicas, {MC_HORIZON:g} s, "
-        f"ZOH {MC_SAMPLE * 1e3:g} ms",
+        f"{len({r['replica'] for r in rows})} replicas, {MC_HORIZON.held:g} s, "
+        f"ZOH {MC_SAMPLE.held * 1e3:g} ms",
         fontsize=10,
     )
     fig.tight_layout()
