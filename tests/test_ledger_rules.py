@@ -312,10 +312,9 @@ def test_every_claim_that_read_a_choice_shows_its_range_and_is_the_weakest():
 
 
 def test_the_suites_thresholds_are_choices_with_ranges():
-    from lagproof.provenance import REGISTRY
-
-    import paper_repro.checks.beyond  # noqa: F401  (defines its choices)
+    import paper_repro.checks.beyond
     import paper_repro.checks.simulation  # noqa: F401
+    from lagproof.provenance import REGISTRY
 
     names = {n for n, v in REGISTRY.items() if v.kind == "choice"}
     for want in (
