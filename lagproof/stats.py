@@ -138,12 +138,15 @@ def decide_rate(
     outcome = "holds" if up < p_max else "fails" if lo > p_max else "undecided"
     pct = f"{confidence:.0%}"
     msg = {
-        "holds": f"{failures}/{replicas} failed: failure rate < {up:.3g} ({pct} bound), "
+        "holds": f"{failures}/{replicas} failed: failure rate < {up:.3g} (one-sided {pct} "
+        "bound), "
         f"below {p_max:g}",
-        "fails": f"{failures}/{replicas} failed: failure rate > {lo:.3g} ({pct} bound), "
+        "fails": f"{failures}/{replicas} failed: failure rate > {lo:.3g} (one-sided {pct} "
+        "bound), "
         f"above {p_max:g}",
         "undecided": f"{failures}/{replicas} failed: failure rate in [{lo:.3g}, {up:.3g}] "
-        f"({pct} bounds), which contains {p_max:g}: "
+        f"(one-sided {pct} bounds each, together a {2 * confidence - 1:.0%} interval), which "
+        f"contains {p_max:g}: "
         f"{replicas_to_decide(p_max, confidence)}+ replicas needed",
     }[outcome]
     return BinomialDecision(failures, replicas, p_max, confidence, lo, up, outcome, msg)

@@ -94,10 +94,10 @@ HORIZON_EX1_CHOICE = Choice(
     "ex1-horizon",
     120.0,
     (30.0, 120.0),
-    "Figs. 2-4 show no time axis long enough to read a horizon; 120 s lets the slow loop "
-    "(K1 + K2 about 0.2) settle; ex1-horizon-choice re-judges at 30 and 60 s",
+    "the text gives no horizon for Figs. 2-4; 120 s lets the slow loop (K1 + K2 about 0.2) "
+    "settle; the Example 1 tracking verdicts are re-judged on the same run truncated at 30 s "
+    "(ex1-horizon-choice also at 60 s)",
     "s",
-    explored=False,
 )
 HORIZON_EX2_CHOICE = Choice(
     "ex2-horizon",

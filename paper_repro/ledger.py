@@ -314,15 +314,29 @@ class Claim:
             object.__setattr__(self, "reads", tuple(sorted(set(self.reads))))
         if self.scope is not None:
             sc = self.scope
-            if not isinstance(sc, Mapping) or set(sc) != {"kind", "detail"}:
-                raise ValueError(f"claim {self.id!r}: scope must be a dict with keys kind, detail")
+            if not isinstance(sc, Mapping) or not {"kind", "detail"} <= set(sc) <= {
+                "kind",
+                "detail",
+                "hypotheses",
+            }:
+                raise ValueError(
+                    f"claim {self.id!r}: scope must be a dict with keys kind, detail "
+                    "(and hypotheses)"
+                )
             if sc["kind"] not in SCOPE_KINDS:
                 raise ValueError(
                     f"claim {self.id!r}: scope kind {sc['kind']!r} not in {SCOPE_KINDS}"
                 )
             if not isinstance(sc["detail"], str) or not sc["detail"].strip():
                 raise ValueError(f"claim {self.id!r}: scope detail must be a non-empty string")
-            object.__setattr__(self, "scope", {"kind": sc["kind"], "detail": sc["detail"]})
+            hyp = sc.get("hypotheses") or ()
+            if isinstance(hyp, str) or not all(isinstance(h, str) and h.strip() for h in hyp):
+                raise ValueError(f"claim {self.id!r}: scope hypotheses must be non-empty strings")
+            object.__setattr__(
+                self,
+                "scope",
+                {"kind": sc["kind"], "detail": sc["detail"], "hypotheses": list(hyp)},
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form of the claim.
@@ -549,6 +563,21 @@ def apply_chain_rule(claims: Sequence[Claim]) -> list[Claim]:
                 raise ValueError(
                     f"claim {c.id!r} is computed as reproduced but rests on {worst.id!r} "
                     f"({worst.status}); its check module must decide this case"
+                )
+        elif c.status == "reproduced_with_correction" and deps:
+            # a corrected statement that rests on something worse holds only as well as that
+            worst = max(deps, key=lambda d: _SEVERITY[d.status])
+            if _SEVERITY[worst.status] > _SEVERITY[c.status]:
+                c = replace(
+                    c,
+                    status=worst.status,
+                    reason=_first_sentence(
+                        f"rests on {worst.id} ({worst.status}); its own part holds after a "
+                        f"correction: {c.reason}"
+                    ),
+                    notes=(c.notes + " " if c.notes else "")
+                    + f"Chain rule: rests on {worst.id} ({worst.status}), so the statement "
+                    "holds only as well as that.",
                 )
         final[cid] = c
         return c

@@ -867,6 +867,9 @@ SPLIT_RULES = {
     "that it suffices: 'exists' and 'restricts' are separate claims (ledger rule 'criteria')",
     "printed-vs-corrected": "one claim judges what the printed form implies, the other the "
     "proven correction of the same words; the printed one is never better than the corrected",
+    "qualifier": "one claim judges a qualifier inside the other's quote (e.g. the class of "
+    "gains a theorem names), the other the sentence's main assertion; the qualifier's quote "
+    "lies inside the other's",
     "different-parts": "the quotes only share connecting words: each claim judges a part of the "
     "sentence the other's quote does not contain (e.g. a theorem's hypotheses and its "
     "conclusion); neither quote contains the other",
@@ -1082,6 +1085,10 @@ def overlap_summary(
                             f"split {a}/{b} (printed-vs-corrected): needs one "
                             "reproduced_with_correction claim and a printed one no better"
                         )
+                if s.rule == "qualifier" and not _contains(spans[a], spans[b]):
+                    problems.append(
+                        f"split {a}/{b} (qualifier): neither quote lies inside the other"
+                    )
                 if s.rule == "different-parts" and _contains(spans[a], spans[b]):
                     problems.append(
                         f"split {a}/{b} (different-parts): one quote contains the other, so "

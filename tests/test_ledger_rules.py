@@ -191,7 +191,7 @@ def test_a_check_running_a_corrected_form_cannot_be_reproduced_without_declaring
 
     @memo
     def shared() -> float:
-        return float(np.linalg.eigvalsh(lyapunov_matrix(np.eye(2), H, "PH")).min())
+        return float(np.linalg.eigvalsh(lyapunov_matrix(np.diag([1.0, 2.0]), H, "PH")).min())
 
     with claim_scope():
         a = Claim(id="a", paper_ref="x", statement="y", status=verdict(shared() > 0))
@@ -333,3 +333,16 @@ def test_the_suites_thresholds_are_choices_with_ranges():
         assert want in names, want
     used = {n for c in CLAIMS + APART for n in c["choices_used"]}
     assert {"track-qualitative-limit", "robust-residual-factor", "ex1-k3"} <= used
+
+
+def test_general_scopes_say_their_hypotheses():
+    """A step decided 'for all sizes' names what that assumes (the diagonal gains above all)."""
+    general = [c for c in CLAIMS if (c.get("scope") or {}).get("kind") == "general"]
+    assert len(general) >= 20
+    for c in general:
+        hyp = c["scope"]["hypotheses"]
+        assert hyp[0].startswith("all N >= 1"), c["id"]
+        assert any(h.startswith("K1: diagonal, positive") for h in hyp), c["id"]
+    # the theorem's wider class of gains is a claim of its own, not covered by "general"
+    pd = next(c for c in CLAIMS if c["id"] == "thm1-pd-gains")
+    assert pd["status"] == "not_reproduced"

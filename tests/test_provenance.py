@@ -208,7 +208,10 @@ def test_lmi_forms_record_only_where_they_differ_from_the_printed_ones():
         lyapunov_matrix(P, H.T @ H, "PH")  # symmetric H: the two forms agree
     with pv.collecting() as b:
         phi_blocks(P, H, mixed, form="derived")
-        lyapunov_matrix(P, H, "PH")
+        lyapunov_matrix(np.diag([1.0, 2.0]), H, "PH")  # PH + HᵀP ≠ HP + PHᵀ here
+    with pv.collecting() as scalar:  # P = 0.23 I: the two forms are the same matrix
+        lyapunov_matrix(0.23 * np.eye(2), H, "PH")
+    assert scalar.names == ()
     with pv.collecting() as c:
         phi_blocks(P, H, mixed, form="printed")
         lyapunov_matrix(P, H, "HP")
@@ -216,7 +219,7 @@ def test_lmi_forms_record_only_where_they_differ_from_the_printed_ones():
     assert b.corrections == ("eq19-lyapunov-ph", "thm1-phi-derived-a")
 
 
-def test_an_exact_certificate_records_its_lyapunov_form():
+def test_an_exact_certificate_records_no_lyapunov_form():
     from lagproof.certify import certify
     from lagproof.lmi import central_margin_point
     from lagproof.scenario import load_scenario
@@ -225,5 +228,6 @@ def test_an_exact_certificate_records_its_lyapunov_form():
     res = central_margin_point(prob.H_float(), prob.gains(), prob.form, prob.lyapunov)
     with pv.collecting() as used:
         assert certify(prob, res.P, decimals=8).proven
-    # Example 1's H is not symmetric; its gains are shared per joint (Φ forms agree)
-    assert used.corrections == ("eq19-lyapunov-ph",)
+    # Example 1's gains are shared per joint (Φ forms agree); the certificate's Q block is
+    # the joint margin's extra constraint, not Theorem 1's: no Lyapunov-form correction
+    assert used.corrections == ()

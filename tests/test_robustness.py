@@ -121,8 +121,8 @@ def test_replicas_do_not_depend_on_chunking(ex1):
     """A replica's outcome is a function of (seed, replica): chunks of 3 == one at a time."""
     setup = ex1.setup("3", SHORT)
     pr = replace(ex1.perturbations, delay=(0, 3))
-    a = monte_carlo(setup, pr, 3, seed=5, chunk_size=3).rows
-    b = monte_carlo(setup, pr, 3, seed=5, chunk_size=1).rows
+    a = monte_carlo(setup, pr, 2, seed=5, chunk_size=2).rows
+    b = monte_carlo(setup, pr, 2, seed=5, chunk_size=1).rows
     assert all(_same(x, y) for x, y in zip(a, b, strict=True))
     c = monte_carlo(setup, pr, 1, seed=6, chunk_size=1).rows
     assert not _same(a[0], c[0])

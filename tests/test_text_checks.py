@@ -21,8 +21,10 @@ def test_edge_convention():
 
 def test_regressor_bounded():
     c = text.regressor_bounded()
-    assert c.status == "reproduced"
-    assert set(c.reproduced_value) == {"n=1", "n=2", "n=3"}
+    # an assumption of the paper ("it is assumed that"): illustrated on the arms, which all
+    # satisfy it, but not decidable for the class of systems (1)
+    assert c.status == "not_checkable"
+    assert c.reproduced_value == {"n=1": True, "n=2": True, "n=3": True}
 
 
 def test_x2sgn():
@@ -85,3 +87,13 @@ def test_gamma_dimension():
     c = text.gamma_dimension_ex2()
     assert c.status == "reproduced"
     assert c.reproduced_value["N*d"] == 20
+
+
+def test_thm1_pd_gains():
+    c = text.thm1_pd_gains()
+    # the proof's dropped term is positive for a positive-definite, non-diagonal K3
+    assert c.status == "not_reproduced"
+    v = c.reproduced_value
+    assert sp.Rational(v["-eta^T K3 (eta o eta o sgn eta)"]) > 0
+    assert sp.Rational(v["det K3"]) > 0
+    assert v["diagonal K3: the term is -sum k_j |eta_j|^3 <= 0 for every eta"]

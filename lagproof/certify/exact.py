@@ -20,7 +20,6 @@ from flint import fmpq, fmpq_mat
 
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, Gains, MatrixOps, phi_from_matrices
 from lagproof.lmi.phi import DERIVED_PHI
-from lagproof.lmi.threshold import LYAPUNOV_PH
 from lagproof.numbers import parse_exact
 from lagproof.provenance import record
 
@@ -569,6 +568,6 @@ def exact_lyapunov(problem: ExactProblem, P: Any) -> fmpq_mat:
     Pm, Hm = fmpq_matrix(R), fmpq_matrix(problem.H)
     if problem.lyapunov == "HP":
         return Hm * Pm + Pm * Hm.transpose()
-    if Hm != Hm.transpose():
-        record(LYAPUNOV_PH)  # differs from Sect. 2's HP + PHᵀ
+    # the certificate's Q block is the joint margin's extra constraint (Theorem 1 needs Φ and
+    # P only): no provenance recorded here (lagproof.lmi.threshold.lyapunov_matrix does)
     return Pm * Hm + Hm.transpose() * Pm

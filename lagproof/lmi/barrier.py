@@ -56,7 +56,7 @@ from lagproof.lmi.gains import Gains
 from lagproof.lmi.phi import FORMS, phi_blocks, symmetrise
 from lagproof.lmi.sdp import LMIResult
 from lagproof.lmi.threads import blas_threads
-from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix, record_lyapunov_form
+from lagproof.lmi.threshold import LYAPUNOV_FORMS, joint_margin_form
 
 __all__ = ["CENTRAL_SHARE", "central_margin_point", "maximise_margin_barrier", "subspace_margin"]
 
@@ -108,7 +108,8 @@ def _margin_blocks(
             terms = pair(E1 @ K, 0.5 * E1 @ H.T) + pair(E1, -0.5 * E2)
         blocks.append((F0, terms))
     blocks.append((zero, [(I, I)]))
-    record_lyapunov_form(lyapunov, H)
+    # the Q block is the joint margin's extra constraint (Theorem 1 needs only Φ and P):
+    # no provenance here; what states something about Q computes it (lyapunov_matrix)
     if lyapunov == "PH":
         blocks.append((zero, pair(I, H.T.copy())))
     elif lyapunov == "HP":
@@ -648,7 +649,7 @@ def maximise_margin_barrier(
             lambda_min_P=float(np.linalg.eigvalsh(P).min()),
             lambda_min_Q=None
             if lyapunov is None
-            else float(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(P, H, lyapunov))).min()),
+            else float(np.linalg.eigvalsh(symmetrise(joint_margin_form(P, H, lyapunov))).min()),
             solver="lagproof-barrier",
             fallback="",
             seconds=seconds,
@@ -816,7 +817,7 @@ def central_margin_point(
         lambda_min_P=float(np.linalg.eigvalsh(P).min()),
         lambda_min_Q=None
         if lyapunov is None
-        else float(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(P, H, lyapunov))).min()),
+        else float(np.linalg.eigvalsh(symmetrise(joint_margin_form(P, H, lyapunov))).min()),
         solver="lagproof-barrier",
         fallback="",
         seconds=seconds,

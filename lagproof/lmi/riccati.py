@@ -11,7 +11,7 @@ import numpy as np
 from lagproof.lmi.barrier import subspace_margin
 from lagproof.lmi.gains import Gains
 from lagproof.lmi.phi import FORMS, phi_blocks, symmetrise
-from lagproof.lmi.threshold import LYAPUNOV_FORMS, lyapunov_matrix
+from lagproof.lmi.threshold import LYAPUNOV_FORMS, joint_margin_form
 
 __all__ = ["riccati_candidate", "riccati_candidates"]
 
@@ -165,7 +165,7 @@ def _float_margin(P: np.ndarray, H: np.ndarray, gains: Gains, form: str, lyapuno
     vals = [np.linalg.eigvalsh(B).min() for B in phi_blocks(P, H, gains, form)]
     vals.append(np.linalg.eigvalsh(P).min())
     if lyapunov is not None:
-        vals.append(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(P, H, lyapunov))).min())
+        vals.append(np.linalg.eigvalsh(symmetrise(joint_margin_form(P, H, lyapunov))).min())
     return float(min(vals))
 
 

@@ -18,7 +18,7 @@ from lagproof.lmi.phi import FORMS, phi, phi_blocks, symmetrise
 from lagproof.lmi.threshold import (
     LYAPUNOV_FORMS,
     ThresholdResult,
-    lyapunov_matrix,
+    joint_margin_form,
     theorem2_threshold,
 )
 
@@ -234,7 +234,7 @@ def maximise_margin(
             float(np.linalg.eigvalsh(Pv).min()),
             None
             if lyapunov is None
-            else float(np.linalg.eigvalsh(symmetrise(lyapunov_matrix(Pv, H, lyapunov))).min()),
+            else float(np.linalg.eigvalsh(symmetrise(joint_margin_form(Pv, H, lyapunov))).min()),
         )
     tv = None if t.value is None else float(t.value)
     return LMIResult(

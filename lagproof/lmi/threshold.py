@@ -15,8 +15,8 @@ __all__ = ["LYAPUNOV_FORMS", "ThresholdResult", "lyapunov_matrix", "theorem2_thr
 #: ``"HP"`` -> ``HP + PHᵀ`` (what Sect. 2 states).
 LYAPUNOV_FORMS = ("PH", "HP")
 
-#: The Lyapunov matrix of eq. (19) instead of Sect. 2's.  Used only where the two differ
-#: (``H`` not symmetric).
+#: The Lyapunov matrix of eq. (19) instead of Sect. 2's.  Recorded only where the two
+#: differ for the P at hand (``PH + HᵀP ≠ HP + PHᵀ``: not for a scalar P or a symmetric H).
 LYAPUNOV_PH = Correction(
     "eq19-lyapunov-ph",
     printed="Q = HP + PHᵀ (Sect. 2)",
@@ -25,18 +25,50 @@ LYAPUNOV_PH = Correction(
 )
 
 
-def record_lyapunov_form(which: str | None, H: Any) -> None:
-    """Record :data:`LYAPUNOV_PH` when ``which`` is ``"PH"`` and ``H`` is not symmetric.
+def record_lyapunov_form(which: str | None, H: Any, P: Any = None) -> None:
+    """Record :data:`LYAPUNOV_PH` when ``which`` is ``"PH"`` and the two forms differ.
 
     Parameters
     ----------
     which : {"PH", "HP"} or None
     H : (N, N) array_like
+    P : (N, N) array_like, optional
+        The P the form is evaluated at; without it, the forms differ when ``H`` is not
+        symmetric (some P tells them apart).
     """
-    if which == "PH":
-        Hf = np.asarray(H, dtype=float)
-        if not np.array_equal(Hf, Hf.T):
-            record(LYAPUNOV_PH)
+    if which != "PH":
+        return
+    Hf = np.asarray(H, dtype=float)
+    if P is None:
+        differ = not np.array_equal(Hf, Hf.T)
+    else:
+        Pf = np.asarray(P, dtype=float)
+        a, b = Pf @ Hf + Hf.T @ Pf, Hf @ Pf + Pf @ Hf.T
+        # the same matrix up to rounding (e.g. P = 0.23 I): Sect. 2's form, no correction
+        differ = not np.allclose(a, b, rtol=1e-12, atol=1e-14 * max(1.0, float(np.abs(a).max())))
+    if differ:
+        record(LYAPUNOV_PH)
+
+
+def joint_margin_form(P: Any, H: Any, which: str = "PH") -> np.ndarray:
+    """``PH + HᵀP`` (or ``HP + PHᵀ``) for the joint margin's extra constraint, unrecorded.
+
+    Theorem 1 needs only Φ ≻ 0 and P ≻ 0; the solvers' joint margin also keeps the
+    Lyapunov matrix positive (a choice of the normalisation, not a form of the paper's), so
+    evaluating it records no correction.  Everything else uses :func:`lyapunov_matrix`.
+
+    Parameters
+    ----------
+    P, H : (N, N) array_like
+    which : {"PH", "HP"}
+
+    Returns
+    -------
+    ndarray
+    """
+    P = np.asarray(P, dtype=float)
+    H = np.asarray(H, dtype=float)
+    return P @ H + H.T @ P if which == "PH" else H @ P + P @ H.T
 
 
 def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
@@ -68,7 +100,7 @@ def lyapunov_matrix(P: Any, H: Any, which: str = "PH") -> np.ndarray:
     H = np.asarray(H, dtype=float)
     if P.shape != H.shape or H.ndim != 2 or H.shape[0] != H.shape[1]:
         raise ValueError(f"P and H must be square of the same shape, got {P.shape}, {H.shape}")
-    record_lyapunov_form(which, H)
+    record_lyapunov_form(which, H, P)
     return P @ H + H.T @ P if which == "PH" else H @ P + P @ H.T
 
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -144,6 +145,10 @@ class StepCheck:
         Scope of the decision for *all* N and n: ``{"kind": "general" | "instances" |
         "numeric", "detail": ...}``, set by :func:`lagproof.proofs.general.attach_scopes`
         (``scope`` above names the instance the step was decided on).
+    corrections : tuple of str
+        Names of the :mod:`lagproof.provenance` corrections the step's derivation implements
+        (e.g. the compact coupling); whoever reports the step records them.
+
     Raises
     ------
     ValueError
@@ -165,7 +170,8 @@ class StepCheck:
     residual_identified: bool | None = None
     unchecked: str = ""
     scope: str = NETWORK_SCOPE
-    general_scope: Mapping[str, str] | None = None
+    general_scope: Mapping[str, Any] | None = None
+    corrections: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.id or not self.paper_ref or not self.statement:

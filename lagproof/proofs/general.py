@@ -29,6 +29,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -181,9 +182,14 @@ class GeneralStep:
         return step_verdict(self.printed, self.corrected, self.unchecked)
 
     @property
-    def scope(self) -> dict[str, str]:
-        """``{"kind": ..., "detail": ...}``."""
-        return {"kind": self.kind, "detail": self.detail}
+    def scope(self) -> dict[str, Any]:
+        """``{"kind": ..., "detail": ..., "hypotheses": [...]}``.
+
+        ``hypotheses``: what "for all sizes" assumes (:func:`structural_hypotheses`) for a
+        ``general`` step; empty otherwise (the detail names the instance).
+        """
+        hyp = list(structural_hypotheses()) if self.kind == GENERAL else []
+        return {"kind": self.kind, "detail": self.detail, "hypotheses": hyp}
 
 
 # ---------------------------------------------------------------------------------------
@@ -193,6 +199,45 @@ class GeneralStep:
 
 def _col(name: str, dim: str = "nN", latex: str = "") -> Atom:
     return Atom(name, dim, "1", latex=latex)
+
+
+def structural_hypotheses() -> tuple[str, ...]:
+    """What a ``general`` decision of the block algebra assumes, read off its atoms.
+
+    The algebra decides a step for every number of agents ``N`` and joints ``n`` but only
+    for matrices with the structure its atoms declare (:class:`~lagproof.proofs.blockalgebra
+    .Atom`): e.g. the gains are *diagonal* positive blocks, so "general" is general for
+    diagonal gains, not for every positive-definite gain.  Derived from the atoms of
+    :class:`_Sym`, not typed per step.
+
+    Returns
+    -------
+    tuple of str
+        ``"all N >= 1, n >= 1 (d >= 1)"`` first, then one line per structured atom and the
+        sign assumptions on the scalars.
+    """
+    sym = _Sym()
+    out = ["all N >= 1 agents, n >= 1 joints (d >= 1 parameters)"]
+    for a in vars(sym).values():
+        if not isinstance(a, Atom) or a.cols == "1":
+            continue
+        props = [
+            w
+            for w, on in (
+                ("diagonal", a.diagonal),
+                ("positive", a.positive),
+                ("symmetric", a.symmetric and not a.diagonal),
+                ("skew-symmetric", a.skew),
+                ("invertible", bool(a.inverse)),
+                ("graph-level (lifted as X ⊗ I_n)", a.graph),
+            )
+            if on
+        ]
+        if props:
+            out.append(f"{a.name}: {', '.join(props)} ({a.rows} x {a.cols})")
+    scalars = [str(v) for v in vars(sym).values() if isinstance(v, sp.Symbol) and v.is_positive]
+    out.append(f"positive scalars: {', '.join(scalars)}")
+    return tuple(out)
 
 
 def _gain(name: str, latex: str = "") -> Atom:
@@ -1833,7 +1878,7 @@ def general_step(step_id: str) -> GeneralStep:
     raise KeyError(f"no general decision for step {step_id!r}")
 
 
-def scope_of(step: StepCheck, sizes: str = "") -> dict[str, str] | None:
+def scope_of(step: StepCheck, sizes: str = "") -> dict[str, Any] | None:
     """The ``scope`` dict for an instance step, with the general verdict and the agreement.
 
     Parameters
@@ -1846,7 +1891,8 @@ def scope_of(step: StepCheck, sizes: str = "") -> dict[str, str] | None:
     Returns
     -------
     dict or None
-        ``{"kind", "detail"}``; None for a step id without a general decision.
+        ``{"kind", "detail", "hypotheses"}`` (:attr:`GeneralStep.scope`); None for a step
+        id without a general decision.
     """
     try:
         g = general_step(step.id)
@@ -1867,7 +1913,7 @@ def scope_of(step: StepCheck, sizes: str = "") -> dict[str, str] | None:
             if g.kind != GENERAL
             else " -- DISAGREEMENT."
         )
-    return {"kind": g.kind, "detail": detail}
+    return {**g.scope, "detail": detail}
 
 
 def attach_scopes(steps: Sequence[StepCheck], sizes: str = "") -> tuple[StepCheck, ...]:

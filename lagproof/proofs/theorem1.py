@@ -18,6 +18,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from lagproof.controllers import COMPACT_COUPLING
 from lagproof.proofs.core import (
     Decision,
     StepCheck,
@@ -286,6 +287,9 @@ def step_eta_definition(S: Theorem1Symbols) -> StepCheck:
     d = decide_equal(S.eta_xi, stacked)
     return StepCheck(
         id="thm1-eta-def",
+        # the stacked η_i above is the compact coupling (H⊗I)ξ, not the printed bracket
+        # with b_i0 inside the sum over j: the step holds for the corrected law (3)
+        corrections=(COMPACT_COUPLING.name,),
         paper_ref="Sect. 3.1, eq. (3) (η_i) and eq. (7) (η)",
         statement="η = K2(H⊗I)ξ + r, r = ξ̇ + K1(H⊗I)ξ, stacks the η_i of law (3).",
         paper_line=r"\eta = K_2(H\otimes I_n)\xi + r",

@@ -237,12 +237,24 @@ def _property_claims() -> list[Claim]:
                 f"{alt.holds}: Property 2 depends on choosing the Christoffel C."
             )
             holds2 = holds2 and not alt.holds and alt.evidence["same_coriolis_torque"]
+        # the 2-link arm is Example 1's manipulator ("satisfies the Property 1 and 2"):
+        # decided there; for the class of systems (1) Property 2 is an assumption, which the
+        # 1- and 3-link arms only illustrate (and C′ shows it needs the Christoffel C)
+        example = n == 2
         out.append(
             Claim(
                 id=f"dyn-property2-n{n}",
-                paper_ref="Sect. 2, Property 2 (and Example 1: 'satisfies Property 1 and 2')",
-                statement=f"Ṁ − 2C is skew-symmetric for the {n}-link planar arm.",
-                status=verdict(holds2),
+                paper_ref="Sect. 4, Example 1 ('satisfies the Property 1 and 2')"
+                if example
+                else "Sect. 2, Property 2 (an assumption on the systems (1))",
+                statement=f"Ṁ − 2C is skew-symmetric for the {n}-link planar arm"
+                + (" of Example 1 (its C from Christoffel symbols)." if example else "."),
+                status=verdict(holds2) if example else "not_checkable",
+                reason=""
+                if example
+                else "an assumption on the class of systems (1), not decidable in general: "
+                f"proven for the {n}-link arm's Christoffel C; another C with the same Cq̇ "
+                "breaks it",
                 reproduced_value="sym(Ṁ − 2C) ≡ 0" if r2.holds else str(r2.evidence),
                 evidence=(f"tests/test_properties.py::test_property2_skew[{n}]", NB),
                 notes="proven symbolically (exact reduction modulo sin²+cos²=1)." + extra,
@@ -251,10 +263,15 @@ def _property_claims() -> list[Claim]:
         out.append(
             Claim(
                 id=f"dyn-property3-n{n}",
-                paper_ref="Sect. 2, Property 3",
+                paper_ref="Sect. 2, Property 3 (an assumption on the systems (1))",
                 statement=f"The {n}-link arm's dynamics are linear in constant grouped parameters: "
                 "M ξ̇ + C ξ + G = Y(q, q̇, ξ, ξ̇) Θ for all ξ, ξ̇.",
-                status=verdict(r3.holds),
+                # an assumption on the class (1); the arms illustrate it (Example 2's own
+                # regressor is judged by dyn-ex2-regressor*)
+                status="not_checkable" if r3.holds else "refuted",
+                reason=f"an assumption on the class of systems (1), not decidable in general; "
+                f"it holds for the {n}-link planar arm (YΘ − (Mξ̇ + Cξ + G) ≡ 0, d = "
+                f"{r3.evidence['d']})",
                 reproduced_value=f"d = {r3.evidence['d']} grouped parameters",
                 evidence=(f"tests/test_properties.py::test_property3_regressor[{n}]", NB),
                 notes="YΘ − (Mξ̇ + Cξ + G) reduces to the zero vector.",
@@ -283,6 +300,9 @@ def _property1_claims() -> list[Claim]:
                 Claim(
                     id=f"dyn-property1-{ex}-agent{i}",
                     paper_ref=f"Sect. 2, Property 1; Sect. 4, Example {ex[-1]}, manipulator {i}",
+                    # Example 1 says its manipulators satisfy Property 1; Example 2 does not
+                    # (an observation beyond the text)
+                    kind="claim" if ex == "ex1" else "observation",
                     statement="There are positive k_m̄ ≤ ‖M(q)‖ ≤ k_m and k_c with "
                     "‖C(q, q̇)‖ ≤ k_c‖q̇‖; M(q) ≻ 0 for all q.",
                     status=verdict(r.holds and pd.holds),

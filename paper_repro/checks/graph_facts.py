@@ -25,7 +25,7 @@ from lagproof.certify import (
 )
 from lagproof.graphs import LeaderGraph, laplacian_matrix
 from lagproof.lmi import lyapunov_matrix
-from lagproof.provenance import memo
+from lagproof.provenance import isolated, memo
 from paper_repro.checks._common import NB_LMI, sig
 from paper_repro.data import H_PRINTED
 from paper_repro.examples import example1_gains
@@ -244,7 +244,8 @@ def _claim_sect2_lyapunov_form() -> Claim:
     p_ok = prove_pd(fmpq_matrix(Pr), 0, "ldl").proven
     q_ok = prove_pd(exact_lyapunov(prob_hp, Pr), 0, "ldl").proven
     # a P > 0 with HP + PH^T > 0 but PH + H^T P not > 0 (what eq. (19) needs)
-    cex = lyapunov_counterexample()
+    with isolated():  # information about the other form; the sentence is decided on HP
+        cex = lyapunov_counterexample()
     solvable = bool(p_ok and q_ok)
     if cex["refuted"]:
         found = (

@@ -27,6 +27,7 @@ from lagproof.proofs import (
     theorem2_steps,
 )
 from lagproof.proofs.core import FOLLOWS_UNDER_ASSUMPTIONS, NETWORK_SCOPE
+from lagproof.provenance import record
 from paper_repro.checks._common import sig
 from paper_repro.corroboration import (
     BOUND_GAIN_READING,
@@ -101,6 +102,7 @@ def _notes(step: StepCheck) -> str:
 
 
 def _step_claim(step: StepCheck, evidence: tuple[str, ...]) -> Claim:
+    record(*step.corrections)  # what the step's derivation implements (its provenance)
     return Claim(
         id=step.id,
         paper_ref=step.paper_ref,

@@ -39,6 +39,7 @@ from paper_repro.examples import (
     EX1_VARIANTS,
     FINE_WINDOW,
     HORIZON_EX1,
+    HORIZON_EX1_CHOICE,
     HORIZON_EX2,
     K3_DEFAULT,
     SAMPLE_PERIOD,
@@ -437,7 +438,11 @@ def _ex1_item(key: str) -> Any:
     r = _ex1_batch()[("eq3" if key.endswith("3") else "eq12", "base")]
     if key[0] == "r":
         return r
-    return tracking_summary(r) if key[0] == "s" else chattering_summary(r)
+    if key[0] == "s":
+        # judged at the horizon in force (the run is simulated to the default, 120 s, and
+        # truncated when the sensitivity rule evaluates a shorter one)
+        return tracking_summary(r, horizon=HORIZON_EX1_CHOICE.value)
+    return chattering_summary(r)
 
 
 class _Lazy(Mapping):
@@ -503,14 +508,15 @@ def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
         evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
         quantitative=True,
         reason=f"the error does not vanish within {s['horizon']:g} s: residual "
-        f"{s['residual_q_max']:g} rad ({s['residual_relative_to_leader_amplitude']:g} of the "
-        f"leader's amplitude), {trend(s)}",
+        f"{s['residual_q_max']:g} rad, relative residual "
+        f"{s['residual_relative_to_leader_amplitude']:g} (larger of position and velocity), "
+        f"{trend(s)}",
         notes=(
             f"{choice} Residual max|q_i - q0| over the last 10 % of the horizon: "
             f"{s['residual_q_max']:g} rad (previous window "
             f"{s['residual_q_previous_window']:g} rad: {trend(s)}), max|dq_i - dq0| "
-            f"{s['residual_dq_max']:g} rad/s; "
-            f"{s['residual_relative_to_leader_amplitude']:g} of the leader's amplitude. "
+            f"{s['residual_dq_max']:g} rad/s; relative to the leader's amplitudes (the larger "
+            f"of position and velocity): {s['residual_relative_to_leader_amplitude']:g}. "
             "Settling (worst agent/joint): "
             + ", ".join(_settle_text(k, v) for k, v in s["settling_times_worst"].items())
             + "."

@@ -111,11 +111,13 @@ def regressor_bounded() -> Claim:
         id="sect2-regressor-bounded",
         paper_ref="Sect. 2, Property 3 (boundedness of Y_i)",
         statement="For planar revolute arms the regressor is bounded when its arguments are.",
-        status=verdict(holds),
+        # stated as an assumption ("it is assumed that"): illustrated on the arms, not
+        # decidable for the class of systems (1)
+        status="not_checkable" if holds else "refuted",
         reproduced_value=out,
         evidence=(f"{T}::test_regressor_bounded",),
-        reason="Every entry of the derived Y is a polynomial in (q̇, ξ, ξ̇) whose coefficients "
-        "contain q only inside sin and cos (checked for n = 1, 2, 3).",
+        reason="an assumption ('it is assumed that') on the systems (1); for planar arms every "
+        "entry of the derived Y is a polynomial in (q̇, ξ, ξ̇) with q only inside sin, cos",
         notes="Decided on the regressor derived from the Lagrangian (lagproof.dynamics), not on "
         "a printed one.",
     )
@@ -150,8 +152,13 @@ def x2sgn_smoothness() -> Claim:
         reason="x² sgn(x) = x|x| is continuously differentiable (f' = 2|x|) but f'' = 2 sgn(x) "
         "jumps at 0: smooth only in the C¹ sense.",
         notes="Correction: 'smooth' -> 'continuously differentiable (C¹, not C²)', decided by "
-        "one-sided derivatives of the two branches. Whether the law is smooth is a separate "
-        "claim (rem2-smoothness).",
+        "one-sided derivatives of the two branches. The sentence's main assertion is causal "
+        "('the performance ... is upgraded because of the smoothness'): it rests on the law "
+        "being smooth (rem2-smoothness, which the ledger refutes: law (3) keeps the "
+        "discontinuous f̂∘sgn(M⁻¹η)), and the ledger's runs show law (3) tracking worse than "
+        "law (12) (ex1-eq3-tracking, ex1-eq12-tracking): the chain rule takes that status.",
+        # the causal half of the sentence holds only as well as what it rests on
+        depends_on=("rem2-smoothness",),
     )
 
 
@@ -257,6 +264,52 @@ def remark1_lmi_tools() -> Claim:
     )
 
 
+def thm1_pd_gains() -> Claim:
+    """Theorem 1 asks for positive-definite K1, K2, K3, β; law (3) and the proof use diagonal.
+
+    The proof's last step drops ``−ηᵀK3(η∘η∘sgn η)`` as non-positive (Sect. 3.1, "Note
+    that Φ > 0 and −K3 ηᵀ(η∘η∘sgn(η)) ≤ 0").  For a positive diagonal K3 the term is
+    ``−Σ k_j |η_j|³ ≤ 0``; for a positive-definite K3 that is not diagonal it can be
+    positive: an exact counterexample decides that the proof does not cover the theorem's
+    stated class of gains.
+    """
+    b, c = sp.Rational(99, 1000), sp.Rational(1, 100)
+    K3 = sp.Matrix([[1, b], [b, c]])
+    eta = sp.Matrix([1, -4])
+    h = sp.Matrix([e * e * sp.sign(e) for e in eta])
+    dropped = -(eta.T * K3 * h)[0]  # the term the proof calls <= 0
+    pd = K3[0, 0] > 0 and K3.det() > 0
+    # the diagonal case holds for every η: −Σ k_j |η_j|³ with k_j > 0
+    k = sp.symbols("k1:3", positive=True)
+    e = sp.symbols("e1:3", real=True)
+    diag_term = -sum(k[j] * e[j] * e[j] * sp.sign(e[j]) * e[j] for j in range(2))
+    diag_ok = sp.simplify(diag_term + sum(k[j] * sp.Abs(e[j]) ** 3 for j in range(2))) == 0
+    covered = not (pd and dropped > 0)
+    return Claim(
+        id="thm1-pd-gains",
+        paper_ref="Sect. 3.1, Theorem 1 (hypotheses); eq. (3)",
+        statement="Theorem 1 holds for positive-definite gains K1, K2, K3, β as it states "
+        "(not only for the positive diagonal gains eq. (3) defines): the proof's step "
+        "−K3 ηᵀ(η∘η∘sgn η) ≤ 0 holds for every positive-definite K3.",
+        status=verdict(covered, partial=True),
+        reproduced_value={
+            "K3 (positive definite, not diagonal)": [[str(x) for x in K3.row(i)] for i in (0, 1)],
+            "det K3": str(K3.det()),
+            "eta": [str(x) for x in eta],
+            "-eta^T K3 (eta o eta o sgn eta)": str(dropped),
+            "diagonal K3: the term is -sum k_j |eta_j|^3 <= 0 for every eta": bool(diag_ok),
+        },
+        evidence=(f"{T}::test_thm1_pd_gains",),
+        reason=f"the proof drops −K3 ηᵀ(η∘η∘sgn η) as ≤ 0, true for diagonal K3 only: a "
+        f"positive-definite K3 gives {dropped} > 0; the stated class of gains is not covered",
+        notes="Decided exactly (sympy): K3 = [[1, 99/1000], [99/1000, 1/100]] (det 199/10^6 > "
+        "0), η = (1, −4): −ηᵀK3(η∘η∘sgn η) = 17/50. Eq. (3) calls the gains 'candidate positive "
+        "diagonal', and the block algebra decides Theorem 1's steps for diagonal gains (its "
+        "scope hypotheses); for non-diagonal positive-definite gains the theorem is not shown "
+        "(nor refuted: only the proof's step fails).",
+    )
+
+
 def thm1_pinning_hypothesis() -> Claim:
     """Theorem 1: "if at least one follower has access to q0, and ... Φ > 0" — is it used?"""
     # Without pinning, H = L is singular (H 1 = 0).  Take ζ = (ξ, 0) with (H ⊗ I)ξ = 0:
@@ -356,6 +409,7 @@ def claims() -> list[Claim]:
         gains_positive_diagonal_ex1(),
         remark1_lmi_tools(),
         thm1_pinning_hypothesis(),
+        thm1_pd_gains(),
         thm2_pinning_hypothesis(),
         gamma_dimension_ex2(),
     ]

@@ -20,7 +20,7 @@ from lagproof.certify import (
     to_fraction,
 )
 from lagproof.lmi import minimise_threshold, theorem2_threshold
-from lagproof.provenance import memo
+from lagproof.provenance import isolated, memo
 from paper_repro.checks._common import NB_LMI, sig
 from paper_repro.data import EXAMPLE2
 from paper_repro.examples import example1_gains, example2_H_P
@@ -100,7 +100,8 @@ def _claim_thm2_threshold_exists() -> Claim:
     s, eps = EXAMPLE2["P_scale"], EXAMPLE2["epsilon"]
     N = len(H)
     main = _printed_threshold()
-    best, best_lmi = minimise_threshold(H, eps, scale=s)
+    with isolated():  # the threshold-minimising P (reported) uses eq. (19)'s PH + HᵀP
+        best, best_lmi = minimise_threshold(H, eps, scale=s)
     scaled = theorem2_threshold(P / 10, H, eps).threshold
     # Theorem 2's c1 exists iff the bound is finite for some P > 0, i.e. some P > 0 has
     # Q = PH + H^T P > 0: decided exactly at the paper's P = 0.23 I (could fail if H + H^T
@@ -111,10 +112,11 @@ def _claim_thm2_threshold_exists() -> Claim:
     paper_P_ok = prove_pd(fmpq_matrix(P_ex), 0, "ldl").proven
     paper_Q_ok = prove_pd(exact_lyapunov(prob, P_ex), 0, "ldl").proven
     B_ex = [list(r) for r in rationalise(best_lmi.P, 8)]
-    best_ok = (
-        prove_pd(fmpq_matrix(B_ex), 0, "ldl").proven
-        and prove_pd(exact_lyapunov(prob, B_ex), 0, "ldl").proven
-    )
+    with isolated():
+        best_ok = (
+            prove_pd(fmpq_matrix(B_ex), 0, "ldl").proven
+            and prove_pd(exact_lyapunov(prob, B_ex), 0, "ldl").proven
+        )
     # does the paper's P minimise the bound at its own scale? (float: SDP optimum)
     paper_minimal = main.threshold <= best.threshold * (1 + 1e-6)
     return Claim(
@@ -171,8 +173,13 @@ def _claim_thm2_threshold_restricts() -> Claim:
     return Claim(
         id="thm2-threshold-restricts",
         paper_ref="Theorem 2, after eq. (21); Example 2",
-        statement="The condition c1 > λN(P²)/(ε λ1(Q)) restricts the choice of c1.",
+        statement="Observation (the sentence asserts sufficiency, judged by "
+        "thm2-gain-conditions; no sentence says the condition restricts c1): does the "
+        "condition c1 > λN(P²)/(ε λ1(Q)) restrict the choice of c1?",
         status=verdict(not homogeneous),
+        # not a claim of the paper (the independent audit: the quoted sentence asserts
+        # sufficiency); the finding that the bound is vacuous is reported as an observation
+        kind="observation",
         paper_value="c1 > λN(P²)/(ε λ1(Q))",
         reproduced_value=ratios,
         evidence=(T_EX2, NB_LMI),

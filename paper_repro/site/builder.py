@@ -476,12 +476,32 @@ def _paper_figures(paper_ref: str, figures: Mapping[str, FigureInfo]) -> list[Fi
     return out
 
 
-def _scope(value: Any) -> dict[str, str] | None:
+def _scope(value: Any) -> dict[str, Any] | None:
     if value is None:
         return None
     if isinstance(value, Mapping):
-        return {"kind": str(value.get("kind", "")), "detail": str(value.get("detail", ""))}
-    return {"kind": str(value), "detail": ""}
+        return {
+            "kind": str(value.get("kind", "")),
+            "detail": str(value.get("detail", "")),
+            "hypotheses": [str(h) for h in _as_list(value.get("hypotheses"))],
+        }
+    return {"kind": str(value), "detail": "", "hypotheses": []}
+
+
+def _sensitivity(c: Mapping[str, Any]) -> list[str]:
+    """One line per range end at which the claim's status differs from the defaults'."""
+    sens = c.get("sensitivity")
+    if not isinstance(sens, Mapping):
+        return []
+    out = []
+    for e in _as_list(sens.get("flips")):
+        if isinstance(e, Mapping):
+            unit = f" {e.get('unit')}" if e.get("unit") else ""
+            out.append(
+                f"{e.get('choice')} = {e.get('value')}{unit}: "
+                f"{str(e.get('status', '')).replace('_', ' ')}"
+            )
+    return out
 
 
 def _claim_view(
@@ -533,6 +553,8 @@ def _claim_view(
         "reason": reason_of(c),
         "quotes": quotes,
         "scope": _scope(c.get("scope")),
+        "choices": [str(x) for x in _as_list(c.get("choices_used"))],
+        "flips": _sensitivity(c),
         "paper_value": _value_html(c.get("paper_value")),
         "reproduced_value": _value_html(c.get("reproduced_value")),
         "readings": readings,
