@@ -477,3 +477,18 @@ def test_the_main_environment_has_the_lexer_the_site_highlights_with():
     from IPython.lib.lexers import IPython3Lexer  # what nbconvert imports
 
     assert IPython3Lexer().name and get_lexer_by_name("ipython3").name
+
+
+def test_claim_views_carry_scope_hypotheses_choices_and_flips():
+    """The ledger page shows what 'general' assumes and where a verdict flips (issue 17)."""
+    from paper_repro.site.builder import _scope, _sensitivity
+
+    claims = LEDGER_JSON["claims"]
+    general = next(c for c in claims if (c.get("scope") or {}).get("kind") == "general")
+    view = _scope(general["scope"])
+    assert any("diagonal" in h for h in view["hypotheses"])
+    flipped = [c for c in claims if (c.get("sensitivity") or {}).get("flips")]
+    assert flipped, "some verdict flips inside a choice's range"
+    lines = _sensitivity(flipped[0])
+    assert lines and all("=" in line for line in lines)
+    assert _sensitivity({"sensitivity": None}) == []
