@@ -146,7 +146,7 @@ def decide_rate(
         f"above {p_max:g}",
         "undecided": f"{failures}/{replicas} failed: failure rate in [{lo:.3g}, {up:.3g}] "
         f"(one-sided {pct} bounds each, together a {2 * confidence - 1:.0%} interval), which "
-        f"contains {p_max:g}: "
-        f"{replicas_to_decide(p_max, confidence)}+ replicas needed",
+        f"contains {p_max:g}: undecided at {replicas} replicas (zero failures decide it from "
+        f"{replicas_to_decide(p_max, confidence)} on; with failures, more are needed)",
     }[outcome]
     return BinomialDecision(failures, replicas, p_max, confidence, lo, up, outcome, msg)

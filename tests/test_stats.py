@@ -41,7 +41,8 @@ def test_bounds_bracket_the_estimate_and_cover_it(kn):
 def test_decisions_hold_fail_and_undecided():
     assert decide_rate(0, 59, 0.05).outcome == "holds"
     assert decide_rate(0, 5, 0.05).outcome == "undecided"
-    assert "59+ replicas needed" in decide_rate(0, 5, 0.05).message
+    assert "zero failures decide it from 59 on" in decide_rate(0, 5, 0.05).message
+    assert "undecided at 59 replicas" in decide_rate(2, 59, 0.05).message
     assert decide_rate(59, 59, 0.05).outcome == "fails"
     d = decide_rate(10, 59, 0.05)
     assert d.outcome == "fails" and d.lower > 0.05 and math.isclose(d.to_dict()["p_max"], 0.05)
