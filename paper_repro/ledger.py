@@ -1058,6 +1058,8 @@ _DISTRIBUTIONS = (
 #: Top-level ledger keys that describe the machine, not the results: ignored by
 #: :func:`diff_ledgers` (and hence by ``python -m paper_repro check``).
 MACHINE_SPECIFIC_KEYS = ("environment",)
+#: Top-level keys computed over every claim (a ``--only`` rebuild cannot reproduce them).
+AGGREGATE_KEYS = ("provenance", "overlap_groups", "sentence_map")
 #: The one key of the ``environment`` block that is compared: which source made the files.
 PROVENANCE_KEY = "source_sha256"
 
@@ -1258,6 +1260,8 @@ def diff_ledgers(
         value = actual.get(key)
         if isinstance(value, Mapping) and value.get("available") is False:
             continue  # rebuilt without the paper's text: the map cannot be compared
+        if subset and key in AGGREGATE_KEYS:
+            continue  # built from some modules' claims only: compared in a full check
         if expected.get(key) != actual.get(key):
             out.append(f"top-level key {key!r} differs")
     if not provenance_optional or PROVENANCE_KEY in expected.get("environment", {}):

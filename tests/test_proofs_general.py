@@ -297,7 +297,7 @@ def test_claim_scope_field(instance_steps):
     base = {"id": "x", "paper_ref": "r", "statement": "s", "status": "reproduced"}
     assert "scope" not in Claim(**base).to_dict()
     c = Claim(**base, scope={"kind": "general", "detail": "all N"})
-    assert c.to_dict()["scope"] == {"kind": "general", "detail": "all N"}
+    assert c.to_dict()["scope"] == {"kind": "general", "detail": "all N", "hypotheses": []}
     for bad in ({"kind": "some", "detail": "d"}, {"kind": "general", "detail": " "}, {"kind": 1}):
         with pytest.raises(ValueError, match="scope"):
             Claim(**base, scope=bad)
