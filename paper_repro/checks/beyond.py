@@ -298,17 +298,27 @@ def _rows(variant: str, group: str | None = None) -> list[dict]:
 ROBUST_VARIANTS = ("eq3-printed", "eq3-corrected")
 
 
+#: Disturbed replicas of the printed law: its nominal loop already fails to track (a
+#: deterministic counterexample decides it), so these only show that the failure persists.
+PRINTED_REPLICAS = 5
+
+
 @memo
-def montecarlo_robust():
-    """The deciding Monte Carlo of "law (3) is robust": :data:`ROBUST_REPLICAS` disturbed
-    replicas (family :data:`ROBUST_FAMILY`) and the nominal one, law (3) as printed and as
-    corrected on the same draws.  Its provenance is charged per variant (:func:`_robust_rows`).
+def montecarlo_robust(variant: str = "eq3-corrected"):
+    """The deciding Monte Carlo of "law (3) is robust" for one variant of :data:`ROBUST_VARIANTS`.
+
+    The nominal replica and :data:`ROBUST_REPLICAS` disturbed ones (family
+    :data:`ROBUST_FAMILY`) for law (3) as corrected; the nominal one and the first
+    :data:`PRINTED_REPLICAS` of the same draws for law (3) as printed.  Its provenance is
+    charged by :func:`_robust_rows`.
     """
+    if variant not in ROBUST_VARIANTS:
+        raise ValueError(f"variant must be one of {ROBUST_VARIANTS}, got {variant!r}")
     with isolated():
         setup = example1_setup()
         law = setup.law
-        variants = {
-            "eq3-printed": LawSpec(
+        spec = (
+            LawSpec(
                 "3",
                 K1=law.K1,
                 K2=law.K2,
@@ -317,19 +327,22 @@ def montecarlo_robust():
                 gamma=law.gamma,
                 coupling="printed",
                 adaptation="printed",
-            ),
-            "eq3-corrected": law,
-        }
-        ranges = [PerturbationRanges()] + [FAMILIES[ROBUST_FAMILY]] * ROBUST_REPLICAS
-        groups = ["nominal"] + [ROBUST_FAMILY] * ROBUST_REPLICAS
+            )
+            if variant == "eq3-printed"
+            else law
+        )
+        n = PRINTED_REPLICAS if variant == "eq3-printed" else ROBUST_REPLICAS
+        ranges = [PerturbationRanges()] + [FAMILIES[ROBUST_FAMILY]] * n
+        groups = ["nominal"] + [ROBUST_FAMILY] * n
+        # the same seed: replica r draws the same perturbation for both variants
         return monte_carlo(
-            setup, ranges, len(ranges), seed=2026, variants=variants, groups=groups, workers=1
+            setup, ranges, len(ranges), seed=2026, variants={variant: spec}, groups=groups
         )
 
 
 def _robust_rows(variant: str, group: str) -> list[dict]:
     """Rows of the deciding run for one variant and group, charged with its provenance."""
-    res = montecarlo_robust()
+    res = montecarlo_robust(variant)
     record(*res.corrections[variant])
     record(*MC_SETTINGS)  # held at their defaults inside the isolated run
     return [r for r in res.rows if r["variant"] == variant and r["group"] == group]
@@ -627,8 +640,10 @@ def _robust_claim() -> Claim:
             f"and its residual is at most {ROBUST_FACTOR.value:g} x the nominal replica's; the "
             f"claim holds when the failure probability is below {ROBUST_FAILURE_RATE.value:g}, "
             f"proven by the one-sided Clopper-Pearson bound at {CONFIDENCE:.0%} "
-            f"({ROBUST_REPLICAS} replicas: zero failures prove it). As printed: "
-            f"{printed['disturbed']['message']}; as corrected: {d['message']}. The status is "
+            f"({ROBUST_REPLICAS} replicas: zero failures prove it). As printed, the nominal "
+            "run decides (a deterministic counterexample: it does not track); its first "
+            f"{PRINTED_REPLICAS} disturbed replicas only show the failure persists: "
+            f"{printed['disturbed']['message']}. As corrected: {d['message']}. The status is "
             "the corrected law's, capped by its nominal tracking (robust tracking is never "
             "better established than the tracking it keeps). Descriptive families "
             f"({MC_REPLICAS} replicas each, too few to decide): "
