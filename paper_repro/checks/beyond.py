@@ -47,7 +47,7 @@ from paper_repro.checks.simulation import (
 )
 from paper_repro.data import EXAMPLE1
 from paper_repro.examples import example1, paper_graph
-from paper_repro.ledger import Claim, Reading, decision, verdict
+from paper_repro.ledger import STATUSES, Claim, Reading, decision, verdict
 
 __all__ = [
     "FAMILIES",
@@ -511,7 +511,7 @@ def _robust_variant(variant: str) -> dict:
     dec = decide_rate(fails, len(rs), ROBUST_FAILURE_RATE.value, CONFIDENCE)
     status = {"holds": "reproduced", "fails": "refuted", "undecided": "not_reproduced"}[dec.outcome]
     # robust tracking is never better established than the nominal tracking it keeps
-    worst = max((status, nominal_status), key=STATUS_ORDER.index)
+    worst = max((status, nominal_status), key=STATUSES.index)
     return {
         "nominal": {
             "residual_q": _r(nominal["residual_q"]),
@@ -529,17 +529,6 @@ def _robust_variant(variant: str) -> dict:
     }
 
 
-#: Statuses from best to worst (the ledger's order).
-STATUS_ORDER = (
-    "reproduced",
-    "reproduced_with_correction",
-    "partially_reproduced",
-    "not_reproduced",
-    "refuted",
-    "not_checkable",
-)
-
-
 def _robust_claim() -> Claim:
     printed = _robust_variant("eq3-printed")
     corrected = _robust_variant("eq3-corrected")
@@ -547,27 +536,20 @@ def _robust_claim() -> Claim:
     nominal = _rows("eq3-paper", "nominal")[0]
     readings = [
         Reading(
-            name="as printed (coupling with b_i0 inside the sum, eq. (9) as an assignment): "
-            "nominal tracking, failed/disturbed replicas, 95 % upper bound on the failure rate",
+            name=f"{label}: nominal tracking, failed/disturbed replicas, 95 % upper bound on "
+            "the failure rate",
             value=[
-                printed["nominal"]["tracking"],
-                printed["disturbed"]["failures"],
-                printed["disturbed"]["replicas"],
-                printed["disturbed"]["failure_rate_upper"],
+                v["nominal"]["tracking"],
+                v["disturbed"]["failures"],
+                v["disturbed"]["replicas"],
+                v["disturbed"]["failure_rate_upper"],
             ],
-            status=printed["status"],
-        ),
-        Reading(
-            name="as corrected (compact coupling, rate adaptation): nominal tracking, "
-            "failed/disturbed replicas, 95 % upper bound on the failure rate",
-            value=[
-                corrected["nominal"]["tracking"],
-                corrected["disturbed"]["failures"],
-                corrected["disturbed"]["replicas"],
-                corrected["disturbed"]["failure_rate_upper"],
-            ],
-            status=corrected["status"],
-        ),
+            status=v["status"],
+        )
+        for label, v in (
+            ("as printed (coupling with b_i0 inside the sum, eq. (9) as an assignment)", printed),
+            ("as corrected (compact coupling, rate adaptation)", corrected),
+        )
     ]
     per = {}
     for g in FAMILIES:
