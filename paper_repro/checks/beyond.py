@@ -22,6 +22,8 @@ share it).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from lagproof.certify import ExactProblem
@@ -317,20 +319,8 @@ def montecarlo_robust(variant: str = "eq3-corrected"):
     with isolated():
         setup = example1_setup()
         law = setup.law
-        spec = (
-            LawSpec(
-                "3",
-                K1=law.K1,
-                K2=law.K2,
-                beta=law.beta,
-                K3=law.K3,
-                gamma=law.gamma,
-                coupling="printed",
-                adaptation="printed",
-            )
-            if variant == "eq3-printed"
-            else law
-        )
+        printed = variant == "eq3-printed"
+        spec = replace(law, coupling="printed", adaptation="printed") if printed else law
         n = PRINTED_REPLICAS if variant == "eq3-printed" else ROBUST_REPLICAS
         ranges = [PerturbationRanges()] + [FAMILIES[ROBUST_FAMILY]] * n
         groups = ["nominal"] + [ROBUST_FAMILY] * n
@@ -508,6 +498,10 @@ def _robust_variant(variant: str) -> dict:
     # a disturbed replica keeps the nominal behaviour: no blow-up, bounded degradation; the
     # claim's status is then capped by how well the nominal loop tracks
     fails = sum(not _robust(r, nominal) for r in rs)
+    # the replica whose residual ratio lies closest to the factor: how far the count is from
+    # changing (rounding cannot move it across unless this margin is tiny)
+    ratios = [r["residual_q"] / nominal["residual_q"] for r in rs if r["status"] != "diverged"]
+    closest = min(ratios, key=lambda x: abs(x - ROBUST_FACTOR.value), default=None)
     dec = decide_rate(fails, len(rs), ROBUST_FAILURE_RATE.value, CONFIDENCE)
     status = {"holds": "reproduced", "fails": "refuted", "undecided": "not_reproduced"}[dec.outcome]
     # robust tracking is never better established than the nominal tracking it keeps
@@ -526,6 +520,7 @@ def _robust_variant(variant: str) -> dict:
             "message": dec.message,
         },
         "status": worst,
+        "closest_ratio": _r(closest),
     }
 
 
@@ -604,7 +599,20 @@ def _robust_claim() -> Claim:
                     max(d["failure_rate_upper"], 1e-12),
                     "<",
                     ROBUST_FAILURE_RATE,
-                )
+                ),
+                *(
+                    [
+                        decision(
+                            "corrected law: the disturbed replica closest to the robust "
+                            "factor, residual / nominal residual <= factor",
+                            corrected["closest_ratio"],
+                            "<=",
+                            ROBUST_FACTOR,
+                        )
+                    ]
+                    if corrected["closest_ratio"] is not None
+                    else []
+                ),
             ],
         },
         readings=readings,
