@@ -30,7 +30,7 @@ any work (:mod:`lagproof.cost`); an unaffordable problem is exit 2 naming the es
 and the route that would fit (``--feasibility``).  Limits and overrides
 (``LAGPROOF_MEMORY_BYTES``, ``LAGPROOF_MAX_SECONDS``) are documented there.
 
-``python -m lagproof synthesize | montecarlo | sweep ...``
+``python -m lagproof synthesize | montecarlo | simulate | sweep ...``
     Gain synthesis with certificates, robustness Monte Carlo and Dask sweeps: see
     :mod:`lagproof.commands` (same exit codes; the scenario format gains the simulation
     sections of :mod:`lagproof.scenario.simulation`).

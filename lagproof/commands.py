@@ -1,4 +1,5 @@
-"""Subcommands of ``python -m lagproof`` beyond ``certify``: synthesize, montecarlo, sweep.
+"""Subcommands of ``python -m lagproof`` beyond ``certify``: synthesize, montecarlo, simulate,
+sweep.
 
 ``python -m lagproof synthesize SCENARIO.toml [--family scalar|per-joint] [--out RESULT.json]``
     Gains of law (3) maximising the certified joint margin of Theorem 1 at the
@@ -10,6 +11,9 @@
 [--seed S] --out DIR``
     Robustness Monte Carlo (:func:`lagproof.robustness.monte_carlo`): ``DIR/replicas.parquet``
     (one row per replica, failures included) and ``DIR/summary.json``.
+``python -m lagproof simulate SCENARIO.toml --out DIR [--law NAME] [--horizon T]``
+    One closed-loop run (:mod:`lagproof.nominal`): ``DIR/trajectory.parquet``,
+    ``DIR/metrics.json``, ``DIR/tracking.png``; exit 1 if the loop diverged.
 ``python -m lagproof sweep SPEC.toml --out DIR [--scheduler tcp://HOST:PORT] [--workers K]``
     A grid or seeded random sweep on Dask (:mod:`lagproof.sweep`).
 
@@ -68,7 +72,11 @@ def register(sub: Any) -> None:
     m.add_argument("scenario", help="scenario TOML with the simulation sections")
     m.add_argument("--replicas", type=int, required=True)
     m.add_argument("--horizon", type=float, required=True, help="seconds simulated")
-    m.add_argument("--law", choices=("3", "12", "14"), help="default: the scenario's [law]")
+    m.add_argument(
+        "--law",
+        help="a registered law (lagproof's 3, 12, 14, or a plugin's; see lagproof.laws); "
+        "default: the scenario's [law]",
+    )
     m.add_argument("--seed", type=int, default=0)
     m.add_argument("--chunk-size", type=int, default=500, help="replicas simulated together")
     m.add_argument(
@@ -78,6 +86,19 @@ def register(sub: Any) -> None:
         f"{AUTO_WORKERS_SECONDS:g} s and the machine has 2 cores, else 1)",
     )
     m.add_argument("--out", required=True, help="output directory")
+    r = sub.add_parser(
+        "simulate",
+        help="one closed-loop run of a scenario: trajectories, metrics, a plot",
+        description="exit status: 0 done (tracking or not: see metrics.json), 1 the closed loop "
+        "diverged, 2 bad input, 3 internal error",
+    )
+    r.add_argument("scenario", help="scenario TOML with the simulation sections")
+    r.add_argument("--out", required=True, help="output directory")
+    r.add_argument(
+        "--law",
+        help="a registered law (lagproof's 3, 12, 14, or a plugin's); default: the scenario's",
+    )
+    r.add_argument("--horizon", type=float, help="seconds (default: [simulation].horizon)")
     w = sub.add_parser("sweep", help="a grid / random sweep on Dask", description=codes)
     w.add_argument("spec", help="sweep spec TOML")
     w.add_argument("--out", required=True, help="output directory (resumable)")
@@ -102,7 +123,12 @@ def run(args: argparse.Namespace) -> int:
         (``sweep``), 2 bad input (the message, printed to stderr, names what is wrong),
         3 internal error.
     """
-    cmd = {"synthesize": _synthesize, "montecarlo": _montecarlo, "sweep": _sweep}[args.command]
+    cmd = {
+        "synthesize": _synthesize,
+        "montecarlo": _montecarlo,
+        "simulate": _simulate,
+        "sweep": _sweep,
+    }[args.command]
     try:
         return cmd(args)
     except _BadInput as exc:
@@ -299,6 +325,50 @@ def _montecarlo(args: argparse.Namespace) -> int:
     for p in paths:
         print(f"wrote {p}")
     return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from lagproof.cost import CostError, require_affordable_montecarlo
+    from lagproof.nominal import FILES, run_nominal, write_nominal
+
+    outdir = _checked(lambda: output_dir(args.out, [args.scenario], FILES))
+    sc = _load(args.scenario)
+    try:
+        settings = sc.settings
+        if args.horizon is not None:
+            if not (math.isfinite(args.horizon) and args.horizon > 0):
+                raise ValueError(f"--horizon must be a positive number (s), got {args.horizon}")
+            settings = replace(settings, horizon=float(args.horizon))
+        setup = sc.setup(args.law, settings)
+        setup.law.build(1).check(sc.N, setup.n, setup.d)
+    except ValueError as exc:
+        raise _BadInput(str(exc)) from exc
+    try:  # cost before work: one replica of the Monte Carlo's engine
+        est = require_affordable_montecarlo(
+            args.scenario,
+            "the run",
+            replicas=1,
+            N=sc.N,
+            n=setup.n,
+            horizon=settings.horizon,
+            sample_period=settings.sample_period,
+            chunk_size=1,
+            workers=1,
+            record_every=settings.record_every,
+        )
+    except CostError as exc:
+        raise _BadInput(str(exc)) from exc
+    print(
+        f"scenario {sc.name}: N = {sc.N}, law ({setup.law.equation}), {settings.horizon:g} s at "
+        f"{settings.sample_period:g} s ZOH; estimate {est.describe()}"
+    )
+    run = run_nominal(setup, sc.name)
+    for p in write_nominal(run, outdir):
+        print(f"wrote {p}")
+    print(run.message)
+    return 1 if run.status == "diverged" else 0
 
 
 def _sweep(args: argparse.Namespace) -> int:

@@ -489,22 +489,27 @@ class _DisturbanceLaw(ControlLaw):
     def _robust(self, eta: np.ndarray) -> np.ndarray:
         """The term multiplied by ``M K3``: ``η∘η∘sgn(η)`` (eq. (3)) or ``sgn(η)`` (eq. (12))."""
 
+    #: What the paper says the law uses (class-level: the law registry declares it).
+    INFORMATION_CLAIMED = InformationUse.paper_pattern(
+        neighbour_velocities=False,
+        model="not stated (adaptive only in the disturbance bound f*)",
+        note="Sect. 1/Remark 3: 'only positions measurement of the neighbors'.",
+    )
+    #: What the formula really needs (read off :meth:`evaluate`).
+    INFORMATION_NEEDED = InformationUse.paper_pattern(
+        neighbour_velocities=False,
+        model="exact M_i, C_i, G_i (cancelled in τ_i and used in M_i⁻¹η_i)",
+        note="Position-only claim holds: η_i uses neighbours' positions and own velocity; "
+        "but the law needs the exact model of the follower, unlike eq. (14).",
+    )
+
     @property
     def information_claimed(self) -> InformationUse:
-        return InformationUse.paper_pattern(
-            neighbour_velocities=False,
-            model="not stated (adaptive only in the disturbance bound f*)",
-            note="Sect. 1/Remark 3: 'only positions measurement of the neighbors'.",
-        )
+        return self.INFORMATION_CLAIMED
 
     @property
     def information_needed(self) -> InformationUse:
-        return InformationUse.paper_pattern(
-            neighbour_velocities=False,
-            model="exact M_i, C_i, G_i (cancelled in τ_i and used in M_i⁻¹η_i)",
-            note="Position-only claim holds: η_i uses neighbours' positions and own velocity; "
-            "but the law needs the exact model of the follower, unlike eq. (14).",
-        )
+        return self.INFORMATION_NEEDED
 
     #: Which robust term the compiled kernel evaluates (lagproof.kernels._eq3_family); only
     #: used when the class that sets it also defines ``_robust`` (a subclass that overrides
@@ -743,21 +748,26 @@ class Eq14Law(ControlLaw):
         if G.ndim == 3 and G.shape != (N, d, d):
             raise ValueError(f"Gamma has shape {G.shape}, expected ({N}, {d}, {d})")
 
+    #: What the paper says the law uses (class-level: the law registry declares it).
+    INFORMATION_CLAIMED = InformationUse.paper_pattern(
+        neighbour_velocities=False,
+        model="regressor Y_i only (Θ_i adapted)",
+        note="Sect. 3.2 stresses only that a subset of followers knows q0.",
+    )
+    #: What the formula really needs (read off :meth:`evaluate`).
+    INFORMATION_NEEDED = InformationUse.paper_pattern(
+        neighbour_velocities=True,
+        model="regressor Y_i only (Θ_i adapted)",
+        note="v̇*_i = q̈0 − c1 ė_i contains Σ_j a_ij (q̇_i − q̇_j): neighbours' velocities.",
+    )
+
     @property
     def information_claimed(self) -> InformationUse:
-        return InformationUse.paper_pattern(
-            neighbour_velocities=False,
-            model="regressor Y_i only (Θ_i adapted)",
-            note="Sect. 3.2 stresses only that a subset of followers knows q0.",
-        )
+        return self.INFORMATION_CLAIMED
 
     @property
     def information_needed(self) -> InformationUse:
-        return InformationUse.paper_pattern(
-            neighbour_velocities=True,
-            model="regressor Y_i only (Θ_i adapted)",
-            note="v̇*_i = q̈0 − c1 ė_i contains Σ_j a_ij (q̇_i − q̇_j): neighbours' velocities.",
-        )
+        return self.INFORMATION_NEEDED
 
     def evaluate(self, t, q, dq, est, leader, graph, terms, plant):
         """Eqs. (14)-(15) for all agents; returns ``τ`` (N, n) and ``dΘ̂/dt`` (N, d)."""

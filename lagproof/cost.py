@@ -430,13 +430,17 @@ def montecarlo_estimate(
     )
 
 
-def require_affordable_montecarlo(where: str, **kw: Any) -> CostEstimate:
+def require_affordable_montecarlo(
+    where: str, label: str = "the Monte Carlo", **kw: Any
+) -> CostEstimate:
     """:func:`montecarlo_estimate`, or :class:`CostError` if it does not fit (exit 2).
 
     Parameters
     ----------
     where : str
         Prefix of the message (file name).
+    label : str
+        What is estimated, for the message (``simulate`` runs one replica of this engine).
     **kw
         The arguments of :func:`montecarlo_estimate`.
 
@@ -485,7 +489,7 @@ def require_affordable_montecarlo(where: str, **kw: Any) -> CostEstimate:
     fix = ("use " + " or ".join(fixes)) if fixes else "use a smaller problem"
     if est.seconds > limit:
         fix += " (LAGPROOF_MAX_SECONDS raises the time bound)"
-    raise CostError(f"{where}: the Monte Carlo {what} (estimate {est.describe()}); {fix}")
+    raise CostError(f"{where}: {label} {what} (estimate {est.describe()}); {fix}")
 
 
 # ----------------------------------------------------------------- the gain synthesis

@@ -57,17 +57,11 @@ import scipy.sparse
 from lagproof._atomic import atomic_path, atomic_write_text
 from lagproof.controllers import (
     ControlLaw,
-    Eq3FamilyLaw,
-    Eq3Gains,
-    Eq3Law,
-    Eq12Law,
-    Eq14Gains,
-    Eq14Law,
     GraphArrays,
     InformationUse,
-    law_corrections,
 )
 from lagproof.dynamics import ArmParameters
+from lagproof.laws import LawPlugin, get_law, registry, same_family
 from lagproof.metrics import chattering_index, residual_error, settling_time
 from lagproof.models import planar_arm
 from lagproof.provenance import record
@@ -82,7 +76,6 @@ from lagproof.simulate import (
 )
 
 __all__ = [
-    "LAWS",
     "STATUSES",
     "ClosedLoopMetrics",
     "DisturbanceSpec",
@@ -99,8 +92,6 @@ __all__ = [
     "write_montecarlo",
 ]
 
-#: Laws the Monte Carlo runs (equation numbers as strings).
-LAWS = ("3", "12", "14")
 #: Replica outcomes: finished and settled, finished but not settled, blew up, other failure.
 STATUSES = ("ok", "not_settled", "diverged", "failed")
 
@@ -436,11 +427,16 @@ class ReplicaDisturbance:
 
 @dataclass(frozen=True)
 class LawSpec:
-    """The law and its gains.
+    """The law and its gains, as the scenario file gives them.
+
+    The law is any registered :class:`lagproof.laws.LawPlugin` (lagproof's ``"3"``,
+    ``"12"``, ``"14"`` or a plugin's); its fields below are those of lagproof's own laws,
+    ``params`` holds a plugin law's own ``[law]`` parameters.
 
     Parameters
     ----------
-    equation : {"3", "12", "14"}
+    equation : str
+        A registered law name (:func:`lagproof.laws.law_names`).
     K1, K2, beta, K3 : (N, n) arrays or None
         Laws (3)/(12) (``K3`` default 0.5, as Example 1 prints none).
     gamma : float or None
@@ -450,6 +446,8 @@ class LawSpec:
         Law (14)+(15) (``Gamma``: scalar, ``Γ_i = Gamma · I``).
     adaptation : {"rate", "printed"}
         Reading of eq. (9) for laws (3)/(12) (:class:`lagproof.controllers.Eq3Gains`).
+    params : tuple of (str, float) pairs
+        A plugin law's ``[law]`` parameters (its :attr:`~lagproof.laws.LawPlugin.parameters`).
     """
 
     equation: str
@@ -463,24 +461,46 @@ class LawSpec:
     Gamma: float | None = None
     c2: float | None = None
     adaptation: str = "rate"
+    params: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
-        if self.equation not in LAWS:
-            raise ValueError(f"[law].equation must be one of {LAWS}, got {self.equation!r}")
+        plugin = get_law(self.equation)
         if self.adaptation not in ("rate", "printed"):
             raise ValueError(f"adaptation must be 'rate' or 'printed', got {self.adaptation!r}")
+        params = tuple(sorted((str(k), float(v)) for k, v in dict(self.params).items()))
+        own = set(self.__dataclass_fields__)
+        known = {k for p in registry().values() for k in p.parameters} - own
+        for k, _ in params:  # a registered law's parameter (kept for with_equation)
+            if k not in known:
+                raise ValueError(
+                    f"[law].{k} is not a parameter of a registered law "
+                    f"(law {self.equation!r} takes {', '.join(plugin.parameters) or 'none'})"
+                )
+        object.__setattr__(self, "params", params)
+
+    @property
+    def plugin(self) -> LawPlugin:
+        """The registered law (:mod:`lagproof.laws`)."""
+        return get_law(self.equation)
+
+    def value(self, key: str) -> Any:
+        """A gain or parameter by its scenario key (``None`` when not given)."""
+        if key in self.__dataclass_fields__ and key != "params":
+            return getattr(self, key)
+        return dict(self.params).get(key)
 
     def with_equation(self, equation: str) -> LawSpec:
         """The same gains under another law (validated when built)."""
         return replace(self, equation=str(equation))
 
     def check(self) -> None:
-        """Raise ``ValueError`` naming the missing gain for this equation."""
-        need = ("K1", "K2", "beta", "gamma") if self.equation in ("3", "12") else ("c1", "Gamma")
-        missing = [k for k in need if getattr(self, k) is None]
+        """Raise ``ValueError`` naming every missing gain and parameter of this law."""
+        plugin = self.plugin
+        need = plugin.required
+        missing = [k for k in need if self.value(k) is None]
         if missing:  # every missing key at once, each in its section
-            where = [f"[{'law' if k in ('gamma', 'c1', 'Gamma') else 'gains'}].{k}" for k in need]
-            gone = [w for w, k in zip(where, need, strict=True) if k in missing]
+            where = [plugin.where(k) for k in need]
+            gone = [plugin.where(k) for k in missing]
             raise ValueError(
                 f"law ({self.equation}) needs {', '.join(where)}; missing: {', '.join(gone)}"
             )
@@ -488,27 +508,16 @@ class LawSpec:
     def build(self, R: int) -> ControlLaw:
         """The law for ``R`` stacked replicas (per-agent gains tiled)."""
         self.check()
-        if self.equation == "14":
-            return Eq14Law(Eq14Gains(c1=float(self.c1), Gamma=float(self.Gamma), c2=self.c2))
-
-        def tile(a: Any) -> np.ndarray:
-            a = np.asarray(a, float)
-            return np.tile(a, (R, 1)) if a.ndim == 2 else a
-
-        g = Eq3Gains(
-            K1=tile(self.K1),
-            K2=tile(self.K2),
-            K3=tile(self.K3),
-            beta=tile(self.beta),
-            gamma=float(self.gamma),
-            coupling=self.coupling,
-            adaptation=self.adaptation,
-        )
-        return Eq3Law(g) if self.equation == "3" else Eq12Law(g)
+        law = self.plugin.build(self, R)
+        if not isinstance(law, ControlLaw):
+            raise TypeError(
+                f"law {self.equation!r}: build returned {type(law).__name__}, not a ControlLaw"
+            )
+        return law
 
     def n_estimates(self, n: int, d: int) -> int:
         """Estimator length per agent (``n`` for f̂, ``d`` for Θ̂)."""
-        return d if self.equation == "14" else n
+        return self.plugin.n_estimates(n, d)
 
 
 @dataclass(frozen=True)
@@ -647,9 +656,7 @@ class MonteCarloSetup:
     def est0(self, equation: str) -> np.ndarray:
         """Nominal estimator state for ``equation``: the setup's own, a given one, or zeros."""
         p = self.law.with_equation(equation).n_estimates(self.n, self.d)
-        if equation == self.law.equation or (
-            equation in ("3", "12") and self.law.equation in ("3", "12")
-        ):
+        if same_family(equation, self.law.equation):
             return np.asarray(self.initial.est, float)
         if equation in self.initial_est:
             est = np.asarray(self.initial_est[equation], float)
@@ -1012,27 +1019,13 @@ class _Unit:
 
 
 def _stacked_law(units: Sequence[_Unit], N: int) -> ControlLaw:
-    """One law for every unit: eqs. (3)/(12) as Eq3FamilyLaw (per-agent gains and power)."""
+    """One law for every unit: a family's stack (eqs. (3)/(12): Eq3FamilyLaw, per-agent
+    gains and power), else the unit law built for the chunk's replicas."""
     specs = [u.law for u in units]
-    if specs[0].equation == "14":
-        return specs[0].build(len(units))
-    rows = lambda key: np.concatenate(  # noqa: E731
-        [
-            np.broadcast_to(np.asarray(getattr(sp, key), float), (N, np.shape(sp.K1)[-1]))
-            for sp in specs
-        ]
-    )
-    gains = Eq3Gains(
-        K1=rows("K1"),
-        K2=rows("K2"),
-        K3=rows("K3"),
-        beta=rows("beta"),
-        gamma=float(specs[0].gamma),
-        coupling=specs[0].coupling,
-        adaptation=specs[0].adaptation,
-    )
-    power = np.repeat([2.0 if sp.equation == "3" else 0.0 for sp in specs], N)
-    return Eq3FamilyLaw(gains, power)
+    plugin = specs[0].plugin
+    if plugin.stack is not None:
+        return plugin.stack(specs, N)
+    return specs[0].build(len(units))
 
 
 def _run_chunk(
@@ -1045,7 +1038,8 @@ def _run_chunk(
     st = setup.settings
     N, n = setup.N, setup.n
     arm = planar_arm(n)
-    est_kind = "d" if units[0].law.equation == "14" else "n"
+    plugin = units[0].law.plugin
+    est_kind = "n" if plugin.estimates == "joints" else "d"
     h = st.sample_period
     alive = list(range(len(units)))
     fails: dict[int, tuple[str, float, str]] = {}
@@ -1073,7 +1067,7 @@ def _run_chunk(
         plant = arm.numeric([p for d in ds for p in d.plant])
         net = Network(plant, graph, dist)
         model = None
-        if est_kind == "n" and any(
+        if plugin.uses_model and any(
             m is not p for d in ds for m, p in zip(d.model, d.plant, strict=True)
         ):
             model = FastPlant(arm.numeric([p for d in ds for p in d.model]))
@@ -1338,8 +1332,7 @@ def monte_carlo(
     if variants is None:
         laws = [setup.law.equation] if laws is None else [str(x) for x in laws]
         for eq in laws:
-            if eq not in LAWS:
-                raise ValueError(f"law must be one of {LAWS}, got {eq!r}")
+            get_law(eq, "law")
         variants = {eq: setup.law.with_equation(eq) for eq in laws}
     elif laws is not None:
         raise ValueError("give laws or variants, not both")
@@ -1349,27 +1342,21 @@ def monte_carlo(
         if not isinstance(spec, LawSpec):
             raise ValueError(f"variant {name!r} must be a LawSpec")
         spec.check()
-        if spec.equation != "14" and spec.coupling == "printed" and any(r.delay[1] for r in per):
+        delayed = any(r.delay[1] for r in per)
+        if spec.plugin.family == "eq3" and spec.coupling == "printed" and delayed:
             raise ValueError("delay: the printed coupling reading has no delayed form")
     # provenance by construction: the workers run these laws, the parent records them
-    used = {
-        name: law_corrections(
-            spec.equation,
-            spec.coupling,
-            spec.adaptation,
-            setup.graph.adjacency,
-            setup.graph.pinning,
-        )
-        for name, spec in variants.items()
-    }
+    used = {name: spec.build(1).corrections(setup.graph) for name, spec in variants.items()}
     record(*(c for cs in used.values() for c in cs))
-    # chunk groups: the (3)/(12) variants that share gamma, coupling and adaptation (one
-    # stacked law) together, each (14) variant on its own
+    # chunk groups: the variants of one law family (eqs. (3)/(12)) that share gamma,
+    # coupling and adaptation run as one stacked law; every other variant on its own
     fams: dict[tuple, list] = {}
     for k, v in variants.items():
-        if v.equation != "14":
-            fams.setdefault((v.gamma, v.coupling, v.adaptation), []).append((k, v))
-    batches = list(fams.values()) + [[(k, v)] for k, v in variants.items() if v.equation == "14"]
+        if v.plugin.family is not None:
+            key = (v.plugin.family, v.gamma, v.coupling, v.adaptation)
+            fams.setdefault(key, []).append((k, v))
+    alone = [[(k, v)] for k, v in variants.items() if v.plugin.family is None]
+    batches = list(fams.values()) + alone
     t0, c0 = time.perf_counter(), time.process_time()
     draws = [_draw(setup, per[r], seed, r) for r in range(replicas)]
     jobs = [

@@ -152,6 +152,13 @@ class SweepSpec:
     base_path: str | None = None
 
 
+def _registered_law(x: Any) -> bool:
+    """Whether ``x`` names a law of the registry (:mod:`lagproof.laws`)."""
+    from lagproof.laws import registry
+
+    return isinstance(x, str | int) and not isinstance(x, bool) and str(x) in registry()
+
+
 def _check_value(key: str, v: Any, where: str) -> None:
     ok = {
         "task": lambda x: x in TASKS,
@@ -162,7 +169,7 @@ def _check_value(key: str, v: Any, where: str) -> None:
         "n_pinned": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
         "graph_seed": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 0,
         "gain_scale": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and x > 0,
-        "law": lambda x: str(x) in ("3", "12", "14"),
+        "law": _registered_law,
         "horizon": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and x > 0,
         "replicas": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
         "family": lambda x: x in ("scalar", "per-joint"),

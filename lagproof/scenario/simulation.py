@@ -67,11 +67,11 @@ import numpy as np
 from lagproof.controllers import GraphArrays
 from lagproof.dynamics import ArmParameters
 from lagproof.graphs import LeaderGraph
+from lagproof.laws import COMMON_LAW_KEYS, get_law, registry, same_family
 from lagproof.leaders import SinusoidLeader
 from lagproof.models import planar_arm
 from lagproof.numbers import read_input, unknown_keys
 from lagproof.robustness import (
-    LAWS,
     DisturbanceSpec,
     LawSpec,
     MonteCarloSetup,
@@ -98,7 +98,9 @@ KEYS = {
     "leader": {"amp", "freq", "offset", "phase", "kind"},
     "disturbance": {"scale", "amp", "freq", "phase_per_agent", "kind"},
     "initial": {"x0", "q", "dq", "est"},
-    "law": {"equation", "gamma", "coupling", "c1", "c2", "Gamma"},
+    # [law]: the law's name and coupling reading, and the parameters of every registered
+    # law (a file may carry those of several, for --law); see law_keys()
+    "law": set(COMMON_LAW_KEYS),
     "simulation": set(RunSettings.__dataclass_fields__),
     "perturbations": set(PerturbationRanges.__dataclass_fields__),
 }
@@ -169,12 +171,23 @@ def _kinds(x: Any, key: str, n: int) -> tuple[str, ...]:
     return tuple(x)
 
 
+def law_keys() -> set[str]:
+    """The keys ``[law]`` accepts: the common ones and every registered law's parameters.
+
+    Returns
+    -------
+    set of str
+    """
+    return set(COMMON_LAW_KEYS).union(*(p.parameters for p in registry().values()))
+
+
 def _check_keys(t: Any, sec: str, where: str) -> dict:
     if not isinstance(t, dict):
         raise _err(where, f"[{sec}] must be a table")
-    bad = set(t) - KEYS[sec]
+    allowed = law_keys() if sec == "law" else KEYS[sec]
+    bad = set(t) - allowed
     if bad:
-        raise _err(where, unknown_keys(bad, KEYS[sec], f"[{sec}]"))
+        raise _err(where, unknown_keys(bad, allowed, f"[{sec}]"))
     return t
 
 
@@ -296,12 +309,12 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
                 }
         law = None
         if "law" in data:
+            if isinstance(data["law"], dict):  # the law first: its plugin declares the keys
+                get_law(str(data["law"].get("equation", "3")), "[law].equation")
             t = _check_keys(data["law"], "law", where)
             eq = str(t.get("equation", "3"))
-            if eq not in LAWS:
-                raise ValueError(f"[law].equation must be one of {LAWS}, got {t.get('equation')!r}")
             law = {"equation": eq}
-            for k in ("gamma", "c1", "c2", "Gamma"):
+            for k in sorted(set(t) - set(COMMON_LAW_KEYS)):
                 if k in t:
                     v = _num(t[k], f"[law].{k}")
                     if v <= 0:
@@ -402,14 +415,21 @@ class SimulationScenario:
         base = dict(self.law or {"equation": "3"})
         eq = str(equation) if equation is not None else base.pop("equation")
         base.pop("equation", None)
+        get_law(eq, "--law" if equation is not None else "[law].equation")
         g = self.gains or {}
+        fields = set(LawSpec.__dataclass_fields__) - {"params", "equation"}
+        # the file may carry several laws' parameters (for --law): this law's own are kept
+        own = {k: v for k, v in base.items() if k in fields}
+        # every registered law's parameters the file gives are kept (for with_equation)
+        extra = tuple((k, v) for k, v in sorted(base.items()) if k not in fields)
         spec = LawSpec(
             equation=eq,
             K1=g.get("K1"),
             K2=g.get("K2"),
             beta=g.get("beta"),
             K3=g.get("K3", 0.5),
-            **base,
+            params=extra,
+            **own,
         )
         spec.check()
         return spec
@@ -426,7 +446,7 @@ class SimulationScenario:
         N, n = self.N, self.n
         d = planar_arm(n).numeric(self.params[0]).theta.shape[-1]
         own = (self.law or {}).get("equation", "3")
-        p_own = d if own == "14" else n
+        p_own = get_law(own).n_estimates(n, d)
         if "x0" in self.initial:
             x0 = self.initial["x0"]
             if x0.shape != (N * (2 * n + p_own),):
@@ -440,9 +460,8 @@ class SimulationScenario:
             if est.shape != (N, p_own):
                 raise ValueError(f"{self.name}: [initial].est must be N x p = {N} x {p_own}")
             init = InitialState(self.initial["q"], self.initial["dq"], est)
-        p_req = d if law.equation == "14" else n
-        same = own == law.equation or {own, law.equation} <= {"3", "12"}
-        est = init.est if same else np.zeros((N, p_req))
+        p_req = law.n_estimates(n, d)
+        est = init.est if same_family(own, law.equation) else np.zeros((N, p_req))
         return MonteCarloSetup(
             params=self.params,
             graph=GraphArrays.from_leader_graph(self.graph),
