@@ -282,6 +282,14 @@ def _target(scenario_path: str, out: str | None) -> Path:
     return target
 
 
+def _scope_note(scenario_path: str) -> None:
+    """Say what the certificate does not cover, and run the sampled loop briefly."""
+    from lagproof.nominal import CERTIFICATE_SCOPE, sampled_check
+
+    print(CERTIFICATE_SCOPE)
+    print(sampled_check(scenario_path).message)
+
+
 def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -> int:
     prob = cert.problem
     target = _target(scenario_path, out)
@@ -295,6 +303,7 @@ def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -
         + f" [{cert.method}]"
     )
     print(f"certificate written to {target}")
+    _scope_note(scenario_path)
     return 0
 
 

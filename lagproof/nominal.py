@@ -26,11 +26,20 @@ from lagproof.robustness import (
     ClosedLoopMetrics,
     MonteCarloSetup,
     ReplicaDisturbance,
+    RunSettings,
     result_metrics,
 )
 from lagproof.simulate import Network, SimulationDiverged, SimulationResult, simulate
 
-__all__ = ["NominalRun", "run_nominal", "write_nominal"]
+__all__ = [
+    "CERTIFICATE_SCOPE",
+    "NominalRun",
+    "SampledCheck",
+    "run_nominal",
+    "sampled_check",
+    "short_settings",
+    "write_nominal",
+]
 
 #: Files :func:`write_nominal` writes (the ``simulate`` command owns these names).
 FILES = ("trajectory.parquet", "metrics.json", "tracking.png")
@@ -240,3 +249,99 @@ def _plot(run: NominalRun, target: Path) -> Path:
     finally:
         plt.close(fig)
     return target
+
+
+#: Seconds of the sampled loop ``certify`` and ``synthesize`` run beside a certificate.
+SAMPLED_CHECK_SECONDS = 2.0
+
+#: What an LMI certificate of Theorem 1 covers (printed beside every certificate).
+CERTIFICATE_SCOPE = (
+    "scope: the certificate is for Theorem 1's continuous-time closed loop (law (3) applied "
+    "continuously: no sampling, no delay, no measurement noise)"
+)
+
+
+@dataclass(frozen=True)
+class SampledCheck:
+    """A short run of the sampled closed loop beside a continuous-time certificate.
+
+    Attributes
+    ----------
+    status : {"ok", "not_settled", "diverged", "skipped"}
+        The run's status (:class:`NominalRun`), or ``"skipped"`` (no simulation sections,
+        or too expensive).
+    message : str
+        One line for the user.
+    """
+
+    status: str
+    message: str
+
+
+def short_settings(st: RunSettings, seconds: float = SAMPLED_CHECK_SECONDS) -> RunSettings:
+    """``st`` cut to about ``seconds`` (whole samples; at least two recorded ones).
+
+    Parameters
+    ----------
+    st : RunSettings
+    seconds : float
+
+    Returns
+    -------
+    RunSettings
+        With the horizon, fine window and segment fitted to the short run.
+    """
+    from dataclasses import replace
+
+    h = st.sample_period
+    T = min(st.horizon, max(2 * st.record_every * h, round(seconds / h) * h))
+    return replace(st, horizon=T, fine_window=min(st.fine_window, T / 2), segment=T)
+
+
+def sampled_check(path: Path | str, seconds: float = SAMPLED_CHECK_SECONDS) -> SampledCheck:
+    """Run law (3) sampled as the scenario samples it for ``seconds`` (never raises).
+
+    A certificate of Theorem 1's LMI is about the continuous-time loop; a scenario whose
+    ``[simulation]`` samples the law (ZOH at ``sample_period``) can still blow up (3-link arms
+    at 1 ms).  This runs the scenario's nominal replica under law (3) for a short horizon
+    (the cost estimate first) and says what it saw.
+
+    Parameters
+    ----------
+    path : path-like
+        The scenario file.
+    seconds : float
+        Horizon of the short run (capped at the scenario's own horizon).
+
+    Returns
+    -------
+    SampledCheck
+    """
+    from lagproof.cost import CostError, require_affordable_montecarlo
+    from lagproof.scenario import load_simulation_scenario
+
+    try:
+        sc = load_simulation_scenario(path)
+        if sc.params is None or sc.leader is None or sc.initial is None:
+            return SampledCheck("skipped", "sampled loop: not checked (the scenario has no "
+                                "[arms], [leader] and [initial] to simulate)")  # fmt: skip
+        st = short_settings(sc.settings, seconds)
+        h, T = st.sample_period, st.horizon
+        setup = sc.setup("3", st)
+        require_affordable_montecarlo(
+            str(path), "the sampled check", replicas=1, N=sc.N, n=setup.n, horizon=T,
+            sample_period=h, chunk_size=1, workers=1, record_every=st.record_every,
+        )  # fmt: skip
+    except (ValueError, CostError) as exc:
+        return SampledCheck("skipped", f"sampled loop: not checked ({exc})")
+    run = run_nominal(setup, sc.name)
+    head = f"sampled loop (law (3), ZOH h = {h:g} s, first {T:g} s): "
+    if run.status == "diverged":
+        return SampledCheck("diverged", head + run.message + " -- the continuous-time "
+                            "certificate does not cover this sampling period")  # fmt: skip
+    m = run.metrics
+    return SampledCheck(
+        run.status,
+        head + f"finite; |q - q0| over its last {st.residual_fraction:g}: {m.residual_q:.3g} rad, "
+        f"peak torque {m.peak_torque:.3g} N m (a short run: evidence, not a proof)",
+    )
