@@ -70,7 +70,7 @@ class LawPlugin:
         One line for messages and reports.
     build : callable ``(spec, replicas) -> ControlLaw``
         The law for ``replicas`` stacked copies of the scenario's network (per-agent
-        gains tiled); ``spec`` is the :class:`lagproof.robustness.LawSpec` read from the
+        gains tiled); ``spec`` is the :class:`lagproof.scenario.model.LawSpec` read from the
         scenario (``spec.value(key)`` gives a gain or parameter).
     gains : tuple of str
         ``[gains]`` keys it reads.

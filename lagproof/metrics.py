@@ -14,11 +14,14 @@ All functions are pure and return small frozen dataclasses.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from lagproof._checks import real_array, real_scalar
+
+if TYPE_CHECKING:  # only for annotations: metrics must not import the simulator
+    from lagproof.simulate import SimulationResult
 
 __all__ = [
     "ChatteringIndex",
@@ -362,3 +365,135 @@ def lyapunov_theorem2(
         ``V`` at every sample (nonincreasing along exact solutions).
     """
     return lyapunov_theorem2_terms(result, network, P, c2, Gamma, c1).V
+
+
+# --------------------------------------------------- closed-loop metrics of one run
+@dataclass(frozen=True)
+class ClosedLoopMetrics:
+    """Tracking and effort metrics of one run (one replica or one candidate).
+
+    Attributes
+    ----------
+    residual_q, residual_dq : float
+        ``max |q_i − q0|`` and ``max |q̇_i − q̇0|`` over agents, joints and the last
+        ``residual_fraction`` of the horizon (on the recorded samples).
+    settling_time : float
+        Worst (agents, joints) settling time of ``|q_i − q0|`` below ``settle_q``
+        (:func:`lagproof.metrics.settling_time`; ``inf`` if not settled).
+    chattering_tv : float
+        Mean over agents and joints of the applied torque's total variation per second
+        over the final ``fine_window`` (full rate; :func:`lagproof.metrics.chattering_index`).
+    chattering_hf : float
+        Mean share of that torque's energy above ``f_cut`` Hz.
+    peak_torque : float
+        ``max |τ_ij|`` over every applied sample of the run (or over the recorded samples
+        when the run was not observed at full rate; see ``peak_exact``).
+    peak_exact : bool
+        Whether ``peak_torque`` covers every applied sample (``False``: a lower bound
+        from the recorded samples only).
+    """
+
+    residual_q: float
+    residual_dq: float
+    settling_time: float
+    chattering_tv: float
+    chattering_hf: float
+    peak_torque: float
+    peak_exact: bool = True
+
+
+def closed_loop_metrics(
+    t: np.ndarray,
+    err_q: np.ndarray,
+    err_dq: np.ndarray,
+    t_fine: np.ndarray | None,
+    tau_fine: np.ndarray | None,
+    peak_torque: float,
+    settle_q: float = 0.05,
+    residual_fraction: float = 0.1,
+    f_cut: float = 5.0,
+    peak_exact: bool = True,
+) -> ClosedLoopMetrics:
+    """:class:`ClosedLoopMetrics` from recorded errors and the full-rate final torque.
+
+    Parameters
+    ----------
+    t : (T,) array
+        Record times.
+    err_q, err_dq : (T, ...) arrays
+        ``q − q0``, ``q̇ − q̇0`` at the record times.
+    t_fine, tau_fine : arrays or None
+        Full-rate applied torque over the final window (``None``: chattering not measured,
+        reported as NaN).
+    peak_torque : float
+        ``max |τ_ij|`` of the run, computed by the caller (see ``peak_exact``).
+    settle_q, residual_fraction, f_cut : float
+        Settling threshold (rad), residual window (fraction of the horizon), chattering
+        cut-off (Hz).
+    peak_exact : bool
+        Whether ``peak_torque`` covers every applied sample.
+
+    Returns
+    -------
+    ClosedLoopMetrics
+        Residual position/velocity errors over the last ``residual_fraction`` of the
+        record, worst settling time, chattering (NaN without ``t_fine``/``tau_fine``)
+        and the peak torque.
+    """
+    res_q = residual_error(t, err_q, residual_fraction)
+    res_dq = residual_error(t, err_dq, residual_fraction)
+    st = settling_time(t, err_q, settle_q)
+    if t_fine is not None and tau_fine is not None and t_fine.size >= 2:
+        ch = chattering_index(t_fine, tau_fine, f_cut)
+        tv, hf = float(ch.total_variation_per_s.mean()), float(ch.hf_energy_share.mean())
+    else:
+        tv = hf = float("nan")
+    return ClosedLoopMetrics(
+        residual_q=res_q.worst,
+        residual_dq=res_dq.worst,
+        settling_time=st.worst,
+        chattering_tv=tv,
+        chattering_hf=hf,
+        peak_torque=float(peak_torque),
+        peak_exact=bool(peak_exact),
+    )
+
+
+def result_metrics(
+    r: SimulationResult, settle_q: float = 0.05, residual_fraction: float = 0.1, f_cut: float = 5.0
+) -> ClosedLoopMetrics:
+    """:func:`closed_loop_metrics` of a :class:`~lagproof.simulate.SimulationResult`.
+
+    The peak torque is over the recorded samples (exact when ``record_every = 1``).
+
+    Parameters
+    ----------
+    r : SimulationResult
+        A finished run; its position/velocity tracking errors, full-rate final torque
+        window (``t_fine``, ``tau_fine``) and recorded torque are used.
+    settle_q : float
+        Settling threshold on ``|q_i − q0|`` (rad).
+    residual_fraction : float
+        Final fraction of the horizon over which residual errors are taken.
+    f_cut : float
+        Chattering cut-off frequency (Hz).
+
+    Returns
+    -------
+    ClosedLoopMetrics
+        The metrics; ``peak_exact`` is true only for a sampled run recorded at every
+        sample.
+    """
+    exact = r.mode == "sampled" and (r.t.size < 2 or np.isclose(r.t[1] - r.t[0], r.sample_period))
+    return closed_loop_metrics(
+        r.t,
+        r.position_error,
+        r.velocity_error,
+        r.t_fine,
+        r.tau_fine,
+        float(np.abs(r.tau).max()),
+        settle_q,
+        residual_fraction,
+        f_cut,
+        peak_exact=bool(exact),
+    )

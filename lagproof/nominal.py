@@ -4,7 +4,7 @@ The scenario's nominal replica, simulated as the Monte Carlo simulates every rep
 (:mod:`lagproof.robustness`: sampled-data mode, ZOH at ``[simulation].sample_period``,
 RK4 between samples, the scenario's law from the registry :mod:`lagproof.laws`), but
 with its trajectories kept: :func:`run_nominal` returns them with the
-:class:`~lagproof.robustness.ClosedLoopMetrics`; :func:`write_nominal` writes
+:class:`~lagproof.metrics.ClosedLoopMetrics`; :func:`write_nominal` writes
 ``trajectory.parquet`` (long format, typed columns, units in the schema metadata),
 ``metrics.json`` and ``tracking.png``.
 """
@@ -21,14 +21,9 @@ from typing import Any
 import numpy as np
 
 from lagproof._atomic import atomic_path, atomic_write_text
+from lagproof.metrics import ClosedLoopMetrics, result_metrics
 from lagproof.models import planar_arm
-from lagproof.robustness import (
-    ClosedLoopMetrics,
-    MonteCarloSetup,
-    ReplicaDisturbance,
-    RunSettings,
-    result_metrics,
-)
+from lagproof.scenario.model import MonteCarloSetup, ReplicaDisturbance, RunSettings
 from lagproof.simulate import Network, SimulationDiverged, SimulationResult, simulate
 
 __all__ = [

@@ -30,7 +30,7 @@ Task parameters (grid/random dimensions or options):
 ``task``
     ``"certify"`` (fast exact feasibility, :func:`lagproof.certify.certify_feasible`),
     ``"synthesize"`` (:func:`lagproof.synthesis.synthesize`), ``"simulate"`` (one run,
-    :class:`lagproof.robustness.ClosedLoopMetrics`), ``"montecarlo"``
+    :class:`lagproof.metrics.ClosedLoopMetrics`), ``"montecarlo"``
     (:func:`lagproof.robustness.monte_carlo`, ``replicas``).
 ``graph``
     ``"base"`` (the base scenario's), ``"random"`` (:func:`lagproof.graphs.random_leader_graph`
@@ -697,7 +697,8 @@ def _setup_of(t: dict) -> Any:
 
 
 def _simulate_task(t: dict) -> dict:
-    from lagproof.robustness import PerturbationRanges, monte_carlo
+    from lagproof.robustness import monte_carlo
+    from lagproof.scenario.model import PerturbationRanges
 
     sc, setup = _setup_of(t)
     row = monte_carlo(setup, PerturbationRanges(), 1, seed=t["seed"]).rows[0]

@@ -943,12 +943,12 @@ def compare_closed_loop(setup: Any, candidates: dict[str, Gains]) -> dict[str, A
     block-diagonal network (:mod:`lagproof.robustness`), so the comparison costs about one
     run.  Law (3) sees ``K1 + K2``, ``β`` and ``setup.law.K3`` (not in Φ, kept); sampled
     data at ``setup.settings.sample_period``.  What a larger margin buys (or not) is read
-    off the returned :class:`~lagproof.robustness.ClosedLoopMetrics`: residual tracking
+    off the returned :class:`~lagproof.metrics.ClosedLoopMetrics`: residual tracking
     error, settling time, chattering index and peak torque.
 
     Parameters
     ----------
-    setup : lagproof.robustness.MonteCarloSetup
+    setup : lagproof.scenario.model.MonteCarloSetup
         Network, leader, disturbance, initial state, law (3) settings and run settings.
     candidates : dict of name -> Gains
         ``(N, n)`` gains per candidate (e.g. ``{"paper": ..., "synthesised": ...}``).
@@ -961,12 +961,10 @@ def compare_closed_loop(setup: Any, candidates: dict[str, Gains]) -> dict[str, A
     import scipy.sparse
 
     from lagproof.controllers import Eq3Gains, Eq3Law, GraphArrays
+    from lagproof.metrics import closed_loop_metrics
     from lagproof.models import planar_arm
-    from lagproof.robustness import (
-        ImperfectController,
-        ReplicaDisturbance,
-        closed_loop_metrics,
-    )
+    from lagproof.robustness import ImperfectController
+    from lagproof.scenario.model import ReplicaDisturbance
     from lagproof.simulate import InitialState, Network, SimulationDiverged, simulate
 
     if not candidates:

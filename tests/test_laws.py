@@ -23,8 +23,9 @@ from lagproof import laws
 from lagproof.controllers import Eq3Law, Eq12Law, Eq14Law
 from lagproof.laws import ENTRY_POINT_GROUP, LawPlugin, get_law, law_names, registry
 from lagproof.nominal import run_nominal, write_nominal
-from lagproof.robustness import LawSpec, PerturbationRanges, monte_carlo
+from lagproof.robustness import monte_carlo
 from lagproof.scenario import load_simulation_scenario
+from lagproof.scenario.model import LawSpec, PerturbationRanges
 
 ROOT = Path(__file__).resolve().parents[1]
 TOY = ROOT / "tests" / "fixtures" / "toylaw"

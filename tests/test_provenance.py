@@ -155,7 +155,8 @@ def test_law_corrections_follow_the_configuration_and_the_graph():
 
 
 def test_a_monte_carlo_records_and_carries_its_laws_corrections():
-    from lagproof.robustness import PerturbationRanges, RunSettings, monte_carlo
+    from lagproof.robustness import monte_carlo
+    from lagproof.scenario.model import PerturbationRanges, RunSettings
     from lagproof.scenario.simulation import load_simulation_scenario
 
     sc = load_simulation_scenario(SCEN / "example1.toml")

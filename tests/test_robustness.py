@@ -1,10 +1,14 @@
-"""Tests for lagproof.robustness and the extended scenario format (lagproof.scenario.simulation)."""
+"""Tests for lagproof.robustness and the extended scenario format (lagproof.scenario.simulation).
+
+That scenarios/example{1,2}.toml are the paper's examples: tests/paper/test_robustness_paper.py.
+"""
 
 from __future__ import annotations
 
 import json
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,23 +17,21 @@ from lagproof.__main__ import main
 from lagproof.controllers import GraphArrays
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
+from lagproof.metrics import closed_loop_metrics
 from lagproof.models import planar_arm
 from lagproof.robustness import (
     ImperfectController,
-    PerturbationRanges,
-    ReplicaDisturbance,
-    RunSettings,
     _BlockNoise,
     _DelayedGraph,
-    closed_loop_metrics,
     monte_carlo,
     write_montecarlo,
 )
 from lagproof.scenario import load_simulation_scenario, scenario_from_dict
+from lagproof.scenario.model import PerturbationRanges, RunSettings
 from lagproof.simulate import FastPlant, Network, simulate
-from paper_repro import ROOT
-from paper_repro.examples import example1, example2
+from tests._scenarios import closed_loop
 
+ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
 SHORT = RunSettings(horizon=1.0, record_every=10, fine_window=0.5, segment=0.4)
 
@@ -55,42 +57,11 @@ def ex1():
     return load_simulation_scenario(SCEN / "example1.toml")
 
 
-@pytest.mark.parametrize(
-    ("path", "build"), [("example1.toml", example1), ("example2.toml", example2)]
-)
-def test_scenarios_match_paper_data(path, build):
-    """scenarios/example{1,2}.toml describe the same networks as paper_repro.examples."""
-    sc = load_simulation_scenario(SCEN / path)
-    s = sc.setup()
-    ex = build()
-    phys = lambda ps: np.array([list(p.as_dict().values()) for p in ps])  # noqa: E731
-    assert np.allclose(phys(s.params), phys(ex.network.plant.params), rtol=1e-14)
-    t = np.linspace(0, 20, 11)
-    a, b = s.leader.signals(t), ex.leader.signals(t)
-    assert np.allclose(a.q0, b.q0) and np.allclose(a.dq0, b.dq0) and np.allclose(a.ddq0, b.ddq0)
-    assert np.array_equal(s.graph.H, ex.network.graph.H)
-    assert np.array_equal(s.initial.q, ex.initial.q) and np.array_equal(s.initial.dq, ex.initial.dq)
-    assert np.array_equal(s.initial.est, ex.initial.est)
-    if ex.network.disturbance is None:
-        assert s.disturbance is None
-    else:
-        d = ReplicaDisturbance(*s.disturbance.arrays(4))
-        for tt in (0.0, 1.3, 7.7):
-            assert np.allclose(d(tt), ex.network.disturbance(tt), rtol=1e-14, atol=1e-15)
-    g = ex.law.gains
-    if s.law.equation == "14":
-        assert (s.law.c1, s.law.Gamma) == (g.c1, float(g.Gamma))
-    else:
-        for k in ("K1", "K2", "beta", "K3"):
-            assert np.allclose(getattr(s.law, k), np.broadcast_to(getattr(g, k), (4, 2)))
-        assert s.law.gamma == g.gamma
-
-
 def test_unperturbed_replica_is_the_nominal_run(ex1):
     setup = ex1.setup("3", SHORT)
     res = monte_carlo(setup, PerturbationRanges(), 1, seed=0)
     row = res.rows[0]
-    s = example1()
+    s = closed_loop("example1")
     r = simulate(
         Network(planar_arm(2).numeric(list(setup.params)), setup.graph, s.network.disturbance),
         s.law,
@@ -191,7 +162,7 @@ def test_block_noise():
 
 def test_imperfect_controller_passes_through(ex1):
     """No noise, no delay, the plant as model: exactly the inner law."""
-    s = example1()
+    s = closed_loop("example1")
     net = s.network
     N = net.N
     z = np.zeros(N)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ import pytest
 from lagproof.__main__ import load_scenario, main
 from lagproof.certify import ExactProblem, check_certificate
 from lagproof.lmi import Gains, maximise_margin, phi, phi_remark1
-from lagproof.robustness import closed_loop_metrics
+from lagproof.metrics import closed_loop_metrics
 from lagproof.scenario import load_simulation_scenario
 from lagproof.simulate import simulate
 from lagproof.synthesis import (
@@ -25,8 +26,8 @@ from lagproof.synthesis import (
     rescale,
     synthesize,
 )
-from paper_repro import ROOT
 
+ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
 
 
@@ -213,7 +214,7 @@ def test_compare_closed_loop_matches_direct_run():
     assert out["a"] == out["b"]  # independent copies evolve identically
     law = setup.law.build(1)
     from lagproof.models import planar_arm
-    from lagproof.robustness import ReplicaDisturbance
+    from lagproof.scenario.model import ReplicaDisturbance
     from lagproof.simulate import Network
 
     net = Network(

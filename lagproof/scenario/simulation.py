@@ -36,13 +36,13 @@ every key is checked there too (:func:`check_sections`), as for the other sectio
     coupling = "compact"    # or "printed" (see lagproof.controllers)
     # c1 = 0.73, Gamma = 8.5, c2 = 0.56     (eqs. (14)-(15))
 
-    [simulation]            # lagproof.robustness.RunSettings (all optional)
+    [simulation]            # lagproof.scenario.model.RunSettings (all optional)
     horizon = 60.0
     sample_period = 0.001
     record_every = 50
     fine_window = 5.0
 
-    [perturbations]         # lagproof.robustness.PerturbationRanges (all optional)
+    [perturbations]         # lagproof.scenario.model.PerturbationRanges (all optional)
     initial_q = 0.2
     model = 0.1
     disturbance_scale = [1.0, 3.0]
@@ -71,7 +71,7 @@ from lagproof.laws import COMMON_LAW_KEYS, get_law, registry, same_family
 from lagproof.leaders import SinusoidLeader
 from lagproof.models import planar_arm
 from lagproof.numbers import read_input, unknown_keys
-from lagproof.robustness import (
+from lagproof.scenario.model import (
     DisturbanceSpec,
     LawSpec,
     MonteCarloSetup,
@@ -380,7 +380,7 @@ class SimulationScenario:
         Float ``K1, K2, beta, K3`` (N, n) arrays (``K3`` default 0.5).
     params, leader, disturbance : parsed sections or None
         Per-agent :class:`ArmParameters`, the :class:`SinusoidLeader` and the
-        :class:`~lagproof.robustness.DisturbanceSpec` of eq. (2).
+        :class:`~lagproof.scenario.model.DisturbanceSpec` of eq. (2).
     initial : dict or None
         ``{"x0": ...}`` (the stacked state) or ``{"q", "dq"(, "est")}`` (N x n) arrays.
     law : dict or None
@@ -437,7 +437,7 @@ class SimulationScenario:
     def setup(
         self, equation: str | None = None, settings: RunSettings | None = None
     ) -> MonteCarloSetup:
-        """The :class:`~lagproof.robustness.MonteCarloSetup` (needs arms, leader, initial)."""
+        """The :class:`~lagproof.scenario.model.MonteCarloSetup` (needs arms, leader, initial)."""
         for name in ("params", "leader", "initial"):
             if getattr(self, name) is None:
                 sec = {"params": "arms"}.get(name, name)

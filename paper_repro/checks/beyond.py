@@ -30,13 +30,13 @@ from lagproof.certify import ExactProblem
 from lagproof.lmi import Gains
 from lagproof.provenance import Choice, isolated, memo, record
 from lagproof.report import fmt
-from lagproof.robustness import (
+from lagproof.robustness import monte_carlo
+from lagproof.scenario.model import (
     DisturbanceSpec,
     LawSpec,
     MonteCarloSetup,
     PerturbationRanges,
     RunSettings,
-    monte_carlo,
 )
 from lagproof.stats import decide_rate, replicas_to_decide
 from lagproof.synthesis import GainFamily, margin_map, synthesize

@@ -1,0 +1,468 @@
+"""The scenario model: the law and its gains, the disturbance of eq. (2), the run settings,
+the perturbation ranges and the nominal set-up a run or a Monte Carlo starts from.
+
+These are the types a scenario file is read into (:mod:`lagproof.scenario.simulation`)
+and that :mod:`lagproof.nominal` (one run), :mod:`lagproof.robustness` (the Monte Carlo),
+:mod:`lagproof.synthesis` and :mod:`lagproof.sweep` consume: frozen dataclasses,
+validated in ``__post_init__``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from lagproof.controllers import ControlLaw, GraphArrays
+from lagproof.dynamics import ArmParameters
+from lagproof.laws import LawPlugin, get_law, registry, same_family
+from lagproof.models import planar_arm
+from lagproof.simulate import InitialState
+
+__all__ = [
+    "DisturbanceSpec",
+    "LawSpec",
+    "MonteCarloSetup",
+    "PerturbationRanges",
+    "ReplicaDisturbance",
+    "RunSettings",
+]
+
+
+def _range(name: str, v: Any, integer: bool = False, nonneg: bool = True) -> tuple[float, float]:
+    """A ``(lo, hi)`` range from a number or a pair (errors name the parameter)."""
+    if isinstance(v, bool):
+        raise ValueError(f"{name} must be a number or [lo, hi], got {v!r}")
+    if isinstance(v, int | float | np.integer | np.floating):
+        lo = hi = v
+    elif isinstance(v, list | tuple) and len(v) == 2:
+        lo, hi = v
+    else:
+        raise ValueError(f"{name} must be a number or [lo, hi], got {v!r}")
+    for x in (lo, hi):
+        if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
+            raise ValueError(f"{name} must be a number or [lo, hi], got {v!r}")
+        if not math.isfinite(float(x)):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+        if integer and float(x) != int(x):
+            raise ValueError(f"{name} must hold integers, got {v!r}")
+    lo, hi = (int(lo), int(hi)) if integer else (float(lo), float(hi))
+    if lo > hi:
+        raise ValueError(f"{name}: lo > hi in {v!r}")
+    if nonneg and lo < 0:
+        raise ValueError(f"{name} must be >= 0, got {v!r}")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class PerturbationRanges:
+    """What each replica varies (module docstring); every default means "unperturbed".
+
+    Parameters
+    ----------
+    initial_q, initial_dq, initial_est : float
+        Half-widths of the uniform offsets added to every entry of ``q(0)`` (rad),
+        ``q̇(0)`` (rad/s) and the estimator state ``f̂(0)`` / ``Θ̂(0)``.
+    plant : float
+        Relative half-width: each plant mass and length is ``nominal · (1 + U(−p, p))``
+        (centres of mass and inertias follow as uniform rods, ``lc = l/2``, ``J = m lc²/3``).
+    model : float
+        Relative half-width of the errors of the parameters law (3)/(12) is given, relative
+        to the plant's (ignored by law (14), which adapts).
+    disturbance_scale, disturbance_freq : (lo, hi)
+        Uniform per-replica multipliers of the disturbance amplitude and frequencies.
+    hold : (lo, hi) of int
+        Per-replica sampling period ``hold · h`` (uniform integer).
+    noise_q, noise_dq : (lo, hi)
+        Per-replica standard deviation of the Gaussian measurement noise (uniform).
+    delay : (lo, hi) of int
+        Per-replica communication delay in base samples ``h`` (uniform integer).
+    """
+
+    initial_q: float = 0.0
+    initial_dq: float = 0.0
+    initial_est: float = 0.0
+    plant: float = 0.0
+    model: float = 0.0
+    disturbance_scale: tuple[float, float] = (1.0, 1.0)
+    disturbance_freq: tuple[float, float] = (1.0, 1.0)
+    hold: tuple[int, int] = (1, 1)
+    noise_q: tuple[float, float] = (0.0, 0.0)
+    noise_dq: tuple[float, float] = (0.0, 0.0)
+    delay: tuple[int, int] = (0, 0)
+
+    def __post_init__(self) -> None:
+        for name in ("initial_q", "initial_dq", "initial_est", "plant", "model"):
+            v = getattr(self, name)
+            lo, _ = _range(name, v)
+            object.__setattr__(self, name, float(lo))
+        for name in ("plant", "model"):
+            if getattr(self, name) >= 1:
+                raise ValueError(f"{name} must be < 1 (relative errors keep parameters > 0)")
+        for name in ("disturbance_scale", "disturbance_freq", "noise_q", "noise_dq"):
+            object.__setattr__(self, name, _range(name, getattr(self, name)))
+        for name in ("hold", "delay"):
+            object.__setattr__(self, name, _range(name, getattr(self, name), integer=True))
+        if self.hold[0] < 1:
+            raise ValueError(f"hold must be >= 1 (integer multiples of h), got {self.hold!r}")
+
+    @classmethod
+    def from_dict(cls, d: dict) -> PerturbationRanges:
+        """From a ``[perturbations]`` table (unknown keys raise, naming them)."""
+        allowed = {f.name for f in cls.__dataclass_fields__.values()}
+        bad = set(d) - allowed
+        if bad:
+            raise ValueError(
+                f"[perturbations]: unknown key(s) {sorted(bad)}; allowed: {sorted(allowed)}"
+            )
+        try:
+            return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()})
+        except ValueError as exc:
+            raise ValueError(f"[perturbations].{exc}") from exc
+
+    def to_dict(self) -> dict:
+        """JSON-ready."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+@dataclass(frozen=True)
+class DisturbanceSpec:
+    """``f_ij(t) = scale · amp_j · trig_j(freq_j t + phase_j · i)`` of eq. (2), ``i = 1..N``.
+
+    Parameters
+    ----------
+    scale : float
+    amp, freq, phase_per_agent : tuple of float (length n)
+    kind : tuple of {"sin", "cos"}
+    """
+
+    scale: float
+    amp: tuple[float, ...]
+    freq: tuple[float, ...]
+    phase_per_agent: tuple[float, ...]
+    kind: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        n = len(self.amp)
+        for name in ("freq", "phase_per_agent", "kind"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"[disturbance].{name} must have length {n} like amp")
+        if any(k not in ("sin", "cos") for k in self.kind):
+            raise ValueError(f"[disturbance].kind entries must be 'sin' or 'cos', got {self.kind}")
+        vals = [self.scale, *self.amp, *self.freq, *self.phase_per_agent]
+        if not all(math.isfinite(float(v)) for v in vals):
+            raise ValueError("[disturbance] values must be finite")
+
+    @property
+    def n(self) -> int:
+        """Joints."""
+        return len(self.amp)
+
+    def arrays(
+        self, N: int, scale: float = 1.0, freq: float = 1.0
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(gain, angular frequency, phase)`` arrays (N, n) with the given multipliers."""
+        i = np.arange(1, N + 1, dtype=float)[:, None]
+        shift = np.array([np.pi / 2 if k == "cos" else 0.0 for k in self.kind])
+        gain = np.broadcast_to(scale * self.scale * np.asarray(self.amp, float), (N, self.n))
+        w = np.broadcast_to(freq * np.asarray(self.freq, float), (N, self.n))
+        return gain.copy(), w.copy(), np.asarray(self.phase_per_agent, float) * i + shift
+
+    def bound(self) -> np.ndarray:
+        """``f*_j = |scale · amp_j|`` (n,)."""
+        return np.abs(self.scale * np.asarray(self.amp, float))
+
+
+@dataclass(frozen=True, eq=False)
+class ReplicaDisturbance:
+    """``f(t) = gain ∘ sin(freq ∘ t + phase)`` with per-agent, per-joint arrays (M, n).
+
+    The external disturbance ``f_i(t)`` of eq. (2) for the ``M`` agent rows of a batch of
+    replicas (a cosine is a sine with phase ``π/2``, see :meth:`DisturbanceSpec.arrays`).
+    Calling it at ``t`` returns the read-only (M, n) disturbance; the last two times are
+    cached because RK4 evaluates each one twice.
+
+    Parameters
+    ----------
+    gain : (M, n) array
+        Amplitude of each agent's and joint's disturbance.
+    freq : (M, n) array
+        Angular frequency (rad/s).
+    phase : (M, n) array
+        Phase (rad).
+    """
+
+    gain: np.ndarray
+    freq: np.ndarray
+    phase: np.ndarray
+
+    def __post_init__(self) -> None:
+        shapes = {np.shape(self.gain), np.shape(self.freq), np.shape(self.phase)}
+        if len(shapes) != 1 or len(next(iter(shapes))) != 2:
+            raise ValueError(f"gain, freq, phase must share one (M, n) shape, got {shapes}")
+
+    def __call__(self, t: float) -> np.ndarray:
+        # the last two values are cached: RK4 evaluates t + h/2 twice, and each sample's
+        # first stage is the previous sample's last (2 evaluations per step instead of 4)
+        cache = self.__dict__.setdefault("_cache", {})
+        v = cache.get(t)
+        if v is None:
+            v = self.gain * np.sin(self.freq * t + self.phase)
+            v.setflags(write=False)
+            if len(cache) >= 2:
+                cache.pop(next(iter(cache)))
+            cache[t] = v
+        return v
+
+    def sinusoid_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(gain, freq, phase)`` (M, n), for the compiled step of :mod:`lagproof.kernels`."""
+        return tuple(  # type: ignore[return-value]
+            np.ascontiguousarray(a, dtype=float) for a in (self.gain, self.freq, self.phase)
+        )
+
+    def select(self, rows: np.ndarray) -> ReplicaDisturbance:
+        """The disturbance of some agents (rows)."""
+        return ReplicaDisturbance(self.gain[rows], self.freq[rows], self.phase[rows])
+
+
+@dataclass(frozen=True)
+class LawSpec:
+    """The law and its gains, as the scenario file gives them.
+
+    The law is any registered :class:`lagproof.laws.LawPlugin` (lagproof's ``"3"``,
+    ``"12"``, ``"14"`` or a plugin's); its fields below are those of lagproof's own laws,
+    ``params`` holds a plugin law's own ``[law]`` parameters.
+
+    Parameters
+    ----------
+    equation : str
+        A registered law name (:func:`lagproof.laws.law_names`).
+    K1, K2, beta, K3 : (N, n) arrays or None
+        Laws (3)/(12) (``K3`` default 0.5, as Example 1 prints none).
+    gamma : float or None
+        Adaptation gain of eq. (9).
+    coupling : {"compact", "printed"}
+    c1, Gamma, c2 : float or None
+        Law (14)+(15) (``Gamma``: scalar, ``Γ_i = Gamma · I``).
+    adaptation : {"rate", "printed"}
+        Reading of eq. (9) for laws (3)/(12) (:class:`lagproof.controllers.Eq3Gains`).
+    params : tuple of (str, float) pairs
+        A plugin law's ``[law]`` parameters (its :attr:`~lagproof.laws.LawPlugin.parameters`).
+    """
+
+    equation: str
+    K1: Any = None
+    K2: Any = None
+    beta: Any = None
+    K3: Any = 0.5
+    gamma: float | None = None
+    coupling: str = "compact"
+    c1: float | None = None
+    Gamma: float | None = None
+    c2: float | None = None
+    adaptation: str = "rate"
+    params: tuple[tuple[str, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        plugin = get_law(self.equation)
+        if self.adaptation not in ("rate", "printed"):
+            raise ValueError(f"adaptation must be 'rate' or 'printed', got {self.adaptation!r}")
+        params = tuple(sorted((str(k), float(v)) for k, v in dict(self.params).items()))
+        own = set(self.__dataclass_fields__)
+        known = {k for p in registry().values() for k in p.parameters} - own
+        for k, _ in params:  # a registered law's parameter (kept for with_equation)
+            if k not in known:
+                raise ValueError(
+                    f"[law].{k} is not a parameter of a registered law "
+                    f"(law {self.equation!r} takes {', '.join(plugin.parameters) or 'none'})"
+                )
+        object.__setattr__(self, "params", params)
+
+    @property
+    def plugin(self) -> LawPlugin:
+        """The registered law (:mod:`lagproof.laws`)."""
+        return get_law(self.equation)
+
+    def value(self, key: str) -> Any:
+        """A gain or parameter by its scenario key (``None`` when not given)."""
+        if key in self.__dataclass_fields__ and key != "params":
+            return getattr(self, key)
+        return dict(self.params).get(key)
+
+    def with_equation(self, equation: str) -> LawSpec:
+        """The same gains under another law (validated when built)."""
+        return replace(self, equation=str(equation))
+
+    def check(self) -> None:
+        """Raise ``ValueError`` naming every missing gain and parameter of this law."""
+        plugin = self.plugin
+        need = plugin.required
+        missing = [k for k in need if self.value(k) is None]
+        if missing:  # every missing key at once, each in its section
+            where = [plugin.where(k) for k in need]
+            gone = [plugin.where(k) for k in missing]
+            raise ValueError(
+                f"law ({self.equation}) needs {', '.join(where)}; missing: {', '.join(gone)}"
+            )
+
+    def build(self, R: int) -> ControlLaw:
+        """The law for ``R`` stacked replicas (per-agent gains tiled)."""
+        self.check()
+        law = self.plugin.build(self, R)
+        if not isinstance(law, ControlLaw):
+            raise TypeError(
+                f"law {self.equation!r}: build returned {type(law).__name__}, not a ControlLaw"
+            )
+        return law
+
+    def n_estimates(self, n: int, d: int) -> int:
+        """Estimator length per agent (``n`` for f̂, ``d`` for Θ̂)."""
+        return self.plugin.n_estimates(n, d)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Sampled-data simulation and metric settings.
+
+    Parameters
+    ----------
+    horizon : float
+        Seconds simulated.
+    sample_period : float
+        Base period ``h`` (s); replicas sample at ``hold · h``.
+    substeps : int
+        RK4 steps per base period.
+    record_every : int
+        Keep every k-th base sample for the error metrics.
+    fine_window : float
+        Final window (s) of full-rate torque for the chattering index.
+    state_bound : float
+        Blow-up bound on ``|q|``, ``|q̇|``, estimates.
+    settle_q : float
+        Settling threshold on ``|q_i − q0|`` (rad).
+    residual_fraction : float
+        Residual window as a fraction of the horizon.
+    f_cut : float
+        Chattering cut-off (Hz).
+    segment : float
+        Length (s) of the segments a chunk is advanced by (a failure re-runs one segment).
+    """
+
+    horizon: float = 60.0
+    sample_period: float = 1e-3
+    substeps: int = 1
+    record_every: int = 50
+    fine_window: float = 5.0
+    state_bound: float = 1e4
+    settle_q: float = 0.05
+    residual_fraction: float = 0.1
+    f_cut: float = 5.0
+    segment: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "sample_period", "fine_window", "state_bound", "settle_q"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (
+                isinstance(v, int | float) and math.isfinite(v) and v > 0
+            ):
+                raise ValueError(f"[simulation].{name} must be a positive number, got {v!r}")
+            object.__setattr__(self, name, float(v))
+        for name in ("substeps", "record_every"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"[simulation].{name} must be a positive integer, got {v!r}")
+        if not 0 < self.residual_fraction <= 1:
+            raise ValueError("[simulation].residual_fraction must be in (0, 1]")
+        if not (self.f_cut > 0 and self.f_cut < 0.5 / self.sample_period):
+            raise ValueError("[simulation].f_cut must be in (0, Nyquist of sample_period)")
+        if not self.segment > 0:
+            raise ValueError("[simulation].segment must be positive")
+        samples = round(self.horizon / self.sample_period)
+        least = 2 * self.record_every
+        if samples < least:  # the metrics need a recorded trajectory
+            raise ValueError(
+                f"[simulation]: horizon {self.horizon:g} s is {samples} sample period(s) of "
+                f"{self.sample_period:g} s; it must span at least 2 x record_every = "
+                f"{least} of them ({least * self.sample_period:g} s)"
+            )
+        if abs(samples * self.sample_period - self.horizon) > 1e-9 * max(1.0, self.horizon):
+            raise ValueError(
+                f"[simulation]: horizon {self.horizon} is not a whole number of sample periods "
+                f"{self.sample_period}"
+            )
+
+
+@dataclass(frozen=True, eq=False)
+class MonteCarloSetup:
+    """The nominal scenario a Monte Carlo perturbs.
+
+    Parameters
+    ----------
+    params : sequence of ArmParameters
+        Nominal plant parameters, one per agent (uniform rods: masses and lengths are
+        perturbed, ``lc``, ``J`` follow).
+    graph : GraphArrays
+    leader : Leader
+    disturbance : DisturbanceSpec or None
+    initial : InitialState
+        Nominal initial state for the setup's law.
+    law : LawSpec
+    settings : RunSettings
+    initial_est : dict, optional
+        Nominal estimator states per law equation (``{"14": (N, d) array}``) used when
+        another law is run; default zeros.
+    """
+
+    params: tuple[ArmParameters, ...]
+    graph: GraphArrays
+    leader: Any
+    disturbance: DisturbanceSpec | None
+    initial: InitialState
+    law: LawSpec
+    settings: RunSettings = field(default_factory=RunSettings)
+    initial_est: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        params = tuple(self.params)
+        object.__setattr__(self, "params", params)
+        if not params or any(not isinstance(p, ArmParameters) for p in params):
+            raise ValueError("params must be a non-empty sequence of ArmParameters")
+        if len({p.n for p in params}) != 1:
+            raise ValueError("all arms must have the same number of links")
+        if len(params) != self.graph.N:
+            raise ValueError(f"graph has {self.graph.N} agents, params {len(params)}")
+        if self.initial.q.shape != (self.N, self.n):
+            raise ValueError(f"initial q must be ({self.N}, {self.n}), got {self.initial.q.shape}")
+        if int(self.leader.n) != self.n:
+            raise ValueError(f"leader has n = {self.leader.n}, arms n = {self.n}")
+        if self.disturbance is not None and self.disturbance.n != self.n:
+            raise ValueError(f"disturbance has n = {self.disturbance.n}, arms n = {self.n}")
+
+    @property
+    def N(self) -> int:
+        """Agents per replica."""
+        return len(self.params)
+
+    @property
+    def n(self) -> int:
+        """Joints."""
+        return self.params[0].n
+
+    @property
+    def d(self) -> int:
+        """Grouped parameters per arm."""
+        return planar_arm(self.n).numeric(self.params[0]).theta.shape[-1]
+
+    def est0(self, equation: str) -> np.ndarray:
+        """Nominal estimator state for ``equation``: the setup's own, a given one, or zeros."""
+        p = self.law.with_equation(equation).n_estimates(self.n, self.d)
+        if same_family(equation, self.law.equation):
+            return np.asarray(self.initial.est, float)
+        if equation in self.initial_est:
+            est = np.asarray(self.initial_est[equation], float)
+            if est.shape != (self.N, p):
+                raise ValueError(f"initial_est[{equation!r}] must be ({self.N}, {p})")
+            return est
+        return np.zeros((self.N, p))
