@@ -5,7 +5,7 @@ holds the LaTeX exactly as it stands in the paper's text file, with a stable
 ``id`` that claims can cite.  Every public value below (``EXAMPLE1``,
 ``EXAMPLE2``, ``H_PRINTED``, ``PRINTED_EQ22``, ...) is *derived* by parsing those
 excerpts with :mod:`paper_repro.latex`; no printed expression or number is typed
-here a second time.  ``tests/test_verbatim.py`` checks that every excerpt occurs
+here a second time.  ``tests/paper/test_verbatim.py`` checks that every excerpt occurs
 verbatim (whitespace-insensitive) in the paper's text and that this module holds
 no hand-typed printed value.  The values are the paper's values *to compare
 against or to start from*; no reproduced result is ever stored here.  Where the

@@ -9,7 +9,7 @@ chain rule below may only lower it.
 Status rules
 ------------
 These rules are the ledger's contract; :data:`STATUS_RULES` holds the same text (it heads
-``CLAIMS.md``) and ``tests/test_ledger_rules.py`` enforces each one.
+``CLAIMS.md``) and ``tests/paper/test_ledger_rules.py`` enforces each one.
 
 - ``reproduced``: the quoted statement holds **as printed**.  If any correction was needed
   anywhere in the chain the claim rests on (its ``depends_on``), it is not ``reproduced``.

@@ -3,7 +3,7 @@
 ``python -m paper_repro check`` and the publishing step of ``python -m paper_repro`` (which
 rewrites a committed file only when it differs beyond its rule, so that a reproduction on
 another machine leaves a clean checkout clean) read this table and nothing else.  A test
-(``tests/test_tolerances.py``) asserts that every file the pipeline writes has a rule here,
+(``tests/paper/test_tolerances.py``) asserts that every file the pipeline writes has a rule here,
 and the tolerances are never loosened anywhere else.
 
 How the float tolerances were obtained: the whole pipeline was run under two floating-point

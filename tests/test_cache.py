@@ -1,4 +1,8 @@
-"""Tests of lagproof.cache (content-addressed run cache) and paper_repro.runs (shared runs)."""
+"""Tests of lagproof.cache (content-addressed run cache).
+
+The runs are the closed loops of scenarios/example{1,2}.toml (tests/_scenarios.py).  The
+paper's shared runs (paper_repro.runs) through the cache: tests/paper/test_cache_paper.py.
+"""
 
 from __future__ import annotations
 
@@ -29,7 +33,7 @@ from lagproof.simulate import (
     SinusoidDisturbance,
     simulate,
 )
-from paper_repro.examples import example1, example2
+from tests._scenarios import closed_loop
 
 #: Short horizons: the cache logic does not depend on the length of a run.
 T_ADAPTIVE = 0.3
@@ -37,7 +41,7 @@ T_SAMPLED = 0.05
 
 
 def _ex2_args(horizon: float = T_ADAPTIVE):
-    s = example2()
+    s = closed_loop("example2")
     return (s.network, s.law, s.leader, s.initial, horizon)
 
 
@@ -65,7 +69,7 @@ def test_hit_miss_and_equal_to_uncached(tmp_path):
     _assert_same_result(r1, uncached)
     _assert_same_result(r3, uncached)
     # sampled mode with the optional arrays (hold, fine window)
-    s = example1()
+    s = closed_loop("example1")
     kw = dict(fine_window=0.02, record_every=2, hold=np.array([1, 1, 2, 1]))
     r4 = c.simulate(s.network, s.law, s.leader, s.initial, T_SAMPLED, **kw)
     r5 = SimulationCache(tmp_path).simulate(s.network, s.law, s.leader, s.initial, T_SAMPLED, **kw)
@@ -95,7 +99,7 @@ def _with_params(s, agent: int, **change):
 
 
 def test_key_changes_with_every_input():
-    s, e = example2(), example1()
+    s, e = closed_loop("example2"), closed_loop("example1")
     base = _key(*_ex2_args())
     assert base == _key(*_ex2_args())  # stable
     assert len(base) == 64
@@ -167,7 +171,7 @@ def test_key_changes_with_the_code(monkeypatch):
 
 
 def test_classes_met_in_the_inputs_are_in_the_code_fingerprint():
-    s = example2()
+    s = closed_loop("example2")
 
     class LocalLaw(Eq14Law):  # defined in this test module: its source is part of the key
         pass
@@ -215,7 +219,7 @@ def test_corrupt_entry_is_recomputed(tmp_path, damage):
 
 
 def test_uncacheable_inputs_run_uncached(tmp_path):
-    s = example2()
+    s = closed_loop("example2")
     lead = FunctionLeader(n=2, q0=lambda t: s.leader.signals(t).q0)
     with pytest.raises(UncacheableInput, match=r"leader\.q0"):
         simulation_key(s.network, s.law, lead, s.initial, 0.05)
@@ -274,40 +278,3 @@ def test_disturbance_dataclass_is_canonical():
     d = SinusoidDisturbance(2, 0.5, (1.0,), (2.0,), (0.0,), ("sin",))
     assert canonical(d) == canonical(SinusoidDisturbance(2, 0.5, (1.0,), (2.0,), (0.0,), ("sin",)))
     assert canonical(d) != canonical(dataclasses.replace(d, kind=("cos",)))
-
-
-def test_paper_run_is_shared_through_the_cache(monkeypatch, tmp_path):
-    from paper_repro import runs
-
-    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
-    horizon = 0.37  # not used elsewhere: the set-up function's own memo misses
-    r = runs.paper_run("example2", horizon=horizon)
-    c = runs.run_cache()
-    assert c.directory == tmp_path.resolve() and c.stats.misses == 1
-    assert any(tmp_path.iterdir())
-    _assert_same_result(r, simulate(*_ex2_args(horizon), output_dt=0.01))
-    with pytest.raises(ValueError, match="unknown run"):
-        runs.paper_run("example3")
-    with pytest.raises(TypeError, match="paper_run"):
-        runs.paper_run("example2", horizn=1.0)
-
-
-@pytest.mark.slow
-def test_prefetch_computes_in_a_worker_and_shares_through_the_disk(monkeypatch, tmp_path):
-    from paper_repro import runs
-
-    monkeypatch.setenv(CACHE_ENV, str(tmp_path))
-    monkeypatch.setattr(runs, "_LANES", [])  # this test's workers only
-    jobs = (("example2", {"horizon": 0.23}), ("example2", {"horizon": 0.29}))
-    assert runs.prefetch(jobs, workers=1) == 1
-    assert runs.prefetch(jobs, workers=1) == 0  # once per process
-    lanes = runs._LANES[0]
-    for p in lanes.procs:
-        assert p.wait(timeout=300) == 0
-    assert (lanes.folder / "0.done").exists() and (lanes.folder / "1.done").exists()
-    r = runs.paper_run("example2", horizon=0.29)
-    c = runs.run_cache()
-    assert c.stats.disk_hits == 1 and c.stats.misses == 0  # computed by the worker
-    _assert_same_result(r, simulate(*_ex2_args(0.29), output_dt=0.01))
-    lanes.stop()
-    assert not lanes.folder.exists()

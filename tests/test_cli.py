@@ -11,9 +11,8 @@ from pathlib import Path
 import pytest
 
 from lagproof.__main__ import load_scenario, main
-from paper_repro import ROOT
-from paper_repro.data import H_PRINTED
 
+ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
 
 EXAMPLE = """
@@ -216,7 +215,8 @@ def test_adjacency_scenario_matches_edges(tmp_path):
     ).replace("N = 4\n", "")
     a = load_scenario(_write(tmp_path, adj)).problem
     b = load_scenario(SCEN / "example1.toml").problem
-    printed = tuple(tuple(Fraction(int(x)) for x in r) for r in H_PRINTED)
+    # the same H given directly ([graph] H, as the paper prints it)
+    printed = load_scenario(SCEN / "example1_printed_P.toml").problem.H
     assert a.H == b.H == printed
 
 

@@ -1,4 +1,7 @@
-"""Tests of lagproof.controllers: the laws (3), (11), (12), (14)+(15)."""
+"""Tests of lagproof.controllers: the laws (3), (11), (12), (14)+(15).
+
+The closed loops are those of scenarios/example{1,2}.toml (tests/_scenarios.py).
+"""
 
 from __future__ import annotations
 
@@ -20,8 +23,7 @@ from lagproof.controllers import (
 )
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import LeaderSignals
-from paper_repro.data import H_PRINTED
-from paper_repro.examples import example1, example2
+from tests._scenarios import closed_loop, example_H
 
 #: Round-off level for identities evaluated in floating point.
 ATOL = 1e-9
@@ -53,25 +55,15 @@ def _depends_on_neighbour(setup, signal):
 
 
 def test_eq3_uses_only_neighbour_positions():
-    s = example1()
+    s = closed_loop("example1")
     assert _depends_on_neighbour(s, "q")
     assert not _depends_on_neighbour(s, "dq")
     info = s.law.information_needed
     assert info.neighbour_positions and not info.neighbour_velocities
 
 
-def test_leader_position_used_only_by_pinned_agents():
-    from paper_repro.checks.simulation import agents_using_leader
-
-    for law_name, s in (("eq3", example1()), ("eq14", example2())):
-        pinned = list(np.flatnonzero(np.asarray(s.network.graph.pinning) > 0))
-        assert agents_using_leader(law_name, "q0") == pinned
-        # the perturbation does reach every agent through the leader's velocity
-        assert agents_using_leader(law_name, "dq0") == list(range(s.network.N))
-
-
 def test_eq14_needs_neighbour_velocities():
-    s = example2()
+    s = closed_loop("example2")
     assert _depends_on_neighbour(s, "q")
     assert _depends_on_neighbour(s, "dq")
     assert s.law.information_needed.neighbour_velocities
@@ -80,7 +72,7 @@ def test_eq14_needs_neighbour_velocities():
 
 def test_eq3_closed_loop_identity():
     """With the exact model, eq. (3) gives q̈ = q̈0 − βη − K3 η|η| + M⁻¹(f − f̂∘sgn(M⁻¹η))."""
-    s = example1()
+    s = closed_loop("example1")
     q, dq, est, lead = _state(s, 1)
     net, g = s.network, s.law.gains
     terms = net.fast.terms(q, dq)
@@ -99,7 +91,7 @@ def test_eq3_closed_loop_identity():
 
 def test_eq14_closed_loop_identity():
     """Eq. (16): M ż + C z = −Y Θ̃ − z with ż = q̈ − v̇* under law (14)."""
-    s = example2()
+    s = closed_loop("example2")
     q, dq, est, lead = _state(s, 2)
     net = s.network
     c1 = s.law.gains.c1
@@ -119,7 +111,7 @@ def test_eq14_closed_loop_identity():
 
 def test_eq3_keeps_discontinuous_fhat_term():
     """τ of eq. (3) jumps by 2 f̂ when a component of M⁻¹η changes sign (not smooth)."""
-    s = example1()
+    s = closed_loop("example1")
     net, g = s.network, s.law.gains
     q, dq, est, lead = _state(s, 3)
     est = np.abs(est) + 0.5
@@ -135,11 +127,11 @@ def test_eq3_keeps_discontinuous_fhat_term():
         jumps.append(s.law.evaluate(0.0, q, dq_s, est, lead, net.graph, terms_s, net.fast)[0][0])
     assert abs(jumps[0][0] - jumps[1][0]) == pytest.approx(2 * est[0, 0], rel=1e-6)
     assert s.law.discontinuous and Eq12Law(g).discontinuous
-    assert not example2().law.discontinuous
+    assert not closed_loop("example2").law.discontinuous
 
 
 def test_printed_coupling_hides_leader_from_isolated_pinned_agent():
-    g = GraphArrays.from_H(H_PRINTED)
+    g = GraphArrays.from_H(example_H())
     rng = np.random.default_rng(4)
     q, q0 = rng.normal(size=(4, 2)), rng.normal(size=2)
     printed = g.printed_eq3_error(q, q0)
@@ -167,20 +159,20 @@ def test_printed_graph_realises_printed_reading(seed, N):
 
 
 def test_graph_arrays_reuse_leader_graph():
-    lg = LeaderGraph.from_H(H_PRINTED)
+    lg = LeaderGraph.from_H(example_H())
     g = GraphArrays.from_leader_graph(lg)
     assert g.leader_graph == lg
     np.testing.assert_array_equal(g.H, lg.H)
     np.testing.assert_array_equal(g.in_degree, lg.adjacency.sum(axis=1))
     with pytest.raises(ValueError, match="LeaderGraph"):
-        GraphArrays.from_leader_graph(H_PRINTED)
+        GraphArrays.from_leader_graph(example_H())
     # the printed reading of eq. (3) needs a graph without a spanning tree (agent 1 loses q0)
     assert g.printed_eq3_graph().pinning[0] == 0
 
 
 def test_from_H_roundtrip_and_errors():
-    g = GraphArrays.from_H(H_PRINTED)
-    np.testing.assert_array_equal(g.H, H_PRINTED)
+    g = GraphArrays.from_H(example_H())
+    np.testing.assert_array_equal(g.H, example_H())
     with pytest.raises(ValueError, match="H"):
         GraphArrays.from_H(np.array([[1.0, 1.0], [0.0, 1.0]]))
     with pytest.raises(ValueError, match="pinning"):
@@ -225,14 +217,14 @@ def _eq11_printed(k, beta, gamma, q, dq, fhat, lead, H, terms):
     gamma=st.floats(0.1, 2.0),
 )
 def test_eq11_matches_printed_formula(seed, k, beta, gamma):
-    s = example1()
+    s = closed_loop("example1")
     q, dq, est, lead = _state(s, seed)
     net = s.network
     terms = net.fast.terms(q, dq)
     tau, dest = Eq11Law(k=k, beta=beta, gamma=gamma).evaluate(
         0.0, q, dq, est, lead, net.graph, terms, net.fast
     )
-    tau_ref, dest_ref = _eq11_printed(k, beta, gamma, q, dq, est, lead, H_PRINTED, terms)
+    tau_ref, dest_ref = _eq11_printed(k, beta, gamma, q, dq, est, lead, example_H(), terms)
     np.testing.assert_allclose(tau, tau_ref, rtol=1e-10, atol=ATOL)
     np.testing.assert_allclose(dest, dest_ref, rtol=1e-10, atol=ATOL)
 
@@ -253,7 +245,7 @@ def test_eq11_rejects_non_scalar_gains(kw, name):
 
 
 def test_family_law_reproduces_eq3_and_eq12():
-    s = example1()
+    s = closed_loop("example1")
     q, dq, est, lead = _state(s, 6)
     net, g = s.network, s.law.gains
     terms = net.fast.terms(q, dq)
@@ -329,7 +321,7 @@ def test_eq14_gains_validation():
 
 
 def test_eq14_matrix_gamma_equals_scalar():
-    s = example2()
+    s = closed_loop("example2")
     q, dq, est, lead = _state(s, 7)
     net = s.network
     terms = net.fast.terms(q, dq)
@@ -345,8 +337,8 @@ def test_eq14_matrix_gamma_equals_scalar():
 
 def test_printed_adaptation_is_smooth_linear_damping():
     """Eq. (9) read as f̂ = γW turns −f̂∘sgn(M⁻¹η) into the smooth term −γ M⁻¹η."""
-    rate = example1()
-    printed = example1(adaptation="printed")
+    rate = closed_loop("example1")
+    printed = closed_loop("example1", adaptation="printed")
     assert rate.law.discontinuous and not printed.law.discontinuous
     assert Eq12Law(printed.law.gains).discontinuous  # the sgn(η) term stays
     q, dq, est, lead = _state(rate, 8)

@@ -2,8 +2,8 @@
 
 In scope: every public (no leading ``_``) top-level function and class defined in a
 ``lagproof`` module (which covers every name in the ``__all__`` of ``lagproof`` and of
-its subpackages, checked below), and the ledger/CLI modules of ``paper_repro``.
-Rules, per object:
+its subpackages, checked below); the ledger/CLI modules of ``paper_repro`` are held to
+the same rules by ``tests/paper/test_docstrings_paper.py``.  Rules, per object:
 
 * a summary line;
 * functions: a ``Parameters`` section naming every parameter of the signature
@@ -38,16 +38,13 @@ import lagproof
 #: integrator removes the entries (and then the set) after merging.
 PENDING: set[str] = set()
 
-#: paper_repro modules held to the same rule (the rest of paper_repro is paper data).
-EXTRA_MODULES = ("paper_repro.__main__", "paper_repro.check", "paper_repro.ledger")
-
 _NO_RETURN = {"None", "NoReturn", "Never", "typing.NoReturn", "typing.Never"}
 
 
 def _modules() -> list[str]:
     names = [lagproof.__name__]
     names += [m.name for m in pkgutil.walk_packages(lagproof.__path__, prefix="lagproof.")]
-    return sorted(names) + list(EXTRA_MODULES)
+    return sorted(names)
 
 
 MODULES = _modules()

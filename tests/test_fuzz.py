@@ -21,8 +21,8 @@ from hypothesis import strategies as st
 from lagproof.__main__ import load_scenario, main
 from lagproof.certify import certify, check_certificate, exact_lyapunov, exact_phi_blocks
 from lagproof.numbers import parse_exact
-from paper_repro import ROOT
 
+ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios" / "example1.toml"
 TEXT = SCEN.read_text()
 #: Wall-clock bound per CLI run (generous: the machine is shared; typical runs < 1 s).

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from lagproof.numbers import MAX_INPUT_BYTES, NumberLimitError, read_input
-from paper_repro import ROOT
 
+ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios" / "example1.toml"
 
 
@@ -220,33 +220,6 @@ def test_commands_refuse_bad_outputs_before_work(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
-def test_partial_ledger_never_overwrites_the_committed_one(capsys):
-    import paper_repro.__main__ as cli
-    from paper_repro import FIGURES
-
-    before = (FIGURES / "claims.json").read_bytes()
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["claims", "--only", "dynamics"])
-    assert exc.value.code == 2 and "--json" in capsys.readouterr().err
-    assert (FIGURES / "claims.json").read_bytes() == before
-
-
-@pytest.mark.parametrize("args", [["fig1", "--outdir"], ["site", "--out"]])
-def test_paper_repro_output_folders_are_validated(tmp_path, capsys, args):
-    import paper_repro.__main__ as cli
-
-    a_file = tmp_path / "f.txt"
-    a_file.write_text("x")
-    loop = tmp_path / "loop"
-    loop.symlink_to(loop)
-    for bad in (a_file, loop, Path("/proc/lagproof-out")):
-        with pytest.raises(SystemExit) as exc:
-            cli.main([*args, str(bad)])
-        assert exc.value.code == 2, bad
-        assert "Traceback" not in capsys.readouterr().err
-    assert a_file.read_text() == "x"
-
-
 def test_a_synthesis_result_is_re_verified_margin_included(tmp_path, capsys):
     import json
 
@@ -334,29 +307,6 @@ def test_certify_validates_the_simulation_sections(tmp_path, capsys):
     bad.write_text(text[:i] + "x0 = [0.1, 0.2]" + text[j + 1 :])
     assert main(["certify", str(bad), "--out", str(tmp_path / "c.json")]) == 2
     assert "x0" in capsys.readouterr().err
-
-
-def test_paper_repro_outdir_never_overwrites_foreign_files(tmp_path, capsys):
-    import paper_repro.__main__ as cli
-
-    (tmp_path / "thesis.tex").write_text("mine")
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["fig5", "--outdir", str(tmp_path)])
-    assert exc.value.code == 2 and "thesis.tex" in capsys.readouterr().err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["thesis.tex"]
-
-
-def test_paper_repro_builds_into_a_valid_new_outdir(tmp_path, capsys):
-    import paper_repro.__main__ as cli
-
-    assert cli.main(["fig5", "--outdir", str(tmp_path / "new")]) == 0
-    names = sorted(p.name for p in (tmp_path / "new").iterdir())
-    assert names == [
-        "fig5_sgn_comparison.csv",
-        "fig5_sgn_comparison.pdf",
-        "fig5_sgn_comparison.png",
-    ]
-    assert "wrote" in capsys.readouterr().out
 
 
 def test_owned_names_that_are_links_are_refused(tmp_path):

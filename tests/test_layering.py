@@ -272,3 +272,31 @@ def test_the_cycle_scanner_finds_a_function_level_cycle(tmp_path):
     (pkg / "b.py").write_text("def f():\n    from toy import a\n")
     (pkg / "c.py").write_text("import toy.a\n")
     assert import_cycles(import_graph(pkg)) == [["toy.a", "toy.b"]]
+
+
+# --------------------------------------------------------------- the library's tests
+#: Files the scan of the library tests must see (so that a wrong folder cannot pass).
+_MUST_SEE_TESTS = ("conftest.py", "test_layering.py", "test_models.py")
+
+
+def test_library_tests_do_not_import_the_paper():
+    """The library's tests (``tests/*.py``) run without ``paper_repro``: none imports it,
+    at any nesting level (function-level and guarded imports included).
+
+    The paper's tests live in ``tests/paper/``; ``tests/fixtures/`` holds packages, not
+    tests; neither is scanned.  The scan is the syntax tree's (:func:`layering_violations`),
+    so mentions in strings and docstrings (this file's examples above) do not count.
+    """
+    folder = Path(__file__).resolve().parent
+    files = sorted(p for p in folder.glob("*.py") if p.is_file())
+    missing = [m for m in _MUST_SEE_TESTS if not (folder / m).is_file()]
+    assert not missing, f"{folder} is not the tests folder (missing {missing})"
+    bad = [
+        v
+        for p in files
+        for v in layering_violations(p.read_text("utf-8"), p.relative_to(folder.parent).as_posix())
+    ]
+    assert not bad, (
+        "the library tests must not import paper_repro (move paper tests to tests/paper/):\n"
+        + "\n".join(bad)
+    )

@@ -1,4 +1,9 @@
-"""Tests for lagproof.lmi: Φ of Theorem 1 both ways, its block structure, margins, Theorem 2."""
+"""Tests for lagproof.lmi: Φ of Theorem 1 both ways, its block structure, margins, Theorem 2.
+
+Example 1's network, per-joint gains and P are those of scenarios/example1.toml and
+example1_printed_P.toml (tests/_scenarios.py); the paper's gain readings, its Φ deciders and
+Example 2's printed threshold: tests/paper/test_lmi_paper.py.
+"""
 
 from __future__ import annotations
 
@@ -16,7 +21,6 @@ from lagproof.lmi import (
     lyapunov_matrix,
     maximise_margin,
     maximise_margin_barrier,
-    minimise_threshold,
     phi,
     phi_block_permutation,
     phi_blocks,
@@ -29,15 +33,7 @@ from lagproof.lmi import (
     theorem2_threshold,
 )
 from lagproof.models import random_scaled_network
-from paper_repro.checks.theorem1_lmi import (
-    commuting_counterexample,
-    exact_form_comparison,
-    example1_form_comparisons,
-    example1_readings,
-    vdot2_closed_loop,
-)
-from paper_repro.data import EXAMPLE1, EXAMPLE2, H_PRINTED
-from paper_repro.examples import example1_gains
+from tests._scenarios import example_H, example_P, problem
 
 #: Float tolerance for algebraic identities between matrices of size <= 64.
 ATOL = 1e-10
@@ -73,19 +69,6 @@ def _random_case(seed: int, N: int, n: int, shared: bool = False):
     else:
         gains = Gains(*(rng.uniform(0.1, 1.0, (N, n)) for _ in range(3)))
     return g.H, P, gains
-
-
-@settings(max_examples=25, deadline=None)
-@given(st.integers(0, 10_000), st.integers(1, 5), st.integers(1, 3))
-def test_derived_phi_is_the_vdot2_quadratic_form(seed, N, n):
-    H, P, gains = _random_case(seed, N, n)
-    rng = np.random.default_rng(seed + 1)
-    xi, r = rng.standard_normal(N * n), rng.standard_normal(N * n)
-    F = phi(P, H, gains, "derived")
-    zeta = np.concatenate([xi, r])
-    lhs = vdot2_closed_loop(P, H, gains, xi, r)
-    assert lhs == pytest.approx(-zeta @ F @ zeta, rel=1e-9, abs=1e-9)
-    assert np.allclose(F, F.T, atol=0)
 
 
 def test_derived_phi_exact_identity_sympy():
@@ -145,28 +128,12 @@ def test_printed_equals_derived_iff_symmetric_part_zero(seed, N, n, identity_H):
     assert np.allclose(phi(P, H, shared, "printed"), phi(P, H, shared, "derived"), atol=ATOL)
 
 
-def test_printed_vs_derived_exact_and_commuting_not_necessary():
-    cex = commuting_counterexample()
-    # K1 does not commute with P⊗I, yet the symmetric part and hence Δ vanish exactly
-    assert cex.commutator_max > 0 and cex.sym_part_fro == 0 and cex.max_abs_diff == 0
-    assert cex.diff_is_sym_part
-    comps = {c.label: c for c in example1_form_comparisons()}
-    assert all(c.diff_is_sym_part for c in comps.values())
-    for c in comps.values():
-        assert (c.sym_part_fro > 0) == (c.max_abs_diff > 0)
-    assert comps["per-joint"].max_abs_diff == 0 and comps["per-agent-pairs"].max_abs_diff > 0
-    # a generic H and per-agent K1 give S != 0 (the condition is not vacuous)
-    H, P, gains = _random_case(5, 3, 2)
-    generic = exact_form_comparison(P, H, gains)
-    assert generic.sym_part_fro > 0 and generic.max_abs_diff > 0
-
-
 def test_remark1_is_printed_form_with_scalar_gains():
     k, b = 0.3, 2.0
     gains = Gains.shared(4, [k, k], [k, k], [b, b])
-    P = EXAMPLE1["P"]
-    assert np.allclose(phi_remark1(P, H_PRINTED, k, b, 2), phi(P, H_PRINTED, gains, "printed"))
-    assert np.allclose(phi_remark1(P, H_PRINTED, k, b, 2), phi(P, H_PRINTED, gains, "derived"))
+    P = example_P()
+    assert np.allclose(phi_remark1(P, example_H(), k, b, 2), phi(P, example_H(), gains, "printed"))
+    assert np.allclose(phi_remark1(P, example_H(), k, b, 2), phi(P, example_H(), gains, "derived"))
 
 
 @settings(max_examples=25, deadline=None)
@@ -187,9 +154,9 @@ def test_block_split_is_a_permutation_similarity(seed, N, n, form):
 
 
 def test_example1_margin_structured_equals_full():
-    gains = example1_gains("per-joint")
-    full = maximise_margin(H_PRINTED, gains, structured=False)
-    blocks = maximise_margin(H_PRINTED, gains, structured=True)
+    gains = problem().gains()
+    full = maximise_margin(example_H(), gains, structured=False)
+    blocks = maximise_margin(example_H(), gains, structured=True)
     assert full.status == blocks.status == "optimal"
     assert full.solver == "CLARABEL" and full.fallback == ""
     assert blocks.t == pytest.approx(full.t, rel=MARGIN_RTOL)
@@ -205,58 +172,33 @@ def test_random_graph_margin_structured_equals_full():
 
 
 def test_margin_normalisations():
-    gains = example1_gains("per-joint")
-    joint = maximise_margin(H_PRINTED, gains, normalisation="joint")
-    unit = maximise_margin(H_PRINTED, gains, normalisation="unit")
+    gains = problem().gains()
+    joint = maximise_margin(example_H(), gains, normalisation="joint")
+    unit = maximise_margin(example_H(), gains, normalisation="unit")
     assert joint.feasible and joint.lambda_min_P >= joint.t * (1 - 1e-6)
     assert not unit.feasible and unit.t < 0  # P ⪰ I is too large for these gains
     assert "infeasible" in unit.message and "feasible" in joint.message
 
 
 def test_solver_fallback_is_reported():
-    gains = example1_gains("per-joint")
-    res = maximise_margin(H_PRINTED, gains, solvers=("NO_SUCH_SOLVER", "SCS"))
+    gains = problem().gains()
+    res = maximise_margin(example_H(), gains, solvers=("NO_SUCH_SOLVER", "SCS"))
     assert res.solver == "SCS"
     assert "NO_SUCH_SOLVER not installed" in res.fallback
-    ref = maximise_margin(H_PRINTED, gains)
+    ref = maximise_margin(example_H(), gains)
     assert res.t == pytest.approx(ref.t, rel=1e-2)
 
 
 def test_no_solver_reports_error():
-    gains = example1_gains("per-joint")
-    res = maximise_margin(H_PRINTED, gains, solvers=("NO_SUCH_SOLVER",))
+    gains = problem().gains()
+    res = maximise_margin(example_H(), gains, solvers=("NO_SUCH_SOLVER",))
     assert res.status == "solver_error" and not res.feasible and res.P is None
     assert "no solution" in res.message and "NO_SUCH_SOLVER not installed" in res.message
 
 
-def test_example1_readings_shape():
-    rows = example1_readings()
-    names = [r.name for r in rows]
-    assert len(names) == len(set(names))
-    assert any(r.status == "reproduced" for r in rows)
-
-
-def test_example2_threshold_matches_print_and_scales():
-    P = EXAMPLE2["P_scale"] * np.eye(4)
-    eps = EXAMPLE2["epsilon"]
-    res = theorem2_threshold(P, H_PRINTED, eps, c1=EXAMPLE2["c1"], c2=EXAMPLE2["c2"])
-    assert round(res.threshold, 4) == EXAMPLE2["c1_threshold"]
-    assert res.c1_ok and res.c2_ok
-    assert "c1 ok, c2 ok" in res.message
-    hp = theorem2_threshold(P, H_PRINTED, eps, which="HP")
-    assert hp.threshold == pytest.approx(res.threshold)  # P scalar: both Q coincide
-    half = theorem2_threshold(P, H_PRINTED, eps, q_factor=0.5)
-    assert half.threshold == pytest.approx(2 * res.threshold)
-    # homogeneous of degree one in P
-    assert theorem2_threshold(3 * P, H_PRINTED, eps).threshold == pytest.approx(3 * res.threshold)
-    best, lmi = minimise_threshold(H_PRINTED, eps, scale=EXAMPLE2["P_scale"])
-    assert best.threshold <= res.threshold + 1e-9
-    assert lmi.status == "optimal"
-
-
 def test_lyapunov_forms_differ_for_nonsymmetric_P_H():
-    P = EXAMPLE1["P"]
-    a, b = lyapunov_matrix(P, H_PRINTED, "PH"), lyapunov_matrix(P, H_PRINTED, "HP")
+    P = example_P()
+    a, b = lyapunov_matrix(P, example_H(), "PH"), lyapunov_matrix(P, example_H(), "HP")
     assert np.allclose(a, a.T) and np.allclose(b, b.T)
     assert not np.allclose(a, b)
 
@@ -276,42 +218,21 @@ def test_bad_gains(kwargs, match):
 
 
 def test_bad_shapes():
-    gains = example1_gains("per-joint")
+    gains = problem().gains()
     with pytest.raises(ValueError, match="H must have shape"):
         phi(np.eye(4), np.eye(3), gains)
     with pytest.raises(ValueError, match="P must be symmetric"):
-        phi(np.triu(np.ones((4, 4))), H_PRINTED, gains)
+        phi(np.triu(np.ones((4, 4))), example_H(), gains)
     with pytest.raises(ValueError, match="form must be"):
-        phi(np.eye(4), H_PRINTED, gains, "other")
+        phi(np.eye(4), example_H(), gains, "other")
     with pytest.raises(ValueError, match="normalisation"):
-        maximise_margin(H_PRINTED, gains, normalisation="x")
+        maximise_margin(example_H(), gains, normalisation="x")
     with pytest.raises(ValueError, match="epsilon"):
-        theorem2_threshold(np.eye(4), H_PRINTED, -1.0)
+        theorem2_threshold(np.eye(4), example_H(), -1.0)
     with pytest.raises(ValueError, match="positive-definite"):
-        theorem2_threshold(-np.eye(4), H_PRINTED, 1.0)
+        theorem2_threshold(-np.eye(4), example_H(), 1.0)
     with pytest.raises(ValueError, match="k must be"):
-        phi_remark1(np.eye(4), H_PRINTED, -1.0, 1.0, 2)
-
-
-@pytest.mark.parametrize(
-    ("layout", "form"),
-    [
-        ("per-joint", "derived"),
-        ("per-agent-pairs", "derived"),
-        ("per-agent-alternating", "printed"),
-    ],
-)
-def test_barrier_matches_clarabel_example1(layout, form):
-    gains = example1_gains(layout)
-    ref = maximise_margin(H_PRINTED, gains, form=form, lyapunov="PH")
-    res = maximise_margin_barrier(H_PRINTED, gains, form=form, lyapunov="PH")
-    assert res.status == "optimal" and res.solver == "lagproof-barrier"
-    assert res.t == pytest.approx(ref.t, rel=MARGIN_RTOL)
-    _assert_within_stated_gap(res, ref)
-    # the returned point is feasible with the reported margin
-    assert res.lambda_min_phi >= res.t * (1 - 1e-9)
-    assert res.lambda_min_P >= res.t * (1 - 1e-9) and res.lambda_min_Q >= res.t * (1 - 1e-9)
-    assert res.extra["gap_bound"] <= 1e-7 * abs(res.t)
+        phi_remark1(np.eye(4), example_H(), -1.0, 1.0, 2)
 
 
 def test_barrier_matches_clarabel_random_per_agent_gains():
@@ -380,18 +301,18 @@ def test_blas_threads_restores():
 
 
 def test_barrier_bad_input():
-    gains = example1_gains("per-joint")
+    gains = problem().gains()
     with pytest.raises(ValueError, match="H must have shape"):
         maximise_margin_barrier(np.eye(3), gains)
     with pytest.raises(ValueError, match="lyapunov"):
-        maximise_margin_barrier(H_PRINTED, gains, lyapunov="XX")
+        maximise_margin_barrier(example_H(), gains, lyapunov="XX")
 
 
 def test_barrier_budget_exhausted_is_reported():
-    gains = example1_gains("per-joint")
-    res = maximise_margin_barrier(H_PRINTED, gains, max_newton=5)
+    gains = problem().gains()
+    res = maximise_margin_barrier(example_H(), gains, max_newton=5)
     assert res.status == "optimal_inaccurate"
-    full = maximise_margin_barrier(H_PRINTED, gains)
+    full = maximise_margin_barrier(example_H(), gains)
     assert full.status == "optimal" and full.extra["newton_steps"] > 5
 
 

@@ -2,7 +2,8 @@
 
 Engine rules of the block algebra, the general verdict of every step against the
 symbolic N = 2 instance, the errata residuals in exact normal form, and the numeric
-corroboration on a random leader graph with N = 64 agents.
+corroboration on a random leader graph with N = 64 agents.  The scope kinds and claims as
+the paper's ledger records them: tests/paper/test_proofs_general_paper.py.
 """
 
 import dataclasses
@@ -28,7 +29,6 @@ from lagproof.proofs.blockalgebra import (
     scalar,
 )
 from lagproof.proofs.core import FOLLOWS, FOLLOWS_AFTER_CORRECTION
-from paper_repro.ledger import SCOPE_KINDS, Claim
 
 # local atoms for the engine tests (independent of the proofs' namespace)
 P = Atom("P", "N", "N", symmetric=True, graph=True)
@@ -193,24 +193,6 @@ def instance_steps():
 
 
 @pytest.mark.slow
-def test_every_step_has_a_general_decision_and_scope(instance_steps):
-    general = {g.id: g for g in G.general_steps()}
-    assert set(general) == set(instance_steps)
-    assert G.SCOPE_KINDS == SCOPE_KINDS
-    for sid, st in instance_steps.items():
-        sc = st.general_scope
-        assert sc is not None and sc["kind"] in SCOPE_KINDS and sc["detail"].strip(), sid
-        sizes = "N = 2, n = 2" + (", d = 2" if sid.startswith("thm2") else "")
-        assert sc == G.scope_of(dataclasses.replace(st, general_scope=None), sizes), sid
-    not_general = {sid for sid, g in general.items() if g.kind != G.GENERAL}
-    # only these two are not decided for all sizes, and each says why
-    assert not_general == {"thm2-eq14", "thm2-eq21-line8"}
-    assert "Not an identity in N and n" in general["thm2-eq14"].detail
-    assert "spectral theorem" in general["thm2-eq21-line8"].detail
-    assert general["thm2-eq14"].verdict is None
-
-
-@pytest.mark.slow
 def test_general_verdicts_equal_instance_verdicts(instance_steps):
     from lagproof.proofs.crosscheck import cross_check
 
@@ -288,22 +270,6 @@ def test_numeric_corroboration_N64():
     witnessed = {r.step_id for r in res if r.relation in ("!=", "<")}
     assert failing <= witnessed
     assert max(r.normal_form_gap for r in res) <= G.NUMERIC_RTOL
-
-
-@pytest.mark.slow
-def test_claim_scope_field(instance_steps):
-    from paper_repro.checks.proofs import _step_claim
-
-    base = {"id": "x", "paper_ref": "r", "statement": "s", "status": "reproduced"}
-    assert "scope" not in Claim(**base).to_dict()
-    c = Claim(**base, scope={"kind": "general", "detail": "all N"})
-    assert c.to_dict()["scope"] == {"kind": "general", "detail": "all N", "hypotheses": []}
-    for bad in ({"kind": "some", "detail": "d"}, {"kind": "general", "detail": " "}, {"kind": 1}):
-        with pytest.raises(ValueError, match="scope"):
-            Claim(**base, scope=bad)
-    for st in instance_steps.values():
-        claim = _step_claim(st, ("tests/test_proofs_general.py",))
-        assert claim.scope == dict(st.general_scope), st.id
 
 
 def test_scalar_helpers():

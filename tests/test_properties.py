@@ -14,7 +14,8 @@ from lagproof.properties import (
     check_property3,
     inertia_determinant_condition,
 )
-from paper_repro.checks.dynamics import example_parameters
+from lagproof.scenario import load_simulation_scenario
+from tests._scenarios import SCEN
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
@@ -65,8 +66,9 @@ def test_positive_definite_symbolic():
 def test_property1_examples():
     arm = planar_arm(2)
     rng = np.random.default_rng(11)
-    for plist in example_parameters().values():
-        for p in plist:
+    # the eight manipulators of Examples 1 and 2 (scenarios/example{1,2}.toml)
+    for name in ("example1", "example2"):
+        for p in load_simulation_scenario(SCEN / f"{name}.toml").params:
             e = check_property1(arm, p).evidence
             assert 0 < e["k_mbar_lower_bound"] <= e["k_mbar"] <= e["k_m"]
             assert e["k_c_sampled"] <= e["k_c_frobenius_bound"] * (1 + 1e-12)

@@ -1,4 +1,8 @@
-"""Tests of lagproof.simulate and lagproof.leaders, and of the paper's example set-ups."""
+"""Tests of lagproof.simulate and lagproof.leaders.
+
+The closed loops are those of scenarios/example{1,2}.toml (tests/_scenarios.py); the paper's
+example set-ups and runs: tests/paper/test_simulate_paper.py.
+"""
 
 from __future__ import annotations
 
@@ -23,9 +27,7 @@ from lagproof.simulate import (
     simulate,
     simulation_settings,
 )
-from paper_repro.data import EXAMPLE1, EXAMPLE2
-from paper_repro.examples import example1, example2
-from paper_repro.runs import paper_run
+from tests._scenarios import closed_loop
 
 #: Agreement of two integrations of the same smooth trajectory.
 SAME_TRAJECTORY = 1e-9
@@ -33,20 +35,8 @@ SAME_TRAJECTORY = 1e-9
 ROUNDOFF = 1e-12
 
 
-def test_printed_initial_values_split():
-    s = example1()
-    x0 = EXAMPLE1["x0"]
-    np.testing.assert_array_equal(s.initial.q[0], x0[0:2])
-    np.testing.assert_array_equal(s.initial.dq[0], x0[2:4])
-    np.testing.assert_array_equal(s.initial.est[3], x0[22:24])
-    s2 = example2()
-    np.testing.assert_array_equal(s2.initial.est[1], EXAMPLE2["x0"][13:18])
-    with pytest.raises(ValueError, match="x0 must have length"):
-        InitialState.from_stacked(x0[:-1], 4, 2, 2)
-
-
 def test_disturbance_matches_printed_formula():
-    f = example1().network.disturbance
+    f = closed_loop("example1").network.disturbance
     t = 1.7
     for i in range(1, 5):
         expected = 0.6 * np.array(
@@ -59,7 +49,7 @@ def test_disturbance_matches_printed_formula():
 
 
 def test_leader_matches_printed_formula():
-    lead = example1().leader
+    lead = closed_loop("example1").leader
     t = np.array([0.0, 0.4, 3.0])
     s = lead.signals(t)
     np.testing.assert_allclose(s.q0[:, 0], 0.21 * np.sin(0.82 * t), atol=ROUNDOFF)
@@ -104,7 +94,7 @@ def test_function_leader_finite_differences_match_exact():
 
 
 def test_fast_plant_matches_numeric_arm():
-    s = example2()
+    s = closed_loop("example2")
     plant = s.network.plant
     fast = FastPlant(plant)
     rng = np.random.default_rng(0)
@@ -117,27 +107,8 @@ def test_fast_plant_matches_numeric_arm():
     np.testing.assert_allclose(fast.forward(q, dq, xi), plant.forward(q, dq, xi), atol=1e-10)
 
 
-def test_example1_short_run_reduces_error():
-    for law in ("eq3", "eq12"):
-        r = paper_run("example1", law=law, horizon=5.0)
-        e = np.abs(r.position_error).max(axis=(1, 2))
-        ev = np.abs(r.velocity_error).max(axis=(1, 2))
-        assert e[-1] < 0.6 * e[0]
-        assert ev[-1] < 0.2 * ev[0]
-        assert r.mode == "sampled" and r.sample_period == 1e-3 and r.rtol is None
-        assert np.all(np.diff(r.estimates, axis=0) >= 0)  # d f̂/dt = γ|M⁻¹η| >= 0
-
-
-def test_example2_short_run_reduces_error():
-    r = paper_run("example2", horizon=6.0)
-    e = np.abs(r.position_error).max(axis=(1, 2))
-    assert e[-1] < 0.5 * e[0]
-    assert r.mode == "adaptive" and r.rtol == 1e-8 and r.method == "DOP853"
-    assert r.estimates.shape == (r.t.size, 4, 5)
-
-
 def test_stacked_blocks_match_single_runs():
-    a, b = example1("eq3"), example1("eq3", K3=2.0)
+    a, b = closed_loop("example1"), closed_loop("example1", K3=2.0)
     net = Network.stack([a.network, b.network])
     from lagproof.controllers import Eq3Gains, Eq3Law
 
@@ -163,7 +134,7 @@ def test_stacked_blocks_match_single_runs():
 
 def test_sampled_mode_matches_adaptive_for_smooth_law():
     """ZOH error of the smooth law (14) is first order in h (sampled mode converges)."""
-    s = example2()
+    s = closed_loop("example2")
     ref = simulate(s.network, s.law, s.leader, s.initial, 1.0, mode="adaptive", output_dt=0.01)
     errs = []
     for h in (2e-3, 1e-3):
@@ -184,14 +155,14 @@ def test_sampled_mode_matches_adaptive_for_smooth_law():
 
 
 def test_rk4_substeps_do_not_change_sampled_result():
-    s = example1()
+    s = closed_loop("example1")
     a = simulate(s.network, s.law, s.leader, s.initial, 0.5, substeps=1)
     b = simulate(s.network, s.law, s.leader, s.initial, 0.5, substeps=4)
     assert np.max(np.abs(a.q - b.q)) < SAME_TRAJECTORY
 
 
 def test_multirate_hold_equals_slower_sampling():
-    s = example1()
+    s = closed_loop("example1")
     a = simulate(
         s.network,
         s.law,
@@ -236,7 +207,7 @@ class _Unstable(ControlLaw):
 
 @pytest.mark.parametrize("mode", ["adaptive", "sampled"])
 def test_blow_up_names_time_and_agent(mode):
-    s = example2()
+    s = closed_loop("example2")
     init = InitialState(s.initial.q, s.initial.dq, np.zeros((4, 1)))
     with pytest.raises(SimulationDiverged, match="agent 2") as info:
         simulate(s.network, _Unstable(2), s.leader, init, 5.0, mode=mode, state_bound=1e3)
@@ -244,7 +215,7 @@ def test_blow_up_names_time_and_agent(mode):
 
 
 def test_eval_budget_raises():
-    s = example2()
+    s = closed_loop("example2")
     with pytest.raises(SimulationFailed, match="max_evals") as info:
         simulate(s.network, s.law, s.leader, s.initial, 5.0, max_evals=50)
     err = info.value
@@ -255,7 +226,7 @@ def test_eval_budget_raises():
 def test_stiff_law14_run_stops_at_its_budget():
     """A stiff law (14) (c1 = 50: 2e4 evaluations reach only t = 0.02 s) makes DOP853
     crawl; the budget stops it with a clear error instead of running for many minutes."""
-    s = example2()
+    s = closed_loop("example2")
     stiff = Eq14Law(Eq14Gains(c1=50.0, Gamma=8.5))
     with pytest.raises(SimulationBudgetExceeded, match="raise max_evals") as info:
         simulate(s.network, stiff, s.leader, s.initial, 80.0, max_evals=3000)
@@ -266,7 +237,7 @@ def test_stiff_law14_run_stops_at_its_budget():
 
 
 def test_sampled_run_over_budget_is_refused_up_front():
-    s = example1()
+    s = closed_loop("example1")
     with pytest.raises(SimulationBudgetExceeded, match="needs 4000 plant evaluations") as info:
         simulate(s.network, s.law, s.leader, s.initial, 1.0, max_evals=3999)
     assert info.value.needed == 4000 and info.value.nfev == 0
@@ -279,7 +250,7 @@ def test_sampled_run_over_budget_is_refused_up_front():
 
 
 def test_settings_are_validated_and_normalised():
-    s = example1()
+    s = closed_loop("example1")
     with pytest.raises(ValueError, match="whole number"):
         SampledSettings(t_final=1.0005, sample_period=7e-4)
     with pytest.raises(ValueError, match="hold"):
@@ -314,7 +285,7 @@ def test_settings_are_validated_and_normalised():
     ],
 )
 def test_non_numeric_settings_name_the_parameter(kw, name):
-    s = example2()
+    s = closed_loop("example2")
     kw = {"t_final": 1.0, **kw}
     t_final = kw.pop("t_final")
     with pytest.raises(TypeError, match=name):
@@ -326,7 +297,7 @@ def test_non_numeric_settings_name_the_parameter(kw, name):
     [({"sample_period": "1e-3"}, "sample_period"), ({"fine_window": "5"}, "fine_window")],
 )
 def test_non_numeric_sampled_settings_name_the_parameter(kw, name):
-    s = example1()
+    s = closed_loop("example1")
     with pytest.raises(TypeError, match=name):
         simulate(s.network, s.law, s.leader, s.initial, 1.0, **kw)
 
@@ -345,7 +316,7 @@ def test_non_numeric_leader_and_disturbance_name_the_parameter():
 
 
 def test_bad_inputs():
-    s = example1()
+    s = closed_loop("example1")
     args = (s.network, s.law, s.leader)
     with pytest.raises(ValueError, match="initial est"):
         simulate(*args, InitialState(s.initial.q, s.initial.dq, np.zeros((4, 3))), 1.0)
@@ -365,50 +336,3 @@ def test_bad_inputs():
         Network(s.network.plant, np.eye(3))
     with pytest.raises(SimulationDiverged, match="t = 0"):
         simulate(*args, InitialState(s.initial.q * 1e7, s.initial.dq, s.initial.est), 1.0)
-
-
-def test_adaptive_mode_converges_with_tolerance():
-    """Example 2 at rtol 1e-6 and at the ledger's 1e-8 agree: the integrator is resolved."""
-    s = example2()
-    a = simulate(s.network, s.law, s.leader, s.initial, 3.0, rtol=1e-6, atol=1e-8)
-    b = paper_run("example2", horizon=3.0)
-    assert np.max(np.abs(a.q - b.q)) < 1e-4
-    assert np.max(np.abs(a.q - b.q)) > 0  # two genuinely different integrations
-
-
-#: Law (3) closed loop vs the independent RHS: the engine holds τ over each sample (ZOH),
-#: the reference re-evaluates it at every RK4 stage, so they differ by O(h): measured
-#: 1.7e-3 rad / 4.2e-3 rad/s at h = 1 ms over 0.5 s; bound with a 2-3x margin.
-LAW3_ZOH_ATOL = 5e-3
-
-
-@pytest.mark.slow
-def test_law3_closed_loop_matches_independent_rhs():
-    """``simulate`` + ``Eq3Law`` against ``Law3Setup.rhs`` of lagproof.proofs.corroborate.
-
-    The reference is written separately (its own gains, disturbance, coupling and
-    state layout ``[q, q̇, f̂]``); with the per-joint gain reading it is the same
-    closed loop (compact coupling, d f̂/dt = γ|M⁻¹η|).  Both discretisations must
-    converge to the same trajectory: the gap halves when h halves.
-    """
-    from lagproof.proofs.corroborate import rk4
-    from paper_repro.corroboration import example1_setup
-
-    s = example1()
-    ref, x0 = example1_setup(gain_reading="per-joint")
-    np.testing.assert_array_equal(x0[:, :2], s.initial.q)
-    horizon, n = 0.5, s.network.n
-    gaps = []
-    for h in (1e-3, 5e-4):
-        r = simulate(s.network, s.law, s.leader, s.initial, horizon, sample_period=h)
-        assert r.mode == "sampled"
-        t_ref, X = rk4(ref.rhs, x0, horizon, h)
-        np.testing.assert_allclose(r.t, t_ref, atol=1e-12)
-        gap = max(
-            np.max(np.abs(r.q - X[:, :, :n])),
-            np.max(np.abs(r.dq - X[:, :, n : 2 * n])),
-            np.max(np.abs(r.estimates - X[:, :, 2 * n :])),
-        )
-        gaps.append(gap)
-    assert gaps[0] < LAW3_ZOH_ATOL
-    assert 1.8 < gaps[0] / gaps[1] < 2.2  # first order in h: the same limit trajectory

@@ -8,13 +8,14 @@ import socket
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
 from lagproof.__main__ import main
 from lagproof.sweep import expand, load_spec, read_results, run_sweep, task_key
-from paper_repro import ROOT
 
+ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
 
 

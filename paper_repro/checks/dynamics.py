@@ -35,7 +35,7 @@ from paper_repro.ledger import Claim, verdict
 __all__ = ["claims", "eq22_comparisons", "printed_symbols", "regressor_comparisons"]
 
 NB = "notebooks/01_dynamics_and_properties.ipynb"
-T = "tests/test_paper_dynamics.py"
+T = "tests/paper/test_paper_dynamics.py"
 ROUND = 6  # significant digits of floats stored in the ledger
 
 
@@ -365,7 +365,7 @@ def _inertia_assumption_claim() -> Claim:
         status=verdict(holds),
         paper_value=sp.sstr(paper_J),
         reproduced_value=sp.sstr(J_rod),
-        evidence=("tests/test_paper_dynamics.py::test_inertia_assumption", NB),
+        evidence=("tests/paper/test_paper_dynamics.py::test_inertia_assumption", NB),
         notes="∫ (m/l) x² dx over [−l/2, l/2] = m l²/12 = m lc²/3.",
     )
 
@@ -383,7 +383,7 @@ def _nonidentical_claim() -> Claim:
         statement="The four manipulators of each example have different dynamics.",
         status=verdict(distinct),
         reproduced_value=out,
-        evidence=("tests/test_paper_dynamics.py::test_examples_nonidentical", NB),
+        evidence=("tests/paper/test_paper_dynamics.py::test_examples_nonidentical", NB),
         notes="grouped parameters Θ_i of each agent (rows), computed from the printed masses and "
         "lengths; all rows differ.",
     )

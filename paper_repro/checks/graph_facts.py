@@ -40,13 +40,13 @@ __all__ = [
     "lyapunov_counterexample",
 ]
 
-T_GRAPH = "tests/test_graphs.py::test_printed_H_reconstruction"
+T_GRAPH = "tests/paper/test_graphs_paper.py::test_printed_H_reconstruction"
 T_STABLE = "tests/test_graphs.py::test_H_positive_stable_iff_spanning_tree"
-T_FIG1 = "tests/test_graphs.py::test_fig1_edges_read_off_H_independently"
+T_FIG1 = "tests/paper/test_graphs_paper.py::test_fig1_edges_read_off_H_independently"
 T_LYAP_INCONCLUSIVE = (
-    "tests/test_graphs.py::test_sect2_lyapunov_inconclusive_search_is_not_a_refutation"
+    "tests/paper/test_graphs_paper.py::test_sect2_lyapunov_inconclusive_search_is_not_a_refutation"
 )
-T_LYAP = "tests/test_certify.py::test_lyapunov_forms_counterexample"
+T_LYAP = "tests/paper/test_certify_paper.py::test_lyapunov_forms_counterexample"
 
 
 #: The two places the paper states the arrow convention, as (sender, receiver) maps.

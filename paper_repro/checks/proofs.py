@@ -41,12 +41,14 @@ from paper_repro.ledger import Claim, Reading, verdict
 NB1 = "notebooks/03_theorem1_proof.ipynb"
 NB2 = "notebooks/04_theorem2_proof.ipynb"
 T1 = "tests/test_proofs.py::test_theorem1_step_verdicts"
-T2 = "tests/test_proofs.py::test_theorem2_step_verdicts"
-T_ERR = "tests/test_proofs.py::test_errata_residuals_identified"
+T2 = "tests/paper/test_proofs_paper.py::test_theorem2_step_verdicts"
+T_ERR = "tests/paper/test_proofs_paper.py::test_errata_residuals_identified"
 
-T_NUM1 = "tests/test_corroborate.py::test_example1_v2_corrected_vs_printed_coupling"
-T_NUM2 = "tests/test_corroborate.py::test_example2_v4_corrected_vs_printed"
-T_GAP = "tests/test_corroborate.py::test_example1_pointwise_bound_corrected_vs_printed_phi"
+T_NUM1 = "tests/paper/test_corroborate_paper.py::test_example1_v2_corrected_vs_printed_coupling"
+T_NUM2 = "tests/paper/test_corroborate_paper.py::test_example2_v4_corrected_vs_printed"
+T_GAP = (
+    "tests/paper/test_corroborate_paper.py::test_example1_pointwise_bound_corrected_vs_printed_phi"
+)
 
 #: Symbolic sizes of the checks (every entry a symbol; larger sizes are slower, not different).
 SIZES = {"N": 2, "n": 2, "d": 2}

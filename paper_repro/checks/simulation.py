@@ -70,6 +70,9 @@ NB1 = "notebooks/05_example1_simulation.ipynb"
 NB2 = "notebooks/06_example2_simulation.ipynb"
 TS = "tests/test_simulate.py"
 TC = "tests/test_controllers.py"
+#: The tests of these modules that need the paper (tests/paper/).
+TSP = "tests/paper/test_simulate_paper.py"
+TCP = "tests/paper/test_controllers_paper.py"
 TM = "tests/test_metrics.py"
 ROUND = 6
 
@@ -377,7 +380,7 @@ def _interval_claims() -> list[Claim]:
                     "range": [_r(x0.min()), _r(x0.max())],
                     "outside": [_r(v) for v in outside],
                 },
-                evidence=(f"{TS}::test_printed_initial_values_split",),
+                evidence=(f"{TSP}::test_printed_initial_values_split",),
                 notes=f"{outside.size} of {x0.size} printed values lie outside the stated "
                 "interval; the simulations use the printed values.",
             )
@@ -411,7 +414,7 @@ def _fhat0_claim(r3: SimulationResult) -> Claim:
             "all_fhat_nonnegative_from_s": _r(t_nonneg) if t_nonneg is not None else NOT_SETTLED,
             "n_fhat_at_least_fstar_at_end": above_end,
         },
-        evidence=(f"{TS}::test_printed_initial_values_split", NB1),
+        evidence=(f"{TSP}::test_printed_initial_values_split", NB1),
         notes=(
             f"{int(neg.sum())} of the {f0.size} printed f̂_i(0) are negative although f̂ "
             f"estimates f* = {_rl(fstar)[0]} (per agent) ≥ 0. Simulated as printed under law (3): "
@@ -505,7 +508,7 @@ def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
         status=_track_status(s),
         paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
         reproduced_value=s,
-        evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+        evidence=(f"{TSP}::test_example1_short_run_reduces_error", NB1),
         quantitative=True,
         reason=f"the error does not vanish within {s['horizon']:g} s: residual "
         f"{s['residual_q_max']:g} rad, relative residual "
@@ -700,7 +703,7 @@ def _k3_claim() -> Claim:
             "tracking_verdicts": k3_verdicts,
         },
         readings=k3_readings,
-        evidence=(f"{TS}::test_example1_short_run_reduces_error", NB1),
+        evidence=(f"{TSP}::test_example1_short_run_reduces_error", NB1),
         notes=(
             f"K3 in {k3s} (identity on both joints of every agent); the paper states nothing "
             "to check, so the entry is not_checkable and the per-reading statuses are the "
@@ -1015,7 +1018,7 @@ def _remark3_claim(law_name: str, label: str) -> Claim:
             "pinned (b_i0 > 0)": [i + 1 for i in pinned],
             **{f"tau_i depends on {k}": [i + 1 for i in v] for k, v in using.items()},
         },
-        evidence=(f"{TC}::test_leader_position_used_only_by_pinned_agents",),
+        evidence=(f"{TCP}::test_leader_position_used_only_by_pinned_agents",),
         notes="Decided by perturbing q0, q̇0, q̈0 in the implemented law (compact form "
         "(H ⊗ I)ξ) at a random state; agents numbered 1..N.",
     )
@@ -1083,7 +1086,7 @@ def _ex2_tracking_claim() -> Claim:
             "V_share_theta_tilde_second_half_mean": theta_share_late,
             "residual_q_long_over_horizon": long_over_short,
         },
-        evidence=(f"{TS}::test_example2_short_run_reduces_error", NB2),
+        evidence=(f"{TSP}::test_example2_short_run_reduces_error", NB2),
         quantitative=True,
         reason=f"residual {s2['residual_q_max']:g} rad at {HORIZON_EX2:g} s ({trend(s2)}), still "
         f"{s2_long['residual_q_max']:g} rad after {_r(s2_long['horizon']):g} s: slow decay, "

@@ -28,7 +28,7 @@ from paper_repro.ledger import Claim, verdict
 
 __all__ = ["claims"]
 
-T = "tests/test_text_checks.py"
+T = "tests/paper/test_text_checks.py"
 
 
 def naturals() -> Claim:

@@ -59,13 +59,15 @@ __all__ = [
 ]
 
 T_FORMS = "tests/test_lmi.py::test_printed_equals_derived_iff_symmetric_part_zero"
-T_FORMS_EXACT = "tests/test_lmi.py::test_printed_vs_derived_exact_and_commuting_not_necessary"
-T_VDOT = "tests/test_lmi.py::test_derived_phi_is_the_vdot2_quadratic_form"
+T_FORMS_EXACT = (
+    "tests/paper/test_lmi_paper.py::test_printed_vs_derived_exact_and_commuting_not_necessary"
+)
+T_VDOT = "tests/paper/test_lmi_paper.py::test_derived_phi_is_the_vdot2_quadratic_form"
 T_SYMPY = "tests/test_lmi.py::test_derived_phi_exact_identity_sympy"
 T_REM1 = "tests/test_lmi.py::test_remark1_is_printed_form_with_scalar_gains"
-T_READ = "tests/test_certify.py::test_example1_readings_statuses"
-T_MARGIN = "tests/test_certify.py::test_example1_best_margin_certified"
-T_PRINTED_P = "tests/test_certify.py::test_example1_printed_P_refuted_per_joint"
+T_READ = "tests/paper/test_certify_paper.py::test_example1_readings_statuses"
+T_MARGIN = "tests/paper/test_certify_paper.py::test_example1_best_margin_certified"
+T_PRINTED_P = "tests/paper/test_certify_paper.py::test_example1_printed_P_refuted_per_joint"
 
 
 def reading_tolerance(gains: Gains, H: np.ndarray, b_factor: float = 0.5) -> float:

@@ -28,7 +28,7 @@ from paper_repro.ledger import Claim, Reading, verdict
 
 __all__ = ["claims"]
 
-T_EX2 = "tests/test_lmi.py::test_example2_threshold_matches_print_and_scales"
+T_EX2 = "tests/paper/test_lmi_paper.py::test_example2_threshold_matches_print_and_scales"
 
 
 @memo

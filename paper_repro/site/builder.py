@@ -23,7 +23,7 @@ ledger pages, which are generated from JSON rather than authored as Markdown.
 
 Determinism: every collection is iterated in a fixed order (ledger order, sorted file names,
 the documented section order), nothing depends on the clock, the user or the absolute path,
-so two builds from the same inputs are byte-identical (checked by ``tests/test_site.py``).
+so two builds from the same inputs are byte-identical (checked by ``tests/paper/test_site.py``).
 """
 
 from __future__ import annotations
@@ -748,7 +748,7 @@ def _items_view(items: Iterable[Any], prefix: str) -> list[dict[str, Any]]:
 
 def _paper_body(ledger: Mapping[str, Any]) -> str:
     """The annotated paper (``paper.html``), or a notice when the paper's text is missing or
-    the sentence map is inconsistent (the site still builds; ``tests/test_sentences.py``
+    the sentence map is inconsistent (the site still builds; ``tests/paper/test_sentences.py``
     fails on an inconsistent map)."""
     from paper_repro.sentences import SentenceMapError, sentence_map
     from paper_repro.site.annotated import render_annotated_paper, render_unavailable

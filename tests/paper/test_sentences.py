@@ -439,9 +439,8 @@ def test_the_real_page_has_every_unit_once(smap):
 
 
 def test_the_site_has_the_paper_page_and_builds_without_the_text(tmp_path, monkeypatch):
-    from _site_data import make_repo
-
     from paper_repro.site.builder import generated_pages, render_site
+    from tests.paper._site_data import make_repo
 
     root = make_repo(tmp_path / "repo")
     assert "paper.html" in generated_pages(root)

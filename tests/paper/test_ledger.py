@@ -157,3 +157,18 @@ def test_decision_records_margin_and_fragility():
         decision("x", 1.0, "==", 1.0)
     with pytest.raises(ValueError, match="threshold"):
         decision("x", 1.0, "<", 0.0)
+
+
+def test_every_evidence_of_the_committed_ledger_exists():
+    """Each evidence id of figures/claims.json names a file that exists and, for a test node
+    id, a test defined in it (moving a test must move its citation)."""
+    committed = json.loads((ROOT / "figures" / "claims.json").read_text(encoding="utf-8"))
+    missing = []
+    for c in committed["claims"]:
+        for ev in c.get("evidence", []):
+            path, _, node = ev.partition("::")
+            func = re.sub(r"\[.*\]$", "", node)
+            f = ROOT / path
+            if not f.exists() or (func and f"def {func}(" not in f.read_text(encoding="utf-8")):
+                missing.append(f"{c['id']}: {ev}")
+    assert not missing, "\n".join(missing)

@@ -31,7 +31,7 @@ import pytest
 from paper_repro import FIGURES, ROOT
 from paper_repro.ledger import STATUSES
 from paper_repro.site import build_site, generated_pages
-from tests._site_data import make_repo
+from tests.paper._site_data import make_repo
 
 # a real browser takes ~30 s: part of the full (CI) run, not of the fast loop
 pytestmark = [pytest.mark.browser, pytest.mark.slow]

@@ -28,7 +28,7 @@ from paper_repro.site import (
     render_site,
     section_of,
 )
-from tests._site_data import LEDGER, make_repo
+from tests.paper._site_data import LEDGER, make_repo
 
 LEDGER_JSON = json.loads((FIGURES / "claims.json").read_text(encoding="utf-8"))
 
