@@ -293,7 +293,7 @@ class Claim:
         object.__setattr__(self, "evidence", tuple(self.evidence))
         object.__setattr__(self, "depends_on", tuple(self.depends_on))
         if not self.reason:
-            object.__setattr__(self, "reason", _first_sentence(self.notes or self.statement))
+            object.__setattr__(self, "reason", first_sentence(self.notes or self.statement))
         if self.uses is None:
             # provenance by construction: what the computation recorded since the previous
             # claim of its check module was built (never typed in; see claim_scope)
@@ -361,15 +361,35 @@ class Claim:
         return _jsonable(d)
 
 
-_REASON_MAX = 200
+#: Words whose full stop does not end a sentence ("Sect. 4", "eq. (3)", "e.g.").
+_ABBREVIATIONS = {
+    "sect", "fig", "figs", "eq", "eqs", "e.g", "i.e", "vs", "cf", "ref", "refs", "no", "approx",
+    "resp", "thm", "prop", "def", "al", "p",
+}  # fmt: skip
 
 
-def _first_sentence(text: str) -> str:
-    """The first sentence of ``text`` on one line, at most :data:`_REASON_MAX` characters."""
-    one = " ".join(text.split())
-    m = re.search(r"(?<=[.!?])\s(?=[A-Z(])", one)
-    first = one[: m.start()] if m else one
-    return first if len(first) <= _REASON_MAX else first[: _REASON_MAX - 1] + "…"
+def first_sentence(text: str) -> str:
+    """The first sentence of ``text`` on one line, whole (the ledger never truncates a reason;
+    a page that needs a shorter one shortens it for display).
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+    """
+    text = " ".join(text.split())
+    for m in re.finditer(r"[.!?;](?=\s+(?![a-z])|$)", text):
+        if m.group() == ";":
+            continue
+        word = re.search(r"(\S+)$", text[: m.start()])
+        w = (word.group(1) if word else "").lstrip("(").lower()
+        if w in _ABBREVIATIONS:
+            continue
+        return text[: m.end()]
+    return text
 
 
 def attach_quotes(
@@ -571,7 +591,7 @@ def apply_chain_rule(claims: Sequence[Claim]) -> list[Claim]:
                 c = replace(
                     c,
                     status=worst.status,
-                    reason=_first_sentence(
+                    reason=first_sentence(
                         f"rests on {worst.id} ({worst.status}); its own part holds after a "
                         f"correction: {c.reason}"
                     ),
@@ -644,9 +664,7 @@ def summary_claims(claims: Sequence[Claim], table: Any = None) -> list[Claim]:
                 evidence=tuple(dict.fromkeys(e for d in deps for e in d.evidence)),
                 notes=f"Restates results decided by other claims ({parts}); it holds only as "
                 f"well as its weakest part, {worst.id}.",
-                reason=f"as its weakest part, {worst.id} ({worst.status}): {worst.reason}"[
-                    :_REASON_MAX
-                ],
+                reason=f"as its weakest part, {worst.id} ({worst.status}): {worst.reason}",
                 quote=entry["quote"],
                 section=entry["section"],
                 depends_on=entry["depends_on"],
@@ -1032,7 +1050,7 @@ def apply_sensitivity_rule(
             replace(
                 c,
                 status=new,
-                reason=_first_sentence(reason),
+                reason=first_sentence(reason),
                 notes=(c.notes + " " if c.notes else "")
                 + f"Sensitivity rule: at the defaults: {c.reason}; at the range ends: {ends_text}.",
                 sensitivity=sens,

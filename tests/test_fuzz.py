@@ -370,3 +370,19 @@ def test_huge_gain_feasibility_is_a_verdict(tmp_path, capsys):
 def test_zz_report_counts():
     """Print how many examples each property tried (visible with -s / -rA)."""
     print("fuzz counts:", COUNTS)
+
+
+def test_an_ldl_certificate_without_its_smallest_pivot_is_rejected(tmp_path, capsys):
+    """Found by test_fuzz_certificates_slow: smallest_pivot set to null was accepted, though
+    no certificate certify writes on the ldl route lacks it."""
+    from lagproof.__main__ import main
+
+    cert = tmp_path / "c.json"
+    assert main(["certify", str(SCEN), "--out", str(cert)]) == 0
+    d = json.loads(cert.read_text())
+    assert d["method"] == "ldl" and d["smallest_pivot"] is not None
+    d["smallest_pivot"] = None
+    cert.write_text(json.dumps(d))
+    capsys.readouterr()
+    assert main(["certify", "--check", str(cert), "--scenario", str(SCEN)]) == 1
+    assert "states its smallest pivot" in capsys.readouterr().out

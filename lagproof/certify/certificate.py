@@ -546,6 +546,10 @@ def check_certificate(
         )
     if cert.method == "residual" and cert.smallest_pivot is not None:
         return fail("smallest_pivot is claimed, but only the ldl route has pivots", problem_ok)
+    if cert.method == "ldl" and cert.smallest_pivot is None:
+        # certify always states the ldl route's smallest pivot: a certificate without it was
+        # edited (accepting it would accept a certificate that differs from any certify wrote)
+        return fail("the ldl route states its smallest pivot; this one has none", problem_ok)
     use = cert.method if method == "auto" else method
     strict = cert.method == "ldl"  # the claim's relation: ">" (ldl) or ">=" (residual)
     blocks = exact_phi_blocks(prob, cert.P)

@@ -130,8 +130,7 @@ def _reason(step: StepCheck) -> str:
         text = "does not follow" + (f": {why}" if why else "")
     else:
         text = f"follows as printed ({step.method})"
-    text = " ".join(text.split())
-    return text if len(text) <= 200 else text[:199] + "…"
+    return " ".join(text.split())  # whole: the ledger never truncates a reason
 
 
 def _scope(step: StepCheck) -> dict | None:

@@ -42,7 +42,7 @@ from urllib.parse import unquote
 
 from lagproof._atomic import atomic_write_bytes
 from paper_repro import ROOT
-from paper_repro.ledger import STATUSES, errata_rows
+from paper_repro.ledger import STATUSES, errata_rows, first_sentence
 
 __all__ = [
     "DEFAULT_OUT",
@@ -204,25 +204,6 @@ def section_of(claim: Mapping[str, Any]) -> Section:
 
 # --------------------------------------------------------------------------- text helpers
 
-_ABBREVIATIONS = {
-    "sect", "fig", "figs", "eq", "eqs", "e.g", "i.e", "vs", "cf", "ref", "refs", "no", "approx",
-    "resp", "thm", "prop", "def", "al", "p",
-}  # fmt: skip
-
-
-def _first_sentence(text: str) -> str:
-    """The first sentence of ``text`` ("Sect. 4", "eq. (3)", "e.g." do not end a sentence)."""
-    text = " ".join(text.split())
-    for m in re.finditer(r"[.!?;](?=\s+(?![a-z])|$)", text):
-        if m.group() == ";":
-            continue
-        word = re.search(r"(\S+)$", text[: m.start()])
-        w = (word.group(1) if word else "").lstrip("(").lower()
-        if w in _ABBREVIATIONS:
-            continue
-        return text[: m.end()]
-    return text
-
 
 def reason_of(claim: Mapping[str, Any]) -> str:
     """The one-line reason shown with a claim.
@@ -243,7 +224,7 @@ def reason_of(claim: Mapping[str, Any]) -> str:
         return " ".join(reason.split())
     notes = claim.get("notes")
     if isinstance(notes, str) and notes.strip():
-        return _first_sentence(notes)
+        return first_sentence(notes)
     return " ".join(str(claim.get("statement", "")).split())
 
 

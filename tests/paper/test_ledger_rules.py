@@ -33,7 +33,6 @@ from paper_repro.quotes import (
 LEDGER = json.loads((FIGURES / "claims.json").read_text(encoding="utf-8"))
 CLAIMS = LEDGER["claims"]
 APART = LEDGER["choices"] + LEDGER["observations"]
-REASON_MAX = 200  # one readable line
 
 
 def _quotes(c: dict) -> list[str]:
@@ -82,7 +81,9 @@ def test_claims_are_in_paper_order_with_one_line_reasons():
     ranks = [table.section_rank(c["section"]) for c in CLAIMS]
     assert ranks == sorted(ranks)
     for c in CLAIMS:
-        assert c["reason"] and "\n" not in c["reason"] and len(c["reason"]) <= REASON_MAX, c["id"]
+        # one line, whole: the ledger never truncates a reason (a page may shorten it)
+        assert c["reason"] and "\n" not in c["reason"], c["id"]
+        assert not c["reason"].endswith(("…", "...")), c["id"]
 
 
 def test_reproduced_rests_only_on_reproduced():
