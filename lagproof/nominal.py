@@ -24,7 +24,13 @@ from lagproof._atomic import atomic_path, atomic_write_text
 from lagproof.metrics import ClosedLoopMetrics, result_metrics
 from lagproof.models import planar_arm
 from lagproof.scenario.model import MonteCarloSetup, ReplicaDisturbance, RunSettings
-from lagproof.simulate import Network, SimulationDiverged, SimulationResult, simulate
+from lagproof.simulate import (
+    Network,
+    SimulationDiverged,
+    SimulationFailed,
+    SimulationResult,
+    simulate,
+)
 
 __all__ = [
     "CERTIFICATE_SCOPE",
@@ -262,9 +268,9 @@ class SampledCheck:
 
     Attributes
     ----------
-    status : {"ok", "not_settled", "diverged", "skipped"}
-        The run's status (:class:`NominalRun`), or ``"skipped"`` (no simulation sections,
-        or too expensive).
+    status : {"ok", "not_settled", "diverged", "failed", "skipped"}
+        The run's status (:class:`NominalRun`), ``"failed"`` (the integrator gave up), or
+        ``"skipped"`` (no simulation sections, or too expensive).
     message : str
         One line for the user.
     """
@@ -329,8 +335,13 @@ def sampled_check(path: Path | str, seconds: float = SAMPLED_CHECK_SECONDS) -> S
         )  # fmt: skip
     except (ValueError, CostError) as exc:
         return SampledCheck("skipped", f"sampled loop: not checked ({exc})")
-    run = run_nominal(setup, sc.name)
     head = f"sampled loop (law (3), ZOH h = {h:g} s, first {T:g} s): "
+    try:
+        run = run_nominal(setup, sc.name)
+    except (SimulationFailed, ArithmeticError, np.linalg.LinAlgError) as exc:
+        # the integrator gave up (a singular inertia matrix, a budget): said, not raised --
+        # the certificate beside it stands on its own
+        return SampledCheck("failed", head + f"the run failed ({type(exc).__name__}: {exc})")
     if run.status == "diverged":
         return SampledCheck("diverged", head + run.message + " -- the continuous-time "
                             "certificate does not cover this sampling period")  # fmt: skip

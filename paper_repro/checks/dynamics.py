@@ -348,6 +348,35 @@ def _property1_claims() -> list[Claim]:
     return out
 
 
+def _nonlinearity_claim() -> Claim:
+    """Eq. (22)'s printed M, C, G are not affine in q_i (some entry has a non-zero second
+    derivative in q), computed on the printed entries."""
+    arm = planar_arm(2)
+    q = list(arm.q)
+    found = {}
+    for key, rows in PRINTED_EQ22.items():
+        entries = [_parse(e) for r in rows for e in r] if key != "G" else [_parse(e) for e in rows]
+        curved = [
+            sp.sstr(e)
+            for e in entries
+            if any(sp.simplify(sp.diff(e, a, b)) != 0 for a in q for b in q)
+        ]
+        found[key] = curved
+    holds = all(found.values())
+    return Claim(
+        id="dyn-ex1-inherent-nonlinearity",
+        paper_ref="Sect. 4, Example 1, after eq. (22)",
+        statement="M_i(q_i), C_i(q_i, q̇_i) and G_i(q_i) of eq. (22) are nonlinear in q_i.",
+        status=verdict(holds),
+        paper_value="inherent nonlinearity",
+        reproduced_value={f"{k} entries not affine in q_i": v for k, v in found.items()},
+        evidence=(f"{T}::test_eq22_inherent_nonlinearity", NB),
+        notes="On the printed entries of (22): an entry is nonlinear in q_i when some second "
+        "partial derivative in q_i1, q_i2 is not identically zero (sympy simplify); M has "
+        "cos(q_i2), C has sin(q_i2) q̇, G has cos(q_i1) and cos(q_i1 + q_i2).",
+    )
+
+
 def _inertia_assumption_claim() -> Claim:
     # moment of inertia of a uniform rod of mass m and length l about its centre
     x, m, l, lc = sp.symbols("x m l lc", positive=True)
@@ -404,6 +433,7 @@ def _all_claims() -> tuple[Claim, ...]:
         *_property1_claims(),
         _inertia_assumption_claim(),
         _nonidentical_claim(),
+        _nonlinearity_claim(),
     )
 
 

@@ -289,8 +289,47 @@ def _claim_sect2_lyapunov_form() -> Claim:
     )
 
 
+def _claim_sect4_graph_pattern() -> Claim:
+    r = _graph_reading()
+    rep = r.report
+    A = None if rep is None else _graph_adjacency()
+    directed = A is not None and bool(np.any(A != A.T))
+    tree = rep is not None and rep.has_spanning_tree
+    pinned = [] if rep is None else list(rep.pinned)
+    return Claim(
+        id="sect4-graph-directed-tree-pinned",
+        paper_ref="Sect. 4 (opening): the examples' topology graph",
+        statement="The examples' graph (the printed H) is directed, has a spanning tree rooted "
+        "at the leader, and at least one follower receives q0.",
+        status=verdict(r.is_LB and directed and tree and bool(pinned)),
+        paper_value="directed, spanning tree, at least one follower accesses q0",
+        reproduced_value={
+            "directed (A not symmetric)": directed,
+            "spanning tree rooted at the leader": tree,
+            "followers receiving q0 (b_i0 > 0)": pinned,
+        },
+        evidence=(T_GRAPH, T_FIG1, NB_LMI),
+        notes=(
+            "Read off the printed H = L + B (fig1-graph-from-h): the adjacency A is not "
+            f"symmetric ({directed}), the leader-augmented graph has a spanning tree ({tree}), "
+            f"and b_i0 > 0 for followers {pinned} (exact rationals)."
+        ),
+    )
+
+
+def _graph_adjacency() -> np.ndarray:
+    """The adjacency read off the printed H (off-diagonal ``a_ij = −h_ij``)."""
+    H = np.asarray(H_PRINTED, dtype=float)
+    return -(H - np.diag(np.diag(H)))
+
+
 #: One function per claim, in ledger order.
-CLAIMS = (_claim_fig1_graph_from_h, _claim_sect2_h_positive_stable, _claim_sect2_lyapunov_form)
+CLAIMS = (
+    _claim_fig1_graph_from_h,
+    _claim_sect2_h_positive_stable,
+    _claim_sect2_lyapunov_form,
+    _claim_sect4_graph_pattern,
+)
 
 
 def claims() -> list[Claim]:

@@ -62,3 +62,14 @@ def test_examples_nonidentical():
     c = next(c for c in dyn.claims() if c.id == "dyn-examples-nonidentical")
     assert c.status == "reproduced"
     assert len(c.reproduced_value["ex1"]) == 4 and len(c.reproduced_value["ex2"][0]) == 5
+
+
+def test_eq22_inherent_nonlinearity():
+    """Every printed matrix of eq. (22) has an entry that is not affine in q_i."""
+    from paper_repro.checks.dynamics import _nonlinearity_claim
+
+    c = _nonlinearity_claim()
+    assert c.status == "reproduced"
+    found = c.reproduced_value
+    assert all(found.values()) and len(found) == 3
+    assert any("cos(q2)" in e for e in found["M entries not affine in q_i"])
