@@ -289,7 +289,7 @@ def _claim_sect2_lyapunov_form() -> Claim:
     )
 
 
-def _claim_sect4_graph_pattern() -> Claim:
+def _claim_sect4_graph_directed_tree_pinned() -> Claim:
     r = _graph_reading()
     rep = r.report
     A = None if rep is None else _graph_adjacency()
@@ -328,7 +328,7 @@ CLAIMS = (
     _claim_fig1_graph_from_h,
     _claim_sect2_h_positive_stable,
     _claim_sect2_lyapunov_form,
-    _claim_sect4_graph_pattern,
+    _claim_sect4_graph_directed_tree_pinned,
 )
 
 

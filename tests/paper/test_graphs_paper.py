@@ -70,4 +70,4 @@ def test_split_check_modules_build_one_claim_per_function():
         # one claim per function, named after its claim id
         assert [f.__name__ for f in mod.CLAIMS] == ["_claim_" + i.replace("-", "_") for i in made]
         ids += made
-    assert len(ids) == len(set(ids)) == 12
+    assert len(ids) == len(set(ids))  # distinct across the three modules

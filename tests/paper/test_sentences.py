@@ -438,6 +438,7 @@ def test_the_real_page_has_every_unit_once(smap):
 # --------------------------------------------------------------------------- the site page
 
 
+@pytest.mark.slow  # two whole site builds (about 2 s here)
 def test_the_site_has_the_paper_page_and_builds_without_the_text(tmp_path, monkeypatch):
     from paper_repro.site.builder import generated_pages, render_site
     from tests.paper._site_data import make_repo
