@@ -174,7 +174,9 @@ def _print_refutations(refutations: Sequence[Any]) -> None:
         )
 
 
-def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility: bool) -> int:
+def _cmd_certify(
+    sc: Scenario, scenario_path: str, out: str | None, feasibility: bool, sampled: bool = True
+) -> int:
     prob = sc.problem
     goal = "feasibility" if feasibility else sc.goal
     print(
@@ -195,7 +197,7 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
             print(f"NOT PROVEN: {fres.message}")
             _print_refutations(fres.refutations)
             return 1
-        return _write_certificate(fres.certificate, scenario_path, out)
+        return _write_certificate(fres.certificate, scenario_path, out, sampled)
     if sc.P is not None:
         P: Any = sc.P
         print("using the P given in [lmi].P")
@@ -260,7 +262,7 @@ def _cmd_certify(sc: Scenario, scenario_path: str, out: str | None, feasibility:
         print(f"NOT PROVEN: {msg}")
         _print_refutations(result.refutations)
         return 1
-    return _write_certificate(result.certificate, scenario_path, out)
+    return _write_certificate(result.certificate, scenario_path, out, sampled)
 
 
 def _target(scenario_path: str, out: str | None) -> Path:
@@ -282,15 +284,21 @@ def _target(scenario_path: str, out: str | None) -> Path:
     return target
 
 
-def _scope_note(scenario_path: str) -> None:
+def _scope_note(scenario_path: str, sampled: bool = True) -> None:
     """Say what the certificate does not cover, and run the sampled loop briefly."""
     from lagproof.nominal import CERTIFICATE_SCOPE, sampled_check
 
     print(CERTIFICATE_SCOPE)
-    print(sampled_check(scenario_path).message)
+    print(
+        sampled_check(scenario_path).message
+        if sampled
+        else "sampled loop: not checked (--no-sampled-check)"
+    )
 
 
-def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -> int:
+def _write_certificate(
+    cert: Certificate, scenario_path: str, out: str | None, sampled: bool = True
+) -> int:
     prob = cert.problem
     target = _target(scenario_path, out)
     save_certificate(cert, target)
@@ -303,7 +311,7 @@ def _write_certificate(cert: Certificate, scenario_path: str, out: str | None) -
         + f" [{cert.method}]"
     )
     print(f"certificate written to {target}")
-    _scope_note(scenario_path)
+    _scope_note(scenario_path, sampled)
     return 0
 
 
@@ -505,6 +513,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="store_true",
         help="only prove feasibility (fast route, no margin optimisation)",
     )
+    c.add_argument(
+        "--no-sampled-check",
+        action="store_true",
+        help="do not run the scenario's sampled loop for 2 s beside the certificate (the "
+        "certificate's scope, Theorem 1's continuous-time loop, is still printed)",
+    )
     from lagproof.commands import register, run  # synthesize, montecarlo, sweep
 
     register(sub)
@@ -543,7 +557,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.check:
             return _cmd_check(args.check, cert, sc, args.self_consistent_ok, synthesis)
-        return _cmd_certify(sc, args.scenario, args.out, args.feasibility)
+        return _cmd_certify(
+            sc, args.scenario, args.out, args.feasibility, not args.no_sampled_check
+        )
     except CostError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

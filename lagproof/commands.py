@@ -68,6 +68,11 @@ def register(sub: Any) -> None:
         action="store_true",
         help="also simulate law (3) with the scenario's and the synthesised gains",
     )
+    s.add_argument(
+        "--no-sampled-check",
+        action="store_true",
+        help="do not run the synthesised gains' sampled loop for 2 s beside the certificate",
+    )
     m = sub.add_parser("montecarlo", help="robustness Monte Carlo of a scenario", description=codes)
     m.add_argument("scenario", help="scenario TOML with the simulation sections")
     m.add_argument("--replicas", type=int, required=True)
@@ -239,7 +244,11 @@ def _synthesize(args: argparse.Namespace) -> int:
 
     print(CERTIFICATE_SCOPE)
     if setup is None:
-        print(_short_sampled_run(sc, res.best.gains()))
+        print(
+            "sampled loop: not checked (--no-sampled-check)"
+            if args.no_sampled_check
+            else _short_sampled_run(sc, res.best.gains())
+        )
     return 0
 
 

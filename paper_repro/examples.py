@@ -86,9 +86,9 @@ K3_CHOICE = Choice(
     0.5,
     (0.1, 2.0),
     "Example 1 prints no K3 (the gain of the sgn term's smooth part); 0.5 I lies between "
-    "the values 0.1 and 2 of the ex1-k3-choice study",
+    "0.1 and 2, which the stacked Example 1 batch also runs (its K3=0.1 and K3=2 variants): "
+    "the verdicts on its law (3)/(12) runs are re-judged there",
     "",
-    explored=False,
 )
 HORIZON_EX1_CHOICE = Choice(
     "ex1-horizon",

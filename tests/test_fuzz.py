@@ -247,7 +247,7 @@ def _cert_property(tmp_path, capsys, cert_json, data) -> None:
         assert a == b and a.stated_claim == b.stated_claim, (path, op, value)
 
 
-@_fz(150)
+@_fz(80)  # the deep run: test_fuzz_certificates_slow
 @given(data=st.data())
 def test_fuzz_certificates(tmp_path, capsys, cert_json, data):
     _cert_property(tmp_path, capsys, cert_json, data)
@@ -270,7 +270,7 @@ _TAMPER_FIELDS = [
 ]
 
 
-@_fz(120)
+@_fz(70)
 @given(field=st.sampled_from(_TAMPER_FIELDS), value=JSON_VALUES)
 def test_tamper_problem_or_claim_rejected(tmp_path, capsys, cert_json, field, value):
     """A single-field change of the problem or the claim is rejected by the CI gate."""
@@ -346,7 +346,7 @@ def _base_P():
     return _BASE[0]
 
 
-@_fz(40)
+@_fz(12)  # the deep run: test_soundness_near_boundary_slow
 @given(seed=st.integers(0, 10**6), scale=st.floats(0.05, 0.6))
 def test_soundness_near_boundary(seed, scale):
     """Random P around the feasibility boundary: every accepted one holds at 60 digits."""

@@ -220,16 +220,15 @@ def test_commands_refuse_bad_outputs_before_work(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
+@pytest.mark.slow  # a synthesis and two checks (~1.6 s alone, over 2 s under load)
 def test_a_synthesis_result_is_re_verified_margin_included(tmp_path, capsys):
     import json
 
     from lagproof.__main__ import main
 
     res = tmp_path / "r.json"
-    assert (
-        main(["synthesize", str(SCEN), "--family", "scalar", "--starts", "1", "--out", str(res)])
-        == 0
-    )
+    args = ["synthesize", str(SCEN), "--family", "scalar", "--starts", "1", "--out", str(res)]
+    assert main([*args, "--no-sampled-check"]) == 0
     capsys.readouterr()
     assert main(["certify", "--check", str(res), "--scenario", str(SCEN)]) == 0
     assert "is the proven joint margin" in capsys.readouterr().out
@@ -376,10 +375,8 @@ def test_a_synthesis_result_with_contradicting_claims_fails_the_check(tmp_path, 
     from lagproof.__main__ import main
 
     res = tmp_path / "r.json"
-    assert (
-        main(["synthesize", str(SCEN), "--family", "scalar", "--starts", "1", "--out", str(res)])
-        == 0
-    )
+    args = ["synthesize", str(SCEN), "--family", "scalar", "--starts", "1", "--out", str(res)]
+    assert main([*args, "--no-sampled-check"]) == 0
     good = json.loads(res.read_text())
     for edit in (
         lambda d: d.update(proven=False),

@@ -55,3 +55,9 @@ def test_synthesize_says_the_scope_and_runs_the_sampled_loop(tmp_path, capsys):
     out = capsys.readouterr().out
     assert CERTIFICATE_SCOPE in out
     assert "sampled loop (synthesised gains, law (3), ZOH h = 0.001 s, first 2 s): finite" in out
+
+
+def test_no_sampled_check_skips_the_run_but_keeps_the_scope(tmp_path, capsys):
+    assert main(["certify", str(EX1), "--out", str(tmp_path / "c.json"), "--no-sampled-check"]) == 0
+    out = capsys.readouterr().out
+    assert CERTIFICATE_SCOPE in out and "not checked (--no-sampled-check)" in out

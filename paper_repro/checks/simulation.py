@@ -41,6 +41,7 @@ from paper_repro.examples import (
     HORIZON_EX1,
     HORIZON_EX1_CHOICE,
     HORIZON_EX2,
+    K3_CHOICE,
     K3_DEFAULT,
     SAMPLE_PERIOD,
     example1,
@@ -433,12 +434,31 @@ def _ex1_batch() -> Mapping:
     return paper_run("example1_batch")
 
 
+def _k3_variant(K3: float) -> str:
+    """The batch variant that differs from ``"base"`` in K3 alone (the ex1-k3 choice).
+
+    Parameters
+    ----------
+    K3 : float
+
+    Returns
+    -------
+    str
+        A name of :data:`paper_repro.examples.EX1_VARIANTS`.
+    """
+    base = next(v for v in EX1_VARIANTS if v[0] == "base")
+    for name, k3, *rest in EX1_VARIANTS:
+        if k3 == K3 and list(rest) == list(base[2:]):
+            return name
+    raise ValueError(f"no Example 1 batch variant has K3 = {K3} (add it to EX1_VARIANTS)")
+
+
 @memo
 def _ex1_item(key: str) -> Any:
     """One entry of :func:`_ex1`, computed (and charged) on its own."""
     if key == "batch":
         return _ex1_batch()
-    r = _ex1_batch()[("eq3" if key.endswith("3") else "eq12", "base")]
+    r = _ex1_batch()[("eq3" if key.endswith("3") else "eq12", _k3_variant(K3_CHOICE.value))]
     if key[0] == "r":
         return r
     if key[0] == "s":
