@@ -112,9 +112,9 @@ SAMPLE_PERIOD_CHOICE = Choice(
     1e-3,
     (1e-3, 5e-3),
     "the paper does not say how the discontinuous laws were integrated; a 1 ms zero-order "
-    "hold (ex1-sampling-choice re-judges at 2 and 5 ms)",
+    "hold; the verdicts on the Example 1 batch's law (3)/(12) runs are re-judged on its "
+    "5 ms variant (the batch also runs 2 ms)",
     "s",
-    explored=False,
 )
 #: Chosen K3 (Example 1 prints none): the same diagonal on both joints of every agent.
 K3_DEFAULT = K3_CHOICE.default

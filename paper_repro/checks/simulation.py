@@ -44,6 +44,7 @@ from paper_repro.examples import (
     K3_CHOICE,
     K3_DEFAULT,
     SAMPLE_PERIOD,
+    SAMPLE_PERIOD_CHOICE,
     example1,
     example2,
 )
@@ -434,23 +435,29 @@ def _ex1_batch() -> Mapping:
     return paper_run("example1_batch")
 
 
-def _k3_variant(K3: float) -> str:
-    """The batch variant that differs from ``"base"`` in K3 alone (the ex1-k3 choice).
+def _batch_variant(K3: float, h: float) -> str:
+    """The batch variant with gain ``K3`` and ZOH period ``h``, the rest as ``"base"``
+    (the ex1-k3 and zoh-period choices, one moved at a time by the sensitivity rule).
 
     Parameters
     ----------
     K3 : float
+    h : float
+        Seconds; a whole multiple of :data:`paper_repro.examples.SAMPLE_PERIOD`.
 
     Returns
     -------
     str
         A name of :data:`paper_repro.examples.EX1_VARIANTS`.
     """
+    hold = round(h / SAMPLE_PERIOD)
     base = next(v for v in EX1_VARIANTS if v[0] == "base")
-    for name, k3, *rest in EX1_VARIANTS:
-        if k3 == K3 and list(rest) == list(base[2:]):
+    for name, k3, coupling, reading, hh in EX1_VARIANTS:
+        if (k3, hh) == (K3, hold) and (coupling, reading) == base[2:4]:
             return name
-    raise ValueError(f"no Example 1 batch variant has K3 = {K3} (add it to EX1_VARIANTS)")
+    raise ValueError(
+        f"no Example 1 batch variant has K3 = {K3} and h = {h} s (add it to EX1_VARIANTS)"
+    )
 
 
 @memo
@@ -458,7 +465,8 @@ def _ex1_item(key: str) -> Any:
     """One entry of :func:`_ex1`, computed (and charged) on its own."""
     if key == "batch":
         return _ex1_batch()
-    r = _ex1_batch()[("eq3" if key.endswith("3") else "eq12", _k3_variant(K3_CHOICE.value))]
+    variant = _batch_variant(K3_CHOICE.value, SAMPLE_PERIOD_CHOICE.value)
+    r = _ex1_batch()[("eq3" if key.endswith("3") else "eq12", variant)]
     if key[0] == "r":
         return r
     if key[0] == "s":
