@@ -335,14 +335,17 @@ def _uses_neighbour(law_name: str, signal: str) -> bool:
     return bool(np.max(np.abs(tau_i(q2, dq2) - base)) > 1e-9)
 
 
-def agents_using_leader(law_name: str, signal: str = "q0") -> list[int]:
+def agents_using_leader(
+    law_name: str, signal: str = "q0", coupling: str = "compact"
+) -> list[int]:
     """Agents (0-based) whose τ_i changes when the leader's ``signal`` is perturbed.
 
     ``signal`` is ``"q0"``, ``"dq0"`` or ``"ddq0"``; evaluated like :func:`_uses_neighbour`
-    at a random state (fixed seed) on Example 1's network (law (3)) or Example 2's (law (14)).
+    at a random state (fixed seed) on Example 1's network (law (3), in the ``coupling``
+    reading) or Example 2's (law (14)).
     """
     rng = np.random.default_rng(6)
-    s = example1() if law_name == "eq3" else example2()
+    s = example1(coupling=coupling) if law_name == "eq3" else example2()
     net, law = s.network, s.law
     N, n, d = net.N, net.n, net.d
     q, dq = rng.normal(size=(N, n)), rng.normal(size=(N, n))
@@ -1033,22 +1036,47 @@ def _remark3_claim(law_name: str, label: str) -> Claim:
     """Remark 3: q0 only at the pinned followers, q̇0 and q̈0 at every follower."""
     graph = (example1() if law_name == "eq3" else example2()).network.graph
     pinned = [int(i) for i in np.flatnonzero(np.asarray(graph.pinning) > 0)]
-    using = {sig: agents_using_leader(law_name, sig) for sig in ("q0", "dq0", "ddq0")}
+    # law (3) is judged as printed (the bracket Σ_j a_ij[(q_i − q_j) + b_i0(q_i − q0)]);
+    # the compact form (H ⊗ I)ξ the proofs use is a reading beside it
+    form = "printed" if law_name == "eq3" else "compact"
+    sigs = ("q0", "dq0", "ddq0")
+    using = {sig: agents_using_leader(law_name, sig, form) for sig in sigs}
     every = list(range(len(graph.pinning)))
+    subgroup = set(using["q0"]) <= set(pinned) and len(using["q0"]) < len(every)
+    holds = subgroup and using["dq0"] == using["ddq0"] == every
+    readings: tuple[Reading, ...] = ()
+    if law_name == "eq3":
+        compact = {sig: agents_using_leader(law_name, sig, "compact") for sig in sigs}
+        ok = compact["q0"] == pinned and compact["dq0"] == compact["ddq0"] == every
+        readings = (
+            Reading(
+                "law (3), compact coupling (H ⊗ I)ξ (the proofs' form)",
+                {f"tau_i depends on {k}": [i + 1 for i in v] for k, v in compact.items()},
+                verdict(ok, corrected=True),
+            ),
+        )
     return Claim(
         id=f"remark3-{law_name}-leader-position-pinned-only",
         paper_ref="Remark 3; Sect. 3.2 (before v_i*); Abstract",
-        statement=f"{label} needs the leader's position q0 only at the followers with "
-        "b_i0 > 0, while q̇0 and q̈0 are used by every follower.",
-        status=verdict(using["q0"] == pinned and using["dq0"] == every),
+        statement=f"{label} needs the leader's position q0 only at a subgroup of the followers "
+        "(some with b_i0 > 0), while q̇0 and q̈0 are used by every follower.",
+        status=verdict(holds),
         paper_value={"q0 at": "a subgroup (b_i0 > 0)", "dq0, ddq0 at": "every follower"},
         reproduced_value={
             "pinned (b_i0 > 0)": [i + 1 for i in pinned],
             **{f"tau_i depends on {k}": [i + 1 for i in v] for k, v in using.items()},
         },
+        readings=readings,
         evidence=(f"{TCP}::test_leader_position_used_only_by_pinned_agents",),
-        notes="Decided by perturbing q0, q̇0, q̈0 in the implemented law (compact form "
-        "(H ⊗ I)ξ) at a random state; agents numbered 1..N.",
+        notes=f"Decided by perturbing q0, q̇0, q̈0 in the law ({form} coupling"
+        + (", as printed" if form == "printed" else "")
+        + ") at a random state; agents numbered 1..N."
+        + (
+            " As printed, a pinned follower without in-neighbours never sees q0 (the b_i0 "
+            "term sits inside Σ_j a_ij); the compact form uses q0 at every pinned follower."
+            if law_name == "eq3" and set(using["q0"]) != set(pinned)
+            else ""
+        ),
     )
 
 
