@@ -121,12 +121,7 @@ def run_nominal(setup: MonteCarloSetup, scenario: str = "scenario") -> NominalRu
             setup.leader,
             setup.initial,
             st.horizon,
-            mode="sampled",
-            sample_period=st.sample_period,
-            substeps=st.substeps,
-            record_every=st.record_every,
-            fine_window=st.fine_window,
-            state_bound=st.state_bound,
+            **st.sampled(),
         )
     except SimulationDiverged as exc:
         msg = (

@@ -543,13 +543,8 @@ def _run_chunk(
                     InitialState(q, dq, est),
                     b * h,
                     t_start=a * h,
-                    mode="sampled",
-                    sample_period=h,
-                    substeps=st.substeps,
-                    record_every=st.record_every,
                     hold=hold,
-                    fine_window=fw,
-                    state_bound=st.state_bound,
+                    **{**st.sampled(), "fine_window": fw},
                 )
             except (SimulationDiverged, SimulationFailed, FloatingPointError) as exc:
                 agent = getattr(exc, "agent", 0)

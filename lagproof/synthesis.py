@@ -1008,12 +1008,7 @@ def compare_closed_loop(setup: Any, candidates: dict[str, Gains]) -> dict[str, A
                 setup.leader,
                 init,
                 st.horizon,
-                mode="sampled",
-                sample_period=st.sample_period,
-                substeps=st.substeps,
-                record_every=st.record_every,
-                fine_window=st.fine_window,
-                state_bound=st.state_bound,
+                **st.sampled(),
             )
         except SimulationDiverged as exc:
             bad = names[exc.agent // N]

@@ -183,9 +183,9 @@ def module_problems(modname: str) -> list[str]:
     return out
 
 
-@pytest.mark.parametrize(
-    "modname",
-    [
+def module_params(modules) -> list:
+    """The modules as parameters, those in PENDING as strict expected failures."""
+    return [
         pytest.param(
             m,
             marks=pytest.mark.xfail(
@@ -194,9 +194,11 @@ def module_problems(modname: str) -> list[str]:
         )
         if m in PENDING
         else m
-        for m in MODULES
-    ],
-)
+        for m in modules
+    ]
+
+
+@pytest.mark.parametrize("modname", module_params(MODULES))
 def test_numpydoc_sections(modname):
     problems = module_problems(modname)
     assert not problems, f"{len(problems)} problem(s) in {modname}:\n" + "\n".join(problems)

@@ -361,6 +361,25 @@ class RunSettings:
     f_cut: float = 5.0
     segment: float = 10.0
 
+    def sampled(self) -> dict[str, Any]:
+        """The :func:`lagproof.simulate.simulate` keywords of a sampled run with these
+        settings (the one place they are spelled out for every caller).
+
+        Returns
+        -------
+        dict
+            ``mode``, ``sample_period``, ``substeps``, ``record_every``, ``fine_window``,
+            ``state_bound``.
+        """
+        return {
+            "mode": "sampled",
+            "sample_period": self.sample_period,
+            "substeps": self.substeps,
+            "record_every": self.record_every,
+            "fine_window": self.fine_window,
+            "state_bound": self.state_bound,
+        }
+
     def __post_init__(self) -> None:
         for name in ("horizon", "sample_period", "fine_window", "state_bound", "settle_q"):
             v = getattr(self, name)

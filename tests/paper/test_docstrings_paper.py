@@ -5,26 +5,13 @@ from __future__ import annotations
 
 import pytest
 
-from tests.test_docstrings import PENDING, module_problems
+from tests.test_docstrings import module_params, module_problems
 
 #: paper_repro modules held to the same rule (the rest of paper_repro is paper data).
 EXTRA_MODULES = ("paper_repro.__main__", "paper_repro.check", "paper_repro.ledger")
 
 
-@pytest.mark.parametrize(
-    "modname",
-    [
-        pytest.param(
-            m,
-            marks=pytest.mark.xfail(
-                strict=True, reason="docstrings being rewritten on another branch"
-            ),
-        )
-        if m in PENDING
-        else m
-        for m in EXTRA_MODULES
-    ],
-)
+@pytest.mark.parametrize("modname", module_params(EXTRA_MODULES))
 def test_numpydoc_sections(modname):
     problems = module_problems(modname)
     assert not problems, f"{len(problems)} problem(s) in {modname}:\n" + "\n".join(problems)
