@@ -358,7 +358,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
             )
         except ValueError as exc:
             raise _BadInput(str(exc)) from exc
-    paths = write_montecarlo(res, outdir)
+    paths = write_montecarlo(res, outdir, sc.name)
     c = res.summary["laws"][eq]["counts"]
     print(
         f"law ({eq}): "

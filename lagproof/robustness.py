@@ -879,7 +879,39 @@ def summarise(rows: Sequence[dict]) -> dict:
     return out
 
 
-def write_montecarlo(result: MonteCarloResult, outdir: Path | str) -> tuple[Path, Path]:
+#: Columns of ``replicas.parquet``: name -> (unit, meaning), in its schema metadata.
+REPLICA_COLUMNS = {
+    "law": ("", "registered law name (lagproof.laws)"),
+    "variant": ("", "the law variant (its name in monte_carlo's variants)"),
+    "group": ("", "the replica's label (e.g. its perturbation family)"),
+    "replica": ("", "replica index r; every draw is a function of (seed, r)"),
+    "disturbance_scale": ("", "multiplier of the disturbance amplitude of eq. (2)"),
+    "disturbance_freq": ("", "multiplier of the disturbance frequency"),
+    "hold": ("samples", "ZOH period in base sample periods h"),
+    "sample_period": ("s", "the replica's ZOH period (hold x h)"),
+    "noise_q": ("rad", "standard deviation of the measurement noise on q"),
+    "noise_dq": ("rad/s", "standard deviation of the measurement noise on dq/dt"),
+    "delay": ("samples", "communication delay in base sample periods"),
+    "plant_error_max": ("", "largest relative offset of a plant parameter"),
+    "model_error_max": ("", "largest relative offset of the controller's model"),
+    "initial_q_offset_max": ("rad", "largest offset of q(0)"),
+    "initial_dq_offset_max": ("rad/s", "largest offset of dq(0)/dt"),
+    "status": ("", "ok (settled), not_settled, diverged or failed"),
+    "t_fail": ("s", "time of the divergence or failure (NaN otherwise)"),
+    "message": ("", "what failed"),
+    "residual_q": ("rad", "max |q_i - q0| over the final residual window"),
+    "residual_dq": ("rad/s", "max |dq_i/dt - dq0/dt| over the final residual window"),
+    "settling_time": ("s", "worst settling time below settle_q (inf: not settled)"),
+    "chattering_tv": ("N m/s", "mean torque total variation per second, final window"),
+    "chattering_hf": ("", "mean share of torque energy above f_cut"),
+    "peak_torque": ("N m", "max |tau_ij| over the run"),
+    "peak_exact": ("", "whether peak_torque covers every applied sample"),
+}
+
+
+def write_montecarlo(
+    result: MonteCarloResult, outdir: Path | str, scenario: str | None = None
+) -> tuple[Path, Path]:
     """Write ``replicas.parquet`` (one row per replica and law) and ``summary.json`` atomically.
 
     Parameters
@@ -889,22 +921,39 @@ def write_montecarlo(result: MonteCarloResult, outdir: Path | str) -> tuple[Path
     outdir : path-like
         Output directory, created if missing; existing files of the same names are
         replaced (temp file then rename).
+    scenario : str, optional
+        The scenario's name, recorded in both files.
 
     Returns
     -------
     tuple of Path
         ``(replicas.parquet, summary.json)`` paths written.
     """
+    from datetime import UTC, datetime
+
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from lagproof import __version__
+
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "scenario": scenario or "",
+        "lagproof_version": __version__,
+        "written": datetime.now(UTC).isoformat(timespec="seconds"),
+    }
     cols = list(result.rows[0]) if result.rows else []
     table = pa.table({c: [r[c] for r in result.rows] for c in cols})
+    fields = []
+    for f in table.schema:  # units and meanings travel with the file
+        unit, what = REPLICA_COLUMNS.get(f.name, ("", ""))
+        fields.append(f.with_metadata({"unit": unit, "description": what}))
+    table = table.cast(pa.schema(fields, metadata=meta))
     target = outdir / "replicas.parquet"
     # a fresh temporary name (mkstemp, O_EXCL): never a path planted in the folder
     with atomic_path(target) as tmp:
         pq.write_table(table, tmp)
-    s = atomic_write_text(outdir / "summary.json", json.dumps(result.summary, indent=1) + "\n")
+    doc = {**meta, **result.summary}
+    s = atomic_write_text(outdir / "summary.json", json.dumps(doc, indent=1) + "\n")
     return target, s

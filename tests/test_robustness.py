@@ -209,12 +209,20 @@ def test_write_montecarlo(ex1, tmp_path):
     import pyarrow.parquet as pq
 
     res = monte_carlo(ex1.setup("3", SHORT), ex1.perturbations, 2, seed=3)
-    pq_path, js = write_montecarlo(res, tmp_path / "mc")
+    pq_path, js = write_montecarlo(res, tmp_path / "mc", "example1")
     t = pq.read_table(pq_path)
     assert t.num_rows == 2 and "residual_q" in t.column_names and "status" in t.column_names
+    # the file describes itself: every column's unit and meaning, the scenario, the version
+    from lagproof.robustness import REPLICA_COLUMNS
+
+    assert set(t.column_names) == set(REPLICA_COLUMNS)
+    assert t.schema.field("residual_q").metadata[b"unit"] == b"rad"
+    assert all(t.schema.field(c).metadata[b"description"] for c in t.column_names)
+    assert t.schema.metadata[b"scenario"] == b"example1"
     s = json.loads(js.read_text())
     assert s["replicas"] == 2 and sum(s["laws"]["3"]["counts"].values()) == 2
     assert s["laws"]["3"]["distributions"]["peak_torque"]["n"] >= 0
+    assert s["scenario"] == "example1" and s["written"].endswith("+00:00")
 
 
 def test_perturbation_ranges_validation():
