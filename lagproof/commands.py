@@ -240,45 +240,16 @@ def _synthesize(args: argparse.Namespace) -> int:
         print("NOT PROVEN: the synthesised gains' margin could not be certified")
         return 1
     print(f"PROVEN: joint margin >= {float(res.certified):.6g} [exact certificate in the result]")
-    from lagproof.nominal import CERTIFICATE_SCOPE
+    from lagproof.nominal import CERTIFICATE_SCOPE, sampled_check
 
     print(CERTIFICATE_SCOPE)
     if setup is None:
         print(
             "sampled loop: not checked (--no-sampled-check)"
             if args.no_sampled_check
-            else _short_sampled_run(sc, res.best.gains())
+            else sampled_check(args.scenario, gains=res.best.gains()).message
         )
     return 0
-
-
-def _short_sampled_run(sc: Any, gains: Any) -> str:
-    """The synthesised gains' sampled loop over a short horizon (a line; never raises)."""
-    from lagproof.cost import CostError, require_affordable_montecarlo
-    from lagproof.nominal import short_settings
-    from lagproof.synthesis import compare_closed_loop
-
-    if sc.params is None or sc.leader is None or sc.initial is None:
-        return "sampled loop: not checked (no [arms], [leader] and [initial] to simulate)"
-    st = short_settings(sc.settings)
-    h, T = st.sample_period, st.horizon
-    try:
-        setup = sc.setup("3", st)
-        require_affordable_montecarlo(
-            sc.name, "the sampled check", replicas=1, N=sc.N, n=setup.n, horizon=T,
-            sample_period=h, chunk_size=1, workers=1, record_every=st.record_every,
-        )  # fmt: skip
-    except (ValueError, CostError) as exc:
-        return f"sampled loop: not checked ({exc})"
-    m = compare_closed_loop(setup, {"synthesised": gains})["synthesised"]
-    head = f"sampled loop (synthesised gains, law (3), ZOH h = {h:g} s, first {T:g} s): "
-    if isinstance(m, str):
-        return head + m + " -- the continuous-time certificate does not cover this sampling"
-    return head + (
-        f"finite; |q - q0| over its last {st.residual_fraction:g}: {m.residual_q:.3g} rad, "
-        f"peak torque {m.peak_torque:.3g} N m (a short run: evidence, not a proof; "
-        "--simulate runs the whole horizon)"
-    )
 
 
 def _r6(x: Any) -> Any:

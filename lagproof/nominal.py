@@ -294,7 +294,9 @@ def short_settings(st: RunSettings, seconds: float = SAMPLED_CHECK_SECONDS) -> R
     return replace(st, horizon=T, fine_window=min(st.fine_window, T / 2), segment=T)
 
 
-def sampled_check(path: Path | str, seconds: float = SAMPLED_CHECK_SECONDS) -> SampledCheck:
+def sampled_check(
+    path: Path | str, seconds: float = SAMPLED_CHECK_SECONDS, gains: Any = None
+) -> SampledCheck:
     """Run law (3) sampled as the scenario samples it for ``seconds`` (never raises).
 
     A certificate of Theorem 1's LMI is about the continuous-time loop; a scenario whose
@@ -308,11 +310,15 @@ def sampled_check(path: Path | str, seconds: float = SAMPLED_CHECK_SECONDS) -> S
         The scenario file.
     seconds : float
         Horizon of the short run (capped at the scenario's own horizon).
+    gains : lagproof.lmi.Gains, optional
+        ``K1, K2, β`` to run instead of the scenario's (``synthesize``'s best gains).
 
     Returns
     -------
     SampledCheck
     """
+    from dataclasses import replace
+
     from lagproof.cost import CostError, require_affordable_montecarlo
     from lagproof.scenario import load_simulation_scenario
 
@@ -324,13 +330,17 @@ def sampled_check(path: Path | str, seconds: float = SAMPLED_CHECK_SECONDS) -> S
         st = short_settings(sc.settings, seconds)
         h, T = st.sample_period, st.horizon
         setup = sc.setup("3", st)
+        if gains is not None:
+            law = replace(setup.law, K1=gains.K1, K2=gains.K2, beta=gains.beta)
+            setup = replace(setup, law=law)
         require_affordable_montecarlo(
             str(path), "the sampled check", replicas=1, N=sc.N, n=setup.n, horizon=T,
             sample_period=h, chunk_size=1, workers=1, record_every=st.record_every,
         )  # fmt: skip
     except (ValueError, CostError) as exc:
         return SampledCheck("skipped", f"sampled loop: not checked ({exc})")
-    head = f"sampled loop (law (3), ZOH h = {h:g} s, first {T:g} s): "
+    who = "law (3)" if gains is None else "synthesised gains, law (3)"
+    head = f"sampled loop ({who}, ZOH h = {h:g} s, first {T:g} s): "
     try:
         run = run_nominal(setup, sc.name)
     except (SimulationFailed, ArithmeticError, np.linalg.LinAlgError) as exc:

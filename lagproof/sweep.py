@@ -932,8 +932,11 @@ def probe_scheduler(address: str, timeout: float = SCHEDULER_PROBE_SECONDS) -> s
         finally:
             await comm.close()
 
-    try:
-        ident = asyncio.run(asyncio.wait_for(identity(), timeout))
+    from concurrent.futures import ThreadPoolExecutor
+
+    try:  # a thread of its own: asyncio.run would fail inside a running event loop
+        with ThreadPoolExecutor(1) as pool:
+            ident = pool.submit(asyncio.run, asyncio.wait_for(identity(), timeout)).result()
     except Exception as exc:  # timeout, a protocol error: not a Dask scheduler
         why = "no Dask reply" if isinstance(exc, TimeoutError) else type(exc).__name__
         raise SchedulerError(

@@ -315,11 +315,10 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
             eq = str(t.get("equation", "3"))
             law = {"equation": eq}
             for k in sorted(set(t) - set(COMMON_LAW_KEYS)):
-                if k in t:
-                    v = _num(t[k], f"[law].{k}")
-                    if v <= 0:
-                        raise ValueError(f"[law].{k} must be positive, got {v}")
-                    law[k] = v
+                v = _num(t[k], f"[law].{k}")
+                if v <= 0:
+                    raise ValueError(f"[law].{k} must be positive, got {v}")
+                law[k] = v
             coupling = t.get("coupling", "compact")
             if coupling not in ("compact", "printed"):
                 raise ValueError(f"[law].coupling must be 'compact' or 'printed', got {coupling!r}")

@@ -292,7 +292,7 @@ def _claim_sect2_lyapunov_form() -> Claim:
 def _claim_sect4_graph_directed_tree_pinned() -> Claim:
     r = _graph_reading()
     rep = r.report
-    A = None if rep is None else _graph_adjacency()
+    A = None if rep is None else LeaderGraph.from_H(H_PRINTED).adjacency
     directed = A is not None and bool(np.any(A != A.T))
     tree = rep is not None and rep.has_spanning_tree
     pinned = [] if rep is None else list(rep.pinned)
@@ -315,12 +315,6 @@ def _claim_sect4_graph_directed_tree_pinned() -> Claim:
             f"and b_i0 > 0 for followers {pinned} (exact rationals)."
         ),
     )
-
-
-def _graph_adjacency() -> np.ndarray:
-    """The adjacency read off the printed H (off-diagonal ``a_ij = −h_ij``)."""
-    H = np.asarray(H_PRINTED, dtype=float)
-    return -(H - np.diag(np.diag(H)))
 
 
 #: One function per claim, in ledger order.

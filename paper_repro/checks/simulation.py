@@ -1042,7 +1042,9 @@ def _remark3_claim(law_name: str, label: str) -> Claim:
     sigs = ("q0", "dq0", "ddq0")
     using = {sig: agents_using_leader(law_name, sig, form) for sig in sigs}
     every = list(range(len(graph.pinning)))
-    subgroup = set(using["q0"]) <= set(pinned) and len(using["q0"]) < len(every)
+    # a subgroup: some followers, not all, and only pinned ones
+    q0_at = set(using["q0"])
+    subgroup = bool(q0_at) and q0_at <= set(pinned) and len(q0_at) < len(every)
     holds = subgroup and using["dq0"] == using["ddq0"] == every
     readings: tuple[Reading, ...] = ()
     if law_name == "eq3":
