@@ -1,0 +1,155 @@
+"""What the ledger takes from this paper: the one module of :mod:`paper_repro.ledger` that names it.
+
+The ledger's machinery (:mod:`~paper_repro.ledger.model`, :mod:`~paper_repro.ledger.rules`,
+:mod:`~paper_repro.ledger.render`, :mod:`~paper_repro.ledger.store`) is written for a paper in
+general: claims, statuses, rules, Markdown, JSON.  Where it needs *this* paper's content it asks
+this module, so that pointing the ledger at another paper means changing this file only.
+
+What it provides
+----------------
+- :func:`quote_table`: the paper's quote table (``paper_repro/quotes.toml``, through
+  :mod:`paper_repro.quotes`): quotes, sections, summaries and not-checkable sentences.
+- :func:`sentence_map_summary` and :func:`overlap_summary`: the sentence map of
+  :mod:`paper_repro.sentences` (every sentence of the paper in one class) and the groups of
+  claims that quote overlapping words.
+- :func:`checks_package`: the package whose modules are the check modules
+  (:mod:`paper_repro.checks`), found by :mod:`~paper_repro.ledger.discovery`.
+- :func:`ledger_path`: where the committed ledger lives (``figures/claims.json``).
+- :data:`SOURCE_PACKAGES` and :func:`source_packages`: the packages whose files make the
+  outputs (hashed by :func:`paper_repro.ledger.store.source_digest`).
+- :data:`DISTRIBUTIONS`: the installed distributions whose versions the ledger's
+  ``environment`` block records.
+- :func:`~paper_repro.tolerances.ledger_rule` and
+  :func:`~paper_repro.tolerances.rational_rule` (from :mod:`paper_repro.tolerances`): how
+  closely the numbers of a rebuilt ledger must agree with the committed one's.
+
+The quote table, the sentence map and the check modules are imported when a function here is
+called, not when the ledger is imported: importing :mod:`paper_repro.ledger` does not read the
+quote table or the paper's text.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from paper_repro.tolerances import ledger_rule, rational_rule
+
+__all__ = [
+    "DISTRIBUTIONS",
+    "LEDGER_FILE",
+    "SOURCE_PACKAGES",
+    "checks_package",
+    "ledger_path",
+    "ledger_rule",
+    "overlap_summary",
+    "quote_table",
+    "rational_rule",
+    "sentence_map_summary",
+    "source_packages",
+]
+
+#: Distributions whose installed versions the ledger's ``environment`` block records.
+DISTRIBUTIONS = (
+    "lagproof",
+    "sympy",
+    "numpy",
+    "scipy",
+    "cvxpy",
+    "clarabel",
+    "scs",
+    "matplotlib",
+    "networkx",
+    "python-flint",
+)
+
+#: Import names of the packages whose source computes the outputs (see :func:`source_packages`).
+SOURCE_PACKAGES = ("lagproof", "paper_repro")
+
+#: File name of the committed ledger inside the figures folder.
+LEDGER_FILE = "claims.json"
+
+
+def quote_table() -> Any:
+    """The paper's quote table (:func:`paper_repro.quotes.quote_table`).
+
+    Returns
+    -------
+    paper_repro.quotes.QuoteTable
+        Quotes and sections by claim id, the summaries and the not-checkable sentences.
+    """
+    from paper_repro.quotes import quote_table as _quote_table
+
+    return _quote_table()
+
+
+def sentence_map_summary() -> dict[str, Any]:
+    """The paper's sentence map, summarised (:func:`paper_repro.sentences.sentence_map_summary`).
+
+    Returns
+    -------
+    dict
+        Counts per class and the pending sentences, or ``available: False`` and the reason when
+        the paper's text is not available.
+    """
+    from paper_repro.sentences import sentence_map_summary as _summary
+
+    return _summary()
+
+
+def overlap_summary(claims: Any) -> Any:
+    """Groups of claims quoting overlapping words (:func:`paper_repro.sentences.overlap_summary`).
+
+    Parameters
+    ----------
+    claims : sequence of mapping
+        The claims of the paper as dictionaries (:meth:`paper_repro.ledger.Claim.to_dict`).
+
+    Returns
+    -------
+    Any
+        What :func:`paper_repro.sentences.overlap_summary` returns (JSON-serialisable).
+    """
+    from paper_repro.sentences import overlap_summary as _overlap
+
+    return _overlap(claims)
+
+
+def checks_package() -> ModuleType:
+    """The package whose (public) modules are the check modules: :mod:`paper_repro.checks`.
+
+    Returns
+    -------
+    module
+        The imported package (its ``__name__`` and ``__path__`` locate the check modules).
+    """
+    from paper_repro import checks
+
+    return checks
+
+
+def ledger_path() -> Path:
+    """Where the committed ledger lives: ``figures/claims.json`` of this repository.
+
+    Returns
+    -------
+    Path
+        :data:`paper_repro.FIGURES` / :data:`LEDGER_FILE`, read when called.
+    """
+    from paper_repro import FIGURES
+
+    return FIGURES / LEDGER_FILE
+
+
+def source_packages() -> list[Path]:
+    """The folders of the installed packages in :data:`SOURCE_PACKAGES`.
+
+    Returns
+    -------
+    list of Path
+        ``lagproof/`` and ``paper_repro/``, in that order.
+    """
+    import importlib
+
+    return [Path(importlib.import_module(name).__file__).parent for name in SOURCE_PACKAGES]
