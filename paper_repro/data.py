@@ -48,6 +48,7 @@ from paper_repro.latex import (
     strip_unit,
     symbol_names,
 )
+from paper_repro.outline import anchors
 from paper_repro.perturbation import maybe_perturbed
 
 __all__ = [
@@ -127,11 +128,9 @@ def normalise_whitespace(text: str) -> str:
 
 #: Parts of the paper an excerpt must lie in: ``(start anchor, end anchor)``, both verbatim
 #: text of the paper; the span is from the first occurrence of the start anchor to the
-#: first occurrence of the end anchor after it.
-SECTIONS = {
-    "sect4-ex1": ("Example 1 Consider four two-link", "Example 2 Consider four two-link"),
-    "sect4-ex2": ("Example 2 Consider four two-link", "5 Conclusions"),
-}
+#: first occurrence of the end anchor after it.  From the paper's one outline
+#: (``outline.toml``, the parts with ``starts`` / ``ends``).
+SECTIONS = anchors()
 
 
 @dataclass(frozen=True)
@@ -199,7 +198,7 @@ def _strip_unit(text: str, unit: str | None) -> str:
     return text if unit is None else strip_unit(text, unit)
 
 
-_E1, _E2 = "sect4-ex1", "sect4-ex2"
+_E1, _E2 = "sect4.ex1", "sect4.ex2"
 _EX1 = "Sect. 4, Example 1"
 _EX2 = "Sect. 4, Example 2"
 
@@ -445,7 +444,7 @@ def missing_excerpts(text: str, excerpts=None) -> list[str]:
     Returns
     -------
     list of str
-        Ids, each with the reason, e.g. ``"ex1-h: not in sect4-ex1"``; empty if all occur.
+        Ids, each with the reason, e.g. ``"ex1-h: not in sect4.ex1"``; empty if all occur.
     """
     norm = normalise_whitespace(text)
     out = []

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -22,6 +23,7 @@ from typing import Any
 
 from paper_repro.data import PAPER_TEXT_ENV, normalise_whitespace, paper_text_path
 from paper_repro.data import paper_text as _paper_text
+from paper_repro.outline import titles
 
 __all__ = [
     "QUOTES_FILE",
@@ -167,13 +169,18 @@ class QuoteTable:
             raise ValueError(f"unknown section {key!r}; have {list(self.sections)}") from None
 
 
-def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
+def parse_quote_table(
+    data: dict[str, Any], sections: Mapping[str, str] | None = None
+) -> QuoteTable:
     """Validate the content of a quote table.
 
     Parameters
     ----------
     data : dict
         As read from ``quotes.toml``.
+    sections : mapping, optional
+        Section key → title in the paper's order; defaults to the paper's outline
+        (:func:`paper_repro.outline.titles`), the one place the outline is kept.
 
     Returns
     -------
@@ -185,8 +192,12 @@ def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
     ValueError
         On unknown keys, unknown sections or empty quotes, naming the entry.
     """
+    if "sections" in data:
+        raise ValueError(
+            "quotes.toml: [sections] is not read here; the paper's outline is kept once, in "
+            "paper_repro/outline.toml"
+        )
     unknown = set(data) - {
-        "sections",
         "claims",
         "not_checkable",
         "choices",
@@ -195,9 +206,9 @@ def parse_quote_table(data: dict[str, Any]) -> QuoteTable:
     }
     if unknown:
         raise ValueError(f"quotes.toml: unknown top-level keys {sorted(unknown)}")
-    sections = dict(data.get("sections", {}))
+    sections = dict(titles() if sections is None else sections)
     if not sections:
-        raise ValueError("quotes.toml: [sections] is empty")
+        raise ValueError("quotes.toml: the outline has no sections")
     claims: dict[str, tuple[str, tuple[str, ...]]] = {}
     meta: dict[str, dict[str, Any]] = {}
     for cid, entry in data.get("claims", {}).items():

@@ -43,6 +43,7 @@ from urllib.parse import unquote
 from lagproof._atomic import atomic_write_bytes
 from paper_repro import ROOT
 from paper_repro.ledger import STATUSES, errata_rows, first_sentence
+from paper_repro.outline import outline
 
 __all__ = [
     "DEFAULT_OUT",
@@ -118,38 +119,44 @@ class Section:
             raise ValueError(f"Section {self.key!r}: title is required")
 
 
-#: The paper's parts in paper order.  A claim without a ``section`` field goes to the part its
-#: ``paper_ref`` names first: the earliest match in the text, and of matches starting at the same
-#: place the longest, so "Sect. 4, Example 1" is Example 1 rather than Sect. 4 in general, and
-#: "Sect. 2, Property 1; Sect. 4, Example 1" is Sect. 2.
-SECTIONS: tuple[Section, ...] = (
-    Section("abstract", "Abstract", r"\bAbstract\b"),
-    Section("sect1", "1 Introduction", r"\bSect\.\s*1\b(?!\.\d)|\bIntroduction\b"),
-    Section(
-        "sect2",
-        "2 Preliminary and problem statement",
-        r"\bSect\.\s*2\b(?!\.\d)|\bPropert(?:y|ies)\s*[123]\b|\bPreliminar",
+#: The ledger page's groups in paper order: the paper's parts from its one outline
+#: (``paper_repro/outline.toml``), with the figures of Sect. 4 placed after Example 2 and two
+#: groups of the ledger's own (the suite's choices, anything else).  A claim without a
+#: ``section`` field goes to the part its ``paper_ref`` names first: the earliest match in the
+#: text, and of matches starting at the same place the longest, so "Sect. 4, Example 1" is
+#: Example 1 rather than Sect. 4 in general, and "Sect. 2, Property 1; Sect. 4, Example 1" is
+#: Sect. 2.
+_SITE_GROUPS = {
+    # after the part of this key: (key, title, pattern)
+    "sect4.ex2": (
+        "sect4-figs",
+        "4 Figures",
+        r"\bSect\.\s*4,\s*Figs?\.|^\s*Figs?\.\s*\d|\bFigures\b",
     ),
-    Section(
-        "sect3.1",
-        "3.1 External disturbance: law (3), Theorem 1, Remarks 1–3",
-        r"\bSect\.\s*3\.1\b|\bTheorem\s*1\b|\bRemarks?\s*[123]\b",
-    ),
-    Section(
-        "sect3.2",
-        "3.2 Parametric uncertainties: law (14), Theorem 2",
-        r"\bSect\.\s*3\.2\b|\bTheorem\s*2\b",
-    ),
-    Section("sect4", "4 Application examples", r"\bSect\.\s*4\b|\bApplication"),
-    Section("sect4-ex1", "4 Example 1", r"\bSect\.\s*4,\s*Examples?\s*1\b|\bExamples?\s*1\b"),
-    Section("sect4-ex2", "4 Example 2", r"\bSect\.\s*4,\s*Example\s*2\b|\bExample\s*2\b"),
-    Section("sect4-figs", "4 Figures", r"\bSect\.\s*4,\s*Figs?\.|^\s*Figs?\.\s*\d|\bFigures\b"),
-    Section("sect5", "5 Conclusions", r"\bSect\.\s*5\b|\bConclusion"),
-    Section("choices", "Choices the paper leaves open", r"^\s*choices?\b"),
-    Section("other", "Other"),
-)
+}
+
+
+def _sections() -> tuple[Section, ...]:
+    out: list[Section] = []
+    for part in outline():
+        out.append(Section(part.key, part.title, part.cites))
+        if part.key in _SITE_GROUPS:
+            out.append(Section(*_SITE_GROUPS[part.key]))
+    out.append(Section("choices", "Choices the paper leaves open", r"^\s*choices?\b"))
+    out.append(Section("other", "Other"))
+    return tuple(out)
+
+
+SECTIONS: tuple[Section, ...] = _sections()
 _BY_KEY = {s.key: s for s in SECTIONS}
-_NUMBERED = {"1": "sect1", "2": "sect2", "3.1": "sect3.1", "3.2": "sect3.2", "5": "sect5"}
+_NUMBERED = {
+    "1": "sect1",
+    "2": "sect2",
+    "3": "sect3",
+    "3.1": "sect3.1",
+    "3.2": "sect3.2",
+    "5": "sect5",
+}
 
 
 def _first_match(text: str) -> Section | None:

@@ -151,7 +151,7 @@ def test_chain_rule_lowers_and_refuses():
 
 def test_attach_quotes_requires_a_quote_and_no_orphans():
     table = parse_quote_table(
-        {"sections": {"s1": "One", "s2": "Two"}, "claims": {"b": {"section": "s1", "quote": "w"}}}
+        {"claims": {"b": {"section": "s1", "quote": "w"}}}, sections={"s1": "One", "s2": "Two"}
     )
     a = _claim("a", "reproduced")
     with pytest.raises(ValueError, match="no quote"):
@@ -166,11 +166,11 @@ def test_attach_quotes_requires_a_quote_and_no_orphans():
 
 def test_quote_table_rejects_bad_entries():
     with pytest.raises(ValueError, match="unknown section"):
-        parse_quote_table({"sections": {"s": "S"}, "claims": {"x": {"section": "t", "quote": "q"}}})
+        parse_quote_table({"claims": {"x": {"section": "t", "quote": "q"}}}, sections={"s": "S"})
     with pytest.raises(ValueError, match="reason"):
-        parse_quote_table(
-            {"sections": {"s": "S"}, "not_checkable": [{"section": "s", "quote": "q"}]}
-        )
+        parse_quote_table({"not_checkable": [{"section": "s", "quote": "q"}]}, sections={"s": "S"})
+    with pytest.raises(ValueError, match=r"outline\.toml"):
+        parse_quote_table({"sections": {"s": "S"}}, sections={"s": "S"})
 
 
 def test_a_check_running_a_corrected_form_cannot_be_reproduced_without_declaring_it():

@@ -345,7 +345,7 @@ def test_optional_fields_are_rendered(synthetic):
     assert sections == [
         "section-abstract",
         "section-sect3.1",
-        "section-sect4-ex2",
+        "section-sect4.ex2",
         "section-custom-appendix-a-not-in-the-paper",
     ]
     choices = (out / "choices.html").read_text(encoding="utf-8")
@@ -372,10 +372,10 @@ def test_absent_optional_pages_are_not_generated(site):
 @pytest.mark.parametrize(
     ("paper_ref", "key"),
     [
-        ("Sect. 4, Example 1, eq. (22), M_i", "sect4-ex1"),
-        ("Sect. 4, Example 2, regressor Y_i", "sect4-ex2"),
+        ("Sect. 4, Example 1, eq. (22), M_i", "sect4.ex1"),
+        ("Sect. 4, Example 2, regressor Y_i", "sect4.ex2"),
         ("Sect. 2, Property 1; Sect. 4, Example 1, manipulator 1", "sect2"),
-        ("Sect. 4, Example 1 ('Φ > 0 and Q > 0'), Sect. 2", "sect4-ex1"),
+        ("Sect. 4, Example 1 ('Φ > 0 and Q > 0'), Sect. 2", "sect4.ex1"),
         ("Remark 1 (scalar gains K1 = K2 = K3 = k, scalar β)", "sect3.1"),
         ("Theorem 2, eq. (21)", "sect3.2"),
         ("Remark 3; Sect. 3.2 (before v_i*); Abstract", "sect3.1"),
@@ -396,7 +396,7 @@ def test_section_from_paper_ref(paper_ref, key):
     [
         ("3.1", "sect3.1"),
         ("Sect. 3.2", "sect3.2"),
-        ("4 Example 1", "sect4-ex1"),
+        ("4 Example 1", "sect4.ex1"),
         ("Figures", "sect4-figs"),
         ("choices", "choices"),
         ("5 Conclusions", "sect5"),

@@ -88,7 +88,7 @@ def test_tampered_excerpt_is_detected():
     e = data.EXCERPTS["ex1-p1"]
     # a changed digit
     bad = dataclasses.replace(e, text=e.text.replace("1.2487", "1.2488"))
-    assert data.missing_excerpts(text, [bad]) == ["ex1-p1: not in sect4-ex1 (found anywhere)"]
+    assert data.missing_excerpts(text, [bad]) == ["ex1-p1: not in sect4.ex1 (found anywhere)"]
     with pytest.raises(AssertionError, match="ex1-p1"):
         _assert_all_verbatim(text, [bad])
     # only runs of whitespace are normalised: removing a space is a change
@@ -99,9 +99,9 @@ def test_tampered_excerpt_is_detected():
     spaced = dataclasses.replace(lead, text=lead.text.replace(" ", "\n  "))
     assert data.missing_excerpts(text, [spaced]) == []
     # the right text in the wrong section
-    moved = dataclasses.replace(data.EXCERPTS["ex2-c1"], section="sect4-ex1")
+    moved = dataclasses.replace(data.EXCERPTS["ex2-c1"], section="sect4.ex1")
     assert data.missing_excerpts(text, [moved]) == [
-        "ex2-c1: not in sect4-ex1 (found elsewhere in the text)"
+        "ex2-c1: not in sect4.ex1 (found elsewhere in the text)"
     ]
 
 
@@ -131,11 +131,11 @@ def test_paper_text_lacking_an_excerpt_fails_the_verbatim_check():
 
 def test_excerpt_validation():
     with pytest.raises(ValueError, match="id"):
-        data.Excerpt("Bad Id", "x", "sect4-ex1", "g")
+        data.Excerpt("Bad Id", "x", "sect4.ex1", "g")
     with pytest.raises(ValueError, match="section"):
         data.Excerpt("ok", "x", "sect9", "g")
     with pytest.raises(ValueError, match="text"):
-        data.Excerpt("ok", "x", "sect4-ex1", "  ")
+        data.Excerpt("ok", "x", "sect4.ex1", "  ")
     with pytest.raises(KeyError, match="no excerpt"):
         data.excerpt_value("nope")
 
@@ -461,7 +461,7 @@ def test_hand_typed_detector_can_fail(snippet):
 
 def test_hand_typed_detector_allows_excerpts_and_symbol_names():
     ok = (
-        'E = Excerpt("ex1-g", "Sect. 4", "sect4-ex1", r"g = 9.8m/s^2", unit="m/s^2")\n'
+        'E = Excerpt("ex1-g", "Sect. 4", "sect4.ex1", r"g = 9.8m/s^2", unit="m/s^2")\n'
         'n = parse(x, {r"\\gamma": 1})\n'
         'k = [f"q_{{i{k}}}" for k in (1, 2)]\n'
     )
