@@ -65,6 +65,8 @@ import os
 from dataclasses import dataclass
 from typing import Any
 
+from lagproof.config import defaults
+
 __all__ = [
     "BASE_BYTES",
     "MARGIN_MAX_ITERATIONS",
@@ -100,7 +102,7 @@ _LDL_MAX = 160
 MAX_LCM_BITS = 100_000
 
 #: Default bound on the estimated CPU time of any route (``LAGPROOF_MAX_SECONDS``).
-DEFAULT_MAX_SECONDS = 3600.0
+DEFAULT_MAX_SECONDS = defaults["cost.max_seconds"]
 
 
 class CostError(ValueError):
@@ -383,7 +385,8 @@ MC_SECONDS_PER_WORKER = 2.5
 
 def montecarlo_estimate(
     replicas: int, N: int, n: int, horizon: float, sample_period: float,
-    chunk_size: int, workers: int = 1, laws: int = 1, record_every: int = 10,
+    chunk_size: int, workers: int = 1, laws: int = 1,
+    record_every: int = defaults["run.record_every"],
 ) -> CostEstimate:  # fmt: skip
     """Estimated wall time and peak memory of :func:`lagproof.robustness.monte_carlo`.
 

@@ -51,6 +51,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from lagproof._checks import positive_int, real_array, real_scalar
+from lagproof.config import defaults
 from lagproof.controllers import ControlLaw, GraphArrays, PlantTerms, solve_batched
 from lagproof.graphs import LeaderGraph
 from lagproof.leaders import Leader, LeaderSignals
@@ -79,19 +80,20 @@ __all__ = [
     "with_provenance",
 ]
 
+# The defaults of one run, from the one registry (lagproof.config, where each says why).
 #: Default tolerances of the adaptive mode (relative, absolute).
-DEFAULT_RTOL = 1e-8
-DEFAULT_ATOL = 1e-9
+DEFAULT_RTOL = defaults["simulate.rtol"]
+DEFAULT_ATOL = defaults["simulate.atol"]
 #: Default bound on |q|, |q̇| and the estimates beyond which a run counts as blown up.
-DEFAULT_STATE_BOUND = 1e6
+DEFAULT_STATE_BOUND = defaults["simulate.state_bound"]
 #: Default output spacing (s) of the adaptive mode.
-DEFAULT_OUTPUT_DT = 0.01
+DEFAULT_OUTPUT_DT = defaults["simulate.output_dt"]
 #: Default zero-order-hold period (s) of the sampled mode.
-DEFAULT_SAMPLE_PERIOD = 1e-3
-#: Default budget of plant evaluations of one run.  The paper's longest runs need about
-#: 5e5 (Example 1: 1.2e5 samples x 4 RK4 stages; Example 2: ~1e5 adaptive steps' stages); a
-#: stiff run of law (14) would otherwise take many minutes before it stopped.
-DEFAULT_MAX_EVALS = 2_000_000
+DEFAULT_SAMPLE_PERIOD = defaults["simulate.sample_period"]
+#: Default budget of plant evaluations of one run.
+DEFAULT_MAX_EVALS = defaults["simulate.max_evals"]
+_SUBSTEPS = defaults["simulate.substeps"]
+_RECORD_EVERY = defaults["simulate.record_every"]
 
 
 #: Set by :meth:`lagproof.cache.SimulationCache.active`: a callable that serves
@@ -718,8 +720,8 @@ class SampledSettings:
     t_final: float
     t_start: float = 0.0
     sample_period: float = DEFAULT_SAMPLE_PERIOD
-    substeps: int = 1
-    record_every: int = 1
+    substeps: int = _SUBSTEPS
+    record_every: int = _RECORD_EVERY
     hold: tuple[int, ...] | None = None
     fine_window: float | None = None
     state_bound: float = DEFAULT_STATE_BOUND
@@ -823,8 +825,8 @@ def simulation_settings(
     max_step: float = np.inf,
     output_dt: float | None = None,
     sample_period: float = DEFAULT_SAMPLE_PERIOD,
-    substeps: int = 1,
-    record_every: int = 1,
+    substeps: int = _SUBSTEPS,
+    record_every: int = _RECORD_EVERY,
     hold: Sequence[int] | np.ndarray | None = None,
     fine_window: float | None = None,
     state_bound: float = DEFAULT_STATE_BOUND,
@@ -935,8 +937,8 @@ def simulate(
     max_step: float = np.inf,
     output_dt: float | None = None,
     sample_period: float = DEFAULT_SAMPLE_PERIOD,
-    substeps: int = 1,
-    record_every: int = 1,
+    substeps: int = _SUBSTEPS,
+    record_every: int = _RECORD_EVERY,
     hold: np.ndarray | None = None,
     fine_window: float | None = None,
     state_bound: float = DEFAULT_STATE_BOUND,

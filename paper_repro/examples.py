@@ -28,6 +28,7 @@ from typing import Literal
 
 import numpy as np
 
+from lagproof.config import defaults
 from lagproof.controllers import (
     Eq3FamilyLaw,
     Eq3Gains,
@@ -83,7 +84,7 @@ __all__ = [
 #: the Example 1 verdicts at other values.
 K3_CHOICE = Choice(
     "ex1-k3",
-    0.5,
+    defaults["law.K3"],  # the library's default K3, so that scenario files agree
     (0.1, 2.0),
     "Example 1 prints no K3 (the gain of the sgn term's smooth part); 0.5 I lies between "
     "0.1 and 2, which the stacked Example 1 batch also runs (its K3=0.1 and K3=2 variants): "
@@ -109,7 +110,7 @@ HORIZON_EX2_CHOICE = Choice(
 )
 SAMPLE_PERIOD_CHOICE = Choice(
     "zoh-period",
-    1e-3,
+    defaults["simulate.sample_period"],
     (1e-3, 5e-3),
     "the paper does not say how the discontinuous laws were integrated; a 1 ms zero-order "
     "hold; the verdicts on the Example 1 batch's law (3)/(12) runs are re-judged on its "
