@@ -125,14 +125,14 @@ def settling_time(t: np.ndarray, err: np.ndarray, threshold: float) -> Settling:
 
 @dataclass(frozen=True, eq=False)
 class Residual:
-    """Error over the final window ``[t_end − window, t_end]``.
+    """Error over the final window ``[t_final − window, t_final]``.
 
     Attributes
     ----------
     max_abs, rms : ndarray
         Per component.
     window : tuple of float
-        ``(t_start, t_end)`` of the samples used.
+        ``(t_start, t_final)`` of the samples used.
     worst : float
         Largest ``max_abs``.
     """
@@ -189,13 +189,13 @@ class ChatteringIndex:
     Attributes
     ----------
     total_variation_per_s : ndarray
-        ``Σ_k |x_{k+1} − x_k| / (t_end − t_start)`` per component (signal units per second).
+        ``Σ_k |x_{k+1} − x_k| / (t_final − t_start)`` per component (signal units per second).
     hf_energy_share : ndarray
         Share of the energy of ``x − mean(x)`` at frequencies ``> f_cut`` (in [0, 1]).
     f_cut : float
         Stated frequency in Hz.
     window : tuple of float
-        ``(t_start, t_end)`` of the signal.
+        ``(t_start, t_final)`` of the signal.
     sample_period : float
         Mean sampling period ``h`` (s).
     """

@@ -195,7 +195,7 @@ def plot_phase_portraits(
         The closed-loop run.
     windows : dict
         Needs a ``"full"`` window; ``highlight`` names the sub-window drawn in purple.
-        Values are ``(t_start, t_end)`` in seconds.
+        Values are ``(t_start, t_final)`` in seconds.
     highlight : str
         Key of ``windows`` drawn in purple over the full window.
     dt : float, optional

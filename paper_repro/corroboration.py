@@ -7,7 +7,7 @@ printed data of :mod:`paper_repro.data` and the project's choices of
 :mod:`paper_repro.examples` (gain reading, ``K3``), and fixes the horizons and RK4
 steps of the corroboration.
 
-Gain reading: :func:`example1_setup` uses the project's default
+Gain reading: :func:`example1_law3_setup` uses the project's default
 (:data:`paper_repro.examples.GAIN_READING_DEFAULT`, per-joint gains).  The pointwise
 bound of eq. (10) is corroborated with :data:`BOUND_GAIN_READING` instead: with
 per-joint gains ``K1 = I_N ⊗ k1`` commutes with ``P ⊗ I`` and the printed and the
@@ -44,19 +44,19 @@ from paper_repro.examples import (
 __all__ = [
     "BOUND_GAIN_READING",
     "EX1_STEP",
-    "EX1_T_END",
+    "EX1_T_FINAL",
     "EX2_STEP",
-    "EX2_T_END",
+    "EX2_T_FINAL",
     "corroborate_example1",
     "corroborate_example2",
-    "example1_setup",
+    "example1_law3_setup",
     "example2_setup",
 ]
 
 #: Chosen horizon (s) and RK4 step (s) of the Example 1 corroboration.
-EX1_T_END, EX1_STEP = 10.0, 1e-2
+EX1_T_FINAL, EX1_STEP = 10.0, 1e-2
 #: Chosen horizon (s) and RK4 step (s) of the Example 2 corroboration.
-EX2_T_END, EX2_STEP = 2.0, 4e-3
+EX2_T_FINAL, EX2_STEP = 2.0, 4e-3
 #: Gain reading for the pointwise bound of eq. (10): the printed Kronecker product taken
 #: literally (agents 1-2 / 3-4 get different gains), so that printed and corrected Φ differ.
 BOUND_GAIN_READING: GainReading = "per-agent-pairs"
@@ -82,7 +82,7 @@ def _numeric_arm(example: dict):
     return planar_arm(example["n"]).numeric(params)
 
 
-def example1_setup(
+def example1_law3_setup(
     *,
     coupling: str = "compact",
     gain_reading: GainReading = GAIN_READING_DEFAULT,
@@ -165,7 +165,7 @@ def example2_setup(*, c2: float | None = None) -> tuple[Law14Setup, np.ndarray]:
 @memo
 def corroborate_example1(
     coupling: str = "compact",
-    t_end: float = EX1_T_END,
+    t_final: float = EX1_T_FINAL,
     h: float = EX1_STEP,
     robust: str = "eq3",
     gain_reading: GainReading = GAIN_READING_DEFAULT,
@@ -175,28 +175,28 @@ def corroborate_example1(
     Parameters
     ----------
     coupling, robust : str
-        As in :func:`example1_setup`.
-    t_end, h : float
+        As in :func:`example1_law3_setup`.
+    t_final, h : float
         Horizon and RK4 step (tolerance from step halving).
     gain_reading : str
-        As in :func:`example1_setup`; :data:`BOUND_GAIN_READING` for the pointwise
+        As in :func:`example1_law3_setup`; :data:`BOUND_GAIN_READING` for the pointwise
         bound of eq. (10).
 
     Returns
     -------
     Corroboration
     """
-    setup, x0 = example1_setup(coupling=coupling, gain_reading=gain_reading, robust=robust)
-    return corroborate_law3(setup, x0, t_end, h, example="Example 1")
+    setup, x0 = example1_law3_setup(coupling=coupling, gain_reading=gain_reading, robust=robust)
+    return corroborate_law3(setup, x0, t_final, h, example="Example 1")
 
 
 @memo
-def corroborate_example2(t_end: float = EX2_T_END, h: float = EX2_STEP) -> Corroboration:
+def corroborate_example2(t_final: float = EX2_T_FINAL, h: float = EX2_STEP) -> Corroboration:
     """V4 of eq. (20), corrected and as printed, along law (14)+(15) on Example 2 (cached).
 
     Parameters
     ----------
-    t_end, h : float
+    t_final, h : float
         Horizon and RK4 step (tolerance from step halving).
 
     Returns
@@ -204,4 +204,4 @@ def corroborate_example2(t_end: float = EX2_T_END, h: float = EX2_STEP) -> Corro
     Corroboration
     """
     setup, x0 = example2_setup()
-    return corroborate_law14(setup, x0, t_end, h, example="Example 2")
+    return corroborate_law14(setup, x0, t_final, h, example="Example 2")

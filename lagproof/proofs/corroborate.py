@@ -52,14 +52,14 @@ __all__ = [
 ]
 
 
-#: Relative tolerance for ``t_end / h`` being a whole number of steps (float rounding).
+#: Relative tolerance for ``t_final / h`` being a whole number of steps (float rounding).
 _STEP_RTOL = 1e-9
 
 
 def rk4(
-    f: Callable[[float, np.ndarray], np.ndarray], x0: np.ndarray, t_end: float, h: float
+    f: Callable[[float, np.ndarray], np.ndarray], x0: np.ndarray, t_final: float, h: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Classical fixed-step Runge-Kutta 4 for ``ẋ = f(t, x)`` on ``[0, t_end]``.
+    """Classical fixed-step Runge-Kutta 4 for ``ẋ = f(t, x)`` on ``[0, t_final]``.
 
     Parameters
     ----------
@@ -67,22 +67,22 @@ def rk4(
         Right-hand side on arrays of any shape (the state's shape is kept).
     x0 : ndarray
         Initial state.
-    t_end, h : float
-        Horizon and step; ``t_end / h`` must be a whole number of steps (to 1e-9
-        relative), so that the last sample is at ``t_end``.
+    t_final, h : float
+        Horizon and step; ``t_final / h`` must be a whole number of steps (to 1e-9
+        relative), so that the last sample is at ``t_final``.
 
     Returns
     -------
     t : ndarray, shape (K + 1,)
     X : ndarray, shape (K + 1, *x0.shape)
     """
-    if not (np.isfinite(t_end) and t_end > 0):
-        raise ValueError(f"t_end must be positive, got {t_end}")
-    if not (np.isfinite(h) and 0 < h <= t_end):
-        raise ValueError(f"h must be in (0, t_end], got {h}")
-    K = round(t_end / h)
-    if abs(K * h - t_end) > _STEP_RTOL * t_end:
-        raise ValueError(f"t_end / h must be a whole number of steps, got {t_end} / {h}")
+    if not (np.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"t_final must be positive, got {t_final}")
+    if not (np.isfinite(h) and 0 < h <= t_final):
+        raise ValueError(f"h must be in (0, t_final], got {h}")
+    K = round(t_final / h)
+    if abs(K * h - t_final) > _STEP_RTOL * t_final:
+        raise ValueError(f"t_final / h must be a whole number of steps, got {t_final} / {h}")
     x = np.array(x0, dtype=float)
     X = np.empty((K + 1, *x.shape))
     X[0] = x
@@ -479,7 +479,7 @@ def lyapunov_check(name: str, V: np.ndarray, tol: float) -> LyapunovTrace:
     return LyapunovTrace(name, _r6(V[0]), _r6(V[-1]), _r6(inc), _r6(tol), bool(inc <= tol))
 
 
-def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_end: float, h: float):
+def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_final: float, h: float):
     """RK4 trajectory of law (3); returns ``(t, X, V2)``.
 
     Parameters
@@ -488,8 +488,8 @@ def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_end: float, h: float):
         The closed loop of law (3) (or (12)) with ``d f̂/dt = γW``.
     x0 : ndarray, shape (N, 3n)
         Initial state ``[q, q̇, f̂]``.
-    t_end, h : float
-        Horizon and RK4 step (``t_end / h`` a whole number, see :func:`rk4`).
+    t_final, h : float
+        Horizon and RK4 step (``t_final / h`` a whole number, see :func:`rk4`).
 
     Returns
     -------
@@ -500,11 +500,11 @@ def simulate_law3(setup: Law3Setup, x0: np.ndarray, t_end: float, h: float):
     V2 : ndarray, shape (K + 1,)
         ``V2`` of eq. (7) along the trajectory (:meth:`Law3Setup.V2`).
     """
-    t, X = rk4(setup.rhs, x0, t_end, h)
+    t, X = rk4(setup.rhs, x0, t_final, h)
     return t, X, setup.V2(t, X)
 
 
-def simulate_law14(setup: Law14Setup, x0: np.ndarray, t_end: float, h: float):
+def simulate_law14(setup: Law14Setup, x0: np.ndarray, t_final: float, h: float):
     """RK4 trajectory of law (14)+(15); returns ``(t, X, V4_corrected, V4_printed)``.
 
     Parameters
@@ -513,8 +513,8 @@ def simulate_law14(setup: Law14Setup, x0: np.ndarray, t_end: float, h: float):
         The closed loop of law (14) with adaptation (15).
     x0 : ndarray, shape (N, 2n + d)
         Initial state ``[q, q̇, Θ̂]``.
-    t_end, h : float
-        Horizon and RK4 step (``t_end / h`` a whole number, see :func:`rk4`).
+    t_final, h : float
+        Horizon and RK4 step (``t_final / h`` a whole number, see :func:`rk4`).
 
     Returns
     -------
@@ -526,7 +526,7 @@ def simulate_law14(setup: Law14Setup, x0: np.ndarray, t_end: float, h: float):
         ``V4`` of eq. (20) with the ``Θ̃`` term weighted by ``c2`` (corrected) and by 1
         (as printed).
     """
-    t, X = rk4(setup.rhs, x0, t_end, h)
+    t, X = rk4(setup.rhs, x0, t_final, h)
     return t, X, setup.V4(t, X, corrected=True), setup.V4(t, X, corrected=False)
 
 
@@ -574,10 +574,10 @@ class Corroboration:
     ----------
     example : str
     law : str
-    t_end, h : float
+    t_final, h : float
     traces : tuple of LyapunovTrace
     final_errors : tuple of float
-        ``‖q_i(t_end) − q0(t_end)‖`` per agent.
+        ``‖q_i(t_final) − q0(t_final)‖`` per agent.
     initial_errors : tuple of float
     gaps : tuple of BoundGap
         The pointwise bound of (10) with the corrected and the printed Φ (law (3)
@@ -587,7 +587,7 @@ class Corroboration:
 
     example: str
     law: str
-    t_end: float
+    t_final: float
     h: float
     traces: tuple[LyapunovTrace, ...]
     final_errors: tuple[float, ...]
@@ -610,7 +610,7 @@ def _errors(setup, t, X) -> tuple[tuple[float, ...], tuple[float, ...]]:
 
 
 def corroborate_law3(
-    setup: Law3Setup, x0: np.ndarray, t_end: float, h: float, *, example: str = ""
+    setup: Law3Setup, x0: np.ndarray, t_final: float, h: float, *, example: str = ""
 ) -> Corroboration:
     """V2 of eq. (7) along law (3) (or (12)) for one closed loop, with the bound of (10).
 
@@ -620,7 +620,7 @@ def corroborate_law3(
         The closed loop (its ``coupling`` and ``robust`` name the law).
     x0 : ndarray (N, 3n)
         Initial state ``[q, q̇, f̂]``.
-    t_end, h : float
+    t_final, h : float
         Horizon and RK4 step; the tolerance comes from a second run at ``h/2``
         (:func:`halving_tolerance`).
     example : str
@@ -632,8 +632,8 @@ def corroborate_law3(
         One trace ``"V2"``; the pointwise bound gaps (:func:`bound_gaps`) for the
         compact coupling only.
     """
-    t, X, V = simulate_law3(setup, x0, t_end, h)
-    _, _, V2 = simulate_law3(setup, x0, t_end, h / 2)
+    t, X, V = simulate_law3(setup, x0, t_final, h)
+    _, _, V2 = simulate_law3(setup, x0, t_final, h / 2)
     tr = lyapunov_check("V2", V, halving_tolerance(V, V2))
     e0, e1 = _errors(setup, t, X)
     law = "law (3)" if setup.robust == "eq3" else "law (12)"
@@ -641,7 +641,7 @@ def corroborate_law3(
     return Corroboration(
         example,
         f"{law}, {setup.coupling} coupling, dfhat/dt = gamma W",
-        t_end,
+        t_final,
         h,
         (tr,),
         e1,
@@ -651,7 +651,7 @@ def corroborate_law3(
 
 
 def corroborate_law14(
-    setup: Law14Setup, x0: np.ndarray, t_end: float, h: float, *, example: str = ""
+    setup: Law14Setup, x0: np.ndarray, t_final: float, h: float, *, example: str = ""
 ) -> Corroboration:
     """V4 of eq. (20), corrected (Θ̃ weighted by c2) and as printed, along law (14)+(15).
 
@@ -660,7 +660,7 @@ def corroborate_law14(
     setup : Law14Setup
     x0 : ndarray (N, 2n + d)
         Initial state ``[q, q̇, Θ̂]``.
-    t_end, h : float
+    t_final, h : float
         Horizon and RK4 step (tolerance from a second run at ``h/2``).
     example : str
         Label stored in the result.
@@ -670,11 +670,11 @@ def corroborate_law14(
     Corroboration
         Traces ``"V4 corrected"`` and ``"V4 printed"``.
     """
-    t, X, Vc, Vp = simulate_law14(setup, x0, t_end, h)
-    _, _, Vc2, Vp2 = simulate_law14(setup, x0, t_end, h / 2)
+    t, X, Vc, Vp = simulate_law14(setup, x0, t_final, h)
+    _, _, Vc2, Vp2 = simulate_law14(setup, x0, t_final, h / 2)
     traces = (
         lyapunov_check("V4 corrected", Vc, halving_tolerance(Vc, Vc2)),
         lyapunov_check("V4 printed", Vp, halving_tolerance(Vp, Vp2)),
     )
     e0, e1 = _errors(setup, t, X)
-    return Corroboration(example, "law (14) + (15)", t_end, h, traces, e1, e0)
+    return Corroboration(example, "law (14) + (15)", t_final, h, traces, e1, e0)

@@ -154,7 +154,7 @@ def corroboration_markdown(results: Sequence, digits: int = 3) -> str:
     for c in results:
         for tr in c.traces:
             rows.append(
-                f"| {c.example} (T = {c.t_end:g} s, h = {c.h:g} s) | {_cell(c.law)} | "
+                f"| {c.example} (T = {c.t_final:g} s, h = {c.h:g} s) | {_cell(c.law)} | "
                 f"{tr.name} | {g(tr.V0)} | {g(tr.V_end)} | {g(tr.max_increase)} | "
                 f"{g(tr.tol)} | {tr.nonincreasing} |"
             )

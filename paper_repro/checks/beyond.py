@@ -62,8 +62,8 @@ __all__ = [
     "ROBUST_FACTOR",
     "SYNTH",
     "claims",
+    "example1_montecarlo_setup",
     "example1_problem",
-    "example1_setup",
     "margin_map_ex1",
     "montecarlo_ex1",
     "robustness_claims",
@@ -132,7 +132,7 @@ ROBUST_REPLICAS = replicas_to_decide(ROBUST_FAILURE_RATE.default, CONFIDENCE)
 #: The deciding family: the uncertain disturbance of the claim (1-5x the amplitude, beyond
 #: the bound f*, 0.5-3x the frequency).
 ROBUST_FAMILY = "disturbance"
-#: The choices the Monte Carlo's settings hold at their defaults (example1_setup).
+#: The choices the Monte Carlo's settings hold at their defaults (example1_montecarlo_setup).
 MC_SETTINGS = (MC_HORIZON, MC_SAMPLE, RESIDUAL_FRACTION, F_CUT)
 #: Perturbation families of the Monte Carlo (each varies one thing; "all" varies everything).
 FAMILIES = {
@@ -205,7 +205,7 @@ def margin_map_ex1():
     )
 
 
-def example1_setup(settings: RunSettings | None = None) -> MonteCarloSetup:
+def example1_montecarlo_setup(settings: RunSettings | None = None) -> MonteCarloSetup:
     """Example 1 (:func:`paper_repro.examples.example1`) as a Monte Carlo setup."""
     s = example1()
     net, g = s.network, s.law.gains
@@ -257,7 +257,7 @@ def montecarlo_ex1():
 
 
 def _montecarlo_ex1():
-    setup = example1_setup()
+    setup = example1_montecarlo_setup()
     syn: Gains = synthesis_ex1().best.gains()
     law = setup.law
     variants = {
@@ -317,7 +317,7 @@ def montecarlo_robust(variant: str = "eq3-corrected"):
     if variant not in ROBUST_VARIANTS:
         raise ValueError(f"variant must be one of {ROBUST_VARIANTS}, got {variant!r}")
     with isolated():
-        setup = example1_setup()
+        setup = example1_montecarlo_setup()
         law = setup.law
         printed = variant == "eq3-printed"
         spec = replace(law, coupling="printed", adaptation="printed") if printed else law

@@ -218,7 +218,7 @@ def _corroboration_claims() -> list[Claim]:
             scope=_numeric_scope("Example 1", "the pointwise bound of (10) along the closed loop"),
             notes=(
                 "dV2/dt is evaluated exactly from the closed-loop vector field (RK4 samples, "
-                f"every 5th step, T = {b1.t_end:g} s) on Example 1 with the gains read "
+                f"every 5th step, T = {b1.t_final:g} s) on Example 1 with the gains read "
                 f"{BOUND_GAIN_READING!r} (the printed Kronecker product taken literally in the "
                 "agent-major stacking: K1 differs between agents, so it does not commute with "
                 "P⊗I). "
@@ -278,7 +278,7 @@ def _lyapunov_numeric_claim(c1, tr1, tr12, tr1p, c1p, reading) -> Claim:
         evidence=(T_NUM1, NB1),
         scope=_numeric_scope("Example 1", "V2 non-increasing"),
         notes=(
-            f"Fixed-step RK4, T = {c1.t_end:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
+            f"Fixed-step RK4, T = {c1.t_final:g} s, h = {c1.h:g} s, Example 1 data (K1, K2, β "
             f"read {GAIN_READING_DEFAULT!r} and K3 = {K3_DEFAULT:g} I as in the simulations, "
             "paper_repro.examples; K3 is not given by the paper). Tolerance on one-step "
             "increases = 10 × (step-halving error of V2)/steps. With the printed coupling "
@@ -324,7 +324,7 @@ def _lyapunov_numeric_example2() -> list[Claim]:
             evidence=(T_NUM2, NB2),
             scope=_numeric_scope("Example 2", "V4 non-increasing"),
             notes=(
-                f"Fixed-step RK4, T = {c2.t_end:g} s, h = {c2.h:g} s, Example 2 data. The "
+                f"Fixed-step RK4, T = {c2.t_final:g} s, h = {c2.h:g} s, Example 2 data. The "
                 "corrected V4 (parameter term weighted by c2, law (15) unchanged) decreases at "
                 "every step; the printed V4 increases because dV4/dt contains (1 − c2)zᵀYΘ̃."
             ),

@@ -16,7 +16,7 @@ from paper_repro.corroboration import (
     BOUND_GAIN_READING,
     corroborate_example1,
     corroborate_example2,
-    example1_setup,
+    example1_law3_setup,
     example2_setup,
 )
 from paper_repro.examples import GAIN_READING_DEFAULT, example1_gains
@@ -58,9 +58,9 @@ def test_example1_pointwise_bound_corrected_vs_printed_phi():
 
 
 def test_example1_setup_uses_the_one_gain_reading():
-    """example1_setup reads the gains through paper_repro.examples.example1_gains."""
+    """example1_law3_setup reads the gains through paper_repro.examples.example1_gains."""
     for reading in (GAIN_READING_DEFAULT, BOUND_GAIN_READING):
-        setup, _ = example1_setup(gain_reading=reading)
+        setup, _ = example1_law3_setup(gain_reading=reading)
         g = example1_gains(reading)
         for name in ("K1", "K2", "beta"):
             np.testing.assert_array_equal(getattr(setup, name), getattr(g, name))
@@ -71,10 +71,10 @@ def test_example1_setup_uses_the_one_gain_reading():
 def test_corroborate_law3_labels_and_gaps():
     """The generic corroboration names the law it ran and omits the bound for the printed
     coupling (the proof's bound is about the compact closed loop)."""
-    setup, x0 = example1_setup(coupling="printed", robust="eq12")
+    setup, x0 = example1_law3_setup(coupling="printed", robust="eq12")
     c = corroborate_law3(setup, x0, 0.1, 0.05, example="demo")
     assert c.example == "demo" and c.law.startswith("law (12), printed coupling")
-    assert c.gaps == () and c.t_end == 0.1 and len(c.final_errors) == 4
+    assert c.gaps == () and c.t_final == 0.1 and len(c.final_errors) == 4
 
 
 def test_setup_phi_matches_symbolic_abd():
@@ -95,7 +95,7 @@ def test_setup_phi_matches_symbolic_abd():
     sub.update({S.net.P[0, 0]: 2.0, S.net.P[0, 1]: 0.3, S.net.P[1, 1]: 1.0})
     for G, vals in ((S.K1, K1), (S.K2, K2), (S.beta, beta)):
         sub.update(dict(zip(G.diagonal(), vals.ravel(), strict=True)))
-    base, _ = example1_setup()
+    base, _ = example1_law3_setup()
     arm2 = base.arm.__class__(base.arm.arm, base.arm.params[:2])
     setup = dataclasses.replace(
         base, arm=arm2, H=H, P=P, K1=K1, K2=K2, K3=K1, beta=beta, fstar=np.ones((2, 2))
@@ -124,8 +124,8 @@ def test_example2_v4_corrected_vs_printed():
 
 def test_printed_coupling_residual_matches_symbolic():
     """Numeric printed − compact coupling equals b_i0 (d_i − 1) ξ_i (thm1-law3-compact)."""
-    printed, _ = example1_setup(coupling="printed")
-    compact, _ = example1_setup(coupling="compact")
+    printed, _ = example1_law3_setup(coupling="printed")
+    compact, _ = example1_law3_setup(coupling="compact")
     xi = np.random.default_rng(0).normal(size=(4, 2))
     H = np.asarray(compact.H)
     deg = -(H - np.diag(np.diag(H))).sum(1)
@@ -138,7 +138,7 @@ def test_printed_coupling_residual_matches_symbolic():
 def test_bad_inputs_raise():
     with pytest.raises(ValueError, match="h must"):
         rk4(lambda t, x: x, np.zeros(1), 1.0, 0.0)
-    with pytest.raises(ValueError, match="t_end"):
+    with pytest.raises(ValueError, match="t_final"):
         rk4(lambda t, x: x, np.zeros(1), -1.0, 0.1)
     with pytest.raises(ValueError, match="non-finite"):
         lyapunov_check("V", np.array([1.0, np.nan]), 1e-6)
@@ -147,11 +147,11 @@ def test_bad_inputs_raise():
     with pytest.raises(ValueError, match="halved grid"):
         halving_tolerance(np.zeros(3), np.zeros(4))
     with pytest.raises(ValueError, match="coupling"):
-        example1_setup(coupling="other")
+        example1_law3_setup(coupling="other")
     with pytest.raises(ValueError, match="gain_reading"):
-        example1_setup(gain_reading="other")
+        example1_law3_setup(gain_reading="other")
     with pytest.raises(ValueError, match="robust"):
-        example1_setup(robust="eq99")
+        example1_law3_setup(robust="eq99")
     with pytest.raises(ValueError, match="whole number of steps"):
         rk4(lambda t, x: x, np.zeros(1), 1.0, 0.3)
 
@@ -159,7 +159,7 @@ def test_bad_inputs_raise():
 def test_setup_validation():
     import dataclasses
 
-    setup, x0 = example1_setup()
+    setup, x0 = example1_law3_setup()
     with pytest.raises(ValueError, match="x must have shape"):
         setup.rhs(0.0, x0[:, :-1])
     with pytest.raises(ValueError, match="x must have shape"):
@@ -186,7 +186,7 @@ def test_setup_validation():
 
 
 def test_nan_bound_gap_raises():
-    setup, x0 = example1_setup()
+    setup, x0 = example1_law3_setup()
     t = np.array([0.0, 0.01])
     X = np.stack([x0, np.full_like(x0, np.nan)])
     with pytest.raises(ValueError, match="non-finite"):
@@ -196,7 +196,7 @@ def test_nan_bound_gap_raises():
 def test_k3_is_the_simulation_choice():
     from paper_repro.examples import K3_DEFAULT
 
-    setup, _ = example1_setup()
+    setup, _ = example1_law3_setup()
     np.testing.assert_array_equal(setup.K3, K3_DEFAULT)
 
 

@@ -68,10 +68,10 @@ def test_law3_closed_loop_matches_independent_rhs():
     converge to the same trajectory: the gap halves when h halves.
     """
     from lagproof.proofs.corroborate import rk4
-    from paper_repro.corroboration import example1_setup
+    from paper_repro.corroboration import example1_law3_setup
 
     s = example1()
-    ref, x0 = example1_setup(gain_reading="per-joint")
+    ref, x0 = example1_law3_setup(gain_reading="per-joint")
     np.testing.assert_array_equal(x0[:, :2], s.initial.q)
     horizon, n = 0.5, s.network.n
     gaps = []
