@@ -26,6 +26,7 @@ __version__ = "0.1.0"
 
 #: Public name -> the module that defines it (the stable public API).
 _EXPORTS: dict[str, str] = {
+    "defaults": "lagproof.config",
     "Choice": "lagproof.provenance",
     "Correction": "lagproof.provenance",
     "collecting": "lagproof.provenance",
@@ -81,6 +82,8 @@ _EXPORTS: dict[str, str] = {
     "monte_carlo": "lagproof.robustness",
     "MonteCarloResult": "lagproof.robustness",
     "DisturbanceSpec": "lagproof.scenario.model",
+    "InitialSpec": "lagproof.scenario.model",
+    "LawSection": "lagproof.scenario.model",
     "LawSpec": "lagproof.scenario.model",
     "MonteCarloSetup": "lagproof.scenario.model",
     "PerturbationRanges": "lagproof.scenario.model",

@@ -508,14 +508,14 @@ def _scenario_dict(t: dict) -> dict:
     out = {k: v for k, v in base.items() if k not in ("graph", "name", "description")}
     out["graph"] = {"adjacency": G.adjacency.tolist(), "pinning": G.pinning.tolist()}
     if sc.gains is not None:
-        K1, K2, beta = (sc.gains[k][0] for k in ("K1", "K2", "beta"))  # per joint (agent 1)
+        K1, K2, beta = (getattr(sc.gains, k)[0] for k in ("K1", "K2", "beta"))  # agent 1
         if t["gains"] == "scaled":
             K1, K2, beta = scaled_gains(G.H, K1, K2, beta, sc.graph.H)
         s = float(t["gain_scale"])
         g = {"n": n, "K1": (s * np.asarray(K1)).tolist(), "K2": (s * np.asarray(K2)).tolist()}
         g["beta"] = (s * np.asarray(beta)).tolist()
-        if "K3" in sc.gains:
-            g["K3"] = sc.gains["K3"][0].tolist()
+        if sc.gains.K3 is not None:
+            g["K3"] = sc.gains.K3[0].tolist()
         out["gains"] = g
     if N != sc.N:
         # arms, initial conditions, per-agent tables: repeat the base agents cyclically
@@ -552,7 +552,7 @@ def _certify_task(t: dict) -> dict:
         raise ValueError("certify needs gains (the base scenario has no [gains])")
     from lagproof.lmi import Gains
 
-    g = Gains(sc.gains["K1"], sc.gains["K2"], sc.gains["beta"])
+    g = Gains(sc.gains.K1, sc.gains.K2, sc.gains.beta)
     prob = ExactProblem.from_floats(sc.graph.H, g, *_forms(t))
     res = certify_feasible(prob)
     c = res.certificate
@@ -575,7 +575,7 @@ def _certify_problem(t: dict) -> Any:
     from lagproof.scenario import scenario_from_dict
 
     sc = scenario_from_dict(_scenario_dict(t), "task")
-    g = Gains(sc.gains["K1"], sc.gains["K2"], sc.gains["beta"])
+    g = Gains(sc.gains.K1, sc.gains.K2, sc.gains.beta)
     return ExactProblem.from_floats(sc.graph.H, g, *_forms(t))
 
 
@@ -667,7 +667,7 @@ def _synthesize_task(t: dict) -> dict:
     sc = scenario_from_dict(_scenario_dict(t), "task")
     if sc.gains is None:
         raise ValueError("synthesize needs gains (the base scenario has no [gains])")
-    g = Gains(sc.gains["K1"], sc.gains["K2"], sc.gains["beta"])
+    g = Gains(sc.gains.K1, sc.gains.K2, sc.gains.beta)
     prob = ExactProblem.from_floats(sc.graph.H, g, *_forms(t))
     res = synthesize(
         prob, t["family"], starts=t["starts"], max_evals=t["max_evals"], seed=t["seed"]

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from lagproof.config import defaults
 from lagproof.controllers import ControlLaw, GraphArrays
 from lagproof.dynamics import ArmParameters
 from lagproof.laws import LawPlugin, get_law, registry, same_family
@@ -23,6 +24,8 @@ from lagproof.simulate import InitialState
 
 __all__ = [
     "DisturbanceSpec",
+    "InitialSpec",
+    "LawSection",
     "LawSpec",
     "MonteCarloSetup",
     "PerturbationRanges",
@@ -240,7 +243,7 @@ class LawSpec:
     equation : str
         A registered law name (:func:`lagproof.laws.law_names`).
     K1, K2, beta, K3 : (N, n) arrays or None
-        Laws (3)/(12) (``K3`` default 0.5, as Example 1 prints none).
+        Laws (3)/(12) (``K3`` default ``lagproof.config.defaults["law.K3"]``).
     gamma : float or None
         Adaptation gain of eq. (9).
     coupling : {"compact", "printed"}
@@ -256,13 +259,13 @@ class LawSpec:
     K1: Any = None
     K2: Any = None
     beta: Any = None
-    K3: Any = 0.5
+    K3: Any = defaults["law.K3"]
     gamma: float | None = None
-    coupling: str = "compact"
+    coupling: str = defaults["law.coupling"]
     c1: float | None = None
     Gamma: float | None = None
     c2: float | None = None
-    adaptation: str = "rate"
+    adaptation: str = defaults["law.adaptation"]
     params: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
@@ -323,6 +326,101 @@ class LawSpec:
 
 
 @dataclass(frozen=True)
+class LawSection:
+    """``[law]`` as a scenario file gives it: the law's name and the parameters given.
+
+    :meth:`lagproof.scenario.simulation.SimulationScenario.law_spec` joins it with the
+    scenario's gains into the :class:`LawSpec` a run builds.
+
+    Parameters
+    ----------
+    equation : str
+        A registered law name (:func:`lagproof.laws.law_names`).
+    coupling : {"compact", "printed"}
+        Eq. (3)'s coupling.
+    params : tuple of (str, float) pairs
+        Every other ``[law]`` key given (positive numbers), sorted by key: the parameters
+        of any registered law, so that ``--law`` can pick another law of the same file.
+    """
+
+    equation: str = "3"
+    coupling: str = defaults["law.coupling"]
+    params: tuple[tuple[str, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.equation, str) or not self.equation:
+            raise ValueError(f"[law].equation must be a law name, got {self.equation!r}")
+        if self.coupling not in ("compact", "printed"):
+            raise ValueError(
+                f"[law].coupling must be 'compact' or 'printed', got {self.coupling!r}"
+            )
+        params = tuple(sorted((str(k), float(v)) for k, v in self.params))
+        for k, v in params:
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"[law].{k} must be positive, got {v}")
+        object.__setattr__(self, "params", params)
+
+    def get(self, key: str, default: Any = None) -> Any:
+        """The value of ``[law].key`` (``equation``, ``coupling`` or a parameter)."""
+        if key in ("equation", "coupling"):
+            return getattr(self, key)
+        return dict(self.params).get(key, default)
+
+
+@dataclass(frozen=True, eq=False)
+class InitialSpec:
+    """``[initial]``: the paper's stacked state ``x0``, or per-agent ``q``, ``dq`` (, ``est``).
+
+    Parameters
+    ----------
+    x0 : 1-D array or None
+        ``[q_1, q̇_1, x̂_1, q_2, ...]`` as Example 1 prints it.
+    q, dq : (N, n) arrays or None
+        Initial angles and velocities (both, or ``x0``).
+    est : (N, p) array or None
+        Initial estimator state; zeros when absent.
+    """
+
+    x0: np.ndarray | None = None
+    q: np.ndarray | None = None
+    dq: np.ndarray | None = None
+    est: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        given = {k for k in ("x0", "q", "dq", "est") if getattr(self, k) is not None}
+        if "x0" in given and given - {"x0"}:
+            raise ValueError("[initial]: give either x0 or q, dq (, est)")
+        if "x0" not in given and not {"q", "dq"} <= given:
+            raise ValueError("[initial] needs x0, or q and dq")
+        for k in given:
+            arr = np.array(getattr(self, k), dtype=float)
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"[initial].{k} must be finite")
+            arr.setflags(write=False)
+            object.__setattr__(self, k, arr)
+
+    def state(self, N: int, n: int, p: int, where: str = "scenario", law: str = "3"):
+        """The :class:`~lagproof.simulate.InitialState` of ``N`` agents, ``p`` estimates each.
+
+        Raises
+        ------
+        ValueError
+            ``x0`` or ``est`` of the wrong length, naming ``where`` and the law.
+        """
+        if self.x0 is not None:
+            if self.x0.shape != (N * (2 * n + p),):
+                raise ValueError(
+                    f"{where}: [initial].x0 must have N (2n + p) = {N * (2 * n + p)} "
+                    f"values for law ({law}), got {self.x0.size}"
+                )
+            return InitialState.from_stacked(self.x0, N, n, p)
+        est = np.zeros((N, p)) if self.est is None else self.est
+        if est.shape != (N, p):
+            raise ValueError(f"{where}: [initial].est must be N x p = {N} x {p}")
+        return InitialState(self.q, self.dq, est)
+
+
+@dataclass(frozen=True)
 class RunSettings:
     """Sampled-data simulation and metric settings.
 
@@ -350,16 +448,17 @@ class RunSettings:
         Length (s) of the segments a chunk is advanced by (a failure re-runs one segment).
     """
 
-    horizon: float = 60.0
-    sample_period: float = 1e-3
-    substeps: int = 1
-    record_every: int = 50
-    fine_window: float = 5.0
-    state_bound: float = 1e4
-    settle_q: float = 0.05
-    residual_fraction: float = 0.1
-    f_cut: float = 5.0
-    segment: float = 10.0
+    # defaults from the one registry (lagproof.config, where each says why)
+    horizon: float = defaults["run.horizon"]
+    sample_period: float = defaults["simulate.sample_period"]
+    substeps: int = defaults["run.substeps"]
+    record_every: int = defaults["run.record_every"]
+    fine_window: float = defaults["run.fine_window"]
+    state_bound: float = defaults["run.state_bound"]
+    settle_q: float = defaults["run.settle_q"]
+    residual_fraction: float = defaults["run.residual_fraction"]
+    f_cut: float = defaults["run.f_cut"]
+    segment: float = defaults["run.segment"]
 
     def sampled(self) -> dict[str, Any]:
         """The :func:`lagproof.simulate.simulate` keywords of a sampled run with these

@@ -64,15 +64,19 @@ from typing import Any
 
 import numpy as np
 
+from lagproof.config import defaults
 from lagproof.controllers import GraphArrays
 from lagproof.dynamics import ArmParameters
 from lagproof.graphs import LeaderGraph
 from lagproof.laws import COMMON_LAW_KEYS, get_law, registry, same_family
 from lagproof.leaders import SinusoidLeader
+from lagproof.lmi.gains import Gains
 from lagproof.models import planar_arm
 from lagproof.numbers import read_input, unknown_keys
 from lagproof.scenario.model import (
     DisturbanceSpec,
+    InitialSpec,
+    LawSection,
     LawSpec,
     MonteCarloSetup,
     PerturbationRanges,
@@ -207,8 +211,8 @@ class _Parsed:
     params: tuple[ArmParameters, ...] | None
     leader: SinusoidLeader | None
     disturbance: DisturbanceSpec | None
-    initial: dict | None
-    law: dict | None
+    initial: InitialSpec | None
+    law: LawSection | None
     settings: RunSettings
     perturbations: PerturbationRanges
 
@@ -232,8 +236,8 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
     _Parsed
         Frozen record with fields ``params`` (tuple of :class:`ArmParameters`, one per
         agent), ``leader`` (:class:`SinusoidLeader`), ``disturbance``
-        (:class:`DisturbanceSpec`, eq. (2)), ``initial`` (dict: ``x0`` or ``q``, ``dq``,
-        ``est`` arrays), ``law`` (dict: ``equation`` and its parameters), each ``None``
+        (:class:`DisturbanceSpec`, eq. (2)), ``initial`` (:class:`InitialSpec`), ``law``
+        (:class:`LawSection`: ``equation`` and its parameters), each ``None``
         when its section is absent, and ``settings`` (:class:`RunSettings`) and
         ``perturbations`` (:class:`PerturbationRanges`), defaulted when absent.
 
@@ -252,7 +256,7 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
             m = _arm_values(t["m"], "[arms].m", N, n)
             n = m.shape[1] if n is None else n
             l = _arm_values(t["l"], "[arms].l", N, n)
-            g = _num(t.get("g", 9.8), "[arms].g")
+            g = _num(t.get("g", defaults["arms.g"]), "[arms].g")
             try:
                 params = tuple(
                     ArmParameters.uniform_rods(mi, li, g=g) for mi, li in zip(m, l, strict=True)
@@ -298,31 +302,30 @@ def parse_sections(data: dict, where: str, N: int, n: int | None) -> _Parsed:
             if "x0" in t and ({"q", "dq", "est"} & set(t)):
                 raise ValueError("[initial]: give either x0 or q, dq (, est)")
             if "x0" in t:
-                initial = {"x0": np.array(_vec(t["x0"], "[initial].x0", None))}
+                initial = InitialSpec(x0=np.array(_vec(t["x0"], "[initial].x0", None)))
             else:
                 if "q" not in t or "dq" not in t:
                     raise ValueError("[initial] needs x0, or q and dq")
-                initial = {
-                    k: _table(t[k], f"[initial].{k}", N, n if k != "est" else None)
-                    for k in ("q", "dq", "est")
-                    if k in t
-                }
+                initial = InitialSpec(
+                    **{
+                        k: _table(t[k], f"[initial].{k}", N, n if k != "est" else None)
+                        for k in ("q", "dq", "est")
+                        if k in t
+                    }
+                )
         law = None
         if "law" in data:
             if isinstance(data["law"], dict):  # the law first: its plugin declares the keys
                 get_law(str(data["law"].get("equation", "3")), "[law].equation")
             t = _check_keys(data["law"], "law", where)
             eq = str(t.get("equation", "3"))
-            law = {"equation": eq}
+            given = []
             for k in sorted(set(t) - set(COMMON_LAW_KEYS)):
                 v = _num(t[k], f"[law].{k}")
                 if v <= 0:
                     raise ValueError(f"[law].{k} must be positive, got {v}")
-                law[k] = v
-            coupling = t.get("coupling", "compact")
-            if coupling not in ("compact", "printed"):
-                raise ValueError(f"[law].coupling must be 'compact' or 'printed', got {coupling!r}")
-            law["coupling"] = coupling
+                given.append((k, v))
+            law = LawSection(eq, t.get("coupling", defaults["law.coupling"]), tuple(given))
         sim = _check_keys(data.get("simulation", {}), "simulation", where)
         sim = _plain(sim)
         for k, v in sim.items():
@@ -375,15 +378,17 @@ class SimulationScenario:
         Joints per agent (from ``[gains].n`` or ``[arms]``).
     problem : ExactProblem or None
         Theorem 1's exact data when ``[gains]`` is given (as ``certify`` reads it).
-    gains : dict or None
-        Float ``K1, K2, beta, K3`` (N, n) arrays (``K3`` default 0.5).
+    gains : Gains or None
+        Float ``K1, K2, beta`` and (when given) ``K3`` (N, n) arrays of ``[gains]``
+        (:class:`lagproof.lmi.Gains`; a run takes ``K3`` from ``defaults["law.K3"]`` when
+        the file gives none).
     params, leader, disturbance : parsed sections or None
         Per-agent :class:`ArmParameters`, the :class:`SinusoidLeader` and the
         :class:`~lagproof.scenario.model.DisturbanceSpec` of eq. (2).
-    initial : dict or None
-        ``{"x0": ...}`` (the stacked state) or ``{"q", "dq"(, "est")}`` (N x n) arrays.
-    law : dict or None
-        ``[law]``: ``equation`` ("3", "12" or "14"), ``coupling`` and the positive law
+    initial : InitialSpec or None
+        ``[initial]``: the stacked state ``x0``, or ``q``, ``dq`` (, ``est``) (N x n) arrays.
+    law : LawSection or None
+        ``[law]``: ``equation`` (a registered law), ``coupling`` and the positive law
         parameters given (``gamma`` of eq. (9), ``c1``, ``c2``, ``Gamma`` of eqs. (14)-(15)).
     settings : RunSettings
         Simulation settings of ``[simulation]`` (defaults when absent).
@@ -395,12 +400,12 @@ class SimulationScenario:
     graph: LeaderGraph
     n: int
     problem: Any
-    gains: dict | None
+    gains: Gains | None
     params: tuple[ArmParameters, ...] | None
     leader: SinusoidLeader | None
     disturbance: DisturbanceSpec | None
-    initial: dict | None
-    law: dict | None
+    initial: InitialSpec | None
+    law: LawSection | None
     settings: RunSettings
     perturbations: PerturbationRanges
 
@@ -411,11 +416,11 @@ class SimulationScenario:
 
     def law_spec(self, equation: str | None = None) -> LawSpec:
         """The law (``equation`` overrides ``[law].equation``) with its gains."""
-        base = dict(self.law or {"equation": "3"})
-        eq = str(equation) if equation is not None else base.pop("equation")
-        base.pop("equation", None)
+        section = self.law or LawSection()
+        base = {"coupling": section.coupling, **dict(section.params)}
+        eq = str(equation) if equation is not None else section.equation
         get_law(eq, "--law" if equation is not None else "[law].equation")
-        g = self.gains or {}
+        g = self.gains
         fields = set(LawSpec.__dataclass_fields__) - {"params", "equation"}
         # the file may carry several laws' parameters (for --law): this law's own are kept
         own = {k: v for k, v in base.items() if k in fields}
@@ -423,10 +428,10 @@ class SimulationScenario:
         extra = tuple((k, v) for k, v in sorted(base.items()) if k not in fields)
         spec = LawSpec(
             equation=eq,
-            K1=g.get("K1"),
-            K2=g.get("K2"),
-            beta=g.get("beta"),
-            K3=g.get("K3", 0.5),
+            K1=None if g is None else g.K1,
+            K2=None if g is None else g.K2,
+            beta=None if g is None else g.beta,
+            K3=defaults["law.K3"] if g is None or g.K3 is None else g.K3,
             params=extra,
             **own,
         )
@@ -444,21 +449,9 @@ class SimulationScenario:
         law = self.law_spec(equation)
         N, n = self.N, self.n
         d = planar_arm(n).numeric(self.params[0]).theta.shape[-1]
-        own = (self.law or {}).get("equation", "3")
+        own = (self.law or LawSection()).equation
         p_own = get_law(own).n_estimates(n, d)
-        if "x0" in self.initial:
-            x0 = self.initial["x0"]
-            if x0.shape != (N * (2 * n + p_own),):
-                raise ValueError(
-                    f"{self.name}: [initial].x0 must have N (2n + p) = {N * (2 * n + p_own)} "
-                    f"values for law ({own}), got {x0.size}"
-                )
-            init = InitialState.from_stacked(x0, N, n, p_own)
-        else:
-            est = self.initial.get("est", np.zeros((N, p_own)))
-            if est.shape != (N, p_own):
-                raise ValueError(f"{self.name}: [initial].est must be N x p = {N} x {p_own}")
-            init = InitialState(self.initial["q"], self.initial["dq"], est)
+        init = self.initial.state(N, n, p_own, self.name, own)
         p_req = law.n_estimates(n, d)
         est = init.est if same_family(own, law.equation) else np.zeros((N, p_req))
         return MonteCarloSetup(
@@ -553,8 +546,8 @@ def scenario_from_dict(
     Returns
     -------
     SimulationScenario
-        The validated scenario (``gains`` as float (N, n) arrays, ``K3`` omitted when not
-        given).
+        The validated scenario (``gains`` a float :class:`lagproof.lmi.Gains`, ``K3``
+        None when not given).
 
     Raises
     ------
@@ -581,7 +574,7 @@ def scenario_from_dict(
         n = g.get("n")
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise _err(where, "[gains].n must be a positive integer")
-        gains = {}
+        arrays = {}
         try:
             for k in ("K1", "K2", "beta", "K3"):
                 if k not in g:
@@ -596,7 +589,8 @@ def scenario_from_dict(
                 arr = scale * _table(v, f"[gains].{k}", N, n)
                 if np.any(arr <= 0):
                     raise ValueError(f"[gains].{k}: gains must be positive")
-                gains[k] = arr
+                arrays[k] = arr
+            gains = Gains(**arrays)
         except ValueError as exc:
             raise _err(where, str(exc)) from exc
     parsed = parse_sections(data, where, N, n)
