@@ -60,9 +60,9 @@ def floor(samples: int = 2000) -> float:
 
 def engine(horizon: float, workers: int) -> dict:
     from lagproof.robustness import monte_carlo
-    from lagproof.scenario import load_simulation_scenario
+    from lagproof.scenario import load_scenario
 
-    sc = load_simulation_scenario(ROOT / "scenarios" / "example1.toml")
+    sc = load_scenario(ROOT / "scenarios" / "example1.toml", require_gains=False)
     setup = sc.setup("3", replace(sc.settings, horizon=horizon))
     t0, c0 = time.perf_counter(), time.process_time()
     kw = {"workers": workers} if workers != 1 else {}

@@ -24,7 +24,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from lagproof.robustness import monte_carlo
-from lagproof.scenario import load_simulation_scenario
+from lagproof.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,7 +38,7 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="also write the summary JSON here")
     a = p.parse_args()
-    sc = load_simulation_scenario(ROOT / "scenarios" / "example1.toml")
+    sc = load_scenario(ROOT / "scenarios" / "example1.toml", require_gains=False)
     setup = sc.setup("3", replace(sc.settings, horizon=a.horizon, sample_period=1e-3))
     ranges = replace(sc.perturbations, hold=(1, 1))
     t0, c0 = time.perf_counter(), time.process_time()

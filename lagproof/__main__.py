@@ -103,8 +103,8 @@ if TYPE_CHECKING:  # the names _LAZY binds at run time
         maximise_margin_barrier,
     )
     from lagproof.numbers import parse_exact, read_input, short
-    from lagproof.scenario import load_scenario
-    from lagproof.scenario.exact import GOALS, MARGIN_RTOL, Scenario, margin_route
+    from lagproof.scenario import Scenario, load_scenario
+    from lagproof.scenario.exact import GOALS, MARGIN_RTOL, margin_route
 
 __all__ = ["GOALS", "Scenario", "load_scenario", "main", "margin_route"]
 
@@ -134,10 +134,8 @@ _LAZY: dict[str, str] = {
         "lagproof.lmi",
     ),
     **dict.fromkeys(("parse_exact", "read_input", "short"), "lagproof.numbers"),
-    **dict.fromkeys(
-        ("GOALS", "MARGIN_RTOL", "Scenario", "margin_route"), "lagproof.scenario.exact"
-    ),
-    "load_scenario": "lagproof.scenario",
+    **dict.fromkeys(("GOALS", "MARGIN_RTOL", "margin_route"), "lagproof.scenario.exact"),
+    **dict.fromkeys(("Scenario", "load_scenario"), "lagproof.scenario"),
 }
 
 

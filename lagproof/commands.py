@@ -161,10 +161,10 @@ def _checked(validate: Any) -> Any:
 
 
 def _load(path: str) -> Any:
-    from lagproof.scenario import load_simulation_scenario
+    from lagproof.scenario import load_scenario
 
     try:
-        return load_simulation_scenario(path)
+        return load_scenario(path, require_gains=False)
     except (ValueError, OSError) as exc:
         raise _BadInput(str(exc)) from exc
     except Exception as exc:  # malformed input that slipped past validation

@@ -96,7 +96,7 @@ def run_nominal(setup: MonteCarloSetup, scenario: str = "scenario") -> NominalRu
     Parameters
     ----------
     setup : MonteCarloSetup
-        From :meth:`lagproof.scenario.SimulationScenario.setup`.
+        From :meth:`lagproof.scenario.Scenario.setup`.
     scenario : str
         Its name, for the result.
 
@@ -320,10 +320,10 @@ def sampled_check(
     from dataclasses import replace
 
     from lagproof.cost import CostError, require_affordable_montecarlo
-    from lagproof.scenario import load_simulation_scenario
+    from lagproof.scenario import load_scenario
 
     try:
-        sc = load_simulation_scenario(path)
+        sc = load_scenario(path, require_gains=False)
         if sc.params is None or sc.leader is None or sc.initial is None:
             return SampledCheck("skipped", "sampled loop: not checked (the scenario has no "
                                 "[arms], [leader] and [initial] to simulate)")  # fmt: skip

@@ -21,7 +21,7 @@ from lagproof.certify import ExactProblem
 from lagproof.controllers import ControlLaw
 from lagproof.leaders import SinusoidLeader
 from lagproof.models import planar_arm
-from lagproof.scenario import Scenario, load_scenario, load_simulation_scenario
+from lagproof.scenario import Scenario, load_scenario
 from lagproof.simulate import InitialState, Network, SinusoidDisturbance
 
 #: The repository root (this file is ``tests/_scenarios.py``).
@@ -78,7 +78,7 @@ def closed_loop(name: str = "example1", **law: Any) -> ClosedLoop:
     -------
     ClosedLoop
     """
-    sc = load_simulation_scenario(SCEN / f"{name}.toml")
+    sc = load_scenario(SCEN / f"{name}.toml", require_gains=False)
     mc = sc.setup()
     spec = dataclasses.replace(mc.law, **law)
     d = sc.disturbance

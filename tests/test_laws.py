@@ -24,7 +24,7 @@ from lagproof.controllers import Eq3Law, Eq12Law, Eq14Law
 from lagproof.laws import ENTRY_POINT_GROUP, LawPlugin, get_law, law_names, registry
 from lagproof.nominal import run_nominal, write_nominal
 from lagproof.robustness import monte_carlo
-from lagproof.scenario import load_simulation_scenario
+from lagproof.scenario import load_scenario
 from lagproof.scenario.model import LawSpec, PerturbationRanges
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,7 +86,7 @@ def test_plugin_declarations_are_validated(kw, message):
 
 
 def test_builtin_specs_build_the_paper_laws():
-    sc = load_simulation_scenario(EX1)
+    sc = load_scenario(EX1, require_gains=False)
     assert isinstance(sc.law_spec().build(1), Eq3Law)
     assert isinstance(sc.law_spec("12").build(2), Eq12Law)
     with pytest.raises(ValueError, match=r"law \(14\) needs \[law\]\.c1, \[law\]\.Gamma"):
@@ -121,7 +121,7 @@ def test_a_broken_entry_point_is_named(monkeypatch, tmp_path):
 
 
 def test_the_toy_plugin_runs_in_the_monte_carlo_beside_law_3(toy_installed):
-    sc = load_simulation_scenario(TOY / "toy_example1.toml")
+    sc = load_scenario(TOY / "toy_example1.toml", require_gains=False)
     assert "toy-pid" in law_names()
     st = replace(sc.settings, horizon=0.2, fine_window=0.1, segment=0.2)
     setup = sc.setup(None, st)
@@ -141,7 +141,7 @@ def test_the_toy_plugin_runs_in_the_monte_carlo_beside_law_3(toy_installed):
 def test_run_nominal_writes_self_describing_files(tmp_path):
     import pyarrow.parquet as pq
 
-    sc = load_simulation_scenario(EX1)
+    sc = load_scenario(EX1, require_gains=False)
     st = replace(sc.settings, horizon=0.2, fine_window=0.1, segment=0.2, record_every=10)
     run = run_nominal(sc.setup(None, st), sc.name)
     paths = write_nominal(run, tmp_path / "out", plot=False)  # the plot: the CLI test's

@@ -9,14 +9,14 @@ import pytest
 
 from lagproof.__main__ import main
 from lagproof.nominal import CERTIFICATE_SCOPE, sampled_check, short_settings
-from lagproof.scenario import load_simulation_scenario
+from lagproof.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 EX1 = ROOT / "scenarios" / "example1.toml"
 
 
 def test_short_settings_keep_whole_samples_and_two_records():
-    st = load_simulation_scenario(EX1).settings
+    st = load_scenario(EX1, require_gains=False).settings
     s = short_settings(st, 2.0)
     assert s.horizon == 2.0 and s.fine_window == 1.0 and s.segment == 2.0
     tiny = short_settings(st, 1e-6)  # at least 2 x record_every samples

@@ -14,7 +14,7 @@ from lagproof.properties import (
     check_property3,
     inertia_determinant_condition,
 )
-from lagproof.scenario import load_simulation_scenario
+from lagproof.scenario import load_scenario
 from tests._scenarios import SCEN
 
 
@@ -68,7 +68,7 @@ def test_property1_examples():
     rng = np.random.default_rng(11)
     # the eight manipulators of Examples 1 and 2 (scenarios/example{1,2}.toml)
     for name in ("example1", "example2"):
-        for p in load_simulation_scenario(SCEN / f"{name}.toml").params:
+        for p in load_scenario(SCEN / f"{name}.toml", require_gains=False).params:
             e = check_property1(arm, p).evidence
             assert 0 < e["k_mbar_lower_bound"] <= e["k_mbar"] <= e["k_m"]
             assert e["k_c_sampled"] <= e["k_c_frobenius_bound"] * (1 + 1e-12)

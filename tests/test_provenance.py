@@ -156,10 +156,10 @@ def test_law_corrections_follow_the_configuration_and_the_graph():
 
 def test_a_monte_carlo_records_and_carries_its_laws_corrections():
     from lagproof.robustness import monte_carlo
+    from lagproof.scenario import load_scenario
     from lagproof.scenario.model import PerturbationRanges, RunSettings
-    from lagproof.scenario.simulation import load_simulation_scenario
 
-    sc = load_simulation_scenario(SCEN / "example1.toml")
+    sc = load_scenario(SCEN / "example1.toml", require_gains=False)
     settings = RunSettings(horizon=0.2, sample_period=0.01, record_every=5, segment=0.2)
     setup = sc.setup(settings=settings)
     with pv.collecting() as used:

@@ -26,7 +26,7 @@ from lagproof.robustness import (
     monte_carlo,
     write_montecarlo,
 )
-from lagproof.scenario import load_simulation_scenario, scenario_from_dict
+from lagproof.scenario import load_scenario, scenario_from_dict
 from lagproof.scenario.model import PerturbationRanges, RunSettings
 from lagproof.simulate import FastPlant, Network, simulate
 from tests._scenarios import closed_loop
@@ -54,7 +54,7 @@ def _same(a: dict, b: dict, rel: float = 1e-9) -> bool:
 
 @pytest.fixture(scope="module")
 def ex1():
-    return load_simulation_scenario(SCEN / "example1.toml")
+    return load_scenario(SCEN / "example1.toml", require_gains=False)
 
 
 def test_unperturbed_replica_is_the_nominal_run(ex1):
@@ -195,7 +195,7 @@ def test_model_error_changes_law3_only(ex1):
 
 
 def test_law14_montecarlo_example2():
-    sc = load_simulation_scenario(SCEN / "example2.toml")
+    sc = load_scenario(SCEN / "example2.toml", require_gains=False)
     setup = sc.setup(None, replace(SHORT, settle_q=0.1))
     res = monte_carlo(setup, sc.perturbations, 2, seed=1)
     assert [r["law"] for r in res.rows] == ["14", "14"]

@@ -14,7 +14,6 @@ from lagproof.__main__ import load_scenario, main
 from lagproof.certify import ExactProblem, check_certificate
 from lagproof.lmi import Gains, maximise_margin, phi, phi_remark1
 from lagproof.metrics import closed_loop_metrics
-from lagproof.scenario import load_simulation_scenario
 from lagproof.simulate import simulate
 from lagproof.synthesis import (
     GainFamily,
@@ -206,7 +205,7 @@ def test_synthesize_scalar_quick(ex1):
 
 
 def test_compare_closed_loop_matches_direct_run():
-    sc = load_simulation_scenario(SCEN / "example1.toml")
+    sc = load_scenario(SCEN / "example1.toml", require_gains=False)
     st = replace(sc.settings, horizon=2.0, fine_window=1.0, record_every=1)
     setup = sc.setup("3", st)
     g = sc.problem.gains()

@@ -1,25 +1,30 @@
-"""Scenario files: one TOML format, read exactly for ``certify`` and as floats for simulation.
+"""Scenario files: one model of a closed-loop scenario, one reader of its TOML format.
 
+:mod:`lagproof.scenario.model`
+    The model (:class:`Scenario`: graph, arms, law and its gains, disturbance, sampling,
+    initial state, run settings, perturbations, LMI goal) and its typed sections: frozen
+    dataclasses validated in ``__post_init__``.
 :mod:`lagproof.scenario.exact`
-    The exact reader (:func:`load_scenario`): graph, gains and ``P`` as rationals, bounded
-    before any work; what ``python -m lagproof certify`` proves.
+    The exact part of the reader (:func:`~lagproof.scenario.exact.read_exact`): graph,
+    gains and ``P`` as rationals, bounded before any work; what ``certify`` proves.
 :mod:`lagproof.scenario.simulation`
-    The simulation sections (arms, leader, disturbance, initial state, law, settings,
-    perturbations) as floats (:func:`load_simulation_scenario`), with the graph taken from
-    the exact reader, for ``synthesize``, ``montecarlo`` and ``sweep``.
+    The reader itself (:func:`load_scenario`): the exact part first, then the simulation
+    sections as floats derived from the same numbers.
 """
 
-from pathlib import Path
-
-from lagproof.scenario import exact as _exact
-from lagproof.scenario.exact import GOALS, Scenario, margin_route
+from lagproof.scenario.exact import GOALS, margin_route, read_exact
+from lagproof.scenario.model import (
+    InitialSpec,
+    LawSection,
+    LMISection,
+    Scenario,
+)
 from lagproof.scenario.simulation import (
     KEYS,
     SECTIONS,
-    SimulationScenario,
     check_sections,
     exact_graph,
-    load_simulation_scenario,
+    load_scenario,
     parse_sections,
     scenario_from_dict,
     validate_sections,
@@ -29,38 +34,16 @@ __all__ = [
     "GOALS",
     "KEYS",
     "SECTIONS",
+    "InitialSpec",
+    "LMISection",
+    "LawSection",
     "Scenario",
-    "SimulationScenario",
     "check_sections",
     "exact_graph",
     "load_scenario",
-    "load_simulation_scenario",
     "margin_route",
     "parse_sections",
+    "read_exact",
     "scenario_from_dict",
     "validate_sections",
 ]
-
-
-def load_scenario(path: Path | str, route: str | None = None) -> Scenario:
-    """The scenario as ``certify`` reads it, simulation sections validated too.
-
-    :func:`lagproof.scenario.exact.load_scenario` with
-    :func:`lagproof.scenario.simulation.validate_sections`.
-
-    Parameters
-    ----------
-    path : path-like
-    route : str or None
-        As in :func:`lagproof.scenario.exact.load_scenario`.
-
-    Returns
-    -------
-    Scenario
-
-    Raises
-    ------
-    ValueError
-        Bad input, naming the file and key; or too expensive.
-    """
-    return _exact.load_scenario(path, route, sections=validate_sections)

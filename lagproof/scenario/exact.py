@@ -3,16 +3,15 @@
 ``python -m lagproof certify`` proves Theorem 1's LMI in exact arithmetic, so a scenario's
 graph, gains and optional ``P`` are read as :class:`fractions.Fraction` (a decimal ``0.08``
 is exactly ``2/25``), bounded in size and magnitude before any work
-(:func:`load_scenario`).  The simulation commands read the same file through
-:mod:`lagproof.scenario.simulation`, which takes its graph from this reader
-(:func:`_graph`), so both see the same numbers.
+(:func:`read_exact`).  :func:`lagproof.scenario.load_scenario`, the one reader of the
+format, runs it first and adds the simulation sections (:mod:`lagproof.scenario.simulation`),
+whose graph is this reader's (:func:`_graph`), so every command sees the same numbers.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -25,8 +24,9 @@ from lagproof.cost import entry_bits, require_affordable
 from lagproof.graphs import LeaderGraph
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, NORMALISATIONS
 from lagproof.numbers import TomlFloat, load_toml, parse_exact, read_input, short, unknown_keys
+from lagproof.scenario.model import LMISection, Scenario
 
-__all__ = ["GOALS", "Scenario", "load_scenario", "margin_route"]
+__all__ = ["GOALS", "margin_route", "read_exact"]
 
 #: ``[lmi].goal``: maximise the margin, or only prove feasibility (fast route).
 GOALS = ("margin", "feasibility")
@@ -46,51 +46,13 @@ _MAX_SCENARIO_BITS = int(SCENARIO_DIGITS * 3.3219280948873626) + 1
 _AGENT_KEY = re.compile(r"[1-9][0-9]{0,15}")
 
 _KEYS = {
-    # + the simulation sections of lagproof.scenario (checked there, see load_scenario)
+    # + the simulation sections of lagproof.scenario (checked there, see read_exact)
     None: {"graph", "gains", "lmi", "name", "description", "arms", "leader", "disturbance"}
     | {"initial", "law", "simulation", "perturbations"},
     "graph": {"N", "edges", "pinned", "adjacency", "pinning", "H"},
     "gains": {"n", "K1", "K2", "beta", "K3"},
     "lmi": {"form", "lyapunov", "normalisation", "structured", "decimals", "P", "goal"},
 }
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A parsed, validated scenario: graph, exact problem and LMI options.
-
-    Attributes
-    ----------
-    name : str
-        The scenario's ``name`` key, else the file's stem.
-    graph : LeaderGraph
-        The leader-follower network of ``[graph]`` (``H = L + B``, Sect. 2).
-    problem : ExactProblem
-        Theorem 1 data in exact rationals: ``H``, the diagonal gains ``K1``, ``K2``,
-        ``beta`` of ``[gains]``, the Φ form and the Lyapunov form of ``[lmi]``.
-    normalisation : str
-        Margin normalisation (:data:`lagproof.lmi.NORMALISATIONS`); ``"joint"`` (the
-        default) is solved by lagproof's structured interior point, the others by cvxpy.
-    structured : bool
-        Whether the LMI is solved on the joint blocks of Φ (``False``: the full
-        ``2nN`` LMI with cvxpy).
-    decimals : int
-        Decimal places ``P`` is rounded to before the exact proof.
-    P : tuple of tuple of Fraction or None
-        A given ``P`` (``[lmi].P``) to certify instead of solving, or None.
-    goal : {"margin", "feasibility"}
-        Maximise the margin of Theorem 1's ``Φ ≻ 0``, or only prove feasibility
-        (:data:`GOALS`).
-    """
-
-    name: str
-    graph: LeaderGraph
-    problem: ExactProblem
-    normalisation: str
-    structured: bool
-    decimals: int
-    P: tuple[tuple[Fraction, ...], ...] | None
-    goal: str = "margin"
 
 
 def margin_route(normalisation: Any = "joint", structured: Any = True) -> str:
@@ -324,12 +286,16 @@ def _declared_size(data: dict) -> tuple[int | None, int | None]:
     return (N if ok(N) else None), (n if ok(n) else None)
 
 
-def load_scenario(
+def read_exact(
     path: Path | str,
     route: str | None = None,
     sections: Callable[[dict, LeaderGraph, str, int], None] | None = None,
 ) -> Scenario:
-    """Parse and validate a scenario TOML file (errors name the offending key).
+    """The exact part of the scenario reader: ``[graph]``, ``[gains]``, ``[lmi]`` as rationals.
+
+    :func:`lagproof.scenario.load_scenario` calls it first (the gate ``certify`` trusts)
+    and adds the simulation sections; the :class:`~lagproof.scenario.model.Scenario` it
+    returns has those at their defaults.  Errors name the offending key.
 
     Parameters
     ----------
@@ -449,4 +415,10 @@ def load_scenario(
         bits = entry_bits(H, *(gains[k] for k in ("K1", "K2", "beta")), *([P] if P else []))
         require_affordable(N_decl, n_decl, use, where=where, bits=bits)
     name = data.get("name", path.stem)
-    return Scenario(str(name), graph, problem, norm, structured, decimals, P, goal)
+    return Scenario(
+        str(name),
+        graph,
+        n,
+        problem,
+        lmi=LMISection(norm, structured, decimals, P, goal),
+    )

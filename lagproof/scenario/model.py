@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, replace
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -18,19 +19,24 @@ import numpy as np
 from lagproof.config import defaults
 from lagproof.controllers import ControlLaw, GraphArrays
 from lagproof.dynamics import ArmParameters
+from lagproof.graphs import LeaderGraph
 from lagproof.laws import LawPlugin, get_law, registry, same_family
+from lagproof.leaders import SinusoidLeader
+from lagproof.lmi.gains import Gains
 from lagproof.models import planar_arm
 from lagproof.simulate import InitialState
 
 __all__ = [
     "DisturbanceSpec",
     "InitialSpec",
+    "LMISection",
     "LawSection",
     "LawSpec",
     "MonteCarloSetup",
     "PerturbationRanges",
     "ReplicaDisturbance",
     "RunSettings",
+    "Scenario",
 ]
 
 
@@ -329,7 +335,7 @@ class LawSpec:
 class LawSection:
     """``[law]`` as a scenario file gives it: the law's name and the parameters given.
 
-    :meth:`lagproof.scenario.simulation.SimulationScenario.law_spec` joins it with the
+    :meth:`Scenario.law_spec` joins it with the
     scenario's gains into the :class:`LawSpec` a run builds.
 
     Parameters
@@ -584,3 +590,180 @@ class MonteCarloSetup:
                 raise ValueError(f"initial_est[{equation!r}] must be ({self.N}, {p})")
             return est
         return np.zeros((self.N, p))
+
+
+@dataclass(frozen=True)
+class LMISection:
+    """``[lmi]``: how ``certify`` and ``synthesize`` treat Theorem 1's LMI.
+
+    Parameters
+    ----------
+    normalisation : str
+        Margin normalisation (:data:`lagproof.lmi.NORMALISATIONS`); ``"joint"`` (the
+        default) is solved by lagproof's structured interior point, the others by cvxpy.
+    structured : bool
+        Whether the LMI is solved on the joint blocks of Φ (``False``: the full ``2nN``
+        LMI with cvxpy).
+    decimals : int
+        Decimal places ``P`` is rounded to before the exact proof.
+    P : tuple of tuple of Fraction or None
+        A given ``P`` (``[lmi].P``) to certify instead of solving, or None.
+    goal : {"margin", "feasibility"}
+        Maximise the margin of Theorem 1's ``Φ ≻ 0``, or only prove feasibility.
+    """
+
+    normalisation: str = "joint"
+    structured: bool = True
+    decimals: int = 8
+    P: tuple[tuple[Fraction, ...], ...] | None = None
+    goal: str = "margin"
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """One closed-loop scenario: what a scenario file describes, read once.
+
+    ``certify`` takes the graph, the exact ``problem`` and ``lmi``; ``synthesize``,
+    ``montecarlo``, ``sweep`` and ``simulate`` the simulation sections too.  Read by
+    :func:`lagproof.scenario.load_scenario` (exact numbers kept exact in ``problem``, floats
+    derived from them for simulation).
+
+    Attributes
+    ----------
+    name : str
+        ``name`` key of the file, else the file's stem.
+    graph : LeaderGraph
+        The leader-follower graph of ``[graph]`` (``H = L + B``, Sect. 2).
+    n : int
+        Joints per agent (from ``[gains].n`` or ``[arms]``).
+    problem : ExactProblem or None
+        Theorem 1's exact data when ``[gains]`` is given (as ``certify`` reads it):
+        ``H``, the diagonal gains ``K1``, ``K2``, ``beta``, the Φ form and the Lyapunov form.
+    gains : Gains or None
+        Float ``K1, K2, beta`` and (when given) ``K3`` (N, n) arrays of ``[gains]``
+        (:class:`lagproof.lmi.Gains`; a run takes ``K3`` from ``defaults["law.K3"]`` when
+        the file gives none).
+    params, leader, disturbance : parsed sections or None
+        Per-agent :class:`ArmParameters`, the :class:`SinusoidLeader` and the
+        :class:`DisturbanceSpec` of eq. (2).
+    initial : InitialSpec or None
+        ``[initial]``: the stacked state ``x0``, or ``q``, ``dq`` (, ``est``) (N x n) arrays.
+    law : LawSection or None
+        ``[law]``: ``equation`` (a registered law), ``coupling`` and the positive law
+        parameters given (``gamma`` of eq. (9), ``c1``, ``c2``, ``Gamma`` of eqs. (14)-(15)).
+    settings : RunSettings
+        Simulation settings of ``[simulation]`` (defaults when absent).
+    perturbations : PerturbationRanges
+        Monte Carlo perturbation ranges of ``[perturbations]`` (defaults when absent).
+    lmi : LMISection
+        ``[lmi]`` (defaults when absent).
+    """
+
+    name: str
+    graph: LeaderGraph
+    n: int
+    problem: Any = None
+    gains: Gains | None = None
+    params: tuple[ArmParameters, ...] | None = None
+    leader: SinusoidLeader | None = None
+    disturbance: DisturbanceSpec | None = None
+    initial: InitialSpec | None = None
+    law: LawSection | None = None
+    settings: RunSettings = field(default_factory=RunSettings)
+    perturbations: PerturbationRanges = field(default_factory=PerturbationRanges)
+    lmi: LMISection = field(default_factory=LMISection)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.graph, LeaderGraph):
+            raise TypeError(f"{self.name}: graph must be a LeaderGraph")
+        if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
+            raise ValueError(f"{self.name}: n must be a positive integer, got {self.n!r}")
+        if self.gains is not None and (self.gains.N, self.gains.n) != (self.N, self.n):
+            raise ValueError(
+                f"{self.name}: gains are {self.gains.N} x {self.gains.n}, the scenario "
+                f"has N = {self.N}, n = {self.n}"
+            )
+        if self.params is not None and len(self.params) != self.N:
+            raise ValueError(f"{self.name}: {len(self.params)} arms for N = {self.N} agents")
+
+    # the [lmi] options, read where certify reads them
+    @property
+    def normalisation(self) -> str:
+        """``[lmi].normalisation``."""
+        return self.lmi.normalisation
+
+    @property
+    def structured(self) -> bool:
+        """``[lmi].structured``."""
+        return self.lmi.structured
+
+    @property
+    def decimals(self) -> int:
+        """``[lmi].decimals``."""
+        return self.lmi.decimals
+
+    @property
+    def P(self) -> tuple[tuple[Fraction, ...], ...] | None:
+        """``[lmi].P``."""
+        return self.lmi.P
+
+    @property
+    def goal(self) -> str:
+        """``[lmi].goal``."""
+        return self.lmi.goal
+
+    @property
+    def N(self) -> int:
+        """Agents."""
+        return self.graph.N
+
+    def law_spec(self, equation: str | None = None) -> LawSpec:
+        """The law (``equation`` overrides ``[law].equation``) with its gains."""
+        section = self.law or LawSection()
+        base = {"coupling": section.coupling, **dict(section.params)}
+        eq = str(equation) if equation is not None else section.equation
+        get_law(eq, "--law" if equation is not None else "[law].equation")
+        g = self.gains
+        fields = set(LawSpec.__dataclass_fields__) - {"params", "equation"}
+        # the file may carry several laws' parameters (for --law): this law's own are kept
+        own = {k: v for k, v in base.items() if k in fields}
+        # every registered law's parameters the file gives are kept (for with_equation)
+        extra = tuple((k, v) for k, v in sorted(base.items()) if k not in fields)
+        spec = LawSpec(
+            equation=eq,
+            K1=None if g is None else g.K1,
+            K2=None if g is None else g.K2,
+            beta=None if g is None else g.beta,
+            K3=defaults["law.K3"] if g is None or g.K3 is None else g.K3,
+            params=extra,
+            **own,
+        )
+        spec.check()
+        return spec
+
+    def setup(
+        self, equation: str | None = None, settings: RunSettings | None = None
+    ) -> MonteCarloSetup:
+        """The :class:`~lagproof.scenario.model.MonteCarloSetup` (needs arms, leader, initial)."""
+        for name in ("params", "leader", "initial"):
+            if getattr(self, name) is None:
+                sec = {"params": "arms"}.get(name, name)
+                raise ValueError(f"{self.name}: section [{sec}] is required to simulate")
+        law = self.law_spec(equation)
+        N, n = self.N, self.n
+        d = planar_arm(n).numeric(self.params[0]).theta.shape[-1]
+        own = (self.law or LawSection()).equation
+        p_own = get_law(own).n_estimates(n, d)
+        init = self.initial.state(N, n, p_own, self.name, own)
+        p_req = law.n_estimates(n, d)
+        est = init.est if same_family(own, law.equation) else np.zeros((N, p_req))
+        return MonteCarloSetup(
+            params=self.params,
+            graph=GraphArrays.from_leader_graph(self.graph),
+            leader=self.leader,
+            disturbance=self.disturbance,
+            initial=InitialState(init.q, init.dq, est),
+            law=law,
+            settings=settings or self.settings,
+            initial_est={own: init.est},
+        )

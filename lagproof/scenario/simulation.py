@@ -1,7 +1,7 @@
 """The extended scenario format: everything needed to *simulate* a scenario, checked strictly.
 
 ``python -m lagproof certify`` reads ``[graph]``, ``[gains]`` and ``[lmi]``
-(:func:`lagproof.scenario.exact.load_scenario`).  The simulation commands (``synthesize``'s
+(:func:`lagproof.scenario.exact.read_exact`).  The simulation commands (``synthesize``'s
 closed-loop comparison, ``montecarlo``, ``sweep``) also need the arms, the leader, the
 disturbance, the initial conditions, the law, the simulation settings and the
 perturbation ranges.  These sections are optional for ``certify`` -- but when present
@@ -54,6 +54,7 @@ fails with "missing section [gains]"; ``n`` is then read from ``[arms]``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
@@ -65,32 +66,29 @@ from typing import Any
 import numpy as np
 
 from lagproof.config import defaults
-from lagproof.controllers import GraphArrays
 from lagproof.dynamics import ArmParameters
 from lagproof.graphs import LeaderGraph
-from lagproof.laws import COMMON_LAW_KEYS, get_law, registry, same_family
+from lagproof.laws import COMMON_LAW_KEYS, get_law, registry
 from lagproof.leaders import SinusoidLeader
 from lagproof.lmi.gains import Gains
-from lagproof.models import planar_arm
 from lagproof.numbers import read_input, unknown_keys
+from lagproof.scenario.exact import read_exact
 from lagproof.scenario.model import (
     DisturbanceSpec,
     InitialSpec,
     LawSection,
-    LawSpec,
-    MonteCarloSetup,
+    LMISection,
     PerturbationRanges,
     RunSettings,
+    Scenario,
 )
-from lagproof.simulate import InitialState
 
 __all__ = [
     "KEYS",
     "SECTIONS",
-    "SimulationScenario",
     "check_sections",
     "exact_graph",
-    "load_simulation_scenario",
+    "load_scenario",
     "parse_sections",
     "scenario_from_dict",
     "validate_sections",
@@ -167,6 +165,27 @@ def _table(x: Any, key: str, N: int, n: int | None) -> np.ndarray:
         rows = [_vec(r, f"{key}[{i}]", n if n is not None else len(x[0])) for i, r in enumerate(x)]
         return np.array(rows)
     return np.tile(_vec(x, key, n), (N, 1))
+
+
+def _exact(x: Any) -> Fraction:
+    from lagproof.numbers import TomlFloat, parse_exact
+
+    if isinstance(x, TomlFloat):
+        return parse_exact(x, "number")
+    return Fraction(x)  # int, Decimal and float convert exactly
+
+
+def _exact_scaled(scale: Any, values: Any, shape: tuple[int, int]) -> np.ndarray:
+    """``scale · values`` (a number, n values or N rows, already validated by
+    :func:`_table`) computed exactly and rounded once to float."""
+    s = _exact(scale)
+    if not isinstance(values, list):
+        rows = [[values] * shape[1]] * shape[0]
+    elif values and all(isinstance(r, list) for r in values):
+        rows = values
+    else:
+        rows = [values] * shape[0]
+    return np.array([[float(s * _exact(v)) for v in r] for r in rows], dtype=float)
 
 
 def _kinds(x: Any, key: str, n: int) -> tuple[str, ...]:
@@ -364,108 +383,6 @@ def check_sections(data: dict, where: str, N: int, n: int) -> None:
     parse_sections(data, where, N, n)
 
 
-@dataclass(frozen=True, eq=False)
-class SimulationScenario:
-    """A scenario with its simulation sections.
-
-    Attributes
-    ----------
-    name : str
-        ``name`` key of the file, else the file's stem.
-    graph : LeaderGraph
-        The leader-follower graph of ``[graph]`` (float weights).
-    n : int
-        Joints per agent (from ``[gains].n`` or ``[arms]``).
-    problem : ExactProblem or None
-        Theorem 1's exact data when ``[gains]`` is given (as ``certify`` reads it).
-    gains : Gains or None
-        Float ``K1, K2, beta`` and (when given) ``K3`` (N, n) arrays of ``[gains]``
-        (:class:`lagproof.lmi.Gains`; a run takes ``K3`` from ``defaults["law.K3"]`` when
-        the file gives none).
-    params, leader, disturbance : parsed sections or None
-        Per-agent :class:`ArmParameters`, the :class:`SinusoidLeader` and the
-        :class:`~lagproof.scenario.model.DisturbanceSpec` of eq. (2).
-    initial : InitialSpec or None
-        ``[initial]``: the stacked state ``x0``, or ``q``, ``dq`` (, ``est``) (N x n) arrays.
-    law : LawSection or None
-        ``[law]``: ``equation`` (a registered law), ``coupling`` and the positive law
-        parameters given (``gamma`` of eq. (9), ``c1``, ``c2``, ``Gamma`` of eqs. (14)-(15)).
-    settings : RunSettings
-        Simulation settings of ``[simulation]`` (defaults when absent).
-    perturbations : PerturbationRanges
-        Monte Carlo perturbation ranges of ``[perturbations]`` (defaults when absent).
-    """
-
-    name: str
-    graph: LeaderGraph
-    n: int
-    problem: Any
-    gains: Gains | None
-    params: tuple[ArmParameters, ...] | None
-    leader: SinusoidLeader | None
-    disturbance: DisturbanceSpec | None
-    initial: InitialSpec | None
-    law: LawSection | None
-    settings: RunSettings
-    perturbations: PerturbationRanges
-
-    @property
-    def N(self) -> int:
-        """Agents."""
-        return self.graph.N
-
-    def law_spec(self, equation: str | None = None) -> LawSpec:
-        """The law (``equation`` overrides ``[law].equation``) with its gains."""
-        section = self.law or LawSection()
-        base = {"coupling": section.coupling, **dict(section.params)}
-        eq = str(equation) if equation is not None else section.equation
-        get_law(eq, "--law" if equation is not None else "[law].equation")
-        g = self.gains
-        fields = set(LawSpec.__dataclass_fields__) - {"params", "equation"}
-        # the file may carry several laws' parameters (for --law): this law's own are kept
-        own = {k: v for k, v in base.items() if k in fields}
-        # every registered law's parameters the file gives are kept (for with_equation)
-        extra = tuple((k, v) for k, v in sorted(base.items()) if k not in fields)
-        spec = LawSpec(
-            equation=eq,
-            K1=None if g is None else g.K1,
-            K2=None if g is None else g.K2,
-            beta=None if g is None else g.beta,
-            K3=defaults["law.K3"] if g is None or g.K3 is None else g.K3,
-            params=extra,
-            **own,
-        )
-        spec.check()
-        return spec
-
-    def setup(
-        self, equation: str | None = None, settings: RunSettings | None = None
-    ) -> MonteCarloSetup:
-        """The :class:`~lagproof.scenario.model.MonteCarloSetup` (needs arms, leader, initial)."""
-        for name in ("params", "leader", "initial"):
-            if getattr(self, name) is None:
-                sec = {"params": "arms"}.get(name, name)
-                raise ValueError(f"{self.name}: section [{sec}] is required to simulate")
-        law = self.law_spec(equation)
-        N, n = self.N, self.n
-        d = planar_arm(n).numeric(self.params[0]).theta.shape[-1]
-        own = (self.law or LawSection()).equation
-        p_own = get_law(own).n_estimates(n, d)
-        init = self.initial.state(N, n, p_own, self.name, own)
-        p_req = law.n_estimates(n, d)
-        est = init.est if same_family(own, law.equation) else np.zeros((N, p_req))
-        return MonteCarloSetup(
-            params=self.params,
-            graph=GraphArrays.from_leader_graph(self.graph),
-            leader=self.leader,
-            disturbance=self.disturbance,
-            initial=InitialState(init.q, init.dq, est),
-            law=law,
-            settings=settings or self.settings,
-            initial_est={own: init.est},
-        )
-
-
 def _graph_float(t: Any, where: str) -> LeaderGraph:
     """``[graph]`` for scenarios without ``[gains]`` (floats; LeaderGraph validates)."""
     if not isinstance(t, dict):
@@ -523,12 +440,17 @@ def exact_graph(section: Any, where: str) -> LeaderGraph:
 
 
 def scenario_from_dict(
-    data: dict, where: str = "scenario", problem: Any = None, graph: LeaderGraph | None = None
-) -> SimulationScenario:
-    """A :class:`SimulationScenario` from a TOML-like dict (numbers as float or Decimal).
+    data: dict,
+    where: str = "scenario",
+    problem: Any = None,
+    graph: LeaderGraph | None = None,
+    lmi: LMISection | None = None,
+) -> Scenario:
+    """A :class:`~lagproof.scenario.model.Scenario` from a TOML-like dict (numbers as float or
+    Decimal).
 
     ``[graph]`` and ``[gains]`` are read as floats here; pass the exact ``problem`` (as
-    ``certify`` reads it) to keep it (:func:`load_simulation_scenario` does).
+    ``certify`` reads it) to keep it (:func:`load_scenario` does).
 
     Parameters
     ----------
@@ -538,14 +460,16 @@ def scenario_from_dict(
     where : str
         File name for messages; also the scenario's name when ``data`` has no ``name``.
     problem : ExactProblem or None
-        Theorem 1's exact data, stored as :attr:`SimulationScenario.problem` unchanged.
+        Theorem 1's exact data, stored as :attr:`Scenario.problem` unchanged.
     graph : LeaderGraph, optional
         The graph as the exact gate read it (:func:`exact_graph`); default: read
         ``[graph]`` from ``data`` in floats.
+    lmi : LMISection, optional
+        ``[lmi]`` as the exact reader read it; default: the defaults.
 
     Returns
     -------
-    SimulationScenario
+    Scenario
         The validated scenario (``gains`` a float :class:`lagproof.lmi.Gains`, ``K3``
         None when not given).
 
@@ -582,11 +506,15 @@ def scenario_from_dict(
                         continue
                     raise ValueError(f"[gains].{k} is required")
                 v = g[k]
-                scale = 1.0
+                scale = None
                 if isinstance(v, dict):
-                    scale = _num(v.get("scale", 1), f"[gains].{k}.scale")
+                    scale = v.get("scale", 1)
+                    _num(scale, f"[gains].{k}.scale")
                     v = v.get("values")
-                arr = scale * _table(v, f"[gains].{k}", N, n)
+                arr = _table(v, f"[gains].{k}", N, n)
+                if scale is not None:
+                    # the float nearest the exact product, as certify's rationals round
+                    arr = _exact_scaled(scale, v, arr.shape)
                 if np.any(arr <= 0):
                     raise ValueError(f"[gains].{k}: gains must be positive")
                 arrays[k] = arr
@@ -599,7 +527,7 @@ def scenario_from_dict(
             raise _err(where, "n is unknown: give [gains].n or [arms]")
         n = parsed.params[0].n
     name = data.get("name", where)
-    return SimulationScenario(
+    return Scenario(
         name=str(name),
         graph=graph,
         n=int(n),
@@ -612,56 +540,71 @@ def scenario_from_dict(
         law=parsed.law,
         settings=parsed.settings,
         perturbations=parsed.perturbations,
+        lmi=lmi if lmi is not None else LMISection(),
     )
 
 
-def load_simulation_scenario(path: Path | str) -> SimulationScenario:
-    """Read a scenario file with its simulation sections (errors name the file and key).
+def load_scenario(
+    path: Path | str, route: str | None = None, *, require_gains: bool = True
+) -> Scenario:
+    """Read a scenario file: the one reader of the format, for every command.
 
-    With ``[gains]`` the exact Theorem 1 problem is read by ``certify``'s own loader
-    (:func:`lagproof.scenario.exact.load_scenario`), so both commands see the same numbers.
+    The whole document goes first through the bounded exact parser, the graph as
+    ``certify`` reads it (exact ``H``, canonical keys), so that ``montecarlo``, ``sweep``,
+    ``synthesize`` and ``simulate`` never accept what ``certify`` refuses; ``[gains]`` and
+    ``[lmi]`` are read exactly (:func:`lagproof.scenario.exact.read_exact`, with the cost of
+    ``route`` estimated before work), and the simulation sections as floats derived from
+    the same numbers.
 
     Parameters
     ----------
     path : path-like
-        The scenario TOML file (UTF-8; floats read as :class:`~decimal.Decimal`).
+        The scenario TOML file (UTF-8).
+    route : {"margin", "feasibility", "check", "given-P"} or None
+        The LMI work that will follow, as in :func:`~lagproof.scenario.exact.read_exact`.
+    require_gains : bool
+        ``True`` (``certify``, ``synthesize``): ``[gains]`` is required and every
+        simulation section is checked against the law (shapes of ``x0``, ``est``).
+        ``False`` (the simulation commands): a scenario of a law without Theorem 1's gains
+        (law (14), a plugin law) is read too, with ``problem`` None.
 
     Returns
     -------
-    SimulationScenario
-        The scenario, named by its ``name`` key or else the file's stem, with the exact
-        ``problem`` when ``[gains]`` is present.
+    Scenario
+        Named by its ``name`` key or else the file's stem.
 
     Raises
     ------
     ValueError
-        ``"FILE: ..."`` for a missing file, non-UTF-8 text, invalid TOML or a bad key.
+        ``"FILE: ..."`` for a missing file, non-UTF-8 text, invalid TOML, a bad key, or
+        too expensive (:class:`lagproof.cost.CostError`).
     """
     path = Path(path)
     where = str(path)  # the file as the user named it
+    if require_gains:
+        exact = read_exact(path, route, sections=validate_sections)
     try:
         raw = read_input(path, where)
         data = tomllib.loads(raw.decode("utf-8"), parse_float=Decimal)
     except FileNotFoundError as exc:
         raise _err(where, "file not found") from exc
+    except IsADirectoryError as exc:
+        raise _err(where, "is a directory, not a scenario file") from exc
     except UnicodeDecodeError as exc:
         raise _err(where, f"not UTF-8 text ({exc})") from exc
     except tomllib.TOMLDecodeError as exc:
         raise _err(where, f"invalid TOML ({exc})") from exc
-    # one gate for every reader: the whole document under the bounded exact parser, the
-    # graph as certify reads it (exact H, canonical keys), so montecarlo, sweep and
-    # synthesize never accept what certify refuses
-    from lagproof.numbers import load_toml
+    if not require_gains:
+        from lagproof.numbers import load_toml
 
-    graph = exact_graph(load_toml(raw, where).get("graph"), where)
-    problem = None
-    if "gains" in data:
-        from lagproof.scenario.exact import load_scenario  # certify's exact reading
-
-        problem = load_scenario(path).problem
-    sc = scenario_from_dict(data, where, problem, graph)
+        graph = exact_graph(load_toml(raw, where).get("graph"), where)
+        exact = read_exact(path, route) if "gains" in data else None
+    else:
+        graph = exact.graph
+    problem, lmi = (None, None) if exact is None else (exact.problem, exact.lmi)
+    sc = scenario_from_dict(data, where, problem, graph, lmi)
     if "name" not in data:
-        sc = SimulationScenario(**{**sc.__dict__, "name": path.stem})
+        sc = dataclasses.replace(sc, name=path.stem)
     return sc
 
 

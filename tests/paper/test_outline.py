@@ -27,9 +27,7 @@ def test_the_outline_keys_are_not_typed_elsewhere():
     root = Path(outline.__file__).parent
     text = (root / "site" / "builder.py").read_text(encoding="utf-8")
     assert '"sect3.1"' not in text.split("_NUMBERED")[0]
-    assert "[sections]" not in (root / "quotes.toml").read_text(encoding="utf-8").split(
-        "# ----"
-    )[1]
+    assert "[sections]" not in (root / "quotes.toml").read_text(encoding="utf-8").split("# ----")[1]
 
 
 @pytest.mark.parametrize(

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lagproof.scenario import load_simulation_scenario
+from lagproof.scenario import load_scenario
 from lagproof.scenario.model import ReplicaDisturbance
 from paper_repro.examples import example1, example2
 
@@ -22,7 +22,7 @@ SCEN = ROOT / "scenarios"
 )
 def test_scenarios_match_paper_data(path, build):
     """scenarios/example{1,2}.toml describe the same networks as paper_repro.examples."""
-    sc = load_simulation_scenario(SCEN / path)
+    sc = load_scenario(SCEN / path, require_gains=False)
     s = sc.setup()
     ex = build()
     phys = lambda ps: np.array([list(p.as_dict().values()) for p in ps])  # noqa: E731
