@@ -28,6 +28,7 @@ from typing import Literal
 
 import numpy as np
 
+from lagproof.certify import ExactProblem
 from lagproof.config import defaults
 from lagproof.controllers import (
     Eq3FamilyLaw,
@@ -45,6 +46,8 @@ from lagproof.leaders import SinusoidLeader
 from lagproof.lmi import Gains
 from lagproof.models import planar_arm
 from lagproof.provenance import Charged, Choice, isolated, memo
+from lagproof.scenario import InitialSpec, LawSection, Scenario
+from lagproof.scenario.model import DisturbanceSpec
 from lagproof.simulate import (
     InitialState,
     Network,
@@ -69,8 +72,11 @@ __all__ = [
     "GainReading",
     "example1",
     "example1_gains",
+    "example1_problem",
+    "example1_scenario",
     "example2",
     "example2_H_P",
+    "example2_scenario",
     "paper_graph",
     "run_example1",
     "run_example1_batch",
@@ -283,6 +289,82 @@ def example1(
     )
 
 
+def example1_problem() -> ExactProblem:
+    """Example 1's exact Theorem 1 data: printed H, the paper's gains as typed (per joint)."""
+    s = example1()
+    g = s.law.gains
+    N, n = 4, 2
+    # the gains as the paper types them: scale * value, exactly (0.08 * 1.4 = 14/125)
+    from fractions import Fraction
+
+    def exact(name: str) -> list[list[Fraction]]:
+        scale, vals = EXAMPLE1[name]
+        return [[Fraction(str(scale)) * Fraction(str(v)) for v in vals] for _ in range(N)]
+
+    prob = ExactProblem(
+        [[Fraction(str(x)) for x in row] for row in paper_graph().H],
+        exact("K1"),
+        exact("K2"),
+        exact("beta"),
+    )
+    # the same numbers as the simulation's gains (the exact reading of what is simulated)
+    if not all(
+        np.allclose(getattr(prob.gains(), k), np.broadcast_to(getattr(g, k), (N, n)))
+        for k in ("K1", "K2", "beta")
+    ):
+        raise RuntimeError("Example 1's simulated gains differ from the exact per-joint reading")
+    return prob
+
+
+def example1_scenario(
+    gain_reading: GainReading = GAIN_READING_DEFAULT,
+    K3: float = K3_DEFAULT,
+    coupling: Literal["compact", "printed"] = "compact",
+) -> Scenario:
+    """Example 1 as one :class:`lagproof.scenario.Scenario`, built from the paper's data.
+
+    The same network as :func:`example1` (printed ``H``, arms, leader, disturbance of
+    eq. (2), the printed ``x(0)``, law (3) with ``γ``), with Theorem 1's exact data
+    (:func:`example1_problem`); ``scenarios/example1.toml`` is checked against it by a test.
+
+    Parameters
+    ----------
+    gain_reading, K3, coupling
+        As in :func:`example1`.
+
+    Returns
+    -------
+    Scenario
+    """
+    ex = EXAMPLE1
+    N, n = ex["N"], ex["n"]
+    g = example1_gains(gain_reading)
+    d = ex["disturbance"]
+    return Scenario(
+        name="example1",
+        graph=LeaderGraph.from_H(H_PRINTED),
+        n=n,
+        problem=example1_problem() if gain_reading == GAIN_READING_DEFAULT else None,
+        gains=Gains(
+            np.broadcast_to(g.K1, (N, n)),
+            np.broadcast_to(g.K2, (N, n)),
+            np.broadcast_to(g.beta, (N, n)),
+            np.full((N, n), K3),
+        ),
+        params=tuple(ArmParameters.from_dict(p) for p in example_arm_parameters(ex)),
+        leader=SinusoidLeader.from_spec(ex["leader"]),
+        disturbance=DisturbanceSpec(
+            d["scale"],
+            tuple(d["amp"]),
+            tuple(d["freq"]),
+            tuple(d["phase_per_agent"]),
+            tuple(d["kind"]),
+        ),
+        initial=InitialSpec(x0=np.asarray(ex["x0"], dtype=float)),
+        law=LawSection("3", coupling, (("gamma", float(ex["gamma"])),)),
+    )
+
+
 def example2(c1: float | None = None) -> ExampleSetup:
     """Example 2 (Sect. 4): four two-link arms, law (14) with adaptation (15), no disturbance.
 
@@ -300,6 +382,30 @@ def example2(c1: float | None = None) -> ExampleSetup:
         law=Eq14Law(gains),
         leader=SinusoidLeader.from_spec(ex["leader"]),
         initial=InitialState.from_stacked(ex["x0"], N, n, plant.d),
+    )
+
+
+def example2_scenario() -> Scenario:
+    """Example 2 as one :class:`lagproof.scenario.Scenario`, built from the paper's data.
+
+    The network of :func:`example2` (printed ``H``, arms, leader, the printed ``x(0)``, law
+    (14) with adaptation (15): ``c1``, ``Γ_i = Γ I``, ``c2``; no disturbance, no Φ);
+    ``scenarios/example2.toml`` is checked against it by a test.
+
+    Returns
+    -------
+    Scenario
+    """
+    ex = EXAMPLE2
+    params = (("Gamma", float(ex["Gamma_scale"])), ("c1", float(ex["c1"])), ("c2", float(ex["c2"])))
+    return Scenario(
+        name="example2",
+        graph=LeaderGraph.from_H(H_PRINTED),
+        n=ex["n"],
+        params=tuple(ArmParameters.from_dict(p) for p in example_arm_parameters(ex)),
+        leader=SinusoidLeader.from_spec(ex["leader"]),
+        initial=InitialSpec(x0=np.asarray(ex["x0"], dtype=float)),
+        law=LawSection("14", params=params),
     )
 
 

@@ -26,13 +26,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from lagproof.certify import ExactProblem
 from lagproof.lmi import Gains
 from lagproof.provenance import Choice, isolated, memo, record
 from lagproof.report import fmt
 from lagproof.robustness import monte_carlo
 from lagproof.scenario.model import (
-    DisturbanceSpec,
     LawSpec,
     MonteCarloSetup,
     PerturbationRanges,
@@ -48,7 +46,7 @@ from paper_repro.checks.simulation import (
     STRICT_REL,
 )
 from paper_repro.data import EXAMPLE1
-from paper_repro.examples import example1, paper_graph
+from paper_repro.examples import example1_problem, example1_scenario
 from paper_repro.ledger import STATUSES, Claim, Reading, decision, verdict
 
 __all__ = [
@@ -162,33 +160,6 @@ def _r(x: float | None) -> float | None:
     return x if not np.isfinite(x) else float(fmt(x, ROUND))
 
 
-def example1_problem() -> ExactProblem:
-    """Example 1's exact Theorem 1 data: printed H, the paper's gains as typed (per joint)."""
-    s = example1()
-    g = s.law.gains
-    N, n = 4, 2
-    # the gains as the paper types them: scale * value, exactly (0.08 * 1.4 = 14/125)
-    from fractions import Fraction
-
-    def exact(name: str) -> list[list[Fraction]]:
-        scale, vals = EXAMPLE1[name]
-        return [[Fraction(str(scale)) * Fraction(str(v)) for v in vals] for _ in range(N)]
-
-    prob = ExactProblem(
-        [[Fraction(str(x)) for x in row] for row in paper_graph().H],
-        exact("K1"),
-        exact("K2"),
-        exact("beta"),
-    )
-    # the same numbers as the simulation's gains (the exact reading of what is simulated)
-    if not all(
-        np.allclose(getattr(prob.gains(), k), np.broadcast_to(getattr(g, k), (N, n)))
-        for k in ("K1", "K2", "beta")
-    ):
-        raise RuntimeError("Example 1's simulated gains differ from the exact per-joint reading")
-    return prob
-
-
 @memo
 def synthesis_ex1():
     """Per-joint synthesis for Example 1 at the paper's controller scale (:data:`SYNTH`)."""
@@ -206,32 +177,8 @@ def margin_map_ex1():
 
 
 def example1_montecarlo_setup(settings: RunSettings | None = None) -> MonteCarloSetup:
-    """Example 1 (:func:`paper_repro.examples.example1`) as a Monte Carlo setup."""
-    s = example1()
-    net, g = s.network, s.law.gains
-    d = EXAMPLE1["disturbance"]
-    N, n = net.N, net.n
-    return MonteCarloSetup(
-        params=net.plant.params,
-        graph=net.graph,
-        leader=s.leader,
-        disturbance=DisturbanceSpec(
-            d["scale"],
-            tuple(d["amp"]),
-            tuple(d["freq"]),
-            tuple(d["phase_per_agent"]),
-            tuple(d["kind"]),
-        ),
-        initial=s.initial,
-        law=LawSpec(
-            "3",
-            K1=np.broadcast_to(g.K1, (N, n)),
-            K2=np.broadcast_to(g.K2, (N, n)),
-            beta=np.broadcast_to(g.beta, (N, n)),
-            K3=np.broadcast_to(g.K3, (N, n)),
-            gamma=g.gamma,
-            coupling=g.coupling,
-        ),
+    """Example 1 as a Monte Carlo setup: :func:`paper_repro.examples.example1_scenario`'s."""
+    return example1_scenario().setup(
         settings=settings
         or RunSettings(
             horizon=MC_HORIZON.held,
@@ -242,7 +189,7 @@ def example1_montecarlo_setup(settings: RunSettings | None = None) -> MonteCarlo
             # the metrics are computed inside the Monte Carlo: at the defaults (held)
             residual_fraction=RESIDUAL_FRACTION.held,
             f_cut=F_CUT.held,
-        ),
+        )
     )
 
 
