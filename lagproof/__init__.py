@@ -81,6 +81,7 @@ _EXPORTS: dict[str, str] = {
     "PropertyResult": "lagproof.properties",
     "monte_carlo": "lagproof.robustness",
     "MonteCarloResult": "lagproof.robustness",
+    "ImperfectController": "lagproof.imperfect",
     "DisturbanceSpec": "lagproof.scenario.model",
     "InitialSpec": "lagproof.scenario.model",
     "LawSection": "lagproof.scenario.model",
@@ -105,8 +106,8 @@ _EXPORTS: dict[str, str] = {
     "SweepSpec": "lagproof.sweep",
     "compare_matrices": "lagproof.symbolic",
     "trig_is_zero": "lagproof.symbolic",
-    "GainFamily": "lagproof.synthesis",
-    "margin_map": "lagproof.synthesis",
+    "GainFamily": "lagproof.margins",
+    "margin_map": "lagproof.margins",
     "SynthesisResult": "lagproof.synthesis",
     "synthesize": "lagproof.synthesis",
 }
