@@ -527,7 +527,7 @@ class _DisturbanceLaw(ControlLaw):
         if owner_mode is not owner_robust:
             return None
         from lagproof.kernels import as_kernel_array as arr
-        from lagproof.kernels import law_kernel
+        from lagproof.kernels import law_kernel, run_rows
 
         kern = law_kernel("eq3_family")
         N, n = dq.shape
@@ -546,10 +546,17 @@ class _DisturbanceLaw(ControlLaw):
         T = np.concatenate([terms.M.reshape(N, n * n), terms.Cdq, terms.G], axis=1)
         tau, dest = np.empty((N, n)), np.empty((N, n))
         g = self.gains
-        kern(
-            arr(e), arr(dq), arr(est), dq0, ddq0, K12, beta, K3, pw, int(mode),
-            float(g.gamma), g.adaptation == "rate", T, tau, dest,
-        )  # fmt: skip
+        E, DQ, EST = arr(e), arr(dq), arr(est)
+        mode, gamma, rate = int(mode), float(g.gamma), g.adaptation == "rate"
+
+        def call(fn, lo, hi):  # agents are independent: a split by rows is bit-identical
+            r = slice(lo, hi)
+            fn(
+                E[r], DQ[r], EST[r], dq0, ddq0, K12[r], beta[r], K3[r], pw[r], mode, gamma,
+                rate, T[r], tau[r], dest[r],
+            )  # fmt: skip
+
+        run_rows(kern, N, call)
         return tau, dest
 
     def evaluate(self, t, q, dq, est, leader, graph, terms, plant):

@@ -34,10 +34,29 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
-__all__ = ["KERNEL_ENV", "PlantKernel", "as_kernel_array", "law_kernel", "plant_kernel", "version"]
+__all__ = [
+    "KERNEL_ENV",
+    "THREADS_ENV",
+    "PlantKernel",
+    "as_kernel_array",
+    "kernel_threads",
+    "law_kernel",
+    "plant_kernel",
+    "run_rows",
+    "version",
+]
 
 #: ``numpy`` disables the compiled kernels (the reference path); anything else enables them.
 KERNEL_ENV = "LAGPROOF_KERNELS"
+#: Threads the compiled kernels split their agents over (default: the CPUs this process may
+#: use); ``1`` runs them in the calling thread.  The Monte Carlo's worker processes set it to
+#: 1 (they already use the cores).
+THREADS_ENV = "LAGPROOF_KERNEL_THREADS"
+#: Fewest agents per thread worth a thread: below it the hand-off costs more than it saves.
+MIN_ROWS_PER_THREAD = 256
+
+_POOL: Any = None
+_POOL_SIZE = 0
 
 _LOCK = threading.Lock()
 _BUILT: dict[str, PlantKernel] = {}
@@ -239,8 +258,11 @@ class PlantKernel:
     def terms(self, q: np.ndarray, dq: np.ndarray, theta: np.ndarray, g: np.ndarray) -> np.ndarray:
         """``[M (row-major), C q̇, G]`` of every agent, shape (N, n² + 2n)."""
         out = np.empty((q.shape[0], self.width))
-        self._m.terms(
-            as_kernel_array(q), as_kernel_array(dq), as_kernel_array(theta), as_kernel_array(g), out
+        Q, DQ, TH, G = (as_kernel_array(a) for a in (q, dq, theta, g))
+        run_rows(
+            self._m.terms,
+            q.shape[0],
+            lambda fn, lo, hi: fn(Q[lo:hi], DQ[lo:hi], TH[lo:hi], G[lo:hi], out[lo:hi]),
         )
         return out
 
@@ -264,11 +286,72 @@ class PlantKernel:
         else:
             gain, freq, phase = (as_kernel_array(a) for a in dist)
         k = as_kernel_array
-        self._m.rk4(
-            q, dq, k(tau), k(theta), k(g), gain, freq, phase, dist is not None,
-            float(t), float(h), int(substeps),
-        )  # fmt: skip
+        tau, theta, g = k(tau), k(theta), k(g)
+        has, t, h, substeps = dist is not None, float(t), float(h), int(substeps)
+
+        def call(fn: Any, lo: int, hi: int) -> None:
+            d = (gain, freq, phase) if not has else (gain[lo:hi], freq[lo:hi], phase[lo:hi])
+            fn(q[lo:hi], dq[lo:hi], tau[lo:hi], theta[lo:hi], g[lo:hi], *d, has, t, h, substeps)
+
+        run_rows(self._m.rk4, q.shape[0], call)
         return q, dq
+
+
+def kernel_threads() -> int:
+    """Threads the kernels split their agents over (:data:`THREADS_ENV`, else the CPUs).
+
+    Returns
+    -------
+    int
+        At least 1.
+    """
+    raw = os.environ.get(THREADS_ENV, "").strip()
+    if raw:
+        try:
+            return max(1, int(raw))
+        except ValueError:
+            raise ValueError(f"{THREADS_ENV} must be a positive integer, got {raw!r}") from None
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def run_rows(fn: Any, rows: int, call: Any) -> None:
+    """Run ``call(fn, lo, hi)`` on row ranges that cover ``range(rows)``, on threads.
+
+    The kernels are compiled ``nogil`` and treat every agent (row) on its own, so a split
+    by rows gives bit-identical results on any number of threads; the calling thread takes
+    the first range.  Below :data:`MIN_ROWS_PER_THREAD` rows per thread, one call.
+
+    Parameters
+    ----------
+    fn : callable
+        The compiled kernel.
+    rows : int
+        Agents.
+    call : callable
+        ``call(fn, lo, hi)`` runs ``fn`` on the views of rows ``lo:hi`` of its arrays.
+    """
+    global _POOL, _POOL_SIZE
+    threads = min(kernel_threads(), rows // MIN_ROWS_PER_THREAD)
+    if threads <= 1:
+        call(fn, 0, rows)
+        return
+    with _LOCK:
+        if _POOL is None or threads - 1 > _POOL_SIZE:
+            from concurrent.futures import ThreadPoolExecutor
+
+            if _POOL is not None:
+                _POOL.shutdown(wait=False)
+            _POOL = ThreadPoolExecutor(threads - 1, thread_name_prefix="lagproof-kernel")
+            _POOL_SIZE = threads - 1
+        pool = _POOL
+    edges = [rows * k // threads for k in range(threads + 1)]
+    futures = [pool.submit(call, fn, edges[k], edges[k + 1]) for k in range(1, threads)]
+    call(fn, edges[0], edges[1])
+    for f in futures:
+        f.result()
 
 
 def as_kernel_array(a: Any) -> np.ndarray:

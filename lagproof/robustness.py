@@ -50,6 +50,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -344,6 +345,11 @@ def _chunk_in_worker(
 
     Returns the rows and the worker's CPU seconds for them.
     """
+    from lagproof.kernels import THREADS_ENV
+
+    # the workers already share the cores out: one kernel thread each (spawned process: the
+    # setting is this process's own)
+    os.environ[THREADS_ENV] = "1"
     c0 = time.process_time()
     rows = _run_chunk(setup, units, seed, None if queue is None else queue.put)
     return rows, time.process_time() - c0

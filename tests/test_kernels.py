@@ -105,3 +105,30 @@ def test_a_subclass_overriding_the_robust_term_runs_the_numpy_path():
     terms = net.fast.terms(ini.q, ini.dq)
     assert law._fused(ini.q, ini.dq, ini.est, leader.signals(0.0), terms) is None
     assert Eq3Law(law.gains)._fused(ini.q, ini.dq, ini.est, leader.signals(0.0), terms) is not None
+
+
+@pytest.mark.parametrize("law", ["3", "12"])
+def test_threads_split_the_agents_without_changing_a_bit(law, monkeypatch):
+    """The kernels run row ranges on threads (lagproof.kernels.run_rows): every agent is
+    computed alone, so any thread count gives the same bits (here 1, 2 and 3 threads)."""
+    from lagproof.kernels import MIN_ROWS_PER_THREAD, THREADS_ENV
+
+    N, n = 3 * MIN_ROWS_PER_THREAD + 5, 2
+    net, ini, leader = _network(n, N, seed=7)
+    runs = []
+    for threads in ("1", "2", "3"):
+        monkeypatch.setenv(THREADS_ENV, threads)
+        runs.append(simulate(net, _law(law, N, n), leader, ini, 0.02, record_every=5))
+    for other in runs[1:]:
+        for k in ("q", "dq", "estimates", "tau"):
+            np.testing.assert_array_equal(getattr(runs[0], k), getattr(other, k))
+
+
+def test_a_bad_thread_setting_is_an_error_naming_it(monkeypatch):
+    from lagproof.kernels import THREADS_ENV, kernel_threads
+
+    monkeypatch.setenv(THREADS_ENV, "two")
+    with pytest.raises(ValueError, match=THREADS_ENV):
+        kernel_threads()
+    monkeypatch.setenv(THREADS_ENV, "0")
+    assert kernel_threads() == 1
