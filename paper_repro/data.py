@@ -14,7 +14,8 @@ paper leaves something unspecified, the choice is recorded in
 
 The paper's text is not redistributed: :func:`paper_text` reads it from the
 environment variable ``LAGPROOF_PAPER_TEXT`` or from
-``<repository>/../shared/paper/000_d0f68fcc0ce569bb.txt``.
+``<repository>/../shared/paper/000_d0f68fcc0ce569bb.txt`` (both named once, by
+:data:`paper_repro.paper.PAPER`).
 
 Conventions
 -----------
@@ -31,7 +32,6 @@ import).
 
 from __future__ import annotations
 
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,7 +49,9 @@ from paper_repro.latex import (
     symbol_names,
 )
 from paper_repro.outline import anchors
+from paper_repro.paper import PAPER
 from paper_repro.perturbation import maybe_perturbed
+from paper_repro.quotes import normalise as normalise_whitespace
 
 __all__ = [
     "AGENT_NAMES",
@@ -77,8 +79,7 @@ __all__ = [
 # ------------------------------------------------------------------------ the paper's text
 
 #: Environment variable naming the paper's text file (overrides the default location).
-PAPER_TEXT_ENV = "LAGPROOF_PAPER_TEXT"
-_PAPER_FILE = "000_d0f68fcc0ce569bb.txt"
+PAPER_TEXT_ENV = PAPER.text_env
 
 
 def paper_text_path() -> Path:
@@ -89,12 +90,10 @@ def paper_text_path() -> Path:
     pathlib.Path
         ``$LAGPROOF_PAPER_TEXT`` if set, else ``<repository>/../shared/paper/<file>``
         with ``<repository>`` the directory holding the ``paper_repro`` package (not
-        the working directory).  The file may not exist.
+        the working directory); :meth:`paper_repro.paper.Paper.text_path` of
+        :data:`~paper_repro.paper.PAPER`.  The file may not exist.
     """
-    env = os.environ.get(PAPER_TEXT_ENV)
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parent.parent.parent / "shared" / "paper" / _PAPER_FILE
+    return PAPER.text_path()
 
 
 def paper_text() -> str:
@@ -110,18 +109,7 @@ def paper_text() -> str:
         If the file is not there; the message says where it was looked for and how
         to point to it (``LAGPROOF_PAPER_TEXT``).
     """
-    path = paper_text_path()
-    if not path.is_file():
-        raise FileNotFoundError(
-            f"paper text not found at {path}: set {PAPER_TEXT_ENV} to the paper's text file "
-            f"or place it at <repository>/../shared/paper/{_PAPER_FILE}"
-        )
-    return path.read_text(encoding="utf-8")
-
-
-def normalise_whitespace(text: str) -> str:
-    """Collapse every run of whitespace to one space and strip the ends (nothing else)."""
-    return re.sub(r"\s+", " ", text).strip()
+    return PAPER.read_text()
 
 
 # ------------------------------------------------------------------------------ excerpts
@@ -130,7 +118,7 @@ def normalise_whitespace(text: str) -> str:
 #: text of the paper; the span is from the first occurrence of the start anchor to the
 #: first occurrence of the end anchor after it.  From the paper's one outline
 #: (``outline.toml``, the parts with ``starts`` / ``ends``).
-SECTIONS = anchors()
+SECTIONS = anchors(PAPER)
 
 
 @dataclass(frozen=True)

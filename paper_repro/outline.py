@@ -1,4 +1,4 @@
-"""The paper's outline, kept once (``paper_repro/outline.toml``).
+"""The paper's outline, kept once (``paper_repro/outline.toml`` for this paper).
 
 Every part of the paper in its order, with a stable key, the title the ledger and the site
 show, the pattern that finds the part in a claim's free-text reference, and, for the parts
@@ -6,6 +6,10 @@ whose printed values are read as excerpts, the verbatim text that opens and clos
 The quote table (:mod:`paper_repro.quotes`), the sentence map
 (:mod:`paper_repro.sentences`), the excerpts (:mod:`paper_repro.data`) and the site
 (:mod:`paper_repro.site.builder`) all read it from here.
+
+Which paper's outline: the one of :func:`paper_repro.paper.current`
+(:data:`~paper_repro.paper.PAPER` unless inside :func:`paper_repro.paper.using`), or of the
+``paper`` given.
 """
 
 from __future__ import annotations
@@ -17,10 +21,12 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from paper_repro.paper import PAPER, Paper, current
+
 __all__ = ["OUTLINE_FILE", "Part", "anchors", "outline", "parse_outline", "titles"]
 
-#: The outline shipped with the package.
-OUTLINE_FILE = Path(__file__).with_name("outline.toml")
+#: This paper's outline, shipped with the package (:attr:`paper_repro.paper.Paper.outline_path`).
+OUTLINE_FILE = PAPER.outline_path
 
 _KEY = re.compile(r"[a-z0-9][a-z0-9.-]*")
 
@@ -106,18 +112,54 @@ def parse_outline(data: dict[str, Any], where: str = "outline.toml") -> tuple[Pa
     return tuple(parts)
 
 
-@lru_cache(maxsize=1)
-def outline() -> tuple[Part, ...]:
-    """The package's outline (``paper_repro/outline.toml``), parsed once."""
-    with OUTLINE_FILE.open("rb") as fh:
-        return parse_outline(tomllib.load(fh), OUTLINE_FILE.name)
+@lru_cache(maxsize=8)
+def _outline_of(path: Path) -> tuple[Part, ...]:
+    with path.open("rb") as fh:
+        return parse_outline(tomllib.load(fh), path.name)
 
 
-def titles() -> dict[str, str]:
-    """Part key → title, in the paper's order."""
-    return {p.key: p.title for p in outline()}
+def outline(paper: Paper | None = None) -> tuple[Part, ...]:
+    """A paper's outline, parsed once per file.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        Default :func:`paper_repro.paper.current` (this paper's ``paper_repro/outline.toml``
+        unless inside :func:`paper_repro.paper.using`).
+
+    Returns
+    -------
+    tuple of Part
+        In the paper's order.
+    """
+    return _outline_of((paper or current()).outline_path)
 
 
-def anchors() -> dict[str, tuple[str, str]]:
-    """Part key → ``(starts, ends)`` for the parts with an excerpt span."""
-    return {p.key: (p.starts, p.ends) for p in outline() if p.starts}
+def titles(paper: Paper | None = None) -> dict[str, str]:
+    """Part key → title, in the paper's order.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        Default :func:`paper_repro.paper.current`.
+
+    Returns
+    -------
+    dict of str to str
+    """
+    return {p.key: p.title for p in outline(paper)}
+
+
+def anchors(paper: Paper | None = None) -> dict[str, tuple[str, str]]:
+    """Part key → ``(starts, ends)`` for the parts with an excerpt span.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        Default :func:`paper_repro.paper.current`.
+
+    Returns
+    -------
+    dict of str to (str, str)
+    """
+    return {p.key: (p.starts, p.ends) for p in outline(paper) if p.starts}

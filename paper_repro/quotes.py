@@ -6,14 +6,17 @@ paper's text file.  The quotes are data, kept beside :mod:`paper_repro.data` in
 and verifies them against the paper's text.
 
 The paper's text is not redistributed with the project.  :func:`paper_text` reads it where
-:func:`paper_repro.data.paper_text_path` says (``$LAGPROOF_PAPER_TEXT``, else
+:meth:`paper_repro.paper.Paper.text_path` says (for this paper ``$LAGPROOF_PAPER_TEXT``, else
 ``../shared/paper/`` beside the repository, where CI has it) and returns None when it is
 missing; callers decide what to do then (the tests skip and say so).
+
+Which paper: the one of :func:`paper_repro.paper.current` (this paper unless inside
+:func:`paper_repro.paper.using`), or the ``paper`` given.
 """
 
 from __future__ import annotations
 
-import os
+import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -21,9 +24,8 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from paper_repro.data import PAPER_TEXT_ENV, normalise_whitespace, paper_text_path
-from paper_repro.data import paper_text as _paper_text
 from paper_repro.outline import titles
+from paper_repro.paper import PAPER, Paper, current
 
 __all__ = [
     "QUOTES_FILE",
@@ -36,32 +38,52 @@ __all__ = [
     "quote_table",
 ]
 
-#: The quote table shipped with the package.
-QUOTES_FILE = Path(__file__).with_name("quotes.toml")
-
-#: Collapse white-space runs: the only liberty a verbatim comparison takes (shared with
-#: :mod:`paper_repro.data`'s excerpts).
-normalise = normalise_whitespace
+#: This paper's quote table, shipped with the package (:attr:`paper_repro.paper.Paper.quotes_path`).
+QUOTES_FILE = PAPER.quotes_path
 
 
-def find_paper_text() -> Path | None:
+def normalise(text: str) -> str:
+    """Collapse every run of whitespace to one space and strip the ends (nothing else).
+
+    The only liberty a verbatim comparison takes (shared with :mod:`paper_repro.data`'s
+    excerpts, as ``normalise_whitespace``).
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    str
+    """
+    return re.sub(r"\s+", " ", text).strip()
+
+
+def find_paper_text(paper: Paper | None = None) -> Path | None:
     """Locate the paper's text file.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        Default :func:`paper_repro.paper.current`.
 
     Returns
     -------
     pathlib.Path or None
-        :func:`paper_repro.data.paper_text_path` when ``$LAGPROOF_PAPER_TEXT`` is set (even
-        if it does not exist, so that a wrong setting is reported rather than silently
-        replaced) or when the default file exists; else None.
+        :meth:`paper_repro.paper.Paper.find_text`: the text's path when the paper's variable
+        (``$LAGPROOF_PAPER_TEXT``) is set (even if it does not exist, so that a wrong setting
+        is reported rather than silently replaced) or when the default file exists; else None.
     """
-    path = paper_text_path()
-    if os.environ.get(PAPER_TEXT_ENV) or path.is_file():
-        return path
-    return None
+    return (paper or current()).find_text()
 
 
-def paper_text() -> str | None:
+def paper_text(paper: Paper | None = None) -> str | None:
     """The paper's full text, or None when it is not available on this machine.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        Default :func:`paper_repro.paper.current`.
 
     Returns
     -------
@@ -73,9 +95,10 @@ def paper_text() -> str | None:
     FileNotFoundError
         If ``$LAGPROOF_PAPER_TEXT`` names a file that does not exist.
     """
-    if find_paper_text() is None:
+    paper = paper or current()
+    if paper.find_text() is None:
         return None
-    return _paper_text()
+    return paper.read_text()
 
 
 def _as_tuple(quote: Any, where: str) -> tuple[str, ...]:
@@ -179,7 +202,7 @@ def parse_quote_table(
     data : dict
         As read from ``quotes.toml``.
     sections : mapping, optional
-        Section key → title in the paper's order; defaults to the paper's outline
+        Section key → title in the paper's order; defaults to the current paper's outline
         (:func:`paper_repro.outline.titles`), the one place the outline is kept.
 
     Returns
@@ -280,17 +303,28 @@ def parse_quote_table(
     )
 
 
-@lru_cache(maxsize=1)
-def quote_table() -> QuoteTable:
-    """The package's quote table (``paper_repro/quotes.toml``), parsed once.
+@lru_cache(maxsize=8)
+def _quote_table_of(quotes: Path, sections: tuple[tuple[str, str], ...]) -> QuoteTable:
+    with quotes.open("rb") as fh:
+        return parse_quote_table(tomllib.load(fh), sections=dict(sections))
+
+
+def quote_table(paper: Paper | None = None) -> QuoteTable:
+    """A paper's quote table (for this paper ``paper_repro/quotes.toml``), parsed once.
+
+    Parameters
+    ----------
+    paper : Paper, optional
+        Default :func:`paper_repro.paper.current`.
 
     Returns
     -------
     QuoteTable
-        Sections, claim quotes and the not-checkable sentences.
+        Sections (from the paper's outline), claim quotes and the not-checkable sentences.
     """
-    with QUOTES_FILE.open("rb") as fh:
-        return parse_quote_table(tomllib.load(fh))
+    paper = paper or current()
+    sections = tuple(titles(paper).items())
+    return _quote_table_of(paper.quotes_path, sections)
 
 
 def missing_quotes(quotes: dict[str, tuple[str, ...]], text: str) -> list[tuple[str, str]]:

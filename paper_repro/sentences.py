@@ -39,8 +39,15 @@ The sections (:func:`section_of_units`)
 ---------------------------------------
 A unit belongs to the section of the last heading at or before it: the title and
 ``Abstract`` open ``abstract``; a numbered heading ``N`` or ``N.M`` opens ``sectN`` /
-``sectN.M``; inside ``sect4`` a unit starting ``Example K`` opens ``sect4.exK``.  Every key
-must be a section of ``quotes.toml``.
+``sectN.M``; inside a section ``sectN`` whose outline has example parts (keys
+``sectN.exK``; here ``sect4``) a unit starting ``Example K`` opens ``sectN.exK``.  Every key
+must be a section of the paper's outline (the quote table's sections).
+
+Which paper
+-----------
+The paper of :func:`paper_repro.paper.current` (this paper unless inside
+:func:`paper_repro.paper.using`): its text, quote table, ``sentence_classes.toml`` and
+``overlap_splits.toml`` (:class:`paper_repro.paper.Paper`).
 
 Locating quotes
 ---------------
@@ -62,7 +69,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from paper_repro.data import PAPER_TEXT_ENV
+from paper_repro.paper import PAPER, Paper, current
 from paper_repro.quotes import QuoteTable, normalise, paper_text, quote_table
 
 __all__ = [
@@ -85,8 +92,9 @@ __all__ = [
     "split_units",
 ]
 
-#: The data file naming the class of every unit no quote of ``quotes.toml`` covers.
-CLASSES_FILE = Path(__file__).with_name("sentence_classes.toml")
+#: The data file naming the class of every unit no quote of ``quotes.toml`` covers (this
+#: paper's; :attr:`paper_repro.paper.Paper.classes_path`).
+CLASSES_FILE = PAPER.classes_path
 
 #: The four kinds of unit, in the order the counts list them.
 KINDS = ("judged", "not_checkable", "narrative", "pending")
@@ -560,8 +568,9 @@ def section_of_units(
             current = "abstract"
         else:
             ex = _EXAMPLE.match(t)
-            if ex and current.startswith("sect4"):
-                current = f"sect4.ex{ex.group(1)}"
+            top = current.split(".", 1)[0]
+            if ex and top.startswith("sect") and _has_examples(top, sections):
+                current = f"{top}.ex{ex.group(1)}"
         if sections is not None and current not in sections:
             raise SentenceMapError(
                 f"unit {normalise(t)[:60]!r} opens section {current!r}, which is not a "
@@ -569,6 +578,16 @@ def section_of_units(
             )
         keys.append(current)
     return keys
+
+
+def _has_examples(top: str, sections: Mapping[str, str] | None) -> bool:
+    """Whether units of section ``top`` starting ``Example K`` open a part ``top.exK``.
+
+    With known sections: when one of them is ``top.ex<something>``; without: always.
+    """
+    if sections is None:
+        return True
+    return any(k.startswith(f"{top}.ex") for k in sections)
 
 
 # --------------------------------------------------------------------------- quotes
@@ -667,14 +686,15 @@ def load_classes(path: Path | None = None) -> tuple[ClassEntry, ...]:
     Parameters
     ----------
     path : Path, optional
-        Default :data:`CLASSES_FILE`.
+        Default: the current paper's (:attr:`paper_repro.paper.Paper.classes_path`; this
+        paper's is :data:`CLASSES_FILE`).
 
     Returns
     -------
     tuple of ClassEntry
         The validated entries.
     """
-    with (path or CLASSES_FILE).open("rb") as fh:
+    with (path or current().classes_path).open("rb") as fh:
         return parse_classes(tomllib.load(fh))
 
 
@@ -789,10 +809,10 @@ def sentence_map(
     Parameters
     ----------
     table : QuoteTable, optional
-        Default :func:`paper_repro.quotes.quote_table`.
+        Default :func:`paper_repro.quotes.quote_table` (of the current paper).
     text : str, optional
         The paper's full text (cut at ``References`` here); default
-        :func:`paper_repro.quotes.paper_text`.
+        :func:`paper_repro.quotes.paper_text` (of the current paper).
     classes : tuple of ClassEntry, optional
         Default :func:`load_classes`.
 
@@ -813,9 +833,7 @@ def sentence_map(
     if text is None:
         text = paper_text()
         if text is None:
-            raise FileNotFoundError(
-                f"the paper's text is not available: set {PAPER_TEXT_ENV} to its file"
-            )
+            raise FileNotFoundError(f"the paper's text is not available: {_how_to(current())}")
     pre = pre_references(text)
     units = _units(pre, table)
     mapped = classify(units, pre, table, classes if classes is not None else load_classes())
@@ -856,10 +874,18 @@ def sentence_map_summary() -> dict[str, Any]:
     return {"available": True, **smap.counts(), "pending_sentences": pending}
 
 
+def _how_to(paper: Paper) -> str:
+    """How to provide the text, in the short form the sentence map's messages use."""
+    if paper.text_env:
+        return f"set {paper.text_env} to its file"
+    return f"place it at {paper.text_path()}"
+
+
 # --------------------------------------------------------------------------- overlapping quotes
 
-#: The file declaring which claims with overlapping quotes may differ in status, and why.
-SPLITS_FILE = Path(__file__).with_name("overlap_splits.toml")
+#: The file declaring which claims with overlapping quotes may differ in status, and why (this
+#: paper's; :attr:`paper_repro.paper.Paper.splits_path`).
+SPLITS_FILE = PAPER.splits_path
 
 #: Rules under which claims whose quotes overlap may have different statuses.
 SPLIT_RULES = {
@@ -915,27 +941,39 @@ class Split:
             raise ValueError(f"split {ids!r}: `why` must be one non-empty line")
 
 
+def _splits_name() -> str:
+    """The file name the split messages cite (the current paper's)."""
+    path = current().splits_path
+    return path.name if path is not None else "overlap_splits.toml"
+
+
 def load_splits(path: Path | None = None) -> tuple[Split, ...]:
-    """Read :data:`SPLITS_FILE` (``[[split]]`` tables: ``claims``, ``rule``, ``why``).
+    """Read the declared splits (``[[split]]`` tables: ``claims``, ``rule``, ``why``).
 
     Parameters
     ----------
     path : Path, optional
+        Default: the current paper's (:attr:`paper_repro.paper.Paper.splits_path`; this
+        paper's is :data:`SPLITS_FILE`).
 
     Returns
     -------
     tuple of Split
+        Empty when no path is given and the paper declares no splits file.
     """
-    with (path or SPLITS_FILE).open("rb") as fh:
+    path = path or current().splits_path
+    if path is None:
+        return ()
+    with path.open("rb") as fh:
         data = tomllib.load(fh)
     unknown = set(data) - {"split"}
     if unknown:
-        raise ValueError(f"{SPLITS_FILE.name}: unknown top-level keys {sorted(unknown)}")
+        raise ValueError(f"{path.name}: unknown top-level keys {sorted(unknown)}")
     out = []
     for i, e in enumerate(data.get("split", [])):
         bad = set(e) - {"claims", "rule", "why"}
         if bad:
-            raise ValueError(f"{SPLITS_FILE.name} [[split]] #{i + 1}: unknown keys {sorted(bad)}")
+            raise ValueError(f"{path.name} [[split]] #{i + 1}: unknown keys {sorted(bad)}")
         out.append(Split(tuple(e.get("claims", ())), e.get("rule", ""), e.get("why", "")))
     return tuple(out)
 
@@ -965,7 +1003,9 @@ def quote_spans(claims: list[Mapping[str, Any]], text: str | None = None) -> dic
     if text is None:
         text = paper_text()
         if text is None:
-            raise FileNotFoundError(f"the paper's text is missing (set ${PAPER_TEXT_ENV})")
+            paper = current()
+            how = f"set ${paper.text_env}" if paper.text_env else f"at {paper.text_path()}"
+            raise FileNotFoundError(f"the paper's text is missing ({how})")
     body = pre_references(text)
     norm, where = _normalised_with_map(body)
     units = _units(body, quote_table())
@@ -1034,7 +1074,8 @@ def overlap_summary(
     """Overlapping-quote groups with their statuses, each difference justified by a split.
 
     Rule (issue 17, item 4): claims whose quotes overlap form one group; their statuses are
-    equal, or every pair that differs is declared in :data:`SPLITS_FILE` under a rule of
+    equal, or every pair that differs is declared in the paper's splits file
+    (:data:`SPLITS_FILE` for this paper) under a rule of
     :data:`SPLIT_RULES` whose condition holds.
 
     Parameters
@@ -1071,7 +1112,7 @@ def overlap_summary(
                 if s is None:
                     problems.append(
                         f"{a} ({status[a]}) and {b} ({status[b]}) quote overlapping words: "
-                        f"make their statuses agree or declare the split in {SPLITS_FILE.name}"
+                        f"make their statuses agree or declare the split in {_splits_name()}"
                     )
                     continue
                 used.add(frozenset((a, b)))
@@ -1099,7 +1140,7 @@ def overlap_summary(
     for key, s in declared.items():
         if key not in used:
             problems.append(
-                f"split {'/'.join(s.claims)} in {SPLITS_FILE.name} justifies no difference "
+                f"split {'/'.join(s.claims)} in {_splits_name()} justifies no difference "
                 "(statuses agree, or the quotes do not overlap): remove it"
             )
     return {"available": True, "groups": groups, "problems": problems}

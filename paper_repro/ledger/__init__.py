@@ -73,8 +73,9 @@ one of these modules, in dependency order (each imports only those above it):
   :func:`sensitivity_runs`).
 
 ``model``, ``rules``, ``render`` and ``store`` are written for a paper in general;
-:mod:`~paper_repro.ledger.paper` and :mod:`~paper_repro.ledger.discovery` are where this paper
-is named.
+:mod:`~paper_repro.ledger.paper` is where they ask for the paper's content, and it asks
+:func:`paper_repro.paper.current` which paper that is (this one, :data:`paper_repro.paper.PAPER`,
+unless the call runs inside :func:`paper_repro.paper.using`).
 """
 
 from paper_repro.ledger.discovery import (

@@ -1,7 +1,8 @@
-"""Finding this paper's check modules, running them, and collecting their claims.
+"""Finding the paper's check modules, running them, and collecting their claims.
 
-A *check module* is a public module of the checks package (:mod:`paper_repro.checks`, named
-by :func:`paper_repro.ledger.paper.checks_package`) defining ``claims()``, which returns a
+A *check module* is a public module of the checks package (for this paper
+:mod:`paper_repro.checks`; the current paper's, named by
+:func:`paper_repro.ledger.paper.checks_package`) defining ``claims()``, which returns a
 list of :class:`~paper_repro.ledger.model.Claim`.  This module
 
 - finds them (:func:`check_module_names`: short names, as ``--only`` accepts them);

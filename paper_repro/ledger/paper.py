@@ -1,22 +1,25 @@
-"""What the ledger takes from this paper: the one module of :mod:`paper_repro.ledger` that names it.
+"""What the ledger takes from the paper: the one module of :mod:`paper_repro.ledger` that asks.
 
 The ledger's machinery (:mod:`~paper_repro.ledger.model`, :mod:`~paper_repro.ledger.rules`,
 :mod:`~paper_repro.ledger.render`, :mod:`~paper_repro.ledger.store`) is written for a paper in
-general: claims, statuses, rules, Markdown, JSON.  Where it needs *this* paper's content it asks
-this module, so that pointing the ledger at another paper means changing this file only.
+general: claims, statuses, rules, Markdown, JSON.  Where it needs a paper's content it asks
+this module, and this module asks :func:`paper_repro.paper.current` which paper that is: this
+repository's (:data:`paper_repro.paper.PAPER`) unless the call runs inside
+:func:`paper_repro.paper.using`.  Pointing the ledger at another paper means describing it
+(:class:`paper_repro.paper.Paper`), not changing this file.
 
 What it provides
 ----------------
-- :func:`quote_table`: the paper's quote table (``paper_repro/quotes.toml``, through
+- :func:`quote_table`: the paper's quote table (here ``paper_repro/quotes.toml``, through
   :mod:`paper_repro.quotes`): quotes, sections, summaries and not-checkable sentences.
 - :func:`sentence_map_summary` and :func:`overlap_summary`: the sentence map of
   :mod:`paper_repro.sentences` (every sentence of the paper in one class) and the groups of
   claims that quote overlapping words.
 - :func:`checks_package`: the package whose modules are the check modules
-  (:mod:`paper_repro.checks`), found by :mod:`~paper_repro.ledger.discovery`.
-- :func:`ledger_path`: where the committed ledger lives (``figures/claims.json``).
-- :data:`SOURCE_PACKAGES` and :func:`source_packages`: the packages whose files make the
-  outputs (hashed by :func:`paper_repro.ledger.store.source_digest`).
+  (here :mod:`paper_repro.checks`), found by :mod:`~paper_repro.ledger.discovery`.
+- :func:`ledger_path`: where the committed ledger lives (here ``figures/claims.json``).
+- :data:`SOURCE_PACKAGES` (this paper's) and :func:`source_packages`: the packages whose files
+  make the outputs (hashed by :func:`paper_repro.ledger.store.source_digest`).
 - :data:`DISTRIBUTIONS`: the installed distributions whose versions the ledger's
   ``environment`` block records.
 - :func:`~paper_repro.tolerances.ledger_rule` and
@@ -30,10 +33,12 @@ quote table or the paper's text.
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from paper_repro.paper import PAPER, current
 from paper_repro.tolerances import ledger_rule, rational_rule
 
 __all__ = [
@@ -64,15 +69,16 @@ DISTRIBUTIONS = (
     "python-flint",
 )
 
-#: Import names of the packages whose source computes the outputs (see :func:`source_packages`).
-SOURCE_PACKAGES = ("lagproof", "paper_repro")
+#: Import names of the packages whose source computes this paper's outputs (see
+#: :func:`source_packages`; :attr:`paper_repro.paper.Paper.source_packages`).
+SOURCE_PACKAGES = PAPER.source_packages
 
 #: File name of the committed ledger inside the figures folder.
 LEDGER_FILE = "claims.json"
 
 
 def quote_table() -> Any:
-    """The paper's quote table (:func:`paper_repro.quotes.quote_table`).
+    """The current paper's quote table (:func:`paper_repro.quotes.quote_table`).
 
     Returns
     -------
@@ -117,16 +123,15 @@ def overlap_summary(claims: Any) -> Any:
 
 
 def checks_package() -> ModuleType:
-    """The package whose (public) modules are the check modules: :mod:`paper_repro.checks`.
+    """The package whose (public) modules are the check modules (:mod:`paper_repro.checks`).
 
     Returns
     -------
     module
-        The imported package (its ``__name__`` and ``__path__`` locate the check modules).
+        The imported package :attr:`paper_repro.paper.Paper.checks` of the current paper (its
+        ``__name__`` and ``__path__`` locate the check modules).
     """
-    from paper_repro import checks
-
-    return checks
+    return importlib.import_module(current().checks)
 
 
 def ledger_path() -> Path:
@@ -135,21 +140,21 @@ def ledger_path() -> Path:
     Returns
     -------
     Path
-        :data:`paper_repro.FIGURES` / :data:`LEDGER_FILE`, read when called.
+        The current paper's outputs folder (:attr:`paper_repro.paper.Paper.outputs_dir`, here
+        :data:`paper_repro.FIGURES`) / :data:`LEDGER_FILE`, read when called.
     """
-    from paper_repro import FIGURES
-
-    return FIGURES / LEDGER_FILE
+    return current().outputs_dir / LEDGER_FILE
 
 
 def source_packages() -> list[Path]:
-    """The folders of the installed packages in :data:`SOURCE_PACKAGES`.
+    """The folders of the installed packages whose source makes the current paper's outputs.
 
     Returns
     -------
     list of Path
-        ``lagproof/`` and ``paper_repro/``, in that order.
+        For this paper (:data:`SOURCE_PACKAGES`) ``lagproof/`` and ``paper_repro/``, in that
+        order.
     """
-    import importlib
-
-    return [Path(importlib.import_module(name).__file__).parent for name in SOURCE_PACKAGES]
+    return [
+        Path(importlib.import_module(name).__file__).parent for name in current().source_packages
+    ]

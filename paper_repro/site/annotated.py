@@ -6,7 +6,9 @@ the pre-References text in order, each in one ``<span class="sent <kind> ...">``
 shows the worst status among its claims and links each to ``ledger.html#claim-<id>``, a
 not-checkable one gives the reason, a pending one what would test it, a narrative one its
 class.  A legend gives the counts.  The text is HTML-escaped and its LaTeX kept as printed
-(the site typesets it with MathJax).  The output depends only on its inputs.
+(the site typesets it with MathJax).  The output depends only on its inputs (and, for
+:func:`render_unavailable`, on how the current paper's text is provided:
+:class:`paper_repro.paper.Paper`).
 """
 
 from __future__ import annotations
@@ -15,8 +17,8 @@ import html
 from collections.abc import Mapping
 from typing import Any
 
-from paper_repro.data import PAPER_TEXT_ENV
 from paper_repro.ledger import STATUSES
+from paper_repro.paper import current
 from paper_repro.sentences import NARRATIVE_CLASSES, MappedSentence, SentenceMap
 
 __all__ = ["render_annotated_paper", "render_unavailable", "worst_status"]
@@ -192,13 +194,21 @@ def render_unavailable(reason: str) -> str:
     Returns
     -------
     str
-        HTML saying so and how to provide the text.
+        HTML saying so and how to provide the current paper's text
+        (:func:`paper_repro.paper.current`).
     """
+    paper = current()
+    if paper.text_env:
+        how = (
+            f"Set <code>{html.escape(paper.text_env)}</code> to the paper's text file (or place "
+            f"it at <code>{html.escape(paper.text_folder())}</code> beside the repository)"
+        )
+    else:
+        how = f"Place the paper's text file at <code>{html.escape(str(paper.text_path()))}</code>"
     return (
         '<p class="warn">The annotated paper is not available in this build: '
         f"{html.escape(reason)}</p>\n"
-        "<p>The paper's text is not redistributed with the project. Set "
-        f"<code>{PAPER_TEXT_ENV}</code> to the paper's text file (or place it at "
-        "<code>../shared/paper/</code> beside the repository) and rebuild the site with "
+        "<p>The paper's text is not redistributed with the project. "
+        f"{how} and rebuild the site with "
         "<code>python -m paper_repro site</code>.</p>\n"
     )

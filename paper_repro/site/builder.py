@@ -21,6 +21,12 @@ Rendering tool: nbconvert's HTML exporter with our template ``lagproof_nb`` (it 
 from CDNs) for the notebooks, and Jinja2 — the template engine nbconvert itself uses — for the
 ledger pages, which are generated from JSON rather than authored as Markdown.
 
+Which paper: :func:`paper_repro.paper.current` (this one unless inside
+:func:`paper_repro.paper.using`) gives the title, the outline's parts and the site's own groups
+(:attr:`~paper_repro.paper.Paper.site_groups`, :attr:`~paper_repro.paper.Paper.section_numbers`),
+the folders of the outputs, figure scripts and notebooks under the root, the default root, and
+the text of the annotated page.
+
 Determinism: every collection is iterated in a fixed order (ledger order, sorted file names,
 the documented section order), nothing depends on the clock, the user or the absolute path,
 so two builds from the same inputs are byte-identical (checked by ``tests/paper/test_site.py``).
@@ -35,6 +41,7 @@ import json
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -44,6 +51,7 @@ from lagproof._atomic import atomic_write_bytes
 from paper_repro import ROOT
 from paper_repro.ledger import STATUSES, errata_rows, first_sentence
 from paper_repro.outline import outline
+from paper_repro.paper import PAPER, Paper, current
 
 __all__ = [
     "DEFAULT_OUT",
@@ -63,9 +71,8 @@ DEFAULT_OUT = ROOT / "site"
 #: Name of the file listing every file of a build with its SHA-256 (also marks a folder as a site).
 MANIFEST = "manifest.json"
 
-PAPER_TITLE = (
-    "Distributed adaptive tracking backstepping control in networked nonidentical Lagrange systems"
-)
+#: This paper's title (:attr:`paper_repro.paper.Paper.title`; the site shows the current paper's).
+PAPER_TITLE = PAPER.title
 
 _HERE = Path(__file__).resolve().parent
 _TEMPLATES = _HERE / "templates"
@@ -119,49 +126,47 @@ class Section:
             raise ValueError(f"Section {self.key!r}: title is required")
 
 
-#: The ledger page's groups in paper order: the paper's parts from its one outline
-#: (``paper_repro/outline.toml``), with the figures of Sect. 4 placed after Example 2 and two
-#: groups of the ledger's own (the suite's choices, anything else).  A claim without a
-#: ``section`` field goes to the part its ``paper_ref`` names first: the earliest match in the
-#: text, and of matches starting at the same place the longest, so "Sect. 4, Example 1" is
-#: Example 1 rather than Sect. 4 in general, and "Sect. 2, Property 1; Sect. 4, Example 1" is
-#: Sect. 2.
-_SITE_GROUPS = {
-    # after the part of this key: (key, title, pattern)
-    "sect4.ex2": (
-        "sect4-figs",
-        "4 Figures",
-        r"\bSect\.\s*4,\s*Figs?\.|^\s*Figs?\.\s*\d|\bFigures\b",
-    ),
-}
-
-
-def _sections() -> tuple[Section, ...]:
+def _sections(paper: Paper) -> tuple[Section, ...]:
+    """The ledger page's groups of ``paper``, in paper order (see :data:`SECTIONS`)."""
     out: list[Section] = []
-    for part in outline():
+    for part in outline(paper):
         out.append(Section(part.key, part.title, part.cites))
-        if part.key in _SITE_GROUPS:
-            out.append(Section(*_SITE_GROUPS[part.key]))
+        for group in paper.site_groups:
+            if group.after == part.key:
+                out.append(Section(group.key, group.title, group.pattern))
     out.append(Section("choices", "Choices the paper leaves open", r"^\s*choices?\b"))
     out.append(Section("other", "Other"))
     return tuple(out)
 
 
-SECTIONS: tuple[Section, ...] = _sections()
-_BY_KEY = {s.key: s for s in SECTIONS}
-_NUMBERED = {
-    "1": "sect1",
-    "2": "sect2",
-    "3": "sect3",
-    "3.1": "sect3.1",
-    "3.2": "sect3.2",
-    "5": "sect5",
-}
+#: The ledger page's groups in paper order (this paper's): the paper's parts from its one
+#: outline (``paper_repro/outline.toml``), with the site groups of the paper
+#: (:attr:`paper_repro.paper.Paper.site_groups`: here the figures of Sect. 4, placed after
+#: Example 2) and two groups of the ledger's own (the suite's choices, anything else).  A claim
+#: without a ``section`` field goes to the part its ``paper_ref`` names first: the earliest
+#: match in the text, and of matches starting at the same place the longest, so "Sect. 4,
+#: Example 1" is Example 1 rather than Sect. 4 in general, and "Sect. 2, Property 1; Sect. 4,
+#: Example 1" is Sect. 2.
+SECTIONS: tuple[Section, ...] = _sections(PAPER)
+
+
+@lru_cache(maxsize=8)
+def _paper_sections(paper: Paper) -> tuple[tuple[Section, ...], dict[str, Section]]:
+    sections = SECTIONS if paper == PAPER else _sections(paper)
+    return sections, {s.key: s for s in sections}
+
+
+def _current_sections() -> tuple[Section, ...]:
+    return _paper_sections(current())[0]
+
+
+def _by_key() -> dict[str, Section]:
+    return _paper_sections(current())[1]
 
 
 def _first_match(text: str) -> Section | None:
     best: tuple[int, int, int, Section] | None = None
-    for rank, sec in enumerate(SECTIONS):
+    for rank, sec in enumerate(_current_sections()):
         if not sec.pattern:
             continue
         for m in re.finditer(sec.pattern, text, flags=re.IGNORECASE):
@@ -189,24 +194,26 @@ def section_of(claim: Mapping[str, Any]) -> Section:
     Returns
     -------
     Section
-        One of :data:`SECTIONS`, or a new group for an unknown ``section`` text.
+        One of :data:`SECTIONS` (the current paper's), or a new group for an unknown
+        ``section`` text.
     """
     explicit = claim.get("section")
     if explicit is not None:
         if not isinstance(explicit, str) or not explicit.strip():
             raise ValueError(f"claim {claim.get('id')!r}: section must be a non-empty string")
         text = explicit.strip()
-        for sec in SECTIONS:
+        for sec in _current_sections():
             if text.casefold() in (sec.key.casefold(), sec.title.casefold()):
                 return sec
         m = re.match(r"^(?:Sect(?:ion)?\.?\s*)?(\d(?:\.\d)?)\b(?!\.\d)", text, flags=re.I)
-        if m and m.group(1) in _NUMBERED:
-            return _BY_KEY[_NUMBERED[m.group(1)]]
+        numbered = dict(current().section_numbers)
+        if m and m.group(1) in numbered:
+            return _by_key()[numbered[m.group(1)]]
         found = _first_match(text)
         if found is not None:
             return found
         return Section(f"custom-{_slug(text)}", text)
-    return _first_match(str(claim.get("paper_ref", ""))) or _BY_KEY["other"]
+    return _first_match(str(claim.get("paper_ref", ""))) or _by_key()["other"]
 
 
 # --------------------------------------------------------------------------- text helpers
@@ -322,7 +329,7 @@ class NotebookInfo:
 
 
 def _load_ledger(root: Path) -> dict[str, Any]:
-    path = root / "figures" / "claims.json"
+    path = root / current().outputs / "claims.json"
     if not path.is_file():
         raise FileNotFoundError(f"{path} not found: run `python -m paper_repro` first")
     ledger = json.loads(path.read_text(encoding="utf-8"))
@@ -347,9 +354,13 @@ def _load_ledger(root: Path) -> dict[str, Any]:
 
 
 def _figure_infos(root: Path) -> list[FigureInfo]:
+    paper = current()
+    if paper.figure_scripts is None:
+        return []
     infos = []
-    fig_dir = root / "figures"
-    for script in sorted((root / "paper_repro" / "figures").glob("fig*_*.py")):
+    out, scripts = paper.outputs, paper.figure_scripts
+    fig_dir = root / out
+    for script in sorted((root / scripts).glob("fig*_*.py")):
         name = script.stem.split("_", 1)[0]
         if not re.fullmatch(r"fig\d+", name):
             continue
@@ -371,25 +382,30 @@ def _figure_infos(root: Path) -> list[FigureInfo]:
                 page=f"{name}.html",
                 caption=caption,
                 description=tuple(_rst_inline(p) for p in paras[1:]),
-                script=f"paper_repro/figures/{script.name}",
+                script=f"{scripts}/{script.name}",
                 script_source=source,
-                images=tuple(f"figures/{f}" for f in files if f.endswith(".png")),
-                data=tuple(f"figures/{f}" for f in files if f.endswith((".csv", ".npz", ".json"))),
+                images=tuple(f"{out}/{f}" for f in files if f.endswith(".png")),
+                data=tuple(f"{out}/{f}" for f in files if f.endswith((".csv", ".npz", ".json"))),
                 other=tuple(
-                    f"figures/{f}"
-                    for f in files
-                    if not f.endswith((".png", ".csv", ".npz", ".json"))
+                    f"{out}/{f}" for f in files if not f.endswith((".png", ".csv", ".npz", ".json"))
                 ),
             )
         )
     return sorted(infos, key=lambda f: f.number)
 
 
+def _notebook_paths(root: Path) -> list[Path]:
+    """The current paper's notebooks under ``root``, sorted (none when it has no folder)."""
+    folder = current().notebooks
+    return [] if folder is None else sorted((root / folder).glob("*.ipynb"))
+
+
 def _notebook_infos(root: Path) -> list[tuple[NotebookInfo, Any]]:
     import nbformat
 
     out = []
-    for path in sorted((root / "notebooks").glob("*.ipynb")):
+    folder = current().notebooks
+    for path in _notebook_paths(root):
         nb = nbformat.read(path, as_version=4)
         ids, tags = [], {}
         title = path.stem
@@ -406,7 +422,7 @@ def _notebook_infos(root: Path) -> list[tuple[NotebookInfo, Any]]:
         info = NotebookInfo(
             stem=path.stem,
             page=f"notebook-{path.stem}.html",
-            source=f"notebooks/{path.name}",
+            source=f"{folder}/{path.name}",
             title=title,
             cell_ids=tuple(ids),
             cell_tags=tags,
@@ -585,7 +601,7 @@ def _grouped(
         order = {k: i for i, k in enumerate(sections)}
         order["other"] = len(order) + 1
     else:
-        order = {s.key: i for i, s in enumerate(SECTIONS)}
+        order = {s.key: i for i, s in enumerate(_current_sections())}
     other = order["other"]
     first_seen = {k: i for i, k in enumerate(groups)}
     # known parts in paper order; custom groups (explicit unknown sections) before "Other"
@@ -766,18 +782,20 @@ def generated_pages(root: Path | None = None) -> list[str]:
     Parameters
     ----------
     root : Path, optional
-        Repository root to read the ledger, figures and notebooks from (default: this one).
+        Repository root to read the ledger, figures and notebooks from (default: the
+        current paper's :attr:`~paper_repro.paper.Paper.root`, this repository).
 
     Returns
     -------
     list of str
         E.g. ``["index.html", "ledger.html", ...]``; a cheap listing (nothing is rendered).
     """
-    root = Path(root) if root is not None else ROOT
+    root = Path(root) if root is not None else current().root
     ledger = _load_ledger(root)
+    folder = current().notebooks
     nbs = [
-        NotebookInfo(p.stem, f"notebook-{p.stem}.html", f"notebooks/{p.name}", p.stem, ())
-        for p in sorted((root / "notebooks").glob("*.ipynb"))
+        NotebookInfo(p.stem, f"notebook-{p.stem}.html", f"{folder}/{p.name}", p.stem, ())
+        for p in _notebook_paths(root)
     ]
     return _page_list(ledger, _figure_infos(root), nbs)
 
@@ -789,7 +807,7 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     ----------
     root : Path, optional
         Repository root to read ``figures/claims.json``, ``figures/``, ``notebooks/`` and the
-        figure scripts from (default: this repository).
+        figure scripts from (default: the current paper's root, this repository).
 
     Returns
     -------
@@ -806,7 +824,7 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     """
     from markupsafe import Markup
 
-    root = Path(root) if root is not None else ROOT
+    root = Path(root) if root is not None else current().root
     ledger = _load_ledger(root)
     claims = ledger["claims"]
     figures = _figure_infos(root)
@@ -853,7 +871,7 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     env = _jinja_env()
     common = {
         "nav": nav,
-        "paper_title": PAPER_TITLE,
+        "paper_title": current().title,
         "environment": ledger.get("environment") or {},
         "statuses": STATUSES,
         "counts": counts,
@@ -951,6 +969,11 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
     return dict(sorted(files.items()))
 
 
+def _default_out() -> Path:
+    """``site/`` under the current paper's root (:data:`DEFAULT_OUT` for this paper)."""
+    return current().root / "site"
+
+
 def _previous_manifest(out_dir: Path) -> dict[str, str] | None:
     """The previous build's manifest (site-relative path -> SHA-256), or ``None``."""
     path = out_dir / MANIFEST
@@ -1002,10 +1025,10 @@ def build_site(out_dir: Path | str | None = None, root: Path | None = None) -> l
     Parameters
     ----------
     out_dir : Path or str, optional
-        Output folder (default ``site/`` at the repository root).  It must be empty, missing,
-        or hold a previous build (a ``manifest.json``).
+        Output folder (default ``site/`` at the current paper's root, this repository).  It
+        must be empty, missing, or hold a previous build (a ``manifest.json``).
     root : Path, optional
-        Repository root to read the inputs from (default: this repository).
+        Repository root to read the inputs from (default: the current paper's, this one).
 
     Returns
     -------
@@ -1017,7 +1040,7 @@ def build_site(out_dir: Path | str | None = None, root: Path | None = None) -> l
     ValueError
         If ``out_dir`` is a non-empty folder that is not a previous build.
     """
-    out = Path(out_dir) if out_dir is not None else DEFAULT_OUT
+    out = Path(out_dir) if out_dir is not None else _default_out()
     if out.exists() and not out.is_dir():
         raise ValueError(f"out_dir {out} exists and is not a folder")
     previous = _previous_manifest(out) if out.is_dir() else None
@@ -1060,7 +1083,7 @@ def compare_site(out_dir: Path | str | None = None, root: Path | None = None) ->
     out_dir : Path or str, optional
         The built site (default ``site/``).
     root : Path, optional
-        Repository root of the inputs (default: this repository).
+        Repository root of the inputs (default: the current paper's, this one).
 
     Returns
     -------
@@ -1068,7 +1091,7 @@ def compare_site(out_dir: Path | str | None = None, root: Path | None = None) ->
         Site-relative paths that differ, are missing from ``out_dir`` (``"missing: p"``) or are
         in its manifest but no longer generated (``"extra: p"``); empty when up to date.
     """
-    out = Path(out_dir) if out_dir is not None else DEFAULT_OUT
+    out = Path(out_dir) if out_dir is not None else _default_out()
     files = render_site(root)
     problems = []
     for rel, data in files.items():

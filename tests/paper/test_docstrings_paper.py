@@ -23,6 +23,7 @@ EXTRA_MODULES = (
     "paper_repro.ledger.render",
     "paper_repro.ledger.rules",
     "paper_repro.ledger.store",
+    "paper_repro.paper",
 )
 
 
