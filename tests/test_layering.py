@@ -300,3 +300,26 @@ def test_library_tests_do_not_import_the_paper():
         "the library tests must not import paper_repro (move paper tests to tests/paper/):\n"
         + "\n".join(bad)
     )
+
+
+def test_no_package_attribute_hides_a_submodule():
+    """``lagproof.X.name`` is the submodule ``name`` whenever one exists (a function of the
+    same name re-exported by the package would hide it: ``lagproof.lmi.phi`` did)."""
+    import importlib
+    import pkgutil
+    import types
+
+    import lagproof
+
+    hidden = []
+    packages = [lagproof] + [
+        importlib.import_module(m.name)
+        for m in pkgutil.walk_packages(lagproof.__path__, "lagproof.")
+        if m.ispkg
+    ]
+    for pkg in packages:
+        for sub in pkgutil.iter_modules(pkg.__path__):
+            importlib.import_module(f"{pkg.__name__}.{sub.name}")
+            if not isinstance(getattr(pkg, sub.name, None), types.ModuleType):
+                hidden.append(f"{pkg.__name__}.{sub.name}")
+    assert hidden == []

@@ -19,7 +19,7 @@ import numpy as np
 from flint import fmpq, fmpq_mat
 
 from lagproof.lmi import FORMS, LYAPUNOV_FORMS, Gains, MatrixOps, phi_from_matrices
-from lagproof.lmi.phi import DERIVED_PHI
+from lagproof.lmi.phimatrix import DERIVED_PHI
 from lagproof.numbers import parse_exact
 from lagproof.provenance import record
 

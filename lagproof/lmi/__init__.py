@@ -50,7 +50,7 @@ are cheap candidates for an exact feasibility certificate
 Modules
 -------
 :mod:`~lagproof.lmi.gains` (:class:`Gains`, stacking permutations),
-:mod:`~lagproof.lmi.phi` (Φ and its joint blocks, :class:`MatrixOps`),
+:mod:`~lagproof.lmi.phimatrix` (Φ and its joint blocks, :class:`MatrixOps`),
 :mod:`~lagproof.lmi.threshold` (Theorem 2, the Lyapunov matrix),
 :mod:`~lagproof.lmi.sdp` (cvxpy solves: :func:`maximise_margin`, :func:`minimise_threshold`),
 :mod:`~lagproof.lmi.barrier` (lagproof's structured interior-point solver),
@@ -65,7 +65,7 @@ from lagproof.lmi.barrier import (
     subspace_margin,
 )
 from lagproof.lmi.gains import Gains, phi_block_permutation, stacking_permutation
-from lagproof.lmi.phi import (
+from lagproof.lmi.phimatrix import (
     DERIVED_PHI,
     FORMS,
     NUMPY_OPS,

@@ -53,7 +53,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve, eigvalsh, solve_triangular
 
 from lagproof.lmi.gains import Gains
-from lagproof.lmi.phi import FORMS, phi_blocks, symmetrise
+from lagproof.lmi.phimatrix import FORMS, phi_blocks, symmetrise
 from lagproof.lmi.sdp import LMIResult
 from lagproof.lmi.threads import blas_threads
 from lagproof.lmi.threshold import LYAPUNOV_FORMS, joint_margin_form

@@ -10,7 +10,7 @@ import numpy as np
 
 from lagproof.lmi.barrier import subspace_margin
 from lagproof.lmi.gains import Gains
-from lagproof.lmi.phi import FORMS, phi_blocks, symmetrise
+from lagproof.lmi.phimatrix import FORMS, phi_blocks, symmetrise
 from lagproof.lmi.threshold import LYAPUNOV_FORMS, joint_margin_form
 
 __all__ = ["riccati_candidate", "riccati_candidates"]

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from lagproof.lmi.gains import Gains
-from lagproof.lmi.phi import FORMS, phi, phi_blocks, symmetrise
+from lagproof.lmi.phimatrix import FORMS, phi, phi_blocks, symmetrise
 from lagproof.lmi.threshold import (
     LYAPUNOV_FORMS,
     ThresholdResult,
