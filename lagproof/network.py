@@ -35,13 +35,72 @@ from lagproof._checks import real_array, real_scalar
 from lagproof.controllers import GraphArrays, PlantTerms, solve_batched
 from lagproof.graphs import LeaderGraph
 
-__all__ = ["Disturbance", "FastPlant", "InitialState", "Network", "SinusoidDisturbance"]
+__all__ = [
+    "Disturbance",
+    "FastPlant",
+    "InitialState",
+    "Network",
+    "ReplicaDisturbance",
+    "SinusoidDisturbance",
+]
 
 
 class Disturbance(Protocol):
     """``f(t) -> (N, n)`` disturbance torques of eq. (2)."""
 
     def __call__(self, t: float) -> np.ndarray: ...
+
+
+@dataclass(frozen=True, eq=False)
+class ReplicaDisturbance:
+    """``f(t) = gain ∘ sin(freq ∘ t + phase)`` with per-agent, per-joint arrays (M, n).
+
+    The external disturbance ``f_i(t)`` of eq. (2) for the ``M`` agent rows of a batch of
+    replicas (a cosine is a sine with phase ``π/2``, see :meth:`DisturbanceSpec.arrays`).
+    Calling it at ``t`` returns the read-only (M, n) disturbance; the last two times are
+    cached because RK4 evaluates each one twice.
+
+    Parameters
+    ----------
+    gain : (M, n) array
+        Amplitude of each agent's and joint's disturbance.
+    freq : (M, n) array
+        Angular frequency (rad/s).
+    phase : (M, n) array
+        Phase (rad).
+    """
+
+    gain: np.ndarray
+    freq: np.ndarray
+    phase: np.ndarray
+
+    def __post_init__(self) -> None:
+        shapes = {np.shape(self.gain), np.shape(self.freq), np.shape(self.phase)}
+        if len(shapes) != 1 or len(next(iter(shapes))) != 2:
+            raise ValueError(f"gain, freq, phase must share one (M, n) shape, got {shapes}")
+
+    def __call__(self, t: float) -> np.ndarray:
+        # the last two values are cached: RK4 evaluates t + h/2 twice, and each sample's
+        # first stage is the previous sample's last (2 evaluations per step instead of 4)
+        cache = self.__dict__.setdefault("_cache", {})
+        v = cache.get(t)
+        if v is None:
+            v = self.gain * np.sin(self.freq * t + self.phase)
+            v.setflags(write=False)
+            if len(cache) >= 2:
+                cache.pop(next(iter(cache)))
+            cache[t] = v
+        return v
+
+    def sinusoid_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(gain, freq, phase)`` (M, n), for the compiled step of :mod:`lagproof.kernels`."""
+        return tuple(  # type: ignore[return-value]
+            np.ascontiguousarray(a, dtype=float) for a in (self.gain, self.freq, self.phase)
+        )
+
+    def select(self, rows: np.ndarray) -> ReplicaDisturbance:
+        """The disturbance of some agents (rows)."""
+        return ReplicaDisturbance(self.gain[rows], self.freq[rows], self.phase[rows])
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,7 +172,13 @@ class SinusoidDisturbance:
         ).copy()
 
     def __call__(self, t: float) -> np.ndarray:
-        return self._gain * np.sin(self._freq * t + self._phase)
+        # the one evaluation of the sinusoidal disturbance (ReplicaDisturbance), on this
+        # network's arrays
+        ev = self.__dict__.get("_eval")
+        if ev is None:
+            ev = ReplicaDisturbance(*self.sinusoid_arrays())
+            object.__setattr__(self, "_eval", ev)
+        return np.array(ev(t))  # a writable copy, as before
 
     def sinusoid_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(gain, freq, phase)`` of shape (N, n) with ``f(t) = gain ∘ sin(freq ∘ t + phase)``."""

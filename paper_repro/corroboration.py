@@ -24,6 +24,7 @@ import numpy as np
 from lagproof.dynamics import ArmParameters
 from lagproof.leaders import SinusoidLeader
 from lagproof.models import planar_arm
+from lagproof.network import SinusoidDisturbance
 from lagproof.proofs.corroborate import (
     Corroboration,
     Law3Setup,
@@ -64,17 +65,9 @@ BOUND_GAIN_READING: GainReading = "per-agent-pairs"
 
 def _disturbance(spec: Mapping, N: int) -> tuple[Callable[[float], np.ndarray], np.ndarray]:
     """``t -> f(t)`` (N, n) of a ``paper_repro.data`` disturbance entry, and its bound f*."""
-    scale = float(spec["scale"])
-    amp = np.asarray(spec["amp"], dtype=float)
-    freq = np.asarray(spec["freq"], dtype=float)
-    ph = np.asarray(spec["phase_per_agent"], dtype=float)
-    shift = np.where(np.array(spec["kind"]) == "cos", np.pi / 2, 0.0)
-    i = np.arange(1, N + 1)[:, None]
-
-    def f(t: float) -> np.ndarray:
-        return scale * amp * np.sin(freq * t + ph * i + shift)
-
-    return f, np.tile(scale * np.abs(amp), (N, 1))
+    # the library's one sinusoidal disturbance (lagproof.network), as the simulations use it
+    d = SinusoidDisturbance.from_spec(N, spec)
+    return d, d.bound
 
 
 def _numeric_arm(example: dict):
