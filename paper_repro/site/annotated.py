@@ -20,6 +20,7 @@ from typing import Any
 from paper_repro.ledger import STATUSES
 from paper_repro.paper import current
 from paper_repro.sentences import NARRATIVE_CLASSES, MappedSentence, SentenceMap
+from paper_repro.site.tex import tex_html
 
 __all__ = ["render_annotated_paper", "render_unavailable", "worst_status"]
 
@@ -85,7 +86,7 @@ def _unit_html(u: MappedSentence, status_of: Mapping[str, str]) -> str:
         title = "narrative: " + u.cls
     attrs.insert(0, f'class="{" ".join(classes)}"')
     attrs.append(f'title="{_attr(title)}"')
-    body = html.escape(s.text, quote=False)
+    body = tex_html(s.text)  # every TeX fragment delimited for MathJax (site.tex)
     return f"<span {' '.join(attrs)}>{body}</span>{after}"
 
 

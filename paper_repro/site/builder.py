@@ -52,6 +52,7 @@ from paper_repro import ROOT
 from paper_repro.ledger import STATUSES, errata_rows, first_sentence
 from paper_repro.outline import outline
 from paper_repro.paper import PAPER, Paper, current
+from paper_repro.site.tex import tex_html
 
 __all__ = [
     "DEFAULT_OUT",
@@ -552,10 +553,13 @@ def _claim_view(
         "id": c["id"],
         "paper_ref": c["paper_ref"],
         "statement": c["statement"],
+        "statement_html": tex_html(c["statement"]),
         "status": c["status"],
         "status_label": STATUS_LABELS[c["status"]],
         "reason": reason_of(c),
-        "quotes": quotes,
+        "reason_html": tex_html(reason_of(c)),
+        # the quotes stay verbatim in the ledger; only their HTML delimits the TeX
+        "quotes": [tex_html(q) for q in quotes],
         "scope": _scope(c.get("scope")),
         "choices": [str(x) for x in _as_list(c.get("choices_used"))],
         "flips": _sensitivity(c),
@@ -564,6 +568,7 @@ def _claim_view(
         "readings": readings,
         "evidence": evidence,
         "notes": str(c.get("notes") or ""),
+        "notes_html": tex_html(str(c.get("notes") or "")),
         "extra": extra,
         "search": " ".join(search.lower().split()),
     }
@@ -736,16 +741,21 @@ def _items_view(items: Iterable[Any], prefix: str) -> list[dict[str, Any]]:
                 if k in ("id", title_key):
                     continue
                 if isinstance(v, str):
-                    fields.append((k, html.escape(v)))
+                    fields.append((k, tex_html(v)))
                 elif isinstance(v, list) and all(isinstance(x, str) for x in v):
-                    fields.append((k, "<br>".join(html.escape(x) for x in v)))
+                    fields.append((k, "<br>".join(tex_html(x) for x in v)))
                 else:
                     fields.append((k, _value_html(v)))
-            out.append({"anchor": f"{prefix}-{_slug(ident)}", "id": ident, "title": title,
-                        "fields": fields})  # fmt: skip
+            out.append({"anchor": f"{prefix}-{_slug(ident)}", "id": ident,
+                        "title": tex_html(title), "fields": fields})  # fmt: skip
         else:
             out.append(
-                {"anchor": f"{prefix}-{i + 1}", "id": str(i + 1), "title": str(item), "fields": []}
+                {
+                    "anchor": f"{prefix}-{i + 1}",
+                    "id": str(i + 1),
+                    "title": tex_html(str(item)),
+                    "fields": [],
+                }
             )
     return out
 
@@ -841,7 +851,8 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
         # an explicit one-line reason heads the row; the notes (the residual and the proven
         # correction, as in CLAIMS.md) follow in full
         reason = claim_by_id[row["id"]].get("reason")
-        row["reason"] = reason_of(claim_by_id[row["id"]]) if reason else ""
+        row["reason"] = tex_html(reason_of(claim_by_id[row["id"]])) if reason else ""
+        row["correction"] = tex_html(row["correction"])
     principal = [v for v in views if v["status"] in ("refuted", "not_reproduced")]
 
     cites_fig: dict[str, list[dict[str, Any]]] = {f.page: [] for f in figures}

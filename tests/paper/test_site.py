@@ -322,14 +322,16 @@ def test_notebook_pages_have_every_cell_and_no_cdn(site):
 
 def test_optional_fields_are_rendered(synthetic):
     _root, out = synthetic
-    text = (out / "ledger.html").read_text(encoding="utf-8")
+    raw = (out / "ledger.html").read_text(encoding="utf-8")
+    # the math of quotes and reasons sits in <span class="math"> (paper_repro.site.tex)
+    text = re.sub(r'<span class="math">(.*?)</span>', r"\1", raw, flags=re.S)
     # quotes (str and list), the scope, the explicit reason, math delimiters kept for MathJax
     assert r"if there exist $K_1 &gt; 0$ such that $\Phi &gt; 0$, then \(q_i \to q_0\)" in text
     assert "first $x^2$ sentence" in text and "second $$\\dot V \\le 0$$ sentence" in text
     assert "scope: corrected" in text and "with the proven sign correction" in text
     assert "Holds once the sign of eq. (8) is corrected." in text
     # a bare LaTeX paper value is typeset inline, a structure shown as JSON
-    assert r'<span class="math">\(\Phi &gt; 0\)</span>' in text
+    assert r'<span class="math">\(\Phi &gt; 0\)</span>' in raw
     assert '<code class="json">{&quot;lambda_min&quot;: 0.0061}</code>' in text
     # unknown fields are shown, not dropped
     assert "custom_field" in text

@@ -127,7 +127,9 @@ while (walker.nextNode()) {
   }
   if (skipped) continue;
   const t = node.textContent;
-  if (/\$[^$\s][^$]*\$/.test(t) || /\$\$/.test(t) || t.includes("\\(") || t.includes("\\[")) {
+  // delimiters MathJax left, or any TeX command shown as text (\xi, \otimes, \dot{q})
+  if (/\$[^$\s][^$]*\$/.test(t) || /\$\$/.test(t) || t.includes("\\(") || t.includes("\\[")
+      || /\\[A-Za-z]{2,}/.test(t)) {
     unrendered.push(t.trim().slice(0, 160));
   }
 }
