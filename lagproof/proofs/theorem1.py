@@ -1154,10 +1154,16 @@ def step_remark2(S: Theorem1Symbols) -> list[StepCheck]:
         notes=(
             f"x² sgn(x) is C¹ (one-sided derivative limits agree: {term_c1.holds}), but law (3) "
             "also contains −f̂∘sgn(M⁻¹η), discontinuous with jump 2f̂_k; with d f̂/dt = γW ≥ 0 "
-            "the estimate is nondecreasing, so the jump does not die out. The chattering claim "
-            "does not follow from the proof (no correction within the law as printed)."
+            "(eq. (9) read as the update law the proof's steps (8)-(10) need) the estimate is "
+            "nondecreasing, so the jump does not die out. Read literally as an assignment, "
+            "f̂ = γW makes f̂∘sgn(M⁻¹η) = γM⁻¹η continuous: the law is then smooth, but the "
+            "proof no longer applies and nothing estimates the disturbance bound "
+            "(ex1-eq9-printed-reading). The smoothness of η∘η∘sgn(η) alone does not make the "
+            "law smooth."
         ),
         scope="scalar symbols x, f̂ (one component; independent of N and n)",
+        # the jump argument is the update-law reading of eq. (9): a correction
+        corrections=("eq9-rate-adaptation",),
     )
     return [law, eq13, smooth]
 

@@ -206,10 +206,27 @@ def _claim_sect2_h_positive_stable() -> Claim:
         id="sect2-h-positive-stable",
         paper_ref="Sect. 2 (spanning tree => H positive stable), Example 1's H",
         statement="With a spanning tree rooted at the leader, H = L + B is positive stable.",
+        # the sentence is general (every graph with a spanning tree); what is computed here is
+        # the printed H exactly, and random graphs in the tests: instances, so at best
+        # not_reproduced (a counterexample would refute it)
         status=(
             "not_checkable"
             if rep is None
-            else verdict(rep.positive_stable and rep.has_spanning_tree)
+            else "not_reproduced"
+            if rep.positive_stable and rep.has_spanning_tree
+            else "refuted"
+        ),
+        scope={
+            "kind": "instances",
+            "detail": "the printed H (exact); random graphs with a spanning tree in "
+            f"{T_STABLE}; no general proof is computed",
+        },
+        reason=(
+            "holds for the printed H (exact) and on random spanning-tree graphs, but the "
+            "sentence is about every graph with a spanning tree and no general proof is "
+            "computed (the M-matrix argument is not re-proven)"
+            if rep is not None and rep.positive_stable and rep.has_spanning_tree
+            else ""
         ),
         paper_value="positive stable",
         reproduced_value=(
@@ -262,9 +279,15 @@ def _claim_sect2_lyapunov_form() -> Claim:
         id="sect2-lyapunov-form",
         paper_ref="Sect. 2 (HP + PH^T = Q > 0) vs eqs. (6), (19), (21)",
         statement="Sect. 2: H positive stable => there is P > 0 with HP + PH^T = Q > 0.",
-        # the sentence as printed is an existence statement: decided by an exact certificate
-        # (an inconclusive exact check is not a refutation)
-        status=verdict(True) if solvable else "not_checkable",
+        # the sentence as printed is an existence statement for every positive stable H:
+        # certified for the printed H only (an instance), so at best not_reproduced; an
+        # inconclusive exact check is not a refutation
+        status="not_reproduced" if solvable else "not_checkable",
+        scope={
+            "kind": "instances",
+            "detail": "the printed H (exact certificate); the general statement (Lyapunov's "
+            "theorem for every positive stable H) is not computed",
+        },
         paper_value="HP + PH^T = Q > 0",
         reproduced_value={
             "HP+PH^T=I solvable with P>0 (exact)": solvable,
@@ -274,8 +297,9 @@ def _claim_sect2_lyapunov_form() -> Claim:
         },
         evidence=(T_LYAP, T_LYAP_INCONCLUSIVE, NB_LMI),
         reason=(
-            "true as printed (exact certificate of a P > 0 with HP + PH^T > 0); the proofs "
-            "use the other form PH + H^T P, judged at thm2-eq19-line4"
+            "true for the printed H (exact certificate of a P > 0 with HP + PH^T > 0), but the "
+            "sentence is about every positive stable H and no general proof is computed; the "
+            "proofs use the other form PH + H^T P, judged at thm2-eq19-line4"
             if solvable
             else "the exact check of the rounded solution of HP + PH^T = I failed (inconclusive)"
         ),

@@ -886,7 +886,13 @@ def _printed_coupling_claim() -> Claim:
         paper_value="b_i0 inside the sum over j",
         reproduced_value={"printed": sp3, "compact": s3},
         readings=(
-            Reading("printed (b_i0 inside the sum)", sp3["residual_q_max"], _track_status(sp3)),
+            # a pinned agent without neighbours never sees q0, whatever eq. (9) is read as:
+            # the printed form itself is refuted (structurally), not only the run
+            Reading(
+                "printed (b_i0 inside the sum)",
+                sp3["residual_q_max"],
+                "refuted" if lost else _track_status(sp3),
+            ),
             Reading(
                 "compact (H ⊗ I_n)ξ (used everywhere else)",
                 s3["residual_q_max"],

@@ -74,7 +74,9 @@ STATUS_RULES = {
     "proven correction makes it hold",
     "not_checkable": "the paper gives too little to decide; the reason says what is missing",
     "provenance": "a claim whose computation ran a correction (recorded by the code that "
-    "implements it, lagproof.provenance; never declared) is not reproduced",
+    "implements it, lagproof.provenance; never declared) is not reproduced; and a refutation "
+    "computed on a corrected form refutes that form only: unless a reading of the printed form "
+    "is itself refuted, the sentence is not_reproduced",
     "sensitivity": "a verdict that depends on the suite's own choices (thresholds, criteria) "
     "is recomputed at the ends of each choice's accepted range; its status is the weakest "
     "over the range, and a refutation that does not hold over the whole range is "

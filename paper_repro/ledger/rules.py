@@ -1,11 +1,14 @@
-"""The ledger's status rules: how a computed status may be lowered, never raised.
+"""The ledger's status rules: how a computed status is lowered (and a refutation bounded).
 
 A check module computes each claim's status (:func:`paper_repro.ledger.model.verdict`); the
 rules here, applied by :func:`paper_repro.ledger.discovery.collect_claims` in this order, only
 lower it, and say why in the claim's ``reason`` and ``notes``:
 
 1. :func:`apply_provenance_rule`: a claim whose computation ran a correction
-   (:attr:`~paper_repro.ledger.model.Claim.uses`) is not ``reproduced``;
+   (:attr:`~paper_repro.ledger.model.Claim.uses`) is not ``reproduced``, and its refutation
+   refutes the corrected form only (``not_reproduced`` unless a printed reading is refuted) —
+   the one rule that can make a status kinder, because the computation did not decide the
+   sentence as printed;
 2. :func:`apply_sensitivity_rule`: a verdict that read the suite's own choices takes the
    weakest status over their accepted ranges (the statuses at the range ends come from
    :func:`paper_repro.ledger.discovery.sensitivity_runs`);
@@ -36,11 +39,59 @@ __all__ = [
     "apply_provenance_rule",
     "apply_sensitivity_rule",
     "decision_margins",
+    "printed_refuted",
+    "provenance_status",
     "summary_claims",
 ]
 
 #: Worst-first order used by the chain rule.
 _SEVERITY = {s: i for i, s in enumerate(STATUSES)}
+
+
+def printed_refuted(claim: Claim) -> bool:
+    """A reading of the printed form is itself refuted (its name starts with "printed").
+
+    Parameters
+    ----------
+    claim : Claim
+
+    Returns
+    -------
+    bool
+    """
+    return any(
+        r.status == "refuted" and r.name.lower().lstrip("(").startswith(("printed", "as printed"))
+        for r in claim.readings
+    )
+
+
+def provenance_status(status: str, claim: Claim) -> str:
+    """The status ``status`` of ``claim`` after the provenance rule (:data:`STATUS_RULES`).
+
+    ``reproduced`` with a correction in the computation becomes ``reproduced_with_correction``;
+    ``refuted`` with a correction becomes ``not_reproduced`` unless a printed reading is itself
+    refuted (:func:`printed_refuted`): the computation decided the corrected form, not the
+    sentence as printed.
+
+    Parameters
+    ----------
+    status : str
+        A status computed for ``claim`` (at the defaults, or at a choice's range end).
+    claim : Claim
+        Whose recorded corrections (:attr:`Claim.uses`) and readings decide.
+
+    Returns
+    -------
+    str
+    """
+    fixes = any(_pv.lookup(n).kind == "correction" for n in claim.uses)
+    if not fixes:
+        return status
+    if status == "reproduced":
+        return "reproduced_with_correction"
+    if status == "refuted" and not printed_refuted(claim):
+        return "not_reproduced"
+    return status
 
 
 def apply_provenance_rule(claims: Sequence[Claim]) -> list[Claim]:
@@ -74,6 +125,18 @@ def apply_provenance_rule(claims: Sequence[Claim]) -> list[Claim]:
                 "printed",
                 notes=(c.notes + " " if c.notes else "")
                 + f"Provenance rule: the computation used the corrections {detail}.",
+            )
+        elif provenance_status(c.status, c) != c.status:  # a refutation of a corrected form
+            names = ", ".join(f.name for f in fixes)
+            c = replace(
+                c,
+                status="not_reproduced",
+                reason=f"false for the corrected form its computation ran ({names}); the "
+                f"printed form is not decided false: {c.reason}",
+                notes=(c.notes + " " if c.notes else "")
+                + "Provenance rule: the refutation was computed on the corrected form "
+                f"({names}); no reading of the printed form is refuted, so the sentence as "
+                "printed is not reproduced rather than refuted.",
             )
         out.append(c)
     return out
@@ -273,11 +336,9 @@ def apply_sensitivity_rule(
                         "status": st,
                     }
                 )
-        # an end's status is before the provenance rule: lower it the same way
-        fixes = any(_pv.lookup(n).kind == "correction" for n in c.uses)
+        # an end's status is before the provenance rule: apply it the same way
         for e in ends:
-            if fixes and e["status"] == "reproduced":
-                e["status"] = "reproduced_with_correction"
+            e["status"] = provenance_status(e["status"], c)
         flips = [e for e in ends if e["status"] != c.status]
         sens = {"at_defaults": c.status, "ends": ends, "flips": flips, "held": held}
         if c.status == "not_checkable" or not flips:

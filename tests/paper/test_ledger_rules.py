@@ -347,3 +347,44 @@ def test_general_scopes_say_their_hypotheses():
     # the theorem's wider class of gains is a claim of its own, not covered by "general"
     pd = next(c for c in CLAIMS if c["id"] == "thm1-pd-gains")
     assert pd["status"] == "not_reproduced"
+
+
+def test_a_refutation_computed_on_a_corrected_form_does_not_refute_the_printed_sentence():
+    """The provenance rule's second half: ``refuted`` from a corrected computation is
+    ``not_reproduced`` unless a reading of the printed form is itself refuted."""
+    from lagproof.provenance import record
+    from paper_repro.ledger import Reading, apply_provenance_rule, claim_scope
+
+    with claim_scope():
+        record("eq9-rate-adaptation")
+        only_corrected = Claim(id="a", paper_ref="x", statement="y", status="refuted")
+    with claim_scope():
+        record("eq9-rate-adaptation")
+        printed_too = Claim(
+            id="b",
+            paper_ref="x",
+            statement="y",
+            status="refuted",
+            readings=(Reading("printed form", 1.0, "refuted"), Reading("corrected", 2, "refuted")),
+        )
+    with claim_scope():
+        plain = Claim(id="c", paper_ref="x", statement="y", status="refuted")
+    out = {x.id: x for x in apply_provenance_rule([only_corrected, printed_too, plain])}
+    assert out["a"].status == "not_reproduced" and "corrected form" in out["a"].reason
+    assert out["b"].status == "refuted" and out["c"].status == "refuted"
+
+
+def test_no_refuted_claim_rests_only_on_a_corrected_computation():
+    """On the committed ledger: a refuted claim that used a correction refutes a printed
+    reading too."""
+    bad = [
+        c["id"]
+        for c in CLAIMS
+        if c["status"] == "refuted"
+        and c["corrections_used"]
+        and not any(
+            r["status"] == "refuted" and r["name"].lower().startswith(("printed", "as printed"))
+            for r in c.get("readings") or []
+        )
+    ]
+    assert not bad, bad
