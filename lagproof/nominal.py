@@ -23,7 +23,7 @@ import numpy as np
 from lagproof._atomic import atomic_path, atomic_write_text
 from lagproof.metrics import ClosedLoopMetrics, result_metrics
 from lagproof.models import planar_arm
-from lagproof.scenario.model import MonteCarloSetup, ReplicaDisturbance, RunSettings
+from lagproof.scenario.model import MonteCarloSetup, ReplicaDisturbance, RunSettings, Scenario
 from lagproof.simulate import (
     Network,
     SimulationDiverged,
@@ -90,15 +90,16 @@ class NominalRun:
     settings: dict
 
 
-def run_nominal(setup: MonteCarloSetup, scenario: str = "scenario") -> NominalRun:
+def run_nominal(setup: MonteCarloSetup | Scenario, scenario: str | None = None) -> NominalRun:
     """Simulate the nominal closed loop of ``setup`` (module docstring).
 
     Parameters
     ----------
-    setup : MonteCarloSetup
-        From :meth:`lagproof.scenario.Scenario.setup`.
-    scenario : str
-        Its name, for the result.
+    setup : MonteCarloSetup or Scenario
+        A :class:`~lagproof.scenario.Scenario` (its own law and settings:
+        :meth:`~lagproof.scenario.Scenario.setup`), or a set-up built from one.
+    scenario : str, optional
+        The name for the result (default: the scenario's name, else ``"scenario"``).
 
     Returns
     -------
@@ -106,6 +107,10 @@ def run_nominal(setup: MonteCarloSetup, scenario: str = "scenario") -> NominalRu
         ``status`` ``"ok"`` (settled below ``settle_q``), ``"not_settled"`` or
         ``"diverged"`` (state beyond ``state_bound``; no metrics then).
     """
+    if isinstance(setup, Scenario):
+        scenario = setup.name if scenario is None else scenario
+        setup = setup.setup()
+    scenario = "scenario" if scenario is None else scenario
     st = setup.settings
     plant = planar_arm(setup.n).numeric(list(setup.params))
     dist = None

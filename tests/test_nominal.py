@@ -61,3 +61,17 @@ def test_no_sampled_check_skips_the_run_but_keeps_the_scope(tmp_path, capsys):
     assert main(["certify", str(EX1), "--out", str(tmp_path / "c.json"), "--no-sampled-check"]) == 0
     out = capsys.readouterr().out
     assert CERTIFICATE_SCOPE in out and "not checked (--no-sampled-check)" in out
+
+
+def test_run_nominal_takes_the_scenario_itself():
+    """The one scenario model runs as it is: run_nominal(Scenario) = run_nominal(its setup)."""
+    from dataclasses import replace
+
+    from lagproof.nominal import run_nominal
+    from lagproof.scenario import load_scenario
+
+    sc = load_scenario(EX1, require_gains=False)
+    sc = replace(sc, settings=replace(sc.settings, horizon=0.2, record_every=10, fine_window=0.1))
+    a, b = run_nominal(sc), run_nominal(sc.setup(), sc.name)
+    assert a.scenario == b.scenario == sc.name and a.status == b.status
+    assert a.metrics == b.metrics
