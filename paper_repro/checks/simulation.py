@@ -913,6 +913,65 @@ def _printed_coupling_claim() -> Claim:
     )
 
 
+def _thm1_statement_claim() -> Claim:
+    """Theorem 1's conclusion as printed: Example 1 meets its hypotheses and does not track."""
+    e = _ex1()
+    sp3 = tracking_summary(e["batch"][("eq3", "printed_coupling")])
+    g_paper = example1().network.graph
+    lost = [int(i) + 1 for i in np.flatnonzero((g_paper.pinning > 0) & (g_paper.in_degree == 0))]
+    pinned = [int(i) + 1 for i in np.flatnonzero(g_paper.pinning > 0)]
+    return Claim(
+        id="thm1-statement-conclusion",
+        paper_ref="Sect. 3.1, Theorem 1 (its conclusion); Example 1",
+        statement="Under Theorem 1's hypotheses (a follower pinned to the leader, positive-"
+        "definite gains with Φ > 0), law (3) as printed makes every follower track the leader.",
+        # a counterexample to the theorem as printed: Example 1 meets the hypotheses
+        # (ex1-phi-feasible-best-margin certifies Φ > 0; agents are pinned) and law (3) as
+        # printed gives a pinned agent without neighbours no feedback from q0 at all
+        status="refuted" if lost else "not_checkable",
+        quantitative=True,
+        reason=(
+            f"Example 1 meets the hypotheses (pinned followers {pinned}, Φ > 0 certified) but "
+            f"law (3) as printed never feeds q0 back to the pinned follower(s) {lost} without "
+            "neighbours, so they cannot track (residual "
+            f"{[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad); after the correction "
+            "(the compact coupling of the proof) the conclusion is what the proof gives, which "
+            "is not checkable (thm1-conclusion)"
+            if lost
+            else "no pinned follower without neighbours: the printed coupling gives every "
+            "pinned agent feedback from q0; the conclusion is what the proof gives"
+        ),
+        paper_value="q_i(t) → q_0(t), q̇_i(t) → q̇_0(t) as t → ∞ for every i",
+        reproduced_value={
+            "pinned followers": pinned,
+            "pinned followers without neighbours (never see q0 as printed)": lost,
+            "residual_q_per_agent (printed coupling)": sp3["residual_q_per_agent"],
+        },
+        readings=(
+            Reading(
+                "printed law (3) (b_i0 inside the sum)",
+                sp3["residual_q_max"],
+                "refuted" if lost else "not_checkable",
+            ),
+            Reading("compact coupling of the proof (corrected)", None, "not_checkable"),
+        ),
+        evidence=(f"{TC}::test_printed_coupling_hides_leader_from_isolated_pinned_agent", NB1),
+        notes=(
+            "Theorem 1 states its conclusion for law (3) as printed, under hypotheses Example 1 "
+            "meets: at least one follower has access to q0 (pinned: "
+            f"{pinned}) and Φ > 0 has a solution for the printed gains "
+            "(ex1-phi-feasible-best-margin). As printed, the leader term b_i0(q_i − q0) sits "
+            "inside the sum over neighbours, so a pinned follower with no neighbours "
+            f"({lost}) receives no position feedback from the leader: its position error is "
+            "not driven to zero whatever the gains, a counterexample to the theorem as printed "
+            "(the run shows residuals "
+            f"{[sp3['residual_q_per_agent'][i - 1] for i in lost]} rad). With the compact form "
+            "(H ⊗ I_n)ξ the proof uses (thm1-law3-compact), the conclusion is the proof's, "
+            "whose last step is not checkable (thm1-conclusion)."
+        ),
+    )
+
+
 def _eq9_claim() -> Claim:
     """Eq. (9) read as printed, f̂ = γW, against the update law d f̂/dt = γW."""
     s3 = _ex1()["s3"]
@@ -1253,6 +1312,7 @@ def claims() -> list[Claim]:
         _sampling_claim(),
         _horizon_claim(),
         _printed_coupling_claim(),
+        _thm1_statement_claim(),
         _eq9_claim(),
         _gain_reading_claim(),
         _neighbour_positions_claim(),
