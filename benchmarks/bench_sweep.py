@@ -53,8 +53,7 @@ def main() -> None:
     wall, cpu_driver = time.perf_counter() - t0, time.process_time() - c0
     per_n: dict[int, list] = defaultdict(list)
     for r in res.rows:
-        o = json.loads(r["outputs"]) if r["status"] == "done" else {}
-        per_n[r["N"]].append((o.get("proven", False), o.get("status"), r["cpu_seconds"]))
+        per_n[r["N"]].append((bool(r["proven"]), r["result"], r["cpu_seconds"]))
     report = {
         "tasks": len(res.rows),
         "done": res.done,

@@ -20,6 +20,11 @@
     verified: the problem first (fail fast), the scenario's ``[lmi].P`` if it has one,
     the stored claim text, H = L + B exactly, then Φ on the joint blocks (as certify),
     P and Q.  Unknown fields and JSON floats are bad input (exit 2).
+    A certificate records where it came from (``about``: the scenario's name and file
+    as given, the route -- margin, margin-sdp, feasibility or given-P --, the lagproof
+    version and an ISO 8601 UTC time); ``--check`` prints that record first, checks it
+    for form only, and decides from the exact data alone (a certificate without the
+    record, as written before it existed, is checked as before).
     Without ``--scenario`` only self-consistency can be checked: the output says
     "self-consistency only: not tied to a scenario" and the exit status is 1 (a gate
     that forgot ``--scenario`` fails closed) unless ``--self-consistent-ok`` is given.
@@ -87,6 +92,7 @@ if TYPE_CHECKING:  # the names _LAZY binds at run time
     from lagproof.certify import (
         LDL_MAX_SIZE,
         Certificate,
+        CertificateAbout,
         ExactProblem,
         certify,
         certify_feasible,
@@ -115,6 +121,7 @@ _LAZY: dict[str, str] = {
     **dict.fromkeys(
         (
             "Certificate",
+            "CertificateAbout",
             "ExactProblem",
             "certify",
             "certify_feasible",
@@ -195,7 +202,7 @@ def _cmd_certify(
             print(f"NOT PROVEN: {fres.message}")
             _print_refutations(fres.refutations)
             return 1
-        return _write_certificate(fres.certificate, scenario_path, out, sampled)
+        return _write_certificate(fres.certificate, scenario_path, out, sampled, sc.name, route)
     if sc.P is not None:
         P: Any = sc.P
         print("using the P given in [lmi].P")
@@ -260,7 +267,7 @@ def _cmd_certify(
         print(f"NOT PROVEN: {msg}")
         _print_refutations(result.refutations)
         return 1
-    return _write_certificate(result.certificate, scenario_path, out, sampled)
+    return _write_certificate(result.certificate, scenario_path, out, sampled, sc.name, route)
 
 
 def _target(scenario_path: str, out: str | None) -> Path:
@@ -295,10 +302,19 @@ def _scope_note(scenario_path: str, sampled: bool = True) -> None:
 
 
 def _write_certificate(
-    cert: Certificate, scenario_path: str, out: str | None, sampled: bool = True
+    cert: Certificate,
+    scenario_path: str,
+    out: str | None,
+    sampled: bool = True,
+    scenario: str = "",
+    route: str = "margin",
 ) -> int:
+    from dataclasses import replace
+
     prob = cert.problem
     target = _target(scenario_path, out)
+    # where it came from, beside the proof (descriptive: --check prints it, never trusts it)
+    cert = replace(cert, about=CertificateAbout.now(scenario, scenario_path, route))
     save_certificate(cert, target)
     rel = ">" if cert.method == "ldl" else ">="
     rel_pq = ">" if prob.N <= LDL_MAX_SIZE or cert.method == "ldl" else ">="  # as in claim
@@ -308,9 +324,39 @@ def _write_certificate(
         + (f", lambda_min(Q) {rel_pq} {_fmt(cert.Q_lower_bound)}" if prob.lyapunov else "")
         + f" [{cert.method}]"
     )
-    print(f"certificate written to {target}")
+    a = cert.about
+    print(
+        f"certificate written to {target} (scenario {a.scenario}, route {a.route}, "
+        f"lagproof {a.lagproof_version}, {a.written})"
+    )
     _scope_note(scenario_path, sampled)
     return 0
+
+
+def _print_about(cert: Certificate, sc: Scenario | None) -> None:
+    """The certificate's record of where it came from, labelled as not part of the proof."""
+    a = cert.about
+    if a is None:
+        print(
+            "record: none (a certificate written by the library or by a lagproof that did "
+            "not record it); the proof below is checked from its exact data"
+        )
+        return
+    print("record (descriptive, not verified; the proof is checked from the exact data):")
+    rows = (
+        ("scenario", a.scenario),
+        ("scenario file", a.scenario_file),
+        ("route", a.route),
+        ("lagproof version", a.lagproof_version),
+        ("written", a.written),
+    )
+    for label, value in rows:
+        print(f"  {label:<17} {value}")
+    if sc is not None and a.scenario != sc.name:
+        print(
+            f"  note: recorded for scenario {a.scenario!r}, checked against {sc.name!r} "
+            "(the exact problem decides, not the name)"
+        )
 
 
 def _ok(flag: bool | None, absent: str) -> str:
@@ -401,6 +447,8 @@ def _cmd_check(
 ) -> int:
     prob = cert.problem
     expected = None if sc is None else sc.problem
+    if synthesis is None:  # a synthesis result records its scenario itself
+        _print_about(cert, sc)
     if synthesis is not None and sc is not None:
         # a synthesis result certifies its best gains on the scenario's network and forms
         expected = _synthesis_expected(path, synthesis, sc)

@@ -35,7 +35,7 @@ from typing import Any
 from lagproof._atomic import atomic_write_text
 from lagproof.outputs import OutputPathError, output_dir, output_file
 
-__all__ = ["register", "run"]
+__all__ = ["closed_loop_lines", "register", "run"]
 
 
 def register(sub: Any) -> None:
@@ -232,8 +232,8 @@ def _synthesize(args: argparse.Namespace) -> int:
             k: v if isinstance(v, str) else {a: _r6(b) for a, b in v.__dict__.items()}
             for k, v in cl.items()
         }
-        for k, v in data["closed_loop"].items():
-            print(f"closed loop {k}: {v}")
+        for line in closed_loop_lines(data["closed_loop"]):
+            print(line)
     atomic_write_text(target, json.dumps(data, indent=1) + "\n")
     print(f"result written to {target}")
     if not res.proven:
@@ -250,6 +250,58 @@ def _synthesize(args: argparse.Namespace) -> int:
             else sampled_check(args.scenario, gains=res.best.gains()).message
         )
     return 0
+
+
+#: Rows of the closed-loop comparison of ``synthesize --simulate``: metric, unit, label.
+_CLOSED_LOOP_ROWS = (
+    ("residual_q", "rad", "residual |q_i - q0|"),
+    ("residual_dq", "rad/s", "residual |dq_i - dq0|"),
+    ("settling_time", "s", "settling time"),
+    ("chattering_tv", "N m/s", "chattering (TV)"),
+    ("chattering_hf", "", "chattering (HF share)"),
+    ("peak_torque", "N m", "peak torque"),
+    ("peak_exact", "", "peak over every sample"),
+)
+
+
+def _cell(v: Any) -> str:
+    """A table cell: yes/no, a number to 6 significant digits, or ``-``."""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    return f"{v:.6g}" if isinstance(v, int | float) else "-"
+
+
+def closed_loop_lines(closed_loop: dict[str, Any]) -> list[str]:
+    """The closed-loop comparison as an aligned table: one row per metric, one column each.
+
+    Parameters
+    ----------
+    closed_loop : dict
+        Candidate name -> its metrics (a dict of :class:`lagproof.metrics.ClosedLoopMetrics`
+        fields) or the message of a run that diverged (a string), as in the result JSON's
+        ``closed_loop``.
+
+    Returns
+    -------
+    list of str
+        A title line, a header of candidate names, one line per metric with its unit
+        (numbers to 6 significant digits, ``peak_exact`` as yes/no), then one line per
+        candidate that diverged.
+    """
+    ran = {k: v for k, v in closed_loop.items() if isinstance(v, dict)}
+    lines = ["closed loop, law (3) with each candidate's gains (sampled data):"]
+    if ran:
+        labels = [f"{what} [{unit}]" if unit else what for _, unit, what in _CLOSED_LOOP_ROWS]
+        table = [[_cell(m.get(key)) for m in ran.values()] for key, _, _ in _CLOSED_LOOP_ROWS]
+        left = max(map(len, labels))
+        widths = [max(len(name), *(len(r[j]) for r in table)) for j, name in enumerate(ran)]
+        head = "  ".join(f"{name:>{w}}" for name, w in zip(ran, widths, strict=True))
+        lines.append(f"  {'':<{left}}  {head}")
+        for label, row in zip(labels, table, strict=True):
+            cells = "  ".join(f"{c:>{w}}" for c, w in zip(row, widths, strict=True))
+            lines.append(f"  {label:<{left}}  {cells}")
+    lines += [f"  {k}: {v}" for k, v in closed_loop.items() if not isinstance(v, dict)]
+    return lines
 
 
 def _r6(x: Any) -> Any:

@@ -12,7 +12,8 @@ it is made of, each in a module of its own (and re-exported here):
     One task on a worker: :func:`run_task` (certify, synthesize, simulate, montecarlo),
     :func:`scaled_gains`.
 :mod:`lagproof.sweep_store`
-    The results table and resume: :func:`read_results`, :class:`SweepResumeError`.
+    The results table (:data:`RESULT_COLUMNS`: each column's type, unit and meaning) and
+    resume: :func:`read_results`, :class:`SweepResumeError`.
 :mod:`lagproof.scheduler`
     The ``--scheduler`` probe: :func:`probe_scheduler`, :class:`SchedulerError`.
 
@@ -20,8 +21,11 @@ Each task is keyed by a hash of its inputs (the base scenario's content included
 Results are written incrementally -- ``DIR/parts/part-*.parquet``, one file per batch of
 finished tasks, each written atomically -- and consolidated into ``DIR/results.parquet``
 (one row per task: inputs, outputs, timings, worker, package version, or the error of a
-failed task).  Rerunning with the same ``DIR`` skips every task that already has a row
-(finished or failed), so an interrupted sweep resumes and never duplicates a task.
+failed task, in typed columns; each column's unit and meaning, the spec's name and hash and
+the versions of lagproof, numpy, pyarrow and dask are in the schema metadata).  Rerunning
+with the same ``DIR`` skips every task that already has a row (finished or failed), so an
+interrupted sweep resumes and never duplicates a task; a results file of the previous
+format (JSON columns) is read and converted (:func:`read_results`).
 """
 
 from __future__ import annotations
@@ -47,6 +51,7 @@ from lagproof.sweep_spec import (
 )
 from lagproof.sweep_store import (
     OWNED,
+    RESULT_COLUMNS,
     SweepResumeError,
     _check_marker,
     _check_parts,
@@ -56,12 +61,13 @@ from lagproof.sweep_store import (
     reverified,
     spec_digest,
 )
-from lagproof.sweep_tasks import _version, run_task, scaled_gains
+from lagproof.sweep_tasks import _version, run_task, scaled_gains, utc_now
 
 __all__ = [
     "GRAPHS",
     "OWNED",
     "PARAMETERS",
+    "RESULT_COLUMNS",
     "TASKS",
     "SweepOutcome",
     "SweepResumeError",
@@ -152,7 +158,8 @@ def run_sweep(
     for t in spec.tasks:
         keyed.setdefault(task_key(t), t)  # identical tasks are one task
     _check_parts(outdir / "parts")
-    _check_marker(outdir, spec.name, spec_digest(list(keyed)))
+    digest = spec_digest(list(keyed))
+    _check_marker(outdir, spec.name, digest)
     (outdir / "parts").mkdir(parents=True, exist_ok=True)
     found = read_results(outdir, list(keyed))
     kept = [r for r in found if reverified(r, keyed[r["key"]])]
@@ -170,7 +177,8 @@ def run_sweep(
         nonlocal buf, n_parts, last_flush
         if buf:
             n_parts += 1
-            _write_table(buf, outdir / "parts" / f"part-{n_parts:05d}-{os.getpid()}.parquet")
+            part = outdir / "parts" / f"part-{n_parts:05d}-{os.getpid()}.parquet"
+            _write_table(buf, part, spec.name, digest)
             buf = []
         last_flush = time.perf_counter()
 
@@ -212,13 +220,13 @@ def run_sweep(
                         res = {
                             "key": task_key(task),
                             "ok": False,
-                            "outputs": "{}",
+                            "outputs": {},
                             "error": f"{type(exc).__name__}: {exc}",
                             "wall_seconds": math.nan,
                             "cpu_seconds": math.nan,
                             "worker": "",
                             "version": _version(),
-                            "finished": time.time(),
+                            "finished": utc_now(),
                         }
                     row = _row(task, res)
                     buf.append(row)
@@ -248,8 +256,8 @@ def run_sweep(
             cluster.close()
     # the verified recorded rows and this run's rows; recorded rows that failed
     # re-verification are dropped (their tasks were recomputed, or are still to do)
-    rows = sorted([*kept, *new_rows], key=lambda r: r["finished"] or 0.0)
-    target = _write_table(rows, outdir / "results.parquet")
+    rows = sorted([*kept, *new_rows], key=lambda r: r["finished"] or "")
+    target = _write_table(rows, outdir / "results.parquet", spec.name, digest)
     for p in (outdir / "parts").glob("part-*.parquet"):
         p.unlink()  # consolidated into results.parquet (written first, atomically)
     return SweepOutcome(

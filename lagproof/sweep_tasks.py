@@ -25,7 +25,7 @@ import numpy as np
 
 from lagproof.sweep_spec import _graph_of, task_key
 
-__all__ = ["run_task", "scaled_gains"]
+__all__ = ["run_task", "scaled_gains", "utc_now"]
 
 
 def _version() -> str:
@@ -133,12 +133,17 @@ def _certify_task(t: dict) -> dict:
         "status": res.status,
         "proven": res.proven,
         "route": res.route,
-        "margin_lower_bound": None if c is None else float(c.margin_lower_bound),
-        "P_lower_bound": None if c is None else float(c.P_lower_bound),
+        **_exact_and_float("margin_lower_bound", None if c is None else c.margin_lower_bound),
+        **_exact_and_float("P_lower_bound", None if c is None else c.P_lower_bound),
         "N_agents": sc.N,
         # the exact certificate: a resumed sweep re-checks it before keeping the row
-        "certificate": None if c is None else c.to_json(),
+        "certificate": None if c is None else json.dumps(c.to_json(), separators=(",", ":")),
     }
+
+
+def _exact_and_float(name: str, x: Any) -> dict:
+    """``{name: nearest double, name_exact: "p/q"}`` of a rational (both None for None)."""
+    return {name: None if x is None else float(x), f"{name}_exact": None if x is None else str(x)}
 
 
 def _certify_problem(t: dict) -> Any:
@@ -166,14 +171,18 @@ def _synthesize_task(t: dict) -> dict:
     res = synthesize(
         prob, t["family"], starts=t["starts"], max_evals=t["max_evals"], seed=t["seed"]
     )
-    f = lambda x: None if x is None else float(x)  # noqa: E731
+    best = res.best
+    exact = lambda M: [[str(x) for x in r] for r in M]  # noqa: E731
+    double = lambda M: [[float(x) for x in r] for r in M]  # noqa: E731
+    gains = ("K1", "K2", "beta")
     return {
         "status": "proven" if res.proven else "not_proven",
         "proven": res.proven,
-        "reference_certified": f(res.reference_certified),
-        "best_certified": f(res.certified),
+        **_exact_and_float("reference_certified", res.reference_certified),
+        **_exact_and_float("best_certified", res.certified),
         "ratio": res.improvement,
-        "best_gains": json.dumps(res.to_json()["best"]["gains"]),
+        **{f"best_{k}": None if best is None else double(getattr(best, k)) for k in gains},
+        "best_gains_exact": None if best is None else {k: exact(getattr(best, k)) for k in gains},
         "N_agents": sc.N,
     }
 
@@ -197,7 +206,6 @@ def _simulate_task(t: dict) -> dict:
     sc, setup = _setup_of(t)
     row = monte_carlo(setup, PerturbationRanges(), 1, seed=t["seed"]).rows[0]
     keep = (
-        "status",
         "residual_q",
         "residual_dq",
         "settling_time",
@@ -205,7 +213,8 @@ def _simulate_task(t: dict) -> dict:
         "chattering_hf",
         "peak_torque",
     )
-    return {"law": setup.law.equation, **{k: row[k] for k in keep}, "N_agents": sc.N}
+    metrics = {k: None if row[k] is None else float(row[k]) for k in keep}
+    return {"law_used": setup.law.equation, "status": row["status"], **metrics, "N_agents": sc.N}
 
 
 def _montecarlo_task(t: dict) -> dict:
@@ -215,11 +224,12 @@ def _montecarlo_task(t: dict) -> dict:
     res = monte_carlo(setup, sc.perturbations, int(t["replicas"]), seed=t["seed"])
     law = setup.law.equation
     s = res.summary["laws"][law]
-    med = lambda m: None if s["distributions"][m] is None else s["distributions"][m]["q50"]  # noqa: E731
+    dist = s["distributions"]
+    med = lambda m: None if dist[m] is None else float(dist[m]["q50"])  # noqa: E731
     return {
-        "law": law,
+        "law_used": law,
         "status": "done",
-        **{f"n_{k}": v for k, v in s["counts"].items()},
+        **{f"n_{k}": int(v) for k, v in s["counts"].items()},
         "residual_q": med("residual_q"),
         "settling_time": med("settling_time"),
         "chattering_tv": med("chattering_tv"),
@@ -242,8 +252,10 @@ def run_task(task: dict) -> dict:
     Returns
     -------
     dict
-        ``key``, ``ok``, ``outputs`` (JSON string), ``error``, ``wall_seconds``,
-        ``cpu_seconds``, ``worker``, ``version``, ``finished`` (UNIX time).
+        ``key``, ``ok``, ``outputs`` (a dict: the task's verdict ``status`` and its
+        outputs, named as the result columns of :data:`lagproof.sweep_store.RESULT_COLUMNS`;
+        empty for a failure), ``error``, ``wall_seconds``, ``cpu_seconds``, ``worker``,
+        ``version``, ``finished`` (ISO 8601 UTC, :func:`utc_now`).
     """
     t0, c0 = time.perf_counter(), time.process_time()
     fn = {
@@ -263,17 +275,25 @@ def run_task(task: dict) -> dict:
     return {
         "key": task_key(task),
         "ok": not err,
-        "outputs": json.dumps(out, default=_json_default),
+        "outputs": out,
         "error": err,
         "wall_seconds": time.perf_counter() - t0,
         "cpu_seconds": time.process_time() - c0,
         "worker": f"{socket.gethostname()}:{os.getpid()}",
         "version": _version(),
-        "finished": time.time(),
+        "finished": utc_now(),
     }
 
 
-def _json_default(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    return str(x)
+def utc_now() -> str:
+    """The current time as ISO 8601 in UTC, to the microsecond (sorts as it reads).
+
+    Returns
+    -------
+    str
+        E.g. ``"2026-01-31T12:00:00.000000+00:00"`` (:meth:`datetime.datetime.isoformat`;
+        :meth:`datetime.datetime.fromisoformat` reads it back).
+    """
+    from datetime import UTC, datetime
+
+    return datetime.now(UTC).isoformat(timespec="microseconds")

@@ -271,3 +271,32 @@ def test_certify_feasible_per_agent_gains_via_span():
     res = certify_feasible(prob, routes=("riccati",))
     assert res.proven and res.route.startswith("riccati-span")
     assert check_certificate(res.certificate).valid
+
+
+def test_certificate_record_is_descriptive_and_round_trips():
+    """``about`` travels with a certificate, is checked for form, and never for the proof."""
+    from dataclasses import replace
+    from datetime import datetime
+
+    import lagproof
+    from lagproof.certify import CERTIFICATE_ROUTES, Certificate, CertificateAbout
+
+    res = certify_feasible(_bench_problem(3))
+    plain = res.certificate
+    assert plain.about is None and "about" not in plain.to_json()  # the library writes none
+    about = CertificateAbout.now("net\u202e\n", "a/b.toml", "feasibility")
+    assert about.scenario == "net\\u202e\\n"  # control and bidi characters escaped
+    assert about.lagproof_version == lagproof.__version__
+    assert datetime.fromisoformat(about.written).tzinfo is not None
+    cert = replace(plain, about=about)
+    d = cert.to_json()
+    assert d["about"] == about.to_json()
+    back = Certificate.from_json(d)
+    assert back.about == about and back == plain  # equality is the proof's, not the record's
+    assert check_certificate(back).valid
+    for route in CERTIFICATE_ROUTES:
+        assert CertificateAbout.from_json({**d["about"], "route": route}).route == route
+    with pytest.raises(ValueError, match=r"about\.route"):
+        CertificateAbout.from_json({**d["about"], "route": "ldl"})
+    with pytest.raises(ValueError, match="about must be a JSON object"):
+        Certificate.from_json({**d, "about": "example1"})

@@ -519,6 +519,7 @@ def test_margin_certificate_is_the_same_under_another_blas_kernel(tmp_path, name
     The optimum P of the margin problem moved by 1e-4 (example1) to 9e-4 (network16)
     between OpenBLAS kernels; the certified P is the barrier's central point, which moved
     by < 1e-9 there, so the rational P rounded to the scenario's 8 decimals is the same.
+    Only the time in the descriptive record (``about.written``) may differ.
     """
     import os
 
@@ -538,8 +539,145 @@ def test_margin_certificate_is_the_same_under_another_blas_kernel(tmp_path, name
             timeout=120,
             check=True,
         )
-        return out.read_bytes()
+        text = out.read_text()
+        written = json.loads(text)["about"]["written"]
+        return text.replace(written, "TIME").encode()
 
     a = run({"OPENBLAS_NUM_THREADS": "2"}, tmp_path / "a.json")
     b = run({"OPENBLAS_CORETYPE": "Prescott", "OPENBLAS_NUM_THREADS": "1"}, tmp_path / "b.json")
     assert a == b
+
+
+# ------------------------------------------------ what a certificate records about itself
+
+
+def _about(path: Path) -> dict:
+    return json.loads(path.read_text())["about"]
+
+
+def test_certificate_records_scenario_route_version_and_time(tmp_path, capsys, example1_cert):
+    from datetime import UTC, datetime, timedelta
+
+    import lagproof
+
+    about = _about(example1_cert)
+    assert set(about) == {"scenario", "scenario_file", "route", "lagproof_version", "written"}
+    assert about["scenario"] == "example1"
+    assert about["scenario_file"] == str(SCEN / "example1.toml")  # as given on the command line
+    assert about["route"] == "margin" and about["lagproof_version"] == lagproof.__version__
+    t = datetime.fromisoformat(about["written"])
+    assert t.utcoffset() == timedelta(0) and abs(datetime.now(UTC) - t) < timedelta(hours=1)
+    # --check prints the record, labelled as not part of the proof, then verifies the proof
+    assert (
+        main(["certify", "--check", str(example1_cert), "--scenario", str(SCEN / "example1.toml")])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "record (descriptive, not verified" in out
+    assert "  scenario          example1\n" in out and "  route             margin\n" in out
+    assert f"  written           {about['written']}\n" in out
+    assert out.index("record") < out.index("valid (Phi True")
+
+
+@pytest.mark.parametrize(
+    ("args", "route"),
+    [(["--feasibility"], "feasibility"), ([], "given-P")],
+)
+def test_certificate_records_the_route(tmp_path, capsys, example1_cert, args, route):
+    scen = SCEN / "example1.toml"
+    if route == "given-P":  # the certified P of example1, given in [lmi].P
+        P = [
+            [str(float(Fraction(x))) for x in r] for r in json.loads(example1_cert.read_text())["P"]
+        ]
+        text = scen.read_text().replace(
+            "decimals = 8\n",
+            "decimals = 8\nP = [" + ", ".join(f"[{', '.join(r)}]" for r in P) + "]\n",
+        )
+        scen = tmp_path / "given.toml"
+        scen.write_text(text)
+    out = tmp_path / "c.json"
+    assert main(["certify", str(scen), "--out", str(out), "--no-sampled-check", *args]) == 0
+    assert f"route {route}," in capsys.readouterr().out
+    assert _about(out)["route"] == route and _about(out)["scenario_file"] == str(scen)
+    assert main(["certify", "--check", str(out), "--scenario", str(scen)]) == 0
+
+
+def test_certificate_without_a_record_still_checks(tmp_path, capsys, example1_cert):
+    """A certificate written before the record (or by the library) is verified as before."""
+    data = json.loads(example1_cert.read_text())
+    del data["about"]
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps(data))
+    assert main(["certify", "--check", str(old), "--scenario", str(SCEN / "example1.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "record: none" in out and "valid (Phi True" in out
+
+
+def test_edited_record_never_makes_a_wrong_proof_pass(tmp_path, capsys, example1_cert):
+    from lagproof.certify import load_certificate
+
+    scen = ["--scenario", str(SCEN / "example1.toml")]
+    data = json.loads(example1_cert.read_text())
+    data["about"].update(scenario="example2", route="given-P", lagproof_version="9.9")
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(data))
+    # the record is descriptive: editing it leaves the same proof (shown, with a note)
+    assert load_certificate(edited) == load_certificate(example1_cert)
+    assert main(["certify", "--check", str(edited), *scen]) == 0
+    out = capsys.readouterr().out
+    assert "  scenario          example2\n" in out
+    assert "recorded for scenario 'example2', checked against 'example1'" in out
+    # a tampered proof fails whatever the record says (original or edited)
+    for about in (_about(example1_cert), data["about"]):
+        bad = {**json.loads(example1_cert.read_text()), "about": about}
+        bad["margin_lower_bound"] = "1/10"
+        path = tmp_path / "bad.json"
+        path.write_text(json.dumps(bad))
+        for extra in (scen, ["--self-consistent-ok"]):
+            assert main(["certify", "--check", str(path), *extra]) == 1
+            assert "INVALID" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda a: a.update(route="trust-me"), "about.route must be one of"),
+        (lambda a: a.update(written="yesterday"), "about.written must be an ISO 8601 time"),
+        (lambda a: a.update(written="2026-01-31T12:00:00"), "with its time zone"),
+        (lambda a: a.update(scenario=7), "about.scenario must be a string"),
+        (lambda a: a.update(scenario="x\n/tmp/c.json: valid"), "control characters"),
+        (lambda a: a.update(signed_by="the paper's authors"), "unknown key(s) 'signed_by'"),
+        (lambda a: a.pop("route"), "missing key(s) route"),
+    ],
+)
+def test_malformed_record_is_bad_input(tmp_path, capsys, example1_cert, edit, message):
+    data = json.loads(example1_cert.read_text())
+    edit(data["about"])
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(data))
+    assert main(["certify", "--check", str(path), "--scenario", str(SCEN / "example1.toml")]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_closed_loop_comparison_is_a_table():
+    from lagproof.commands import closed_loop_lines
+
+    m = {
+        "residual_q": 0.0235778,
+        "residual_dq": 0.0157861,
+        "settling_time": 34.6,
+        "chattering_tv": 1364.22,
+        "chattering_hf": 0.197482,
+        "peak_torque": 178.493,
+        "peak_exact": True,
+    }
+    lines = closed_loop_lines(
+        {"scenario": m, "synthesised": {**m, "peak_torque": 12.5}, "other": "diverged at t = 3.2 s"}
+    )
+    text = "\n".join(lines)
+    assert "{" not in text and "'residual_q'" not in text  # no dict reprs
+    assert lines[1].split() == ["scenario", "synthesised"]
+    row = next(line for line in lines if "peak torque [N m]" in line)
+    assert row.split()[-2:] == ["178.493", "12.5"]
+    assert len({len(line) for line in lines[1:-1]}) == 1  # aligned columns
+    assert lines[-1] == "  other: diverged at t = 3.2 s"

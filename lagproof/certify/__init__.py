@@ -43,7 +43,9 @@ public name is re-exported here.
 """
 
 from lagproof.certify.certificate import (
+    CERTIFICATE_ROUTES,
     Certificate,
+    CertificateAbout,
     CertificateCheck,
     CertificationResult,
     certify,
@@ -89,11 +91,13 @@ from lagproof.certify.pd import (
 
 __all__ = [
     "BARRIER_MAX_N",
+    "CERTIFICATE_ROUTES",
     "FEASIBILITY_ROUTES",
     "FLINT_OPS",
     "LDL_MAX_SIZE",
     "P_DECIMALS",
     "Certificate",
+    "CertificateAbout",
     "CertificateCheck",
     "CertificationResult",
     "ExactProblem",

@@ -37,7 +37,9 @@ from lagproof.certify.pd import (
 from lagproof.numbers import JsonFloat, load_json, parse_exact, read_input, short
 
 __all__ = [
+    "CERTIFICATE_ROUTES",
     "Certificate",
+    "CertificateAbout",
     "CertificateCheck",
     "CertificationResult",
     "certify",
@@ -50,6 +52,160 @@ __all__ = [
 
 #: Human-readable Lyapunov matrices (for certificate claims).
 _LYAP_TEXT = {"PH": "PH + H^T P", "HP": "HP + PH^T"}
+
+#: How ``python -m lagproof certify`` found the certified P (:attr:`CertificateAbout.route`).
+CERTIFICATE_ROUTES = ("margin", "margin-sdp", "feasibility", "given-P")
+_ABOUT_KEYS = ("scenario", "scenario_file", "route", "lagproof_version", "written")
+#: Longest text of a descriptive field (characters).
+_ABOUT_MAX_CHARS = 4096
+
+
+def _control_free(text: str) -> str:
+    """``text`` with every control or format character (newline, bidi override) escaped."""
+    import unicodedata
+
+    return "".join(
+        c if unicodedata.category(c)[0] != "C" else c.encode("unicode_escape").decode("ascii")
+        for c in text
+    )
+
+
+@dataclass(frozen=True)
+class CertificateAbout:
+    """Where a certificate came from: descriptive, never part of what it proves.
+
+    ``python -m lagproof certify`` records these beside the proof (key ``about`` of the
+    stored certificate).  :func:`check_certificate` verifies the proof from the exact data
+    alone; these fields are checked for form (strings without control characters, a known
+    route, an ISO 8601 time with its time zone) but not for truth, so editing them can
+    never make a wrong proof pass (``Certificate`` equality ignores them), and
+    ``certify --check`` prints them as a record, not a verdict.
+
+    Attributes
+    ----------
+    scenario : str
+        The scenario's name.
+    scenario_file : str
+        The scenario file as given on the command line.
+    route : str
+        How P was found: one of :data:`CERTIFICATE_ROUTES` (``"margin"``: maximised
+        margin, structured barrier; ``"margin-sdp"``: maximised margin, cvxpy;
+        ``"feasibility"``: the fast route, any certified P; ``"given-P"``: the
+        scenario's ``[lmi].P``).
+    lagproof_version : str
+        The lagproof that wrote the certificate.
+    written : str
+        When, ISO 8601 in UTC (``2026-01-31T12:00:00+00:00``).
+    """
+
+    scenario: str
+    scenario_file: str
+    route: str
+    lagproof_version: str
+    written: str
+
+    def __post_init__(self) -> None:
+        from datetime import datetime
+
+        for k in _ABOUT_KEYS:
+            v = getattr(self, k)
+            if not isinstance(v, str):
+                raise ValueError(f"certificate: about.{k} must be a string, got {short(v)}")
+            if len(v) > _ABOUT_MAX_CHARS:
+                raise ValueError(
+                    f"certificate: about.{k} has {len(v)} characters (at most {_ABOUT_MAX_CHARS})"
+                )
+            if _control_free(v) != v:
+                raise ValueError(
+                    f"certificate: about.{k} holds control characters ({short(v)}); "
+                    "descriptive fields are plain text"
+                )
+        if self.route not in CERTIFICATE_ROUTES:
+            raise ValueError(
+                f"certificate: about.route must be one of {', '.join(CERTIFICATE_ROUTES)}, "
+                f"got {short(self.route)}"
+            )
+        try:
+            t = datetime.fromisoformat(self.written)
+        except ValueError:
+            t = None
+        if t is None or t.tzinfo is None:
+            raise ValueError(
+                f"certificate: about.written must be an ISO 8601 time with its time zone "
+                f"(2026-01-31T12:00:00+00:00), got {short(self.written)}"
+            )
+
+    @classmethod
+    def now(cls, scenario: str, scenario_file: str, route: str) -> CertificateAbout:
+        """A record written now by this lagproof (control characters in names escaped).
+
+        Parameters
+        ----------
+        scenario : str
+            The scenario's name.
+        scenario_file : str
+            The scenario file as given.
+        route : str
+            One of :data:`CERTIFICATE_ROUTES`.
+
+        Returns
+        -------
+        CertificateAbout
+        """
+        from datetime import UTC, datetime
+
+        from lagproof import __version__
+
+        cut = lambda x: _control_free(str(x))[:_ABOUT_MAX_CHARS]  # noqa: E731
+        return cls(
+            scenario=cut(scenario),
+            scenario_file=cut(scenario_file),
+            route=route,
+            lagproof_version=__version__,
+            written=datetime.now(UTC).isoformat(timespec="seconds"),
+        )
+
+    def to_json(self) -> dict:
+        """The ``about`` object of a stored certificate.
+
+        Returns
+        -------
+        dict
+            The five fields, as strings.
+        """
+        return {k: getattr(self, k) for k in _ABOUT_KEYS}
+
+    @classmethod
+    def from_json(cls, d: Any) -> CertificateAbout:
+        """Inverse of :meth:`to_json`: exactly the five keys, each checked for form.
+
+        Parameters
+        ----------
+        d : Any
+            The stored ``about`` value.
+
+        Returns
+        -------
+        CertificateAbout
+
+        Raises
+        ------
+        ValueError
+            Not an object, an unknown or missing key, or a field of the wrong form (the
+            message names the key).
+        """
+        if not isinstance(d, dict):
+            raise ValueError(f"certificate: about must be a JSON object, got {short(d)}")
+        unknown = set(d) - set(_ABOUT_KEYS)
+        if unknown:
+            raise ValueError(
+                f"certificate: unknown key(s) {', '.join(sorted(map(short, unknown)))} in "
+                f"about; allowed: {list(_ABOUT_KEYS)}"
+            )
+        missing = [k for k in _ABOUT_KEYS if k not in d]
+        if missing:
+            raise ValueError(f"certificate: about: missing key(s) {', '.join(missing)}")
+        return cls(**{k: d[k] for k in _ABOUT_KEYS})
 
 
 @dataclass(frozen=True)
@@ -76,6 +232,11 @@ class Certificate:
     stated_claim : str or None
         The ``claim`` text as read from a stored certificate (:meth:`from_json`);
         :func:`check_certificate` requires it to equal :attr:`claim` exactly.
+    about : CertificateAbout or None
+        Where the certificate came from (scenario, route, version, time), as recorded by
+        ``python -m lagproof certify``; descriptive only: not compared, not proven, and
+        None for a certificate written without it (by the library, or before lagproof
+        recorded it).
     """
 
     problem: ExactProblem
@@ -87,6 +248,7 @@ class Certificate:
     method: str
     seconds: float = field(default=0.0, compare=False)
     stated_claim: str | None = field(default=None, compare=False)
+    about: CertificateAbout | None = field(default=None, compare=False)
 
     @property
     def claim(self) -> str:
@@ -109,6 +271,13 @@ class Certificate:
         )
 
     def to_json(self) -> dict:
+        """JSON-ready dictionary: rationals as exact strings, ``about`` when recorded.
+
+        Returns
+        -------
+        dict
+        """
+        about = {} if self.about is None else {"about": self.about.to_json()}
         return {
             "format": FORMAT,
             "claim": self.claim,
@@ -119,6 +288,7 @@ class Certificate:
             "P_lower_bound": str(self.P_lower_bound),
             "Q_lower_bound": str(self.Q_lower_bound),
             "method": self.method,
+            **about,
         }
 
     @classmethod
@@ -129,7 +299,8 @@ class Certificate:
         :meth:`to_json`, within :mod:`lagproof.numbers`' limits; JSON floats are rejected
         so that a stored claim is never rounded.  Unknown keys (top level or in
         ``problem``) are rejected; ``claim`` is required and kept in
-        :attr:`stated_claim` for :func:`check_certificate` to compare.
+        :attr:`stated_claim` for :func:`check_certificate` to compare.  ``about`` is
+        optional (:class:`CertificateAbout`, checked for form only).
         """
         if not isinstance(d, dict):
             raise ValueError("certificate must be a JSON object")
@@ -139,7 +310,7 @@ class Certificate:
                 f"certificate: unknown key(s) {', '.join(sorted(map(short, unknown)))}; allowed: "
                 f"{sorted(_CERT_KEYS)} (a certificate may not carry unverified fields)"
             )
-        for key in sorted(_CERT_KEYS - {"smallest_pivot"}):
+        for key in sorted(_CERT_KEYS - {"smallest_pivot", "about"}):
             if key not in d:
                 raise ValueError(f"certificate: missing key {key!r}")
         if d["format"] != FORMAT:
@@ -187,6 +358,7 @@ class Certificate:
             Q_lower_bound=number("Q_lower_bound"),
             method=d["method"],
             stated_claim=d["claim"],
+            about=None if d.get("about") is None else CertificateAbout.from_json(d["about"]),
         )
 
 
@@ -202,6 +374,7 @@ _CERT_KEYS = {
     "P_lower_bound",
     "Q_lower_bound",
     "method",
+    "about",
 }
 _PROBLEM_KEYS = {"H", "K1", "K2", "beta", "form", "lyapunov"}
 
