@@ -955,6 +955,8 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
             items=sentences,
         )
 
+    # the site-wide search (a script, not JSON: a page opened from disk may not fetch files)
+    files["_static/search-index.js"] = _search_index(views, errata, figures, nb_pairs, choices)
     # static assets
     for p in sorted(_STATIC.iterdir()):
         if p.is_file():
@@ -978,6 +980,73 @@ def render_site(root: Path | None = None) -> dict[str, bytes]:
         json.dumps({"format": "paper-repro-site-1", "files": manifest}, indent=1) + "\n"
     ).encode("utf-8")
     return dict(sorted(files.items()))
+
+
+def _plain_text(html_text: str) -> str:
+    """Visible words of an HTML fragment (tags dropped, entities decoded, spaces collapsed)."""
+    return " ".join(html.unescape(re.sub(r"<[^>]+>", " ", str(html_text))).split())
+
+
+def _search_index(
+    views: Sequence[Mapping[str, Any]],
+    errata: Sequence[Mapping[str, Any]],
+    figures: Sequence[FigureInfo],
+    nb_pairs: Sequence[tuple[NotebookInfo, Any]],
+    choices: Sequence[Mapping[str, Any]],
+) -> bytes:
+    """``_static/search-index.js``: one entry per claim, erratum, figure, notebook and choice.
+
+    Each entry is ``{"href", "title", "kind", "text"}`` (``text`` lower-cased, the words the
+    search matches); the header's search box (``_static/search.js``) reads it.
+    """
+    entries: list[dict[str, str]] = []
+    for v in views:
+        entries.append(
+            {
+                "href": f"ledger.html#claim-{v['id']}",
+                "title": f"{v['id']} ({v['status_label']})",
+                "kind": "claim",
+                "text": v["search"],
+            }
+        )
+    for row in errata:
+        entries.append(
+            {
+                "href": f"errata.html#erratum-{row['id']}",
+                "title": f"erratum {row['id']}",
+                "kind": "erratum",
+                "text": " ".join(
+                    [row["id"], _plain_text(row.get("reason", "")), _plain_text(row["correction"])]
+                ).lower(),
+            }
+        )
+    for fig in figures:
+        entries.append(
+            {
+                "href": fig.page,
+                "title": f"Fig. {fig.number}",
+                "kind": "figure",
+                "text": " ".join([f"fig. {fig.number}", fig.name, fig.caption]).lower(),
+            }
+        )
+    for info, _ in nb_pairs:
+        entries.append(
+            {"href": info.page, "title": info.title, "kind": "notebook",
+             "text": " ".join([info.title, info.source]).lower()}
+        )  # fmt: skip
+    for it in choices:
+        entries.append(
+            {
+                "href": f"choices.html#{it['anchor']}",
+                "title": f"choice {it['id']}",
+                "kind": "choice",
+                "text": " ".join(
+                    [it["id"], _plain_text(it["title"])] + [_plain_text(v) for _, v in it["fields"]]
+                ).lower(),
+            }
+        )
+    body = json.dumps(entries, ensure_ascii=False, indent=0, sort_keys=True)
+    return ("window.LAGPROOF_SEARCH = " + body + ";\n").encode("utf-8")
 
 
 def _default_out() -> Path:

@@ -321,6 +321,43 @@ def test_search_finds_a_claim_by_its_id(driver, site, visited):
     assert driver.find_element(By.ID, "no-match").is_displayed()
 
 
+def test_site_wide_search_finds_claims_and_figures_from_any_page(driver, site, visited):
+    from selenium.webdriver.common.by import By
+
+    claim = next((c for c in LEDGER["claims"] if c["status"] == "refuted"), LEDGER["claims"][0])
+    for page in ("index.html", "fig1.html", "paper.html"):
+        _open(driver, (site / page).as_uri())
+        box = driver.find_element(By.ID, "site-search-input")
+        box.clear()
+        box.send_keys(claim["id"])
+        hrefs = driver.execute_script(
+            "return Array.from(document.querySelectorAll('#site-search-results a'))"
+            ".map(a => a.getAttribute('href'));"
+        )
+        assert f"ledger.html#claim-{claim['id']}" in hrefs, page
+    box.clear()
+    box.send_keys("fig. 8")
+    hrefs = driver.execute_script(
+        "return Array.from(document.querySelectorAll('#site-search-results a'))"
+        ".map(a => a.getAttribute('href'));"
+    )
+    assert "fig8.html" in hrefs
+    box.clear()
+    box.send_keys("no page says xyzzy")
+    assert driver.find_element(By.CSS_SELECTOR, "#site-search-results .search-none").is_displayed()
+
+
+def test_sidebar_table_of_contents_links_the_page_headings(driver, site, visited):
+    _open(driver, (site / "ledger.html").as_uri())
+    toc = driver.execute_script(
+        "return Array.from(document.querySelectorAll('#toc-list a')).map(a => a.hash.slice(1));"
+    )
+    heads = driver.execute_script(
+        "return Array.from(document.querySelectorAll('main h2, main h3')).map(h => h.id);"
+    )
+    assert len(toc) >= 5 and toc == heads and all(heads)
+
+
 def test_anchored_claim_and_notebook_screenshots(driver, site, visited):
     """Pictures for a reviewer (and for checking by eye): a proof step's math, a notebook."""
     proof = next((c["id"] for c in LEDGER["claims"] if c["id"].startswith("thm1-eq8")), None)
