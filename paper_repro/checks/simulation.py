@@ -410,6 +410,8 @@ def _fhat0_claim(r3: SimulationResult) -> Claim:
         statement="The printed initial estimates f̂_i(0) of Example 1 are admissible estimates "
         "of the disturbance bound f* (which is ≥ 0), i.e. nonnegative.",
         status=verdict(not neg.any()),
+        # decided on the printed numbers alone; the (corrected) run only describes what follows
+        readings=(Reading("printed f̂_i(0)", int(neg.sum()), verdict(not neg.any())),),
         paper_value="f̂_i(0) as printed in x(0)",
         reproduced_value={
             "fhat0": _rl(f0),
