@@ -395,15 +395,21 @@ def _closed_loop_claim() -> Claim:
         )
     ]
     a, b = nom["eq3-paper"], nom["eq3-synthesised"]
+    inst = verdict(tracks, partial=True)  # tracking with a non-vanishing residual: partially
     return Claim(
         id="remark1-certified-gains-track",
         paper_ref="Sect. 3.1, Remark 1 (with Theorem 1); Sect. 4, Example 1",
         statement="Gains certified by Φ > 0 yield an effective adaptive tracking scheme: Example 1 "
         "under law (3) with the synthesised (larger-margin) gains tracks the leader.",
-        # tracking with a non-vanishing residual is judged as ex1-eq3-tracking is: partially
-        status=verdict(tracks, partial=True),
+        # the sentence is general (gains certified by Φ > 0 yield tracking, by Theorem 1): one
+        # run is an instance, which can refute it but not reproduce it; Theorem 1's conclusion
+        # is not checkable (thm1-conclusion)
+        status="refuted" if inst == "refuted" else "not_checkable",
+        readings=(Reading("Example 1, synthesised gains (one instance)", b["residual_q"], inst),),
         quantitative=True,
-        reason=f"the synthesised gains track to a residual of {b['residual_q']:.3g} rad (paper's "
+        reason="general (certified gains track, by Theorem 1, whose last step is not checkable: "
+        f"thm1-conclusion); on Example 1, one instance, {inst}: "
+        f"the synthesised gains track to a residual of {b['residual_q']:.3g} rad (paper's "
         f"gains {a['residual_q']:.3g} rad), settling in {b['settling_time']:.3g} s instead of "
         f"{a['settling_time']:.3g} s: bounded, not vanishing",
         paper_value="thereby to yield an effective adaptive tracking scheme by Theorem 1",

@@ -533,17 +533,37 @@ def _ex1_tracking_claim(law: str, ref: str, fig: str) -> Claim:
     choice = _choice()
 
     eq = "(3)" if law == "eq3" else "(12)"
+    inst = _track_status(s)
+    # Remark 2's sentence is a general implication (Φ > 0 and the K3 term ≤ 0 => tracking):
+    # its last step is the proof's invariance argument (thm1-conclusion: not checkable), and
+    # one run is an instance of it, which can refute it but not reproduce it
+    general = law == "eq12"
+    extra = (
+        {
+            "status": "refuted" if inst == "refuted" else "not_checkable",
+            "readings": (Reading("Example 1 (one instance)", s["residual_q_max"], inst),),
+        }
+        if general
+        else {"status": inst}
+    )
+    why = (
+        "Remark 2's implication is general and rests on the proof's last step (the invariance "
+        "argument, not checkable here: thm1-conclusion); on Example 1, one instance, it is "
+        f"{inst}: "
+        if general
+        else ""
+    )
     return Claim(
         id=f"ex1-{law}-tracking",
         paper_ref=ref,
         statement=f"Under law {eq}, all four followers' joint angles and velocities "
         f"converge to the leader's ({fig}).",
-        status=_track_status(s),
+        **extra,
         paper_value="q_i(t) -> q0(t), dq_i(t) -> dq0(t), i = 1..4",
         reproduced_value=s,
         evidence=(f"{TSP}::test_example1_short_run_reduces_error", NB1),
         quantitative=True,
-        reason=f"the error does not vanish within {s['horizon']:g} s: residual "
+        reason=f"{why}the error does not vanish within {s['horizon']:g} s: residual "
         f"{s['residual_q_max']:g} rad, relative residual "
         f"{s['residual_relative_to_leader_amplitude']:g} (larger of position and velocity), "
         f"{trend(s)}",

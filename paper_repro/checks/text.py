@@ -154,9 +154,10 @@ def x2sgn_smoothness() -> Claim:
         notes="Correction: 'smooth' -> 'continuously differentiable (C¹, not C²)', decided by "
         "one-sided derivatives of the two branches. The sentence's main assertion is causal "
         "('the performance ... is upgraded because of the smoothness'): it rests on the law "
-        "being smooth (rem2-smoothness, which the ledger refutes: law (3) keeps the "
-        "discontinuous f̂∘sgn(M⁻¹η)), and the ledger's runs show law (3) tracking worse than "
-        "law (12) (ex1-eq3-tracking, ex1-eq12-tracking): the chain rule takes that status.",
+        "being smooth (rem2-smoothness, which the ledger does not reproduce: with the update "
+        "law the proof needs, law (3) keeps the discontinuous f̂∘sgn(M⁻¹η)), and the "
+        "ledger's runs show law (3) tracking worse than law (12) (ex1-eq3-tracking, "
+        "ex1-eq12-tracking): the chain rule takes that status.",
         # the causal half of the sentence holds only as well as what it rests on
         depends_on=("rem2-smoothness",),
     )
