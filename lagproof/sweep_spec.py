@@ -62,6 +62,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -140,27 +141,50 @@ def _registered_law(x: Any) -> bool:
     return isinstance(x, str | int) and not isinstance(x, bool) and str(x) in registry()
 
 
+#: Integers a spec may give: what the results' int64 columns hold.
+_INT64 = (-(2**63), 2**63 - 1)
+
+
+def _int(x: Any, low: int) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool) and low <= x <= _INT64[1]
+
+
+def _real(x: Any) -> bool:
+    """A number that is a finite float (a huge integer or ``inf`` is not)."""
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        return False
+    try:
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
+
+
 def _check_value(key: str, v: Any, where: str) -> None:
     ok = {
         "task": lambda x: x in TASKS,
         "graph": lambda x: x in GRAPHS,
         "gains": lambda x: x in GAINS,
-        "N": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
-        "p": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and 0 <= x <= 1,
-        "n_pinned": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
-        "graph_seed": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 0,
-        "gain_scale": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and x > 0,
+        "N": lambda x: _int(x, 1),
+        "p": lambda x: _real(x) and 0 <= x <= 1,
+        "n_pinned": lambda x: _int(x, 1),
+        "graph_seed": lambda x: _int(x, 0),
+        "gain_scale": lambda x: _real(x) and x > 0,
         "law": _registered_law,
-        "horizon": lambda x: isinstance(x, int | float) and not isinstance(x, bool) and x > 0,
-        "replicas": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
+        "horizon": lambda x: _real(x) and x > 0,
+        "replicas": lambda x: _int(x, 1),
         "family": lambda x: x in ("scalar", "per-joint"),
-        "starts": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
-        "max_evals": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 1,
-        "seed": lambda x: isinstance(x, int) and not isinstance(x, bool) and x >= 0,
+        "starts": lambda x: _int(x, 1),
+        "max_evals": lambda x: _int(x, 1),
+        "seed": lambda x: _int(x, 0),
         "arms": lambda x: x == "base",
     }[key]
     if not ok(v):
-        raise ValueError(f"{where}: invalid value {v!r} for {key}")
+        from lagproof.numbers import short
+
+        raise ValueError(
+            f"{where}: invalid value {short(v)} for {key} (numbers must be finite, integers "
+            f"at most {_INT64[1]})"
+        )
 
 
 def _plain(x: Any) -> Any:
@@ -314,6 +338,16 @@ def expand(data: dict, where: str = "spec", base_dir: Path | None = None) -> Swe
                 badk = set(v) - {"low", "high", "integer"}
                 if badk or "low" not in v or "high" not in v:
                     raise ValueError(f"{where}: [random].{k} must be {{low, high(, integer)}}")
+                for end in ("low", "high"):
+                    if not _real(v[end]) or abs(float(v[end])) > _INT64[1]:
+                        from lagproof.numbers import short
+
+                        raise ValueError(
+                            f"{where}: [random].{k}.{end} must be a finite number, got "
+                            f"{short(v[end])}"
+                        )
+                if not isinstance(v.get("integer", False), bool):
+                    raise ValueError(f"{where}: [random].{k}.integer must be true or false")
                 if not v["low"] <= v["high"]:
                     raise ValueError(f"{where}: [random].{k}: low > high")
             else:

@@ -586,3 +586,23 @@ def test_resume_reads_results_of_the_previous_format(tmp_path, capsys):
     for key in rows.keys() - {damaged["key"]}:
         assert rows[key]["certificate"] == before[key]["certificate"]
         assert rows[key]["finished"][:19] == before[key]["finished"][:19]
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("gain_scale", "9" * 400), ("gain_scale", "inf"), ("gain_scale", "nan"),
+     ("gain_scale", "1e400"), ("N", str(2**63))],
+)  # fmt: skip
+def test_a_spec_number_beyond_a_float_or_int64_is_exit_2(tmp_path, key, value):
+    """Found by tests/test_fuzz_commands.py: a 400-digit gain_scale was an internal error."""
+    from lagproof.sweep import load_spec
+
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        'name = "x"\nseed = 0\n[grid]\ntask = ["certify"]\ngraph = ["chain"]\n'
+        + ("" if key == "N" else "N = [3]\n")
+        + f"{key} = [{value}]\n",
+        encoding="utf-8",
+    )
+    with pytest.raises(ValueError, match="must be finite"):
+        load_spec(spec)
