@@ -951,7 +951,8 @@ def _thm1_statement_claim() -> Claim:
         # (ex1-phi-feasible-best-margin certifies Φ > 0; agents are pinned) and law (3) as
         # printed gives a pinned agent without neighbours no feedback from q0 at all
         status="refuted" if lost else "not_checkable",
-        quantitative=True,
+        # decided structurally (no feedback from q0), not by a threshold on the run
+        quantitative=False,
         reason=(
             f"Example 1 meets the hypotheses (pinned followers {pinned}, Φ > 0 certified) but "
             f"law (3) as printed never feeds q0 back to the pinned follower(s) {lost} without "

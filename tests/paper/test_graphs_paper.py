@@ -46,15 +46,16 @@ def test_sect2_lyapunov_inconclusive_search_is_not_a_refutation(monkeypatch):
     monkeypatch.setattr(chk, "LYAP_SEARCH_TRIES", 0)
     try:
         claim = chk._claim_sect2_lyapunov_form()
-        # the sentence (a P > 0 with HP + PH^T > 0 exists) is decided by its certificate; an
-        # inconclusive search for the other form is reported, never turned into a verdict
-        assert claim.status == "reproduced"
+        # the sentence (a P > 0 with HP + PH^T > 0 exists) is certified for the printed H (an
+        # instance of a general sentence: not_reproduced, never refuted); an inconclusive
+        # search for the other form is reported, never turned into a verdict
+        assert claim.status == "not_reproduced" and claim.scope["kind"] == "instances"
         assert "inconclusive" in claim.notes
     finally:
         chk.lyapunov_counterexample.cache_clear()
     monkeypatch.undo()
     claim = chk._claim_sect2_lyapunov_form()
-    assert claim.status == "reproduced"
+    assert claim.status == "not_reproduced"
     assert "counterexample" in claim.notes and "thm2-eq19-line4" in claim.reason
 
 
