@@ -263,36 +263,51 @@ def example1(
     adaptation : {"rate", "printed"}
         Reading of eq. (9) (see :class:`~lagproof.controllers.Eq3Gains`).
     """
-    ex = EXAMPLE1
-    N, n = ex["N"], ex["n"]
-    g = example1_gains(gain_reading)
+    # built from the one scenario of Example 1 (example1_scenario), not a second time
+    sc = example1_scenario(gain_reading, K3, coupling)
+    cls = {"eq3": Eq3Law, "eq12": Eq12Law}.get(law)
+    if cls is None:
+        raise ValueError(f"law must be 'eq3' or 'eq12', got {law!r}")
+    g = sc.gains
     gains = Eq3Gains(
         K1=g.K1,
         K2=g.K2,
         K3=K3,
         beta=g.beta,
-        gamma=ex["gamma"],
+        gamma=sc.law.get("gamma"),
         coupling=coupling,
         adaptation=adaptation,
     )
-    cls = {"eq3": Eq3Law, "eq12": Eq12Law}.get(law)
-    if cls is None:
-        raise ValueError(f"law must be 'eq3' or 'eq12', got {law!r}")
-    network = Network(
-        _plant(ex), paper_graph(), disturbance=SinusoidDisturbance.from_spec(N, ex["disturbance"])
-    )
     return ExampleSetup(
-        network=network,
+        network=_network(sc),
         law=cls(gains),
-        leader=SinusoidLeader.from_spec(ex["leader"]),
-        initial=InitialState.from_stacked(ex["x0"], N, n, n),
+        leader=sc.leader,
+        initial=sc.initial.state(sc.N, sc.n, sc.n),
     )
+
+
+def _network(sc: Scenario) -> Network:
+    """The simulated network of a paper's :class:`~lagproof.scenario.Scenario`."""
+    d = sc.disturbance
+    dist = (
+        None
+        if d is None
+        else SinusoidDisturbance(
+            N=sc.N,
+            scale=float(d.scale),
+            amp=tuple(d.amp),
+            freq=tuple(d.freq),
+            phase_per_agent=tuple(d.phase_per_agent),
+            kind=tuple(d.kind),
+        )
+    )
+    plant = planar_arm(sc.n).numeric(list(sc.params))
+    return Network(plant, GraphArrays.from_leader_graph(sc.graph), disturbance=dist)
 
 
 def example1_problem() -> ExactProblem:
     """Example 1's exact Theorem 1 data: printed H, the paper's gains as typed (per joint)."""
-    s = example1()
-    g = s.law.gains
+    g = example1_gains(GAIN_READING_DEFAULT)  # what the simulations run (example1())
     N, n = 4, 2
     # the gains as the paper types them: scale * value, exactly (0.08 * 1.4 = 14/125)
     from fractions import Fraction
@@ -373,15 +388,17 @@ def example2(c1: float | None = None) -> ExampleSetup:
     c1 : float, optional
         Override of the printed ``c1`` (for sensitivity runs).
     """
-    ex = EXAMPLE2
-    N, n = ex["N"], ex["n"]
-    plant = _plant(ex)
-    gains = Eq14Gains(c1=ex["c1"] if c1 is None else c1, Gamma=ex["Gamma_scale"], c2=ex["c2"])
+    # built from the one scenario of Example 2 (example2_scenario), not a second time
+    sc = example2_scenario()
+    net = _network(sc)
+    gains = Eq14Gains(
+        c1=sc.law.get("c1") if c1 is None else c1, Gamma=sc.law.get("Gamma"), c2=sc.law.get("c2")
+    )
     return ExampleSetup(
-        network=Network(plant, paper_graph()),
+        network=net,
         law=Eq14Law(gains),
-        leader=SinusoidLeader.from_spec(ex["leader"]),
-        initial=InitialState.from_stacked(ex["x0"], N, n, plant.d),
+        leader=sc.leader,
+        initial=sc.initial.state(sc.N, sc.n, net.plant.d),
     )
 
 
